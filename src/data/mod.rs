@@ -1,0 +1,1 @@
+//! Importing measured records. (Being written.)

@@ -1,0 +1,20 @@
+//! Plate pendulum in transient fluid flow.
+//!
+//! An implementation of "Action of pendulum in transient fluid flow" (the seed paper, see
+//! `docs/paper.md`): a thin plate swinging about its top edge in still air, in time-varying flow,
+//! and with a spring and a generator that harvests power.
+//!
+//! Layering (nothing below imports from above):
+//! - [`model`]: the paper's equations, flow profiles, generator control and unmodelled effects;
+//! - [`data`]: importing measured records (phyphox, Tracker, Vernier, PASCO, plain CSV);
+//! - [`plot`]: drawing against any plotters backend (PNG, SVG, browser canvas);
+//! - [`integrate`]: one adaptive Dormand–Prince 5(4) solver with dense output and events;
+//! - [`sim`]: running a model into a sampled trajectory with energy bookkeeping.
+//!
+//! The crate knows nothing of the browser; the wasm bindings live in `bindings/`.
+
+pub mod data;
+pub mod integrate;
+pub mod model;
+pub mod plot;
+pub mod sim;

@@ -1,0 +1,1 @@
+//! Drawing charts against any plotters backend. (Being written.)
