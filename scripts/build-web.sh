@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Release build of the web page: wasm (pendulum-web) -> wasm-bindgen --target web -> www/pkg/,
+# npm binaryen's wasm-opt -Oz, sizes, then the single-file dist/pendulum.html (works from file://).
+# Needs `bash scripts/setup.sh --web` first (serve.sh and test.sh run it).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+eval "$(bash scripts/setup.sh --web --print-env)"
+
+TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}"
+WASM_IN="$TARGET_DIR/wasm32-unknown-unknown/release/pendulum_web.wasm"
+OUT=www/pkg
+BG="$OUT/pendulum_web_bg.wasm"
+
+kib() { awk -v b="$1" 'BEGIN { printf "%.1f KiB", b / 1024 }'; }
+sizes() { echo "$(kib "$(stat -c %s "$1")") raw, $(kib "$(gzip -9c "$1" | wc -c)") gzipped"; }
+
+echo "[build-web] cargo build -p pendulum-web --target wasm32-unknown-unknown --release"
+cargo build -p pendulum-web --target wasm32-unknown-unknown --release
+
+echo "[build-web] wasm-bindgen --target web --out-dir $OUT"
+rm -rf "$OUT"
+wasm-bindgen --target web --out-dir "$OUT" "$WASM_IN"
+before="$(sizes "$BG")"
+
+echo "[build-web] wasm-opt -Oz (npm binaryen: $(wasm-opt --version))"
+wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+  --enable-mutable-globals --enable-reference-types --enable-multivalue \
+  "$BG" -o "$BG.opt"
+mv "$BG.opt" "$BG"
+echo "[build-web] $BG: after wasm-bindgen $before; after wasm-opt -Oz $(sizes "$BG")"
+
+node scripts/make-single-html.mjs index.html dist/pendulum.html
+echo "[build-web] served page: index.html (+ www/, www/pkg/); single file: dist/pendulum.html"

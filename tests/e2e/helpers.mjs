@@ -1,0 +1,78 @@
+// Shared helpers of the e2e tests: a static file server on a free loopback port, and Debian's
+// Chromium driven by playwright-core (never `npx playwright install`: no downloads here).
+import { createServer } from 'node:http';
+import { readFile, stat } from 'node:fs/promises';
+import { extname, join, normalize, resolve, sep } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+export const ROOT = resolve(fileURLToPath(new URL('../..', import.meta.url)));
+export const SCREENSHOTS = join(ROOT, 'out', 'screenshots');
+
+const TYPES = {
+  '.html': 'text/html; charset=utf-8', '.js': 'text/javascript; charset=utf-8',
+  '.mjs': 'text/javascript; charset=utf-8', '.css': 'text/css; charset=utf-8',
+  '.wasm': 'application/wasm', '.json': 'application/json', '.svg': 'image/svg+xml',
+  '.png': 'image/png', '.csv': 'text/csv; charset=utf-8', '.txt': 'text/plain; charset=utf-8',
+  '.woff2': 'font/woff2', '.ttf': 'font/ttf',
+};
+
+/** Serves ROOT on 127.0.0.1:<free port>. Returns { url, close }. */
+export async function startServer(root = ROOT) {
+  const server = createServer(async (req, res) => {
+    try {
+      let path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+      let file = normalize(join(root, path));
+      if (file !== root && !file.startsWith(root + sep)) throw Object.assign(new Error(), { code: 'EACCES' });
+      if ((await stat(file)).isDirectory()) file = join(file, 'index.html');
+      const body = await readFile(file);
+      res.writeHead(200, { 'content-type': TYPES[extname(file)] ?? 'application/octet-stream', 'cache-control': 'no-store' });
+      res.end(body);
+    } catch (e) {
+      res.writeHead(e.code === 'EACCES' ? 403 : 404).end();
+    }
+  });
+  await new Promise((ok, fail) => server.once('error', fail).listen(0, '127.0.0.1', ok));
+  const { port } = server.address();
+  return { url: `http://127.0.0.1:${port}/`, close: () => new Promise((ok) => server.close(ok)) };
+}
+
+// Keeps Chromium quiet on a closed network (see shared notes/toolchain.md).
+export const CHROMIUM_ARGS = [
+  '--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync',
+  '--disable-dev-shm-usage',
+];
+
+export function launchBrowser() {
+  return chromium.launch({
+    executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+    headless: true,
+    args: CHROMIUM_ARGS,
+  });
+}
+
+/** Records console errors, page errors, failed requests and every requested URL of a page. */
+export function watch(page) {
+  const log = { errors: [], requests: [], failed: [] };
+  page.on('console', (m) => { if (m.type() === 'error') log.errors.push(`console: ${m.text()}`); });
+  page.on('pageerror', (e) => log.errors.push(`pageerror: ${e.message}`));
+  page.on('request', (r) => log.requests.push(r.url()));
+  page.on('requestfailed', (r) => log.failed.push(`${r.url()} (${r.failure()?.errorText})`));
+  return log;
+}
+
+/** Requests that leave the page's own origin (data:/blob: URLs are not requests to any origin). */
+export function foreignRequests(requests, origin) {
+  return requests.filter((u) => {
+    const url = new URL(u);
+    if (url.protocol === 'data:' || url.protocol === 'blob:') return false;
+    return origin === 'file:' ? url.protocol !== 'file:' : url.origin !== origin;
+  });
+}
+
+/** The version the wasm `version()` must report: bindings/Cargo.toml's package version. */
+export async function expectedVersion() {
+  const toml = await readFile(join(ROOT, 'bindings', 'Cargo.toml'), 'utf8');
+  return /^version\s*=\s*"([^"]+)"/m.exec(toml)[1];
+}
