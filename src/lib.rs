@@ -18,3 +18,4 @@ pub mod integrate;
 pub mod model;
 pub mod plot;
 pub mod sim;
+pub mod sweep;

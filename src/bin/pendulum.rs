@@ -1,0 +1,340 @@
+//! `pendulum`: the command-line face of the physics core.
+//!
+//! Every subcommand validates its input and exits with code 2 and a message naming the parameter
+//! on bad input; an integration that fails says at what time and why (exit code 1).
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use pendulum::model::{Control, Effects, FluidTorque, Flow, Initial, ParamError, Params};
+use pendulum::sim::{self, SimError, SimOptions};
+
+#[derive(Parser)]
+#[command(name = "pendulum", version, about = "Plate pendulum in transient fluid flow: simulate the paper's models, reproduce its figures, optimise a harvester", long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate one run and write CSV (t_s, phi_rad, omega_rad_s, v0_m_s, power_w, energy_j, …).
+    Simulate(SimulateArgs),
+    /// Regenerate the paper's figures (PNG and SVG) and the table of our numbers beside the paper's.
+    Paper(PaperArgs),
+    /// Sweep spring c and generator b for the largest mean harvested power; table and heat map.
+    Sweep(SweepArgs),
+}
+
+/// Fluid-torque form.
+#[derive(Clone, Copy, ValueEnum)]
+enum TorqueForm {
+    /// Integral split where V_n changes sign along the plate.
+    Exact,
+    /// The paper's eq. (4): the sign of V_n at the tip for the whole plate.
+    Paper,
+}
+
+/// The model: geometry, fluid, flow, spring, generator, control and effects. Defaults are the
+/// inferred parameter set of docs/physics.md (the paper prints no plate dimensions).
+#[derive(Args, Clone)]
+struct ModelArgs {
+    /// Plate length L, pivot (top edge) to free edge, m.
+    #[arg(long, default_value_t = 0.4185, value_name = "M")]
+    length: f64,
+    /// Plate width B, m.
+    #[arg(long, default_value_t = 0.10, value_name = "M")]
+    width: f64,
+    /// Plate mass m, kg.
+    #[arg(long, default_value_t = 0.0498, value_name = "KG")]
+    mass: f64,
+    /// Fluid density ρ, kg/m³ (air 1.2, water 1000).
+    #[arg(long, default_value_t = 1.2, value_name = "KG_M3")]
+    density: f64,
+    /// The paper's interaction coefficient C (drag coefficient 2(1+C)); −1 removes the fluid.
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true, value_name = "C")]
+    interaction: f64,
+    /// Gravitational acceleration g, m/s².
+    #[arg(long, default_value_t = 9.81, value_name = "M_S2")]
+    gravity: f64,
+    /// Flow V0(t): still | constant:v=M_S | harmonic:mean=,amp=,omega=,phase= | decaying:mean=,amp=,omega=,phase=,tau= | pulse:base=,peak=,start=,width=,period=,count=,rise= | poly:mean=,amps=a;b,omegas=w1;w2,phases=p1;p2 | table:t=0;1,v=0;5 | paper (10(1+sin 1.12t)). Units m/s, rad/s, rad, s.
+    #[arg(long, default_value = "still", value_name = "SPEC", allow_hyphen_values = true)]
+    flow: String,
+    /// Flow from a CSV file of (time s, speed m/s) rows, linearly interpolated (overrides --flow).
+    #[arg(long, value_name = "FILE")]
+    flow_table: Option<PathBuf>,
+    /// Spring c, N·m/rad.
+    #[arg(long, default_value_t = 0.0, value_name = "NM_PER_RAD")]
+    spring: f64,
+    /// Generator coefficient b, N·m·s/rad (power P = b·φ̇²).
+    #[arg(long, default_value_t = 0.0, value_name = "NMS_PER_RAD")]
+    damper: f64,
+    /// Control law: constant | omega[:b_on=,b_off=,area_on=,area_off=] | phi_omega[:…] | omega_vn[:…] | perforated:area_off=0.5[,signal=omega]. b in N·m·s/rad, areas as fractions of B.
+    #[arg(long, default_value = "constant", value_name = "SPEC")]
+    control: String,
+    /// Unmodelled effect NAME=VALUE, repeatable: viscous_damping (N·m·s/rad), coulomb_friction (N·m), hinge_stiffness (N·m/rad), added_inertia (kg·m², or `theory` for ρπB²L³/12), angle_offset (deg), time_scale (recorded/true clock), pivot_offset (m), background_draft (m/s).
+    #[arg(long = "effect", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    effects: Vec<String>,
+    /// Fluid-torque form.
+    #[arg(long, value_enum, default_value_t = TorqueForm::Exact)]
+    fluid_torque: TorqueForm,
+}
+
+impl ModelArgs {
+    fn params(&self) -> Result<Params, CliError> {
+        let flow = match &self.flow_table {
+            Some(path) => {
+                let text = std::fs::read_to_string(path).map_err(|e| CliError::Input(format!("cannot read --flow-table {}: {e}", path.display())))?;
+                Flow::table_from_csv(&text)?
+            }
+            None => Flow::parse(&self.flow)?,
+        };
+        let mut effects = Effects::default();
+        for e in &self.effects {
+            effects.apply_spec(e, self.density, self.width, self.length)?;
+        }
+        let p = Params {
+            length_m: self.length,
+            width_m: self.width,
+            mass_kg: self.mass,
+            density_kg_m3: self.density,
+            interaction_c: self.interaction,
+            gravity_m_s2: self.gravity,
+            spring_nm_per_rad: self.spring,
+            damper_nms_per_rad: self.damper,
+            fluid_torque: match self.fluid_torque {
+                TorqueForm::Exact => FluidTorque::Exact,
+                TorqueForm::Paper => FluidTorque::PaperTipSign,
+            },
+            flow,
+            control: Control::parse(&self.control)?,
+            effects,
+        };
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+/// Initial state and run length.
+#[derive(Args, Clone)]
+struct RunArgs {
+    /// Release angle φ₀ from the downward vertical, degrees (default: the inferred 29.7°).
+    #[arg(long, default_value_t = 29.7, allow_negative_numbers = true, value_name = "DEG")]
+    phi0_deg: f64,
+    /// Initial angular velocity φ̇₀, rad/s.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_name = "RAD_S")]
+    omega0: f64,
+    /// End time, s.
+    #[arg(long, default_value_t = 10.0, value_name = "S")]
+    t_end: f64,
+    /// Output interval, s.
+    #[arg(long, default_value_t = 0.001, value_name = "S")]
+    dt_out: f64,
+    /// Relative tolerance of the adaptive integrator.
+    #[arg(long, default_value_t = 1e-8)]
+    rtol: f64,
+    /// Step budget of the integrator.
+    #[arg(long, default_value_t = 5_000_000)]
+    max_steps: u64,
+}
+
+impl RunArgs {
+    fn initial(&self) -> Initial {
+        Initial { phi_rad: self.phi0_deg.to_radians(), omega_rad_s: self.omega0 }
+    }
+    fn options(&self) -> SimOptions {
+        SimOptions { t_end_s: self.t_end, dt_out_s: self.dt_out, rtol: self.rtol, max_steps: self.max_steps }
+    }
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    run: RunArgs,
+    /// Write the CSV here instead of standard output.
+    #[arg(long, short, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Window for the mean power, "T0,T1" in s (default: the whole run).
+    #[arg(long, value_name = "T0,T1")]
+    window: Option<String>,
+    /// Print a summary (periods, energy, steps) to standard error.
+    #[arg(long)]
+    summary: bool,
+}
+
+#[derive(Args)]
+struct PaperArgs {
+    /// Folder for the figures (PNG and SVG).
+    #[arg(long, default_value = "docs/figures", value_name = "DIR")]
+    out_dir: PathBuf,
+    /// Where to write the side-by-side table (Markdown); "-" for standard output.
+    #[arg(long, default_value = "-", value_name = "FILE")]
+    numbers: String,
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    #[command(flatten)]
+    run: RunArgs,
+    /// Generator coefficients b to try: "MIN,MAX,COUNT" in N·m·s/rad.
+    #[arg(long, default_value = "0.001,0.2,12", value_name = "MIN,MAX,N")]
+    b_range: String,
+    /// Spring constants c to try: "MIN,MAX,COUNT" in N·m/rad.
+    #[arg(long, default_value = "0.05,2,12", value_name = "MIN,MAX,N")]
+    c_range: String,
+    /// Average the power over t ≥ this time, s (skip the start-up transient).
+    #[arg(long, default_value_t = 10.0, value_name = "S")]
+    settle: f64,
+    /// Refine the best grid point with a Nelder–Mead search.
+    #[arg(long)]
+    refine: bool,
+    /// Write the table (CSV: b, c, mean power) here; default standard output.
+    #[arg(long, short, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Write the heat map here (.png or .svg).
+    #[arg(long, value_name = "FILE")]
+    heat_map: Option<PathBuf>,
+}
+
+/// What went wrong, and with which exit code.
+enum CliError {
+    /// Bad input: exit code 2.
+    Input(String),
+    /// A failed computation: exit code 1.
+    Run(String),
+}
+
+impl From<ParamError> for CliError {
+    fn from(e: ParamError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}
+
+impl From<SimError> for CliError {
+    fn from(e: SimError) -> Self {
+        match e {
+            SimError::Param(p) => CliError::Input(p.to_string()),
+            SimError::Integrate(i) => CliError::Run(i.to_string()),
+        }
+    }
+}
+
+fn parse_pair(flag: &str, text: &str) -> Result<(f64, f64), CliError> {
+    let bad = || CliError::Input(format!("invalid {flag}: got '{text}', expected two numbers T0,T1 in s with T0 < T1"));
+    let (a, b) = text.split_once(',').ok_or_else(bad)?;
+    let (a, b): (f64, f64) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+    if !(a.is_finite() && b.is_finite() && a < b) {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+fn parse_range(flag: &str, text: &str, unit: &str) -> Result<Vec<f64>, CliError> {
+    let bad = || CliError::Input(format!("invalid {flag}: got '{text}', expected MIN,MAX,COUNT with 0 ≤ MIN ≤ MAX (in {unit}) and COUNT from 1 to 200"));
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let lo: f64 = parts[0].parse().map_err(|_| bad())?;
+    let hi: f64 = parts[1].parse().map_err(|_| bad())?;
+    let n: usize = parts[2].parse().map_err(|_| bad())?;
+    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi >= lo && (1..=200).contains(&n)) {
+        return Err(bad());
+    }
+    Ok(if n == 1 { vec![lo] } else { (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect() })
+}
+
+fn write_out(path: &Option<PathBuf>, text: &str) -> Result<(), CliError> {
+    match path {
+        Some(p) => std::fs::write(p, text).map_err(|e| CliError::Input(format!("cannot write {}: {e}", p.display()))),
+        None => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(text.as_bytes()).map_err(|e| CliError::Run(format!("cannot write to standard output: {e}")))
+        }
+    }
+}
+
+fn simulate(a: &SimulateArgs) -> Result<(), CliError> {
+    let params = a.model.params()?;
+    let window = a.window.as_deref().map(|w| parse_pair("--window", w)).transpose()?;
+    let tr = sim::simulate(&params, &a.run.initial(), &a.run.options())?;
+    write_out(&a.out, &tr.to_csv())?;
+    if a.summary {
+        let (t0, t1) = window.unwrap_or((0.0, a.run.t_end));
+        let mut e = std::io::stderr().lock();
+        let s = tr.stats;
+        let _ = writeln!(e, "rows: {}", tr.len());
+        if let Some(t) = tr.first_period_s() {
+            let _ = writeln!(e, "first full period: {t:.6} s");
+        }
+        let _ = writeln!(e, "extrema: {}, mode changes: {}", tr.extrema.len(), tr.mode_changes.len());
+        let _ = writeln!(e, "harvested energy: {:.6e} J, mean power over [{t0}, {t1}] s: {:.6e} W", tr.energy_j.last().copied().unwrap_or(0.0), tr.mean_power_w(t0, t1).unwrap_or(0.0));
+        let _ = writeln!(e, "energy balance error: {:.3e} J", tr.energy_balance_error_j());
+        let _ = writeln!(e, "integrator: {} steps ({} rejected), {} evaluations, {} events", s.steps(), s.rejected, s.rhs_evals, s.events);
+    }
+    Ok(())
+}
+
+fn paper(a: &PaperArgs) -> Result<(), CliError> {
+    let report = pendulum::paper::reproduce(&a.out_dir).map_err(CliError::Run)?;
+    if a.numbers == "-" {
+        write_out(&None, &report)
+    } else {
+        write_out(&Some(PathBuf::from(&a.numbers)), &report)?;
+        eprintln!("wrote {} and figures in {}", a.numbers, a.out_dir.display());
+        Ok(())
+    }
+}
+
+fn sweep(a: &SweepArgs) -> Result<(), CliError> {
+    let params = a.model.params()?;
+    let b = parse_range("--b-range", &a.b_range, "N·m·s/rad")?;
+    let c = parse_range("--c-range", &a.c_range, "N·m/rad")?;
+    if !(a.settle >= 0.0 && a.settle < a.run.t_end) {
+        return Err(CliError::Input(format!("invalid --settle: got {}, expected a time in [0, --t-end = {}) s", a.settle, a.run.t_end)));
+    }
+    let mut opts = a.run.options();
+    opts.dt_out_s = opts.dt_out_s.max(0.01);
+    let res = pendulum::sweep::sweep(&params, &a.run.initial(), &opts, &b, &c, a.settle, a.refine)?;
+    write_out(&a.out, &res.to_csv())?;
+    eprintln!(
+        "best: b = {:.5} N·m·s/rad, c = {:.5} N·m/rad, mean power {:.5e} W ({} runs{})",
+        res.best.0,
+        res.best.1,
+        res.best.2,
+        res.runs,
+        if res.failed > 0 { format!(", {} failed", res.failed) } else { String::new() }
+    );
+    if let Some(path) = &a.heat_map {
+        pendulum::sweep::save_heat_map(&res, path).map_err(CliError::Run)?;
+        eprintln!("heat map: {}", path.display());
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Simulate(a) => simulate(a),
+        Command::Paper(a) => paper(a),
+        Command::Sweep(a) => sweep(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(CliError::Input(m)) => {
+            eprintln!("error: {m}");
+            ExitCode::from(2)
+        }
+        Err(CliError::Run(m)) => {
+            eprintln!("error: {m}");
+            ExitCode::from(1)
+        }
+    }
+}

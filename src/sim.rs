@@ -1,0 +1,324 @@
+//! Running a model: a sampled trajectory with energy bookkeeping, extrema and periods.
+//!
+//! The state integrated is `[φ, φ̇, W_fluid, E_harvested, E_dissipated]`, so the energy balance
+//! ΔE_mech = W_fluid − E_harvested − E_dissipated holds to the integration tolerance and can be
+//! checked on any run ([`Trajectory::energy_balance_error_j`]).
+//!
+//! Observation effects (`angle_offset`, `time_scale`) are applied here: output times are those of
+//! the recording clock (t_rec = s·t), output angles those the sensor reads (φ + δ).
+
+use serde::Serialize;
+
+use crate::integrate::{self, Flow as Go, IntegrateError, Options, Report, Stats};
+use crate::model::{Initial, Model, Motion, ParamError, Params, check_range};
+
+/// The most samples one run may produce (memory bound: 10⁷ rows × 9 columns × 8 B ≈ 0.7 GB).
+pub const MAX_SAMPLES: usize = 10_000_000;
+
+/// How to run a simulation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
+pub struct SimOptions {
+    /// End time on the recording clock, s.
+    pub t_end_s: f64,
+    /// Output interval, s.
+    pub dt_out_s: f64,
+    /// Relative tolerance of the integrator.
+    pub rtol: f64,
+    /// Step budget.
+    pub max_steps: u64,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions { t_end_s: 10.0, dt_out_s: 0.001, rtol: 1e-8, max_steps: 5_000_000 }
+    }
+}
+
+impl SimOptions {
+    /// Check the options; the message names the flag and its range.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("--t-end", self.t_end_s, 0.0, false, 1e6, true, "s")?;
+        check_range("--dt-out", self.dt_out_s, 0.0, false, 1e6, true, "s")?;
+        check_range("--rtol", self.rtol, 1e-14, true, 1e-2, true, "")?;
+        let n = (self.t_end_s / self.dt_out_s).floor() + 1.0;
+        if n > MAX_SAMPLES as f64 {
+            return Err(ParamError::new("--dt-out", self.dt_out_s, format!("at least --t-end / {MAX_SAMPLES} = {:.3e} s (at most {MAX_SAMPLES} output rows)", self.t_end_s / MAX_SAMPLES as f64)));
+        }
+        Ok(())
+    }
+
+    /// Integrator settings for these options.
+    pub fn integrator(&self) -> Options {
+        Options { rtol: self.rtol, atol: self.rtol * 1e-2, max_steps: self.max_steps, h_max: 0.05, ..Options::default() }
+    }
+}
+
+/// An extremum of φ (φ̇ = 0), located exactly by the integrator.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Extremum {
+    /// Time on the recording clock, s.
+    pub t_s: f64,
+    /// Recorded angle, rad.
+    pub phi_rad: f64,
+}
+
+/// A change of motion (stick, slip, tip lock) or of the control state.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ModeChange {
+    /// Time on the recording clock, s.
+    pub t_s: f64,
+    /// What happened, e.g. "stick", "slip", "tip lock", "tip release", "control on".
+    pub what: &'static str,
+}
+
+/// A simulated run sampled at fixed intervals.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Trajectory {
+    /// Time on the recording clock, s.
+    pub t_s: Vec<f64>,
+    /// Recorded angle φ (+ angle offset), rad.
+    pub phi_rad: Vec<f64>,
+    /// Angular velocity φ̇ (per recorded second), rad/s.
+    pub omega_rad_s: Vec<f64>,
+    /// Flow speed V0(t) (with draft), m/s.
+    pub v0_m_s: Vec<f64>,
+    /// Generator power P = b·φ̇², W.
+    pub power_w: Vec<f64>,
+    /// Harvested energy ∫P dt, J.
+    pub energy_j: Vec<f64>,
+    /// Work done by the fluid on the plate, J.
+    pub fluid_work_j: Vec<f64>,
+    /// Energy dissipated by viscous damping and pivot friction, J.
+    pub dissipated_j: Vec<f64>,
+    /// Mechanical energy ½Jφ̇² + potential, J.
+    pub mech_energy_j: Vec<f64>,
+    /// Extrema of φ in time order (the release point, when released from rest, is the first).
+    pub extrema: Vec<Extremum>,
+    /// Changes of motion and of the control state.
+    pub mode_changes: Vec<ModeChange>,
+    /// Integrator counters.
+    #[serde(skip)]
+    pub stats: Stats,
+}
+
+impl Trajectory {
+    /// The column names of [`Trajectory::to_csv`], with units.
+    pub const CSV_HEADER: &'static str = "t_s,phi_rad,omega_rad_s,v0_m_s,power_w,energy_j,fluid_work_j,dissipated_j,mech_energy_j";
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t_s.len()
+    }
+
+    /// True when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t_s.is_empty()
+    }
+
+    /// The samples as CSV with a header row.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::with_capacity(self.len() * 120 + 100);
+        s.push_str(Self::CSV_HEADER);
+        s.push('\n');
+        for i in 0..self.len() {
+            use std::fmt::Write;
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{},{},{}",
+                self.t_s[i], self.phi_rad[i], self.omega_rad_s[i], self.v0_m_s[i], self.power_w[i], self.energy_j[i], self.fluid_work_j[i], self.dissipated_j[i], self.mech_energy_j[i]
+            );
+        }
+        s
+    }
+
+    /// Periods from every other extremum: (time of the later extremum, period) in s.
+    pub fn periods(&self) -> Vec<(f64, f64)> {
+        self.extrema.windows(3).map(|w| (w[2].t_s, w[2].t_s - w[0].t_s)).collect()
+    }
+
+    /// The first full period, s: from the first extremum (the release, when from rest) to the third.
+    pub fn first_period_s(&self) -> Option<f64> {
+        self.periods().first().map(|p| p.1)
+    }
+
+    /// Half-swing amplitudes |φ| at successive extrema, rad.
+    pub fn amplitudes_rad(&self) -> Vec<f64> {
+        self.extrema.iter().map(|e| e.phi_rad.abs()).collect()
+    }
+
+    /// Mean generator power over [t0, t1] (recording clock), W: harvested energy / duration.
+    pub fn mean_power_w(&self, t0: f64, t1: f64) -> Option<f64> {
+        if self.is_empty() || !(t1 > t0) {
+            return None;
+        }
+        let at = |t: f64| -> f64 {
+            let i = self.t_s.partition_point(|&x| x < t).min(self.len() - 1);
+            if i == 0 {
+                return self.energy_j[0];
+            }
+            let (ta, tb) = (self.t_s[i - 1], self.t_s[i]);
+            let f = if tb > ta { ((t - ta) / (tb - ta)).clamp(0.0, 1.0) } else { 1.0 };
+            self.energy_j[i - 1] + f * (self.energy_j[i] - self.energy_j[i - 1])
+        };
+        Some((at(t1) - at(t0)) / (t1 - t0))
+    }
+
+    /// Largest |ΔE_mech − (W_fluid − E_harvested − E_dissipated)| over the run, J.
+    pub fn energy_balance_error_j(&self) -> f64 {
+        if self.is_empty() {
+            return 0.0;
+        }
+        let e0 = self.mech_energy_j[0];
+        (0..self.len())
+            .map(|i| ((self.mech_energy_j[i] - e0) - (self.fluid_work_j[i] - self.energy_j[i] - self.dissipated_j[i])).abs())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Why a simulation could not run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimError {
+    /// A parameter was out of range.
+    Param(ParamError),
+    /// The integrator failed (at a time, for a reason).
+    Integrate(IntegrateError),
+}
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SimError::Param(e) => e.fmt(f),
+            SimError::Integrate(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<ParamError> for SimError {
+    fn from(e: ParamError) -> Self {
+        SimError::Param(e)
+    }
+}
+
+impl From<IntegrateError> for SimError {
+    fn from(e: IntegrateError) -> Self {
+        SimError::Integrate(e)
+    }
+}
+
+/// Check an initial state.
+pub fn validate_initial(init: &Initial) -> Result<(), ParamError> {
+    check_range("--phi0-deg", init.phi_rad.to_degrees(), -180.0, true, 180.0, true, "deg")?;
+    check_range("--omega0", init.omega_rad_s, -1e3, true, 1e3, true, "rad/s")?;
+    Ok(())
+}
+
+/// Simulate `params` from `init` (at t = 0) with output every `opts.dt_out_s`.
+pub fn simulate(params: &Params, init: &Initial, opts: &SimOptions) -> Result<Trajectory, SimError> {
+    let model = Model::new(params.clone())?;
+    simulate_model(&model, init, opts)
+}
+
+/// [`simulate`] for a model already built.
+pub fn simulate_model(model: &Model, init: &Initial, opts: &SimOptions) -> Result<Trajectory, SimError> {
+    opts.validate()?;
+    validate_initial(init)?;
+    let fx = &model.params.effects;
+    let (scale, offset) = (fx.time_scale, fx.angle_offset_rad);
+    let n = (opts.t_end_s / opts.dt_out_s).floor() as usize + 1;
+    let mut tr = Trajectory {
+        t_s: Vec::with_capacity(n),
+        phi_rad: Vec::with_capacity(n),
+        omega_rad_s: Vec::with_capacity(n),
+        v0_m_s: Vec::with_capacity(n),
+        power_w: Vec::with_capacity(n),
+        energy_j: Vec::with_capacity(n),
+        fluid_work_j: Vec::with_capacity(n),
+        dissipated_j: Vec::with_capacity(n),
+        mech_energy_j: Vec::with_capacity(n),
+        ..Trajectory::default()
+    };
+    if init.omega_rad_s == 0.0 {
+        tr.extrema.push(Extremum { t_s: 0.0, phi_rad: init.phi_rad + offset });
+    }
+    let t_end_true = opts.t_end_s / scale;
+    let needs_eval = model.params.damper_nms_per_rad > 0.0 || model.params.control.b_on.is_some_and(|b| b > 0.0);
+    let mut next = 0usize;
+    let y0 = [init.phi_rad, init.omega_rad_s, 0.0, 0.0, 0.0];
+    let iopts = opts.integrator();
+    let out = integrate::integrate(model, 0.0, y0, t_end_true, &iopts, |r| {
+        match r {
+            Report::Segment(d, mode) => {
+                let t1 = d.t1();
+                while next < n {
+                    let t_rec = next as f64 * opts.dt_out_s;
+                    let t = t_rec / scale;
+                    if t > t1 * (1.0 + 1e-14) + 1e-14 {
+                        break;
+                    }
+                    let y = d.eval(t.min(t1));
+                    let (omega, power) = if needs_eval || mode.motion != Motion::Free {
+                        let e = model.eval(t, y[0], y[1], mode);
+                        (e.omega, -e.torques.generator * e.omega)
+                    } else {
+                        (y[1], 0.0)
+                    };
+                    tr.t_s.push(t_rec);
+                    tr.phi_rad.push(y[0] + offset);
+                    tr.omega_rad_s.push(omega / scale);
+                    tr.v0_m_s.push(model.params.flow.v0(t) + model.params.effects.background_draft_m_s);
+                    tr.power_w.push(power);
+                    tr.energy_j.push(y[3]);
+                    tr.fluid_work_j.push(y[2]);
+                    tr.dissipated_j.push(y[4]);
+                    tr.mech_energy_j.push(model.mechanical_energy(y[0], omega));
+                    next += 1;
+                }
+            }
+            Report::Switch { k, t, y, from, to } => {
+                let t_rec = t * scale;
+                if k == 0 && from.motion == Motion::Free {
+                    tr.extrema.push(Extremum { t_s: t_rec, phi_rad: y[0] + offset });
+                }
+                let what = match (from.motion, to.motion) {
+                    (Motion::Free, Motion::Stuck) => Some("stick"),
+                    (Motion::Stuck, Motion::Free) => Some("slip"),
+                    (Motion::Free, Motion::TipLocked) => Some("tip lock"),
+                    (Motion::TipLocked, Motion::Free) => Some("tip release"),
+                    _ if from.ctrl_on != to.ctrl_on => Some(if to.ctrl_on { "control on" } else { "control off" }),
+                    _ => None,
+                };
+                if let Some(what) = what {
+                    tr.mode_changes.push(ModeChange { t_s: t_rec, what });
+                }
+            }
+        }
+        Go::Continue
+    })?;
+    tr.stats = out.stats;
+    Ok(tr)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_land_on_the_grid_including_both_ends() {
+        let opts = SimOptions { t_end_s: 1.0, dt_out_s: 0.25, ..SimOptions::default() };
+        let tr = simulate(&Params::default(), &Initial::default(), &opts).unwrap();
+        assert_eq!(tr.t_s, vec![0.0, 0.25, 0.5, 0.75, 1.0]);
+        assert!((tr.phi_rad[0] - 29.7f64.to_radians()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_options_are_errors_naming_the_flag() {
+        let e = simulate(&Params::default(), &Initial::default(), &SimOptions { t_end_s: -1.0, ..SimOptions::default() }).unwrap_err();
+        assert!(e.to_string().contains("--t-end"), "{e}");
+        let e = simulate(&Params::default(), &Initial::default(), &SimOptions { t_end_s: 1e5, dt_out_s: 1e-5, ..SimOptions::default() }).unwrap_err();
+        assert!(e.to_string().contains("--dt-out"), "{e}");
+        let e = simulate(&Params::default(), &Initial { phi_rad: f64::NAN, omega_rad_s: 0.0 }, &SimOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("--phi0-deg"), "{e}");
+    }
+}
