@@ -228,6 +228,22 @@ fn rectangular_pulses_lose_no_accuracy() {
     assert!(d < 1e-7, "difference {d}");
 }
 
+/// Where V0 = 0 the tip-sign form is eq. (2) as well: both forms agree to the tolerance through
+/// every extremum (a regression test: the tip sign once failed to flip at φ̇ = 0 in zero flow).
+#[test]
+fn tip_sign_form_in_zero_flow_is_still_air() {
+    let late = Flow::Pulse { base_m_s: 0.0, peak_m_s: 5.0, start_s: 100.0, width_s: 1.0, period_s: 0.0, count: 1, shape: PulseShape::Rectangular };
+    let mut p = Params { flow: late, fluid_torque: FluidTorque::PaperTipSign, ..Params::default() };
+    let tip = run(&p, Initial::default(), 10.0, 0.01, 1e-11);
+    p.fluid_torque = FluidTorque::Exact;
+    let exact = run(&p, Initial::default(), 10.0, 0.01, 1e-11);
+    let still = run(&Params::default(), Initial::default(), 10.0, 0.01, 1e-11);
+    for i in 0..tip.len() {
+        assert!((tip.phi_rad[i] - still.phi_rad[i]).abs() < 1e-8, "t = {}: {} vs {}", tip.t_s[i], tip.phi_rad[i], still.phi_rad[i]);
+        assert!((exact.phi_rad[i] - still.phi_rad[i]).abs() < 1e-8);
+    }
+}
+
 /// The paper's tip-sign form and the exact integral on the Fig. 8 case: both run, they differ
 /// (V_n changes sign along the plate in part of the cycle), and the difference is reported in
 /// docs/paper.md by `pendulum paper`.

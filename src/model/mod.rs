@@ -341,7 +341,10 @@ impl Model {
         let (_, area) = self.setting(mode.ctrl_on);
         let mag = self.kf * area * fluid::bracket(v * c, w, self.lo, self.hi);
         let rest = tq.gravity + tq.spring + tq.generator + tq.friction;
-        let sigma = if mag > 0.0 { (self.j * alpha_req - rest) / mag } else { f64::INFINITY };
+        let need = self.j * alpha_req - rest;
+        // With no fluid torque available (a = w = 0) the lock cannot hold: the plate leaves on
+        // the side the other torques push it to.
+        let sigma = if mag > 0.0 { need / mag } else { sgn(need) * f64::INFINITY };
         tq.fluid = sigma.clamp(-1.0, 1.0) * mag;
         (w, alpha_req, sigma, tq)
     }
