@@ -14,8 +14,10 @@
 //! The crate knows nothing of the browser; the wasm bindings live in `bindings/`.
 
 pub mod data;
+pub mod fit;
 pub mod integrate;
 pub mod model;
+pub mod paper;
 pub mod plot;
 pub mod sim;
 pub mod sweep;

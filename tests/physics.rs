@@ -244,16 +244,22 @@ fn tip_sign_form_in_zero_flow_is_still_air() {
     }
 }
 
-/// The paper's tip-sign form and the exact integral on the Fig. 8 case: both run, they differ
-/// (V_n changes sign along the plate in part of the cycle), and the difference is reported in
-/// docs/paper.md by `pendulum paper`.
+/// The paper's tip-sign form against the exact integral. On the Fig. 8 case (with the chosen spring
+/// and generator) V_n hardly ever changes sign along the plate, so the two agree to ~1e-6°; with
+/// pulses into a freely swinging plate V_n does change sign inside the plate and they part by
+/// degrees. Both numbers are in docs/paper-numbers.md.
 #[test]
-fn tip_sign_and_exact_forms_differ_on_fig8() {
-    let mut p = Params { flow: Flow::paper_fig8(), spring_nm_per_rad: 0.5, damper_nms_per_rad: 0.01, ..Params::default() };
-    let exact = run(&p, Initial::default(), 20.0, 0.01, 1e-10);
-    p.fluid_torque = FluidTorque::PaperTipSign;
-    let tip = run(&p, Initial::default(), 20.0, 0.01, 1e-10);
-    let d = exact.phi_rad.iter().zip(&tip.phi_rad).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-    assert!(d > 1e-4, "the forms should differ somewhere: {d}");
-    assert!(d.is_finite());
+fn tip_sign_and_exact_forms_on_fig8_and_on_pulses() {
+    let diff = |mut p: Params, t_end: f64| {
+        p.fluid_torque = FluidTorque::Exact;
+        let exact = run(&p, Initial::default(), t_end, 0.01, 1e-10);
+        p.fluid_torque = FluidTorque::PaperTipSign;
+        let tip = run(&p, Initial::default(), t_end, 0.01, 1e-10);
+        exact.phi_rad.iter().zip(&tip.phi_rad).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max).to_degrees()
+    };
+    let fig8 = diff(pendulum::paper::fig8_params(FluidTorque::Exact), 30.0);
+    assert!(fig8 < 1e-4, "Fig. 8: {fig8}°");
+    let pulses = Params { flow: Flow::parse("pulse:base=0,peak=6,start=1,width=0.3,period=2").unwrap(), ..Params::default() };
+    let d = diff(pulses, 20.0);
+    assert!(d > 1.0 && d.is_finite(), "pulses: {d}°");
 }
