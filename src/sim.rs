@@ -322,3 +322,48 @@ mod tests {
         assert!(e.to_string().contains("--phi0-deg"), "{e}");
     }
 }
+
+/// φ as recorded (with angle offset) at the given recording-clock times, for a model started at
+/// recording time `t0_s` in state `init`. Times must be sorted and ≥ `t0_s`. This is the fitter's
+/// forward model: state `[φ, φ̇]` only, dense output evaluated at each time, no energy columns.
+/// Also returns the extrema (recording clock) for period and amplitude statistics.
+pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol: f64, max_steps: u64) -> Result<(Vec<f64>, Vec<Extremum>), SimError> {
+    validate_initial(init)?;
+    let fx = &model.params.effects;
+    let (scale, offset) = (fx.time_scale, fx.angle_offset_rad);
+    let mut out = Vec::with_capacity(times_s.len());
+    let mut extrema = Vec::new();
+    let Some(&t_last) = times_s.last() else { return Ok((out, extrema)) };
+    if times_s[0] < t0_s || !t_last.is_finite() {
+        return Err(SimError::Param(ParamError::new("sample times", times_s[0], format!("sorted finite times ≥ the start time {t0_s} s"))));
+    }
+    let iopts = Options { rtol, atol: rtol * 1e-2, max_steps, h_max: 0.05, ..Options::default() };
+    let t_end = (t_last - t0_s) / scale;
+    let mut next = 0usize;
+    integrate::integrate(model, 0.0, [init.phi_rad, init.omega_rad_s], t_end, &iopts, |r| {
+        match r {
+            Report::Segment(d, _) => {
+                let t1 = d.t1();
+                while next < times_s.len() {
+                    let t = (times_s[next] - t0_s) / scale;
+                    if t > t1 * (1.0 + 1e-14) + 1e-14 {
+                        break;
+                    }
+                    out.push(d.eval_component(t.min(t1), 0) + offset);
+                    next += 1;
+                }
+            }
+            Report::Switch { k, t, y, from, .. } => {
+                if k == 0 && from.motion == Motion::Free {
+                    extrema.push(Extremum { t_s: t0_s + t * scale, phi_rad: y[0] + offset });
+                }
+            }
+        }
+        Go::Continue
+    })?;
+    // The last time can fall a rounding error past the final segment.
+    while out.len() < times_s.len() {
+        out.push(*out.last().unwrap_or(&(init.phi_rad + offset)));
+    }
+    Ok((out, extrema))
+}

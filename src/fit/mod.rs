@@ -1,10 +1,426 @@
-//! Fitting the model to a measured record, and comparing the paper's C values with it.
-//! (Being written: the types below are the agreed surface.)
+//! Fitting the model to a measured φ(t), and comparing the paper's C values with a record.
+//!
+//! One way to fit everything: a [`Setup`] (the model's parameters and the state at the record's
+//! first sample) and a list of [`Free`] unknowns; [`fit`] runs Levenberg–Marquardt ([`lm`]) on
+//! the residual *data − model* at the data times, each evaluation a simulation at rtol 1e-10, and
+//! returns values with standard uncertainties from the Jacobian.
+//!
+//! Two ways to describe the pendulum:
+//! - **plate** (the paper's): geometry L, B, m, ρ given; C free or fixed;
+//! - **lumped** (geometry-free, for pendulums that are not the paper's plate): the natural
+//!   frequency ω_n [rad/s] and the drag factor k [1/rad] of φ̈ = −ω_n² sin φ − k φ̇|φ̇| are
+//!   fitted. They are mapped onto a virtual plate (L = 3g/2ω_n², m = 1 kg, B = 0.1 m, ρ = 1.2,
+//!   C = 4mk/(3BρL²) − 1) so that every effect of the model applies unchanged.
+
+pub mod lm;
+pub mod swings;
 
 use serde::Serialize;
 
 use crate::data::Measurement;
-use crate::model::Params;
+use crate::model::{Flow, Initial, Model, Params};
+use crate::sim::{Extremum, sample_at};
+pub use swings::{HalfSwing, half_swings, mean_period_s, median, noise_rad};
+
+/// Tolerance of every simulation inside a fit.
+pub const FIT_RTOL: f64 = 1e-10;
+/// Records longer than this are subsampled evenly for fitting (speed; the fit quality is set by
+/// the number of cycles, not the sample rate).
+pub const MAX_FIT_POINTS: usize = 1500;
+
+/// Virtual plate of the lumped model: mass, kg.
+const LUMPED_MASS_KG: f64 = 1.0;
+/// Virtual plate of the lumped model: width, m.
+const LUMPED_WIDTH_M: f64 = 0.1;
+/// Virtual plate of the lumped model: fluid density, kg/m³.
+const LUMPED_DENSITY: f64 = 1.2;
+
+/// An unknown of a fit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Free {
+    /// φ at the first sample, rad.
+    Phi0,
+    /// φ̇ at the first sample, rad/s.
+    Omega0,
+    /// The interaction coefficient C (plate mode).
+    InteractionC,
+    /// ω_n, rad/s (lumped mode).
+    NaturalFreq,
+    /// k, 1/rad (lumped mode).
+    DragFactor,
+    /// An effect, by name (see [`crate::model::EFFECT_NAMES`]), in SI units.
+    Effect(&'static str),
+}
+
+impl Free {
+    /// A display name with unit.
+    pub fn name(&self) -> String {
+        match self {
+            Free::Phi0 => "phi0_rad".into(),
+            Free::Omega0 => "omega0_rad_s".into(),
+            Free::InteractionC => "C".into(),
+            Free::NaturalFreq => "omega_n_rad_s".into(),
+            Free::DragFactor => "drag_factor_per_rad".into(),
+            Free::Effect(e) => format!("{e}_{}", effect_unit_suffix(e)),
+        }
+    }
+}
+
+/// SI unit suffix of an effect's parameter (for JSON keys).
+pub fn effect_unit_suffix(name: &str) -> &'static str {
+    match name {
+        "viscous_damping" => "nms_per_rad",
+        "coulomb_friction" => "nm",
+        "hinge_stiffness" => "nm_per_rad",
+        "added_inertia" => "kgm2",
+        "angle_offset" => "rad",
+        "time_scale" => "ratio",
+        "pivot_offset" => "m",
+        "background_draft" => "m_s",
+        _ => "si",
+    }
+}
+
+/// The model being fitted and its state at the first sample.
+#[derive(Clone, Debug, Serialize)]
+pub struct Setup {
+    /// Parameters (geometry, fluid, effects). In lumped mode the geometry is derived.
+    pub params: Params,
+    /// Lumped mode: (ω_n rad/s, k 1/rad); `None` in plate mode.
+    pub lumped: Option<(f64, f64)>,
+    /// State at `t0_s`.
+    pub init: Initial,
+    /// Data time at which the model starts, s.
+    pub t0_s: f64,
+}
+
+impl Setup {
+    /// Plate mode: `params` as given, still air.
+    pub fn plate(params: &Params, init: Initial, t0_s: f64) -> Setup {
+        let mut p = params.clone();
+        p.flow = Flow::Still;
+        Setup { params: p, lumped: None, init, t0_s }
+    }
+
+    /// Lumped mode with natural frequency `omega_n` and drag factor `k`.
+    pub fn lumped(omega_n: f64, k: f64, init: Initial, t0_s: f64) -> Setup {
+        let mut s = Setup { params: Params::default(), lumped: Some((omega_n, k)), init, t0_s };
+        s.sync_lumped();
+        s
+    }
+
+    fn sync_lumped(&mut self) {
+        if let Some((w, k)) = self.lumped {
+            let p = &mut self.params;
+            p.length_m = 3.0 * p.gravity_m_s2 / (2.0 * w * w);
+            p.mass_kg = LUMPED_MASS_KG;
+            p.width_m = LUMPED_WIDTH_M;
+            p.density_kg_m3 = LUMPED_DENSITY;
+            p.interaction_c = 4.0 * LUMPED_MASS_KG * k / (3.0 * LUMPED_WIDTH_M * LUMPED_DENSITY * p.length_m * p.length_m) - 1.0;
+        }
+    }
+
+    /// The plate's own inertia J, kg·m² (virtual in lumped mode).
+    pub fn plate_inertia(&self) -> f64 {
+        self.params.plate_inertia_kgm2()
+    }
+
+    /// Gravity's small-angle stiffness m·g·L/2, N·m/rad.
+    pub fn gravity_stiffness(&self) -> f64 {
+        self.params.mass_kg * self.params.gravity_m_s2 * self.params.length_m / 2.0
+    }
+
+    /// Current value of an unknown.
+    pub fn get(&self, f: Free) -> f64 {
+        let e = &self.params.effects;
+        match f {
+            Free::Phi0 => self.init.phi_rad,
+            Free::Omega0 => self.init.omega_rad_s,
+            Free::InteractionC => self.params.interaction_c,
+            Free::NaturalFreq => self.lumped.map(|l| l.0).unwrap_or(f64::NAN),
+            Free::DragFactor => self.lumped.map(|l| l.1).unwrap_or(f64::NAN),
+            Free::Effect(name) => match name {
+                "viscous_damping" => e.viscous_damping_nms,
+                "coulomb_friction" => e.coulomb_friction_nm,
+                "hinge_stiffness" => e.hinge_stiffness_nm_per_rad,
+                "added_inertia" => e.added_inertia_kgm2,
+                "angle_offset" => e.angle_offset_rad,
+                "time_scale" => e.time_scale,
+                "pivot_offset" => e.pivot_offset_m,
+                "background_draft" => e.background_draft_m_s,
+                _ => f64::NAN,
+            },
+        }
+    }
+
+    /// Set an unknown (no range check: the fitter keeps it inside [`Setup::bounds`]).
+    pub fn set(&mut self, f: Free, v: f64) {
+        let e = &mut self.params.effects;
+        match f {
+            Free::Phi0 => self.init.phi_rad = v,
+            Free::Omega0 => self.init.omega_rad_s = v,
+            Free::InteractionC => self.params.interaction_c = v,
+            Free::NaturalFreq => {
+                if let Some(l) = &mut self.lumped {
+                    l.0 = v;
+                }
+                self.sync_lumped();
+            }
+            Free::DragFactor => {
+                if let Some(l) = &mut self.lumped {
+                    l.1 = v;
+                }
+                self.sync_lumped();
+            }
+            Free::Effect(name) => match name {
+                "viscous_damping" => e.viscous_damping_nms = v,
+                "coulomb_friction" => e.coulomb_friction_nm = v,
+                "hinge_stiffness" => e.hinge_stiffness_nm_per_rad = v,
+                "added_inertia" => e.added_inertia_kgm2 = v,
+                "angle_offset" => e.angle_offset_rad = v,
+                "time_scale" => e.time_scale = v,
+                "pivot_offset" => e.pivot_offset_m = v,
+                "background_draft" => e.background_draft_m_s = v,
+                _ => {}
+            },
+        }
+    }
+
+    /// A typical size of each unknown (for scaling) and its bounds, SI units.
+    pub fn scale_and_bounds(&self, f: Free) -> (f64, f64, f64) {
+        let j = self.plate_inertia();
+        let kg = self.gravity_stiffness();
+        let l = self.params.length_m;
+        match f {
+            Free::Phi0 => (0.1, -3.0, 3.0),
+            Free::Omega0 => (1.0, -50.0, 50.0),
+            Free::InteractionC => (0.1, -1.0, 50.0),
+            Free::NaturalFreq => (1.0, 0.05, 500.0),
+            Free::DragFactor => (0.1, 0.0, 1e3),
+            Free::Effect(name) => match name {
+                "viscous_damping" => (0.05 * j, 0.0, 50.0 * j),
+                "coulomb_friction" => (1e-3 * kg, 0.0, 0.5 * kg),
+                "hinge_stiffness" => (0.02 * kg, -0.5 * kg, 10.0 * kg),
+                "added_inertia" => (0.02 * j, -0.5 * j, 5.0 * j),
+                "angle_offset" => (0.01, -0.3, 0.3),
+                "time_scale" => (0.01, 0.8, 1.25),
+                "pivot_offset" => (0.01 * l, 0.0, 0.4 * l),
+                "background_draft" => (0.1, -20.0, 20.0),
+                _ => (1.0, f64::NEG_INFINITY, f64::INFINITY),
+            },
+        }
+    }
+
+    /// The model at the data times: φ as recorded, and the model's extrema.
+    pub fn predict(&self, t: &[f64]) -> Result<(Vec<f64>, Vec<Extremum>), FitError> {
+        let model = Model::new(self.params.clone()).map_err(|e| FitError(e.to_string()))?;
+        sample_at(&model, &self.init, self.t0_s, t, FIT_RTOL, 2_000_000).map_err(|e| FitError(e.to_string()))
+    }
+}
+
+/// A record prepared for fitting.
+#[derive(Clone, Debug, Serialize)]
+pub struct Prepared {
+    /// Times from the model's start on (release detected), s.
+    pub t_s: Vec<f64>,
+    /// Angles, rad.
+    pub phi_rad: Vec<f64>,
+    /// Estimated measurement noise, rad.
+    pub noise_rad: f64,
+    /// Where the model starts (data time), s.
+    pub t_start_s: f64,
+    /// True when a hold before release was detected.
+    pub released_from_hold: bool,
+    /// Remarks for the report.
+    pub notes: Vec<String>,
+}
+
+/// Detect the release (a record that starts with the pendulum held still), cut the record there
+/// or at `t_start_s` if given, and subsample long records to [`MAX_FIT_POINTS`].
+pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitError> {
+    let (t, phi) = (&m.t_s, &m.phi_rad);
+    let n = t.len().min(phi.len());
+    if n < 20 {
+        return Err(FitError(format!("the record has {n} samples; a fit needs at least 20")));
+    }
+    let sigma = noise_rad(&phi[..n]);
+    let mut notes = vec![];
+    let mut start = 0usize;
+    let mut released_from_hold = false;
+    if let Some(ts) = t_start_s {
+        if !ts.is_finite() || ts >= t[n - 1] {
+            return Err(FitError(format!("the start time {ts} s is not inside the record ({} s to {} s)", t[0], t[n - 1])));
+        }
+        start = t.partition_point(|&x| x < ts);
+        notes.push(format!("model starts at t = {:.4} s (set by hand)", t[start]));
+    } else {
+        // A hold: the first samples stay within a band; the release is the last sample before φ
+        // leaves it for good.
+        let band = (6.0 * sigma).max(0.2f64.to_radians());
+        let hold = phi[0];
+        let mut i = 0;
+        while i < n && (phi[i] - hold).abs() <= band {
+            i += 1;
+        }
+        let hold_duration = if i > 0 && i < n { t[i - 1] - t[0] } else { 0.0 };
+        if i >= 10 && hold_duration >= 0.2 && i < n {
+            start = i - 1;
+            released_from_hold = true;
+            notes.push(format!("held still until t = {:.3} s: the model starts at the release", t[start]));
+        }
+    }
+    let rest = n - start;
+    if rest < 20 {
+        return Err(FitError(format!("only {rest} samples after the start at t = {:.3} s; a fit needs at least 20", t[start])));
+    }
+    let stride = rest.div_ceil(MAX_FIT_POINTS);
+    let idx: Vec<usize> = (start..n).step_by(stride).collect();
+    if stride > 1 {
+        notes.push(format!("{rest} samples subsampled every {stride} for fitting ({} used)", idx.len()));
+    }
+    Ok(Prepared {
+        t_s: idx.iter().map(|&i| t[i]).collect(),
+        phi_rad: idx.iter().map(|&i| phi[i]).collect(),
+        noise_rad: sigma,
+        t_start_s: t[start],
+        released_from_hold,
+        notes,
+    })
+}
+
+/// Value and slope at the first sample from a least-squares quadratic over the first samples.
+pub fn initial_state(p: &Prepared) -> Initial {
+    let k = p.t_s.len().min(9);
+    let t0 = p.t_s[0];
+    let (mut s0, mut s1, mut s2, mut s3, mut s4, mut y0, mut y1, mut y2) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..k {
+        let x = p.t_s[i] - t0;
+        let y = p.phi_rad[i];
+        s0 += 1.0;
+        s1 += x;
+        s2 += x * x;
+        s3 += x * x * x;
+        s4 += x * x * x * x;
+        y0 += y;
+        y1 += x * y;
+        y2 += x * x * y;
+    }
+    let a = [s0, s1, s2, s1, s2, s3, s2, s3, s4];
+    match lm::cholesky_solve(&a, &[y0, y1, y2], 3) {
+        Some(_) if p.released_from_hold => Initial { phi_rad: p.phi_rad[0], omega_rad_s: 0.0 },
+        Some(c) => Initial { phi_rad: c[0], omega_rad_s: c[1] },
+        None => Initial { phi_rad: p.phi_rad[0], omega_rad_s: 0.0 },
+    }
+}
+
+/// Start values from the record's swings: (mean period s, drag factor k 1/rad from the 1/A law,
+/// the centre, the half-swings).
+pub fn swing_estimates(p: &Prepared) -> (f64, f64, f64, Vec<HalfSwing>) {
+    let centre = median(&p.phi_rad);
+    let band = (3.0 * p.noise_rad).max(1e-4);
+    let sw = half_swings(&p.t_s, &p.phi_rad, centre, band);
+    let period = mean_period_s(&sw);
+    // 1/A grows by (8/3)k per full cycle, (4/3)k per half-swing.
+    let pts: Vec<(f64, f64)> = sw.iter().enumerate().filter(|(_, s)| s.peak_rad.abs() > 3.0 * band).map(|(i, s)| (i as f64, 1.0 / s.peak_rad.abs())).collect();
+    let k = if pts.len() >= 3 {
+        let n = pts.len() as f64;
+        let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+        let sxx = pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+        let sxy = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>();
+        (0.75 * sxy / sxx).max(0.0)
+    } else {
+        0.0
+    };
+    (period, k, centre, sw)
+}
+
+/// A finished fit.
+#[derive(Clone, Debug, Serialize)]
+pub struct Fit {
+    /// The unknowns, in order.
+    pub free: Vec<Free>,
+    /// Their fitted values (SI).
+    pub values: Vec<f64>,
+    /// Their standard uncertainties (SI), from σ²(JᵀJ)⁻¹.
+    pub sigma: Vec<f64>,
+    /// The fitted setup.
+    pub setup: Setup,
+    /// The model at the data times, rad.
+    pub model_phi_rad: Vec<f64>,
+    /// Data − model, rad.
+    pub residual_rad: Vec<f64>,
+    /// RMS of the residual, rad.
+    pub rms_rad: f64,
+    /// Residual sum of squares, rad².
+    pub rss: f64,
+    /// Number of data points.
+    pub n: usize,
+    /// Model extrema (data clock).
+    #[serde(skip)]
+    pub extrema: Vec<Extremum>,
+    /// Simulations run.
+    pub evals: usize,
+    /// True when the optimiser converged.
+    pub converged: bool,
+}
+
+impl Fit {
+    /// Bayesian information criterion n·ln(RSS/n) + p·ln n (Gaussian errors of unknown variance).
+    pub fn bic(&self) -> f64 {
+        let n = self.n as f64;
+        n * (self.rss / n).max(1e-300).ln() + self.free.len() as f64 * n.ln()
+    }
+
+    /// Value and uncertainty of `f`, if it was fitted.
+    pub fn value(&self, f: Free) -> Option<(f64, f64)> {
+        self.free.iter().position(|&g| g == f).map(|i| (self.values[i], self.sigma[i]))
+    }
+}
+
+/// Fit the unknowns `free` of `setup` to the prepared record.
+pub fn fit(data: &Prepared, setup: &Setup, free: &[Free]) -> Result<Fit, FitError> {
+    let scales: Vec<(f64, f64, f64)> = free.iter().map(|&f| setup.scale_and_bounds(f)).collect();
+    let x0: Vec<f64> = free.iter().zip(&scales).map(|(&f, s)| setup.get(f) / s.0).collect();
+    let lo: Vec<f64> = scales.iter().map(|s| s.1 / s.0).collect();
+    let hi: Vec<f64> = scales.iter().map(|s| s.2 / s.0).collect();
+    let build = |x: &[f64]| {
+        let mut s = setup.clone();
+        for (k, &f) in free.iter().enumerate() {
+            s.set(f, x[k] * scales[k].0);
+        }
+        s
+    };
+    let mut f = |x: &[f64]| -> Option<Vec<f64>> {
+        let s = build(x);
+        let (m, _) = s.predict(&data.t_s).ok()?;
+        Some(data.phi_rad.iter().zip(&m).map(|(d, m)| d - m).collect())
+    };
+    let res = lm::minimize(&mut f, &x0, &lo, &hi, &lm::LmOptions::default()).map_err(|e| FitError(format!("fit failed: {e}")))?;
+    let best = build(&res.x);
+    let (model_phi, extrema) = best.predict(&data.t_s)?;
+    let n = data.t_s.len();
+    let p = free.len();
+    let rss = 2.0 * res.cost;
+    let s2 = rss / (n.saturating_sub(p)).max(1) as f64;
+    let sigma = match &res.jtj_inv {
+        Some(inv) => (0..p).map(|k| (s2 * inv[k * p + k]).max(0.0).sqrt() * scales[k].0).collect(),
+        None => vec![f64::INFINITY; p],
+    };
+    Ok(Fit {
+        free: free.to_vec(),
+        values: free.iter().map(|&f| best.get(f)).collect(),
+        sigma,
+        setup: best,
+        residual_rad: res.r.clone(),
+        rms_rad: (rss / n as f64).sqrt(),
+        rss,
+        model_phi_rad: model_phi,
+        n,
+        extrema,
+        evals: res.evals,
+        converged: res.converged,
+    })
+}
 
 /// How to compare.
 #[derive(Clone, Debug, Default, serde::Deserialize, Serialize)]
@@ -69,8 +485,66 @@ impl std::fmt::Display for FitError {
 
 impl std::error::Error for FitError {}
 
+/// Amplitude errors per half-swing, model − data, degrees (matched in order).
+pub fn amplitude_errors_deg(data: &Prepared, model_phi: &[f64]) -> Vec<f64> {
+    let centre = median(&data.phi_rad);
+    let band = (3.0 * data.noise_rad).max(1e-4);
+    let d = half_swings(&data.t_s, &data.phi_rad, centre, band);
+    let m = half_swings(&data.t_s, model_phi, centre, band);
+    d.iter().zip(&m).map(|(a, b)| (b.peak_rad.abs() - a.peak_rad.abs()).to_degrees()).collect()
+}
+
+fn curve(label: String, c: f64, data: &Prepared, f: &Fit, data_period: f64) -> Curve {
+    let centre = median(&data.phi_rad);
+    let band = (3.0 * data.noise_rad).max(1e-4);
+    let mp = mean_period_s(&half_swings(&data.t_s, &f.model_phi_rad, centre, band));
+    Curve {
+        label,
+        interaction_c: c,
+        t_s: data.t_s.clone(),
+        model_phi_rad: f.model_phi_rad.clone(),
+        residual_rad: f.residual_rad.clone(),
+        rms_deg: f.rms_rad.to_degrees(),
+        period_error_pct: (mp / data_period - 1.0) * 100.0,
+        amplitude_error_deg: amplitude_errors_deg(data, &f.model_phi_rad),
+    }
+}
+
 /// Compare the model (geometry and fluid from `params`; still air) with C = 0.25, C = 0.5 and a
-/// best-fit C against the measured φ(t).
-pub fn compare(_m: &Measurement, _params: &Params, _opts: &CompareOptions) -> Result<Comparison, FitError> {
-    Err(FitError("comparison is not available yet".into()))
+/// best-fit C against the measured φ(t). For each the state at the first sample is fitted.
+pub fn compare(m: &Measurement, params: &Params, opts: &CompareOptions) -> Result<Comparison, FitError> {
+    let data = prepare(m, opts.t_start_s)?;
+    let init = initial_state(&data);
+    let (period, _, _, _) = swing_estimates(&data);
+    if !period.is_finite() {
+        return Err(FitError("the record shows no complete swing: no period can be measured".into()));
+    }
+    let mut fits = vec![];
+    for c in [0.25, 0.5] {
+        let mut s = Setup::plate(params, init, data.t_start_s);
+        s.params.interaction_c = c;
+        fits.push(fit(&data, &s, &[Free::Phi0, Free::Omega0])?);
+    }
+    let start = if fits[0].rss <= fits[1].rss { &fits[0] } else { &fits[1] };
+    let free_c = fit(&data, &start.setup, &[Free::Phi0, Free::Omega0, Free::InteractionC])?;
+    let (best_c, best_c_sigma) = free_c.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN));
+    let mut notes = data.notes.clone();
+    if !free_c.converged {
+        notes.push("the best-fit C search stopped at its iteration limit".into());
+    }
+    let curves = vec![
+        curve("C = 0.25".into(), 0.25, &data, &fits[0], period),
+        curve("C = 0.5".into(), 0.5, &data, &fits[1], period),
+        curve(format!("best fit C = {best_c:.3}"), best_c, &data, &free_c, period),
+    ];
+    Ok(Comparison {
+        t_start_s: data.t_start_s,
+        phi0_rad: free_c.setup.init.phi_rad,
+        omega0_rad_s: free_c.setup.init.omega_rad_s,
+        best_c,
+        best_c_sigma,
+        data_period_s: period,
+        curves,
+        notes,
+    })
 }

@@ -1,0 +1,255 @@
+//! Levenberg–Marquardt least squares with box bounds and a forward-difference Jacobian.
+//!
+//! Written here rather than taken from the `levenberg-marquardt` crate: that crate brings nalgebra
+//! (compile time and wasm size against the page's 300 KB budget) for problems that here never
+//! have more than ten unknowns, and it cannot treat a failed simulation as a rejected step. The
+//! Jacobian is clean because every residual evaluation integrates at a tight tolerance
+//! (rtol 1e-10, so the solver's noise is ~1e-11 rad against a difference step of 1e-6 in scaled
+//! units), which is what the diagnosis needs for honest uncertainties.
+
+/// Settings of a fit.
+#[derive(Clone, Copy, Debug)]
+pub struct LmOptions {
+    /// Iteration limit.
+    pub max_iter: usize,
+    /// Stop when the relative decrease of the cost is below this.
+    pub ftol: f64,
+    /// Stop when the scaled step is below this.
+    pub xtol: f64,
+    /// Forward-difference step in scaled units.
+    pub fd_step: f64,
+}
+
+impl Default for LmOptions {
+    fn default() -> Self {
+        LmOptions { max_iter: 40, ftol: 1e-9, xtol: 1e-8, fd_step: 1e-6 }
+    }
+}
+
+/// The result of a fit.
+#[derive(Clone, Debug)]
+pub struct LmResult {
+    /// The solution (scaled units).
+    pub x: Vec<f64>,
+    /// Residuals at the solution.
+    pub r: Vec<f64>,
+    /// ½·Σr².
+    pub cost: f64,
+    /// (JᵀJ)⁻¹ at the solution (scaled units), row-major; `None` when singular.
+    pub jtj_inv: Option<Vec<f64>>,
+    /// Iterations taken.
+    pub iterations: usize,
+    /// Residual evaluations.
+    pub evals: usize,
+    /// True when a tolerance (not the iteration limit) ended the search.
+    pub converged: bool,
+}
+
+fn cost(r: &[f64]) -> f64 {
+    0.5 * r.iter().map(|x| x * x).sum::<f64>()
+}
+
+/// Cholesky solve of the symmetric positive-definite p×p system `a·x = b`; `None` if not SPD.
+pub fn cholesky_solve(a: &[f64], b: &[f64], p: usize) -> Option<Vec<f64>> {
+    let mut l = vec![0.0; p * p];
+    for i in 0..p {
+        for j in 0..=i {
+            let mut s = a[i * p + j];
+            for k in 0..j {
+                s -= l[i * p + k] * l[j * p + k];
+            }
+            if i == j {
+                if !(s > 0.0) || !s.is_finite() {
+                    return None;
+                }
+                l[i * p + i] = s.sqrt();
+            } else {
+                l[i * p + j] = s / l[j * p + j];
+            }
+        }
+    }
+    let mut y = b.to_vec();
+    for i in 0..p {
+        for k in 0..i {
+            y[i] -= l[i * p + k] * y[k];
+        }
+        y[i] /= l[i * p + i];
+    }
+    for i in (0..p).rev() {
+        for k in i + 1..p {
+            y[i] -= l[k * p + i] * y[k];
+        }
+        y[i] /= l[i * p + i];
+    }
+    Some(y)
+}
+
+/// Inverse of an SPD matrix through Cholesky, or `None`.
+pub fn spd_inverse(a: &[f64], p: usize) -> Option<Vec<f64>> {
+    let mut inv = vec![0.0; p * p];
+    for j in 0..p {
+        let mut e = vec![0.0; p];
+        e[j] = 1.0;
+        let col = cholesky_solve(a, &e, p)?;
+        for i in 0..p {
+            inv[i * p + j] = col[i];
+        }
+    }
+    Some(inv)
+}
+
+/// Minimise ½‖f(x)‖² within [lo, hi] from `x0`. `f` returns `None` where the model cannot be
+/// evaluated (a failed simulation): such a trial step is rejected like an uphill one.
+pub fn minimize(f: &mut dyn FnMut(&[f64]) -> Option<Vec<f64>>, x0: &[f64], lo: &[f64], hi: &[f64], opts: &LmOptions) -> Result<LmResult, String> {
+    let p = x0.len();
+    let clamp = |x: &mut [f64]| {
+        for i in 0..x.len() {
+            x[i] = x[i].clamp(lo[i], hi[i]);
+        }
+    };
+    let mut x = x0.to_vec();
+    clamp(&mut x);
+    let mut evals = 1;
+    let mut r = f(&x).ok_or("the model cannot be evaluated at the start values")?;
+    let n = r.len();
+    if n < p {
+        return Err(format!("{n} data points cannot determine {p} unknowns"));
+    }
+    let mut c = cost(&r);
+    let mut lambda = 1e-3;
+    let mut converged = false;
+    let mut iterations = 0;
+    let mut jac = vec![0.0; n * p];
+    let mut fresh_jac = false;
+    while iterations < opts.max_iter {
+        iterations += 1;
+        // Jacobian of the residuals by forward differences (backward at an upper bound).
+        for k in 0..p {
+            let mut xk = x.clone();
+            let h = if x[k] + opts.fd_step <= hi[k] { opts.fd_step } else { -opts.fd_step };
+            xk[k] += h;
+            evals += 1;
+            let rk = f(&xk).ok_or_else(|| format!("the model cannot be evaluated near the current values (unknown {k})"))?;
+            for i in 0..n {
+                jac[i * p + k] = (rk[i] - r[i]) / h;
+            }
+        }
+        fresh_jac = true;
+        let mut jtj = vec![0.0; p * p];
+        let mut g = vec![0.0; p];
+        for i in 0..n {
+            let row = &jac[i * p..(i + 1) * p];
+            for a in 0..p {
+                g[a] += row[a] * r[i];
+                for b in 0..=a {
+                    jtj[a * p + b] += row[a] * row[b];
+                }
+            }
+        }
+        for a in 0..p {
+            for b in 0..a {
+                jtj[b * p + a] = jtj[a * p + b];
+            }
+        }
+        // Inner loop: raise λ until a step lowers the cost.
+        let mut improved = false;
+        for _ in 0..12 {
+            let mut a = jtj.clone();
+            for d in 0..p {
+                a[d * p + d] += lambda * jtj[d * p + d].max(1e-12);
+            }
+            let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
+            let Some(step) = cholesky_solve(&a, &neg_g, p) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let mut xn: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
+            clamp(&mut xn);
+            let step_norm = xn.iter().zip(&x).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+            evals += 1;
+            if let Some(rn) = f(&xn) {
+                let cn = cost(&rn);
+                if cn < c {
+                    let rel = (c - cn) / c.max(1e-300);
+                    x = xn;
+                    r = rn;
+                    c = cn;
+                    lambda = (lambda / 3.0).max(1e-12);
+                    improved = true;
+                    fresh_jac = false;
+                    if rel < opts.ftol || step_norm < opts.xtol * (1.0 + x.iter().map(|v| v * v).sum::<f64>().sqrt()) {
+                        converged = true;
+                    }
+                    break;
+                }
+            }
+            if step_norm < opts.xtol {
+                // The step is negligible and still does not help: at a minimum.
+                converged = true;
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if converged || !improved {
+            converged = true;
+            break;
+        }
+    }
+    // Covariance at the solution: recompute the Jacobian if the last accepted step moved x.
+    if !fresh_jac {
+        for k in 0..p {
+            let mut xk = x.clone();
+            let h = if x[k] + opts.fd_step <= hi[k] { opts.fd_step } else { -opts.fd_step };
+            xk[k] += h;
+            evals += 1;
+            if let Some(rk) = f(&xk) {
+                for i in 0..n {
+                    jac[i * p + k] = (rk[i] - r[i]) / h;
+                }
+            }
+        }
+    }
+    let mut jtj = vec![0.0; p * p];
+    for i in 0..n {
+        let row = &jac[i * p..(i + 1) * p];
+        for a in 0..p {
+            for b in 0..p {
+                jtj[a * p + b] += row[a] * row[b];
+            }
+        }
+    }
+    Ok(LmResult { x, r, cost: c, jtj_inv: spd_inverse(&jtj, p), iterations, evals, converged })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fits_an_exponential_with_known_answer_and_uncertainty_scale() {
+        // y = 2·e^(−0.7 t) exactly: the fit must return the truth.
+        let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
+        let y: Vec<f64> = t.iter().map(|t| 2.0 * (-0.7 * t).exp()).collect();
+        let mut f = |x: &[f64]| Some(t.iter().zip(&y).map(|(t, y)| y - x[0] * (-x[1] * t).exp()).collect());
+        let r = minimize(&mut f, &[1.0, 0.2], &[0.0, 0.0], &[10.0, 10.0], &LmOptions::default()).unwrap();
+        assert!((r.x[0] - 2.0).abs() < 1e-6 && (r.x[1] - 0.7).abs() < 1e-6, "{:?}", r.x);
+        assert!(r.converged && r.jtj_inv.is_some());
+    }
+
+    #[test]
+    fn respects_bounds_and_failed_evaluations() {
+        // Minimum at x = −1 but the bound is 0; evaluations fail for x > 5.
+        let mut f = |x: &[f64]| if x[0] > 5.0 { None } else { Some(vec![x[0] + 1.0, 0.5 * (x[0] + 1.0)]) };
+        let r = minimize(&mut f, &[3.0], &[0.0], &[10.0], &LmOptions::default()).unwrap();
+        assert!(r.x[0].abs() < 1e-9, "{:?}", r.x);
+        assert!(minimize(&mut f, &[7.0], &[6.0], &[10.0], &LmOptions::default()).is_err());
+    }
+
+    #[test]
+    fn cholesky_solves_and_rejects_indefinite() {
+        let a = [4.0, 2.0, 2.0, 3.0];
+        let x = cholesky_solve(&a, &[2.0, 1.0], 2).unwrap();
+        assert!((4.0 * x[0] + 2.0 * x[1] - 2.0).abs() < 1e-14 && (2.0 * x[0] + 3.0 * x[1] - 1.0).abs() < 1e-14);
+        assert!(cholesky_solve(&[1.0, 2.0, 2.0, 1.0], &[1.0, 1.0], 2).is_none());
+    }
+}

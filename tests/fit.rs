@@ -1,0 +1,97 @@
+//! Fitting on records with a known truth.
+
+use pendulum::data::{ImportReport, Measurement};
+use pendulum::fit::{CompareOptions, Free, Setup, compare, fit, prepare};
+use pendulum::model::{Initial, Params};
+use pendulum::sim::{SimOptions, simulate};
+
+/// A synthetic record: the model with `params`, sampled at `rate_hz`, starting `skip_s` after the
+/// release, with deterministic pseudo-random noise of standard deviation `noise_deg`.
+fn record(params: &Params, rate_hz: f64, t_end: f64, skip_s: f64, noise_deg: f64) -> Measurement {
+    let tr = simulate(params, &Initial::default(), &SimOptions { t_end_s: t_end, dt_out_s: 1.0 / rate_hz, rtol: 1e-11, ..SimOptions::default() }).unwrap();
+    let mut s = 0x9e3779b97f4a7c15u64;
+    let mut gauss = || {
+        // Sum of 12 uniforms − 6: close enough to a unit normal for a test.
+        let mut acc = 0.0;
+        for _ in 0..12 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            acc += (s >> 11) as f64 / (1u64 << 53) as f64;
+        }
+        acc - 6.0
+    };
+    let (mut t, mut phi) = (vec![], vec![]);
+    for i in 0..tr.len() {
+        if tr.t_s[i] >= skip_s {
+            t.push(tr.t_s[i]);
+            phi.push(tr.phi_rad[i] + noise_deg.to_radians() * gauss());
+        }
+    }
+    Measurement { t_s: t, phi_rad: phi, report: ImportReport::default() }
+}
+
+#[test]
+fn compare_recovers_the_interaction_coefficient_of_a_synthetic_record() {
+    let truth = Params { interaction_c: 0.4, ..Params::default() };
+    let m = record(&truth, 60.0, 10.8, 0.13, 0.2);
+    let t0 = std::time::Instant::now();
+    let cmp = compare(&m, &Params::default(), &CompareOptions::default()).unwrap();
+    let elapsed = t0.elapsed();
+    eprintln!("curves rms: {:?}", cmp.curves.iter().map(|c| c.rms_deg).collect::<Vec<_>>());
+    assert!((cmp.best_c - 0.4).abs() < 3.0 * cmp.best_c_sigma.max(0.005), "C = {} ± {}", cmp.best_c, cmp.best_c_sigma);
+    assert!(cmp.best_c_sigma > 0.0 && cmp.best_c_sigma < 0.05);
+    assert_eq!(cmp.curves.len(), 3);
+    // The best fit is at the noise level (0.2°); the paper's values are worse.
+    let best = &cmp.curves[2];
+    assert!((best.rms_deg - 0.2).abs() < 0.03, "rms {}", best.rms_deg);
+    assert!(cmp.curves[0].rms_deg > best.rms_deg && cmp.curves[1].rms_deg > best.rms_deg);
+    assert!(best.period_error_pct.abs() < 0.2, "{}", best.period_error_pct);
+    assert!(best.amplitude_error_deg.len() >= 15);
+    // The period shrinks from 1.0774 s towards the small-angle 1.0596 s as the amplitude decays.
+    assert!(cmp.data_period_s > 1.0596 && cmp.data_period_s < 1.0774, "{}", cmp.data_period_s);
+    eprintln!("compare took {elapsed:?}");
+}
+
+#[test]
+fn release_from_a_hold_is_detected() {
+    // Prepend 1 s of holding still at the release angle.
+    let truth = Params { interaction_c: 0.5, ..Params::default() };
+    let m = record(&truth, 100.0, 6.0, 0.0, 0.05);
+    let mut t: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
+    let mut phi = vec![m.phi_rad[0]; 100];
+    t.extend(m.t_s.iter().map(|x| x + 1.0));
+    phi.extend(&m.phi_rad);
+    let held = Measurement { t_s: t, phi_rad: phi, report: ImportReport::default() };
+    let p = prepare(&held, None).unwrap();
+    assert!(p.released_from_hold);
+    assert!((p.t_start_s - 1.0).abs() < 0.03, "{}", p.t_start_s);
+    let cmp = compare(&held, &Params::default(), &CompareOptions::default()).unwrap();
+    assert!((cmp.best_c - 0.5).abs() < 0.02, "{}", cmp.best_c);
+}
+
+#[test]
+fn lumped_mode_fits_natural_frequency_and_drag() {
+    let truth = Params { interaction_c: 0.5, ..Params::default() };
+    let m = record(&truth, 50.0, 8.0, 0.0, 0.1);
+    let p = prepare(&m, None).unwrap();
+    let init = pendulum::fit::initial_state(&p);
+    let (period, k, _, _) = pendulum::fit::swing_estimates(&p);
+    let s = Setup::lumped(std::f64::consts::TAU / period, k, init, p.t_start_s);
+    let f = fit(&p, &s, &[Free::Phi0, Free::Omega0, Free::NaturalFreq, Free::DragFactor]).unwrap();
+    let wn_true = (3.0 * truth.gravity_m_s2 / (2.0 * truth.length_m)).sqrt();
+    let k_true = (1.0 + truth.interaction_c) * truth.width_m * truth.density_kg_m3 * 3.0 * truth.length_m.powi(2) / (4.0 * truth.mass_kg);
+    let (wn, _) = f.value(Free::NaturalFreq).unwrap();
+    let (kf, ks) = f.value(Free::DragFactor).unwrap();
+    assert!((wn / wn_true - 1.0).abs() < 1e-3, "{wn} vs {wn_true}");
+    assert!((kf - k_true).abs() < 3.0 * ks + 0.01 * k_true, "{kf} ± {ks} vs {k_true}");
+}
+
+#[test]
+fn too_short_records_are_errors_not_panics() {
+    let m = Measurement { t_s: vec![0.0, 0.1, 0.2], phi_rad: vec![0.1, 0.0, -0.1], report: ImportReport::default() };
+    let e = compare(&m, &Params::default(), &CompareOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("at least 20"), "{e}");
+    let flat = Measurement { t_s: (0..100).map(|i| i as f64 * 0.01).collect(), phi_rad: vec![0.0; 100], report: ImportReport::default() };
+    assert!(compare(&flat, &Params::default(), &CompareOptions::default()).is_err());
+}
