@@ -1,46 +1,120 @@
 // Writes ONE self-contained HTML file that works from file:// (no server):
 //   node scripts/make-single-html.mjs [index.html] [dist/pendulum.html]
-// - <link rel="stylesheet" href="local.css"> becomes <style>…</style>;
-// - <script type="module" src="local.js"> becomes an inline module; its imports of local .js files
-//   (the wasm-bindgen glue in www/pkg/) become data: URLs (one level deep: those files must not
-//   import further local files);
-// - every www/pkg/*_bg.wasm is embedded as base64 in <script type="application/wasm;base64"
-//   id="pendulum-wasm">, which the page passes to init({ module_or_path: bytes }).
+//
+// file:// pages cannot load ES modules or fetch the wasm, so everything is embedded:
+// - <link rel="stylesheet" href="local.css"> becomes an inline <style>;
+// - the module graph of <script type="module" src="www/main.js"> (imports of local .js files,
+//   followed recursively) is embedded as inert base64 blocks
+//   <script type="text/x-pendulum-module" data-path="…">, each import specifier replaced by a
+//   placeholder; a small inline bootstrap module turns them into blob: URLs (dependencies first),
+//   fills in the placeholders and imports www/main.js;
+// - www/worker.js becomes a classic worker script (see below) in the same kind of block;
+// - www/pkg/*_bg.wasm is embedded as base64 in <script type="application/wasm;base64"
+//   id="pendulum-wasm">; the page compiles it and passes the module to the worker;
+// - the Content-Security-Policy is rewritten for this file: the bootstrap script and the style are
+//   allowed by their SHA-256 hashes, modules and the worker only from blob: URLs the page made
+//   itself, nothing from the network (default-src 'none').
+import { createHash } from 'node:crypto';
 import { readFileSync, writeFileSync, mkdirSync, existsSync } from 'node:fs';
-import { dirname, resolve, join } from 'node:path';
+import { dirname, resolve, join, relative } from 'node:path';
 
 const [input = 'index.html', output = 'dist/pendulum.html'] = process.argv.slice(2);
 const root = dirname(resolve(input));
 let html = readFileSync(input, 'utf8');
 const isLocal = (url) => !/^[a-z][a-z0-9+.-]*:|^\/\//i.test(url);
-const safe = (code) => code.replace(/<\/(script|style)/gi, '<\\/$1');
+const sha256 = (text) => `'sha256-${createHash('sha256').update(text, 'utf8').digest('base64')}'`;
+const b64 = (buf) => Buffer.from(buf).toString('base64');
+const rel = (file) => relative(root, file).split('\\').join('/');
 
+// ---- styles ------------------------------------------------------------------------------------
+const styleHashes = [];
 html = html.replace(/<link\b[^>]*\brel=["']?stylesheet["']?[^>]*>/gi, (tag) => {
   const href = /\bhref=["']([^"']+)["']/i.exec(tag)?.[1];
-  if (!href || !isLocal(href)) return tag;
-  return `<style>\n${safe(readFileSync(join(root, href), 'utf8'))}</style>`;
+  if (!href || !isLocal(href)) throw new Error(`${tag}: only local stylesheets can be inlined`);
+  const css = `\n${readFileSync(join(root, href), 'utf8').replace(/<\/style/gi, '<\\/style')}`;
+  styleHashes.push(sha256(css));
+  return `<style>${css}</style>`;
 });
 
-let wasmFiles = [];
-html = html.replace(/<script\b([^>]*)\bsrc=["']([^"']+)["']([^>]*)><\/script>/gi, (tag, pre, src, post) => {
-  if (!isLocal(src)) return tag;
-  const file = join(root, src);
-  let code = readFileSync(file, 'utf8');
-  code = code.replace(/(\bfrom\s*|\bimport\s*\(?\s*)(["'])(\.\.?\/[^"']+\.js)\2/g, (m, kw, q, spec) => {
-    const dep = join(dirname(file), spec);
-    const depCode = readFileSync(dep, 'utf8');
-    if (/\bfrom\s*["']\.\.?\//.test(depCode)) throw new Error(`${dep}: nested local imports are not supported`);
-    const wasm = dep.replace(/\.js$/, '_bg.wasm');
-    if (existsSync(wasm)) wasmFiles.push(wasm);
-    return `${kw}${q}data:text/javascript;base64,${Buffer.from(depCode).toString('base64')}${q}`;
+// ---- module graph ------------------------------------------------------------------------------
+const IMPORT = /(\bfrom\s*|\bimport\s*\(?\s*)(["'])(\.\.?\/[^"']+\.js)\2/g;
+const modules = new Map(); // path -> rewritten code, in dependency order (leaves first)
+function addModule(file) {
+  const path = rel(file);
+  if (modules.has(path)) return path;
+  modules.set(path, null); // mark (cycles would stop here)
+  const code = readFileSync(file, 'utf8').replace(IMPORT, (m, kw, q, spec) => {
+    const dep = addModule(join(dirname(file), spec));
+    return `${kw}${q}%%MOD:${dep}%%${q}`;
   });
-  return `<script${pre}${post}>\n${safe(code)}</script>`;
+  modules.delete(path);
+  modules.set(path, code);
+  return path;
+}
+let entry = null;
+html = html.replace(/<script\b[^>]*\btype=["']module["'][^>]*\bsrc=["']([^"']+)["'][^>]*><\/script>/gi, (tag, src) => {
+  if (!isLocal(src)) throw new Error(`${tag}: only local scripts can be inlined`);
+  entry = addModule(join(root, src));
+  return '%%BOOTSTRAP%%';
 });
+if (!entry) throw new Error('no <script type="module" src="…"> found');
 
+// The worker: Chromium refuses *module* workers from blob: URLs on file:// pages (opaque origin),
+// but runs classic ones, so the worker is rebuilt as one classic script: the wasm-bindgen glue
+// with its `export`s and `import.meta` removed, then worker.js with its one import replaced.
+const GLUE = 'www/pkg/pendulum_web.js';
+const workerFile = join(root, 'www', 'worker.js');
+let classicWorker = null;
+if (existsSync(workerFile)) {
+  const glue = readFileSync(join(root, GLUE), 'utf8')
+    .replace(/^export\s+(?=(async\s+)?function\b|class\b|const\b|let\b)/gm, '')
+    .replace(/^export\s*\{[^}]*\};?[ \t]*$/m, '')
+    .replace(/import\.meta\.url/g, 'self.location.href');
+  if (/^\s*export\b|^\s*import\s+[\w{*'"]/m.test(glue)) throw new Error(`${GLUE}: an import/export is left after rewriting it as a classic script`);
+  let body = readFileSync(workerFile, 'utf8');
+  const imp = /^import\s+init\s*,\s*\{[^}]*\}\s*from\s*['"]\.\/pkg\/pendulum_web\.js['"];?[ \t]*$/m;
+  if (!imp.test(body)) throw new Error('www/worker.js: expected `import init, { … } from \'./pkg/pendulum_web.js\'`');
+  body = body.replace(imp, 'const init = __wbg_init;');
+  if (/^\s*export\b|^\s*import\s+[\w{*'"]/m.test(body)) throw new Error('www/worker.js: only the one import of the glue is supported here');
+  classicWorker = `${glue}\n${body}`;
+}
+
+const wasmFiles = [...modules.keys()].map((p) => join(root, p.replace(/\.js$/, '_bg.wasm'))).filter(existsSync);
 if (wasmFiles.length !== 1) throw new Error(`expected one wasm-bindgen module, found ${wasmFiles.length}`);
-const b64 = readFileSync(wasmFiles[0]).toString('base64');
-html = html.replace(/<\/head>/i, `<script type="application/wasm;base64" id="pendulum-wasm">${b64}</script>\n</head>`);
+
+const all = [...modules];
+if (classicWorker) all.push(['www/worker.classic.js', classicWorker]);
+const blocks = all.map(([path, code]) => `<script type="text/x-pendulum-module" data-path="${path}">${b64(code)}</script>`).join('\n');
+const bootstrap = `
+const bytes = (s) => Uint8Array.from(atob(s.trim()), (c) => c.charCodeAt(0));
+const urls = {};
+for (const el of document.querySelectorAll('script[type="text/x-pendulum-module"]')) {
+  const code = new TextDecoder().decode(bytes(el.textContent)).replace(/%%MOD:([^%]+)%%/g, (m, p) => urls[p]);
+  urls[el.dataset.path] = URL.createObjectURL(new Blob([code], { type: 'text/javascript' }));
+}
+const worker = urls['www/worker.classic.js'] && { url: urls['www/worker.classic.js'], type: 'classic' };
+globalThis.PENDULUM_BUNDLE = { urls, worker, wasmBytes: () => bytes(document.getElementById('pendulum-wasm').textContent) };
+await import(urls[${JSON.stringify(entry)}]);
+`;
+const wasmBlock = `<script type="application/wasm;base64" id="pendulum-wasm">${b64(readFileSync(wasmFiles[0]))}</script>`;
+html = html.replace('%%BOOTSTRAP%%', () => `${blocks}\n${wasmBlock}\n<script type="module">${bootstrap}</script>`);
+
+// ---- Content-Security-Policy for the single file -----------------------------------------------
+const csp = [
+  "default-src 'none'",
+  `script-src ${sha256(bootstrap)} blob: 'wasm-unsafe-eval'`,
+  `style-src ${styleHashes.join(' ')}`,
+  'img-src data: blob:',
+  'worker-src blob:',
+  "connect-src 'none'",
+  "object-src 'none'",
+  "base-uri 'none'",
+  "form-action 'none'",
+].join('; ');
+const before = html;
+html = html.replace(/<meta http-equiv="Content-Security-Policy" content="[^"]*">/i, () => `<meta http-equiv="Content-Security-Policy" content="${csp}">`);
+if (html === before) throw new Error('index.html has no Content-Security-Policy meta tag to rewrite');
 
 mkdirSync(dirname(resolve(output)), { recursive: true });
 writeFileSync(output, html);
-console.log(`[single-html] ${output}: ${(Buffer.byteLength(html) / 1024).toFixed(1)} KiB (wasm ${wasmFiles[0]})`);
+console.log(`[single-html] ${output}: ${(Buffer.byteLength(html) / 1024).toFixed(1)} KiB (${modules.size} modules, wasm ${rel(wasmFiles[0])})`);

@@ -1,19 +1,405 @@
-// Smoke page entry point (placeholder for the real page).
-// Served: loads ./pkg/pendulum_web_bg.wasm next to the wasm-bindgen glue.
-// Single file (dist/pendulum.html, scripts/make-single-html.mjs): the wasm is embedded as base64 in
-// <script type="application/wasm;base64" id="pendulum-wasm">, since file:// cannot fetch it.
-import init, { version } from './pkg/pendulum_web.js';
+// The page: wires the form, the animation, the charts, the import/compare panel and the sweep to
+// the wasm Session (bindings/src/lib.rs). All model work is in Rust; this file only moves values.
+//
+// Served (scripts/serve.sh): this module loads ./pkg/pendulum_web_bg.wasm next to the glue.
+// Single file (dist/pendulum.html, scripts/make-single-html.mjs): the modules come as blob: URLs
+// and the wasm as base64 from globalThis.PENDULUM_BUNDLE.
+import init, { Session, version } from './pkg/pendulum_web.js';
+import { PlateView } from './anim.js';
+import { Plots, download } from './plots.js';
+import { buildFields, formToQuery, queryToForm, inputFor } from './state.js';
+import { Work } from './work.js';
 
-function embeddedWasm() {
-  const el = document.getElementById('pendulum-wasm');
-  if (!el) return undefined;
-  const bin = atob(el.textContent.trim());
-  const bytes = new Uint8Array(bin.length);
-  for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
-  return bytes;
+const t0 = performance.now();
+const $ = (id) => document.getElementById(id);
+const bundle = globalThis.PENDULUM_BUNDLE;
+let wasmModule = null;
+if (bundle) {
+  wasmModule = await WebAssembly.compile(bundle.wasmBytes());
+  await init({ module_or_path: wasmModule });
+} else {
+  await init();
 }
 
-const bytes = embeddedWasm();
-await init(bytes ? { module_or_path: bytes } : undefined);
-document.getElementById('version').textContent = version();
+const session = new Session();
+const form = $('settings');
+const statusEl = $('status');
+
+/** Status line: plain text only (messages may quote file contents). */
+function status(text, kind = 'info') {
+  statusEl.textContent = text;
+  statusEl.dataset.kind = kind;
+}
+const errorText = (e) => String(e?.message ?? e);
+
+// ---- settings: URL fragment -> session -> form ---------------------------------------------
+buildFields(form);
+{
+  const r = session.load_url(location.hash.slice(1));
+  queryToForm(form, r.query);
+  if (r.errors.length) {
+    status(`Link: ${r.errors.map((e) => `parameter '${e.key}' not used (${e.message})`).join('; ')}. Defaults were used for ${r.errors.length === 1 ? 'it' : 'them'}.`, 'error');
+  }
+}
+
+// ---- animation --------------------------------------------------------------------------------
+const view = new PlateView($('anim'));
+const plots = new Plots(session, document.querySelectorAll('figure.plot'), (m) => status(m, 'error'));
+const timeInput = $('time');
+const anim = { t: 0, tEnd: 1, playing: true, speed: 1, last: null, phiDeg: null, omega: null, dt: 0.01 };
+// Frame statistics for tests/e2e/perf.mjs: interval between frames and work per frame, ms.
+const frames = { interval: [], work: [] };
+globalThis.__pendulumFrames = frames;
+
+function showRun(summary) {
+  const s = (k) => session.series(k);
+  const t = s('t');
+  view.setRun({ t, phi: s('phi'), v0: s('v0'), length_m: summary.length_m, spring: summary.spring_nm_per_rad, damper: summary.damper_nms_per_rad, vmax: summary.max_abs_v0_m_s });
+  anim.phiDeg = s('phi_deg');
+  anim.omega = s('omega');
+  anim.tEnd = t[t.length - 1];
+  anim.dt = t.length > 1 ? t[1] - t[0] : 0.01;
+  anim.t = Math.min(anim.t, anim.tEnd);
+  timeInput.max = String(anim.tEnd);
+  timeInput.step = String(anim.dt);
+}
+
+function frame(now) {
+  const w0 = performance.now();
+  if (anim.last !== null) frames.interval.push(now - anim.last);
+  const dtReal = anim.last === null ? 0 : Math.min(0.1, (now - anim.last) / 1000);
+  anim.last = now;
+  if (anim.playing && anim.phiDeg) {
+    anim.t += dtReal * anim.speed;
+    if (anim.t > anim.tEnd) anim.t = 0;
+  }
+  paint();
+  frames.work.push(performance.now() - w0);
+  if (frames.work.length > 4000) { frames.work.splice(0, 2000); frames.interval.splice(0, 2000); }
+  requestAnimationFrame(frame);
+}
+
+function paint() {
+  if (view.resize()) {/* size changed: drawn below anyway */}
+  view.draw(anim.t);
+  if (anim.phiDeg) plots.cursor(anim.t, view.at(anim.phiDeg, anim.t), view.at(anim.omega, anim.t));
+  timeInput.value = String(anim.t);
+  $('time-out').value = `${anim.t.toFixed(2)} s`;
+}
+
+function setPlaying(on) {
+  anim.playing = on;
+  $('play').textContent = on ? 'Pause' : 'Play';
+  $('play').setAttribute('aria-pressed', String(on));
+}
+$('play').addEventListener('click', () => setPlaying(!anim.playing));
+const step = (k) => { setPlaying(false); anim.t = Math.min(anim.tEnd, Math.max(0, anim.t + k / 30)); paint(); };
+$('step').addEventListener('click', () => step(1));
+$('step-back').addEventListener('click', () => step(-1));
+$('speed').addEventListener('change', (e) => { anim.speed = Number(e.target.value); });
+timeInput.addEventListener('input', () => { anim.t = Number(timeInput.value); paint(); });
+$('anim').tabIndex = 0;
+$('anim').addEventListener('keydown', (e) => {
+  if (e.key === ' ') { e.preventDefault(); setPlaying(!anim.playing); }
+  if (e.key === 'ArrowRight') { e.preventDefault(); step(1); }
+  if (e.key === 'ArrowLeft') { e.preventDefault(); step(-1); }
+});
+
+// ---- simulate on change -----------------------------------------------------------------------
+let lastQuery = '';
+function markInvalid(key) {
+  for (const el of form.querySelectorAll('[aria-invalid="true"]')) el.removeAttribute('aria-invalid');
+  const el = key && inputFor(form, key);
+  if (el) el.setAttribute('aria-invalid', 'true');
+}
+
+/** Validates the form in Rust and simulates; on an error the previous run stays on screen. */
+function simulateNow({ force = false } = {}) {
+  const q = formToQuery(form);
+  if (q === lastQuery && !force) return;
+  let canonical;
+  try {
+    canonical = session.configure(q);
+  } catch (e) {
+    markInvalid(e.key);
+    status(`Not simulated: ${errorText(e)}. The previous run stays on screen.`, 'error');
+    return;
+  }
+  markInvalid(null);
+  lastQuery = q;
+  const s0 = performance.now();
+  let summary;
+  try {
+    summary = session.simulate();
+  } catch (e) {
+    markInvalid(e.key);
+    status(`Simulation failed: ${errorText(e)}. The previous run stays on screen.`, 'error');
+    return;
+  }
+  const simMs = performance.now() - s0;
+  showRun(summary);
+  const drawMs = plots.redraw(['phi', 'omega', 'power', 'phase']);
+  history.replaceState(null, '', `#${canonical}`);
+  $('sim-summary').textContent = describe(summary);
+  status(`Simulated ${summary.samples.toLocaleString('en')} samples in ${simMs.toFixed(0)} ms; plots drawn in ${drawMs.toFixed(0)} ms.`);
+  if (measured) scheduleCompare();
+}
+
+function describe(s) {
+  const parts = [];
+  if (s.first_period_s != null) parts.push(`first period ${s.first_period_s.toFixed(4)} s`);
+  if (s.ref_c != null && s.ref_first_period_s != null) parts.push(`(C = ${s.ref_c}: ${s.ref_first_period_s.toFixed(4)} s)`);
+  if (s.last_amplitude_deg != null) parts.push(`last amplitude ${s.last_amplitude_deg.toFixed(2)}°`);
+  if (s.damper_nms_per_rad > 0) parts.push(`harvested ${s.energy_j.toPrecision(3)} J, mean power ${(s.mean_power_w ?? 0).toPrecision(3)} W`);
+  parts.push(`${s.steps} integrator steps; energy balance error ${s.energy_balance_error_j.toExponential(1)} J`);
+  return parts.join(', ') + '.';
+}
+
+let debounce;
+form.addEventListener('input', (e) => {
+  if (e.target.tagName === 'SELECT') return;
+  clearTimeout(debounce);
+  debounce = setTimeout(simulateNow, 300);
+});
+form.addEventListener('change', (e) => {
+  if (e.target.tagName !== 'SELECT') return;
+  buildFields(form);
+  simulateNow();
+});
+form.addEventListener('submit', (e) => e.preventDefault());
+
+function applyQuery(q, what) {
+  try {
+    queryToForm(form, session.configure(q));
+  } catch (e) {
+    status(`${what}: ${errorText(e)}`, 'error');
+    return;
+  }
+  anim.t = 0;
+  simulateNow({ force: true });
+}
+$('preset').addEventListener('change', (e) => applyQuery(e.target.value, 'Preset'));
+$('reset').addEventListener('click', () => { $('preset').value = ''; applyQuery('', 'Reset'); });
+$('copy-link').addEventListener('click', async () => {
+  try {
+    await navigator.clipboard.writeText(location.href);
+    status('Link with the model settings copied (the measurement is not part of it).');
+  } catch {
+    status(`Link: ${location.href}`);
+  }
+});
+$('export-csv').addEventListener('click', () => {
+  try {
+    download(new Blob([session.csv()], { type: 'text/csv' }), 'pendulum-simulation.csv');
+  } catch (e) {
+    status(`Export: ${errorText(e)}`, 'error');
+  }
+});
+
+// ---- heavy work -------------------------------------------------------------------------------
+// Served: a module worker. Single file: a classic worker from a blob: URL (see make-single-html).
+const workerSpec = bundle?.worker ?? { url: new URL('./worker.js', import.meta.url), type: 'module' };
+const work = new Work(workerSpec, wasmModule);
+const workReady = work.start().then((mode) => {
+  document.documentElement.dataset.worker = mode;
+  if (work.note) $('worker-note').textContent = work.note;
+});
+
+// ---- measurement import and comparison -------------------------------------------------------
+let measured = null; // { bytes, name, choice }
+let comparisonJson = null;
+
+async function readFile(file) {
+  const bytes = new Uint8Array(await file.arrayBuffer());
+  importBytes(bytes, file.name, {});
+}
+
+function importBytes(bytes, name, choice) {
+  let report;
+  try {
+    report = session.import_file(bytes, choice);
+  } catch (e) {
+    const kept = measured ? ` The previous data (${measured.name}) stay.` : '';
+    status(`Could not import ${name}: ${errorText(e)}.${kept}`, 'error');
+    if (e.kind === 'pivot_needed') {
+      $('pivot-choices').hidden = false;
+      pendingPivot = { bytes, name, choice };
+      $('pivot-x').focus();
+    }
+    return false;
+  }
+  measured = { bytes, name, choice };
+  $('pivot-choices').hidden = !report.pivot;
+  const notes = report.notes.length ? ` Notes: ${report.notes.join(' ')}` : '';
+  $('import-summary').textContent = `${name}: ${report.summary} (${report.dialect}).${notes}`;
+  fillColumns(report);
+  status(`Imported ${name}: ${report.rows.toLocaleString('en')} rows.`);
+  document.documentElement.dataset.rows = String(report.rows_read);
+  session.clear_comparison();
+  comparisonJson = null;
+  $('export-json').disabled = true;
+  $('compare-table').tBodies[0].replaceChildren();
+  plots.redraw(['compare', 'residual']);
+  runCompare();
+  return true;
+}
+let pendingPivot = null;
+
+function fillColumns(report) {
+  const box = $('import-choices');
+  box.hidden = false;
+  for (const [id, index] of [['time-col', report.time_index], ['angle-col', report.angle_index]]) {
+    const sel = $(id);
+    const opts = report.columns.map((name, i) => {
+      const unit = report.column_units[i] ? ` (${report.column_units[i]})` : '';
+      const o = new Option(`${i}: ${name}${unit}`, String(i));
+      if (id === 'angle-col' && report.candidates.length > 1 && report.candidates.includes(i)) o.textContent += ' — candidate';
+      return o;
+    });
+    sel.replaceChildren(...opts);
+    if (index != null) sel.value = String(index);
+    else sel.selectedIndex = -1;
+  }
+  box.classList.toggle('ambiguous', report.candidates.length > 1);
+}
+
+function reimport(extra) {
+  if (!measured) return;
+  importBytes(measured.bytes, measured.name, { ...measured.choice, ...extra });
+}
+$('time-col').addEventListener('change', (e) => reimport({ time_column: Number(e.target.value) }));
+$('angle-col').addEventListener('change', (e) => reimport({ angle_column: Number(e.target.value) }));
+$('angle-unit').addEventListener('change', (e) => reimport({ angle_unit: e.target.value }));
+$('pivot-apply').addEventListener('click', () => {
+  const src = pendingPivot ?? measured;
+  if (!src) return;
+  const x = $('pivot-x').valueAsNumber, y = $('pivot-y').valueAsNumber;
+  if (!Number.isFinite(x) || !Number.isFinite(y)) return status('Pivot: give both x and y (numbers, in the track’s units).', 'error');
+  if (importBytes(src.bytes, src.name, { ...src.choice, pivot_x: x, pivot_y: y })) pendingPivot = null;
+});
+
+$('file').addEventListener('change', (e) => { if (e.target.files[0]) readFile(e.target.files[0]); e.target.value = ''; });
+document.addEventListener('dragover', (e) => { e.preventDefault(); $('drop').classList.add('over'); });
+document.addEventListener('dragleave', (e) => { if (!e.relatedTarget) $('drop').classList.remove('over'); });
+document.addEventListener('drop', (e) => {
+  e.preventDefault();
+  $('drop').classList.remove('over');
+  const f = e.dataTransfer?.files?.[0];
+  if (f) readFile(f);
+});
+
+$('auto-align').addEventListener('change', (e) => { $('t-start').disabled = e.target.checked; runCompare(); });
+$('t-start').addEventListener('input', () => scheduleCompare());
+
+let compareTimer;
+function scheduleCompare() {
+  clearTimeout(compareTimer);
+  compareTimer = setTimeout(runCompare, 250);
+}
+
+let compareSeq = 0;
+async function runCompare() {
+  if (!measured) return;
+  await workReady;
+  const seq = ++compareSeq;
+  const tStart = $('auto-align').checked ? null : $('t-start').valueAsNumber;
+  if (tStart !== null && !Number.isFinite(tStart)) return status('Time shift: enter the data time at which the model starts, in s.', 'error');
+  $('compare-progress').hidden = false;
+  document.documentElement.dataset.compare = 'running';
+  try {
+    const r = await work.run('compare', { bytes: measured.bytes, choice: measured.choice, query: session.query(), tStart });
+    if (seq !== compareSeq) return;
+    session.set_comparison(r.json);
+    comparisonJson = r.json;
+    showComparison(JSON.parse(r.json), r.ms);
+    document.documentElement.dataset.compare = 'done';
+  } catch (e) {
+    if (seq !== compareSeq) return;
+    status(`Comparison: ${errorText(e)}. The measured data are shown without model curves.`, 'error');
+    document.documentElement.dataset.compare = 'error';
+  } finally {
+    if (seq === compareSeq) $('compare-progress').hidden = true;
+  }
+}
+
+function showComparison(c, ms) {
+  plots.redraw(['compare', 'residual']);
+  const rows = c.curves.map((k) => {
+    const tr = document.createElement('tr');
+    const meanAmp = k.amplitude_error_deg.length ? k.amplitude_error_deg.reduce((a, v) => a + Math.abs(v), 0) / k.amplitude_error_deg.length : NaN;
+    for (const v of [k.label, k.rms_deg.toFixed(3), k.period_error_pct.toFixed(2), Number.isFinite(meanAmp) ? meanAmp.toFixed(3) : '–']) {
+      const td = document.createElement(tr.childElementCount ? 'td' : 'th');
+      td.textContent = v;
+      tr.append(td);
+    }
+    return tr;
+  });
+  $('compare-table').tBodies[0].replaceChildren(...rows);
+  if ($('auto-align').checked) $('t-start').value = c.t_start_s.toFixed(3);
+  $('compare-notes').textContent = [`Model from data time ${c.t_start_s.toFixed(3)} s (φ₀ = ${(c.phi0_rad * 180 / Math.PI).toFixed(2)}°, φ̇₀ = ${c.omega0_rad_s.toFixed(3)} rad/s); best-fit C = ${c.best_c.toFixed(3)} ± ${c.best_c_sigma.toFixed(3)}; data period ${c.data_period_s.toFixed(4)} s.`, ...c.notes].join(' ');
+  $('export-json').disabled = false;
+  status(`Compared in ${ms.toFixed(0)} ms (${work.mode}).`);
+}
+
+$('export-json').addEventListener('click', () => {
+  if (!comparisonJson) return;
+  const text = `{"settings":${JSON.stringify(session.query())},"measurement":${JSON.stringify(measured?.name ?? '')},"comparison":${comparisonJson}}`;
+  download(new Blob([text], { type: 'application/json' }), 'pendulum-comparison.json');
+});
+
+// ---- (b, c) sweep -----------------------------------------------------------------------------
+const grid = (a, b, n) => Array.from({ length: n }, (_, i) => (n === 1 ? a : a + ((b - a) * i) / (n - 1)));
+let sweepBest = null;
+$('sweep-form').addEventListener('submit', async (e) => {
+  e.preventDefault();
+  const f = e.target.elements;
+  const num = (k) => f[k].valueAsNumber;
+  const n = Math.round(num('n'));
+  if (![num('b0'), num('b1'), num('c0'), num('c1'), num('settle')].every(Number.isFinite) || !(n >= 2 && n <= 40)) {
+    return status('Sweep: fill in every range (numbers) and a grid of 2 to 40 points.', 'error');
+  }
+  const b = grid(num('b0'), num('b1'), n), c = grid(num('c0'), num('c1'), n);
+  const bar = $('sweep-progress');
+  bar.hidden = false;
+  bar.value = 0;
+  $('sweep-run').disabled = true;
+  await workReady;
+  try {
+    const r = await work.run('sweep', { query: session.query(), b, c, settle: num('settle'), dtOut: 0.01 }, (done, total) => { bar.value = done / total; });
+    const best = session.set_sweep(b, c, r.power);
+    plots.redraw(['heat']);
+    sweepBest = best;
+    $('sweep-summary').textContent = best
+      ? `Best on the grid: b = ${best.b.toPrecision(3)} N·m·s/rad, c = ${best.c.toPrecision(3)} N·m/rad, mean power ${best.mean_power_w.toPrecision(3)} W (${n * n} runs in ${(r.ms / 1000).toFixed(1)} s, ${work.mode}).`
+      : 'No grid point gave a finite power.';
+    $('sweep-apply').hidden = !best;
+    status(`Sweep done: ${n * n} simulations in ${(r.ms / 1000).toFixed(1)} s.`);
+  } catch (err) {
+    status(`Sweep: ${errorText(err)}`, 'error');
+  } finally {
+    bar.hidden = true;
+    $('sweep-run').disabled = false;
+  }
+});
+{
+  const apply = document.createElement('button');
+  apply.type = 'button';
+  apply.id = 'sweep-apply';
+  apply.hidden = true;
+  apply.textContent = 'Use the best b and c';
+  apply.addEventListener('click', () => {
+    if (!sweepBest) return;
+    form.elements.b.value = String(+sweepBest.b.toPrecision(4));
+    form.elements.c.value = String(+sweepBest.c.toPrecision(4));
+    simulateNow();
+  });
+  $('sweep-form').append(apply);
+}
+
+// ---- start ------------------------------------------------------------------------------------
+$('version').textContent = version();
+simulateNow({ force: true });
+plots.redraw(['compare', 'residual', 'heat']);
+requestAnimationFrame(frame);
 document.documentElement.dataset.ready = 'true';
+globalThis.__pendulumStartMs = performance.now() - t0;

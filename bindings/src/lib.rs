@@ -1,8 +1,30 @@
-//! WebAssembly bindings of the `pendulum` crate for the static web page.
+//! WebAssembly bindings of the `pendulum` crate for the static web page (`index.html`, `www/`).
 //!
-//! Placeholder surface: only `version()` and the start hook. The real bindings come later.
+//! Thin by design: the physics, the importer, the fitter and the drawing code are the core's; this
+//! crate holds the page's long-lived state behind one opaque handle ([`Session`]), hands bulk
+//! numbers to JavaScript as `Float64Array`s, and turns every error into a JS `Error` whose
+//! message is the core's (with a `key` or `kind` property where the page can act on it).
+//!
+//! - [`settings`]: the model settings and their URL form (the only settings format the page uses);
+//! - [`charts`]: the page's charts from the session's data, drawn by `pendulum::plot`;
+//! - [`probe`]: a pass-through backend that finds the plot windows for the cursor overlay;
+//! - free functions [`compare_json`] and [`sweep_row`]: the heavy work, called from the Web Worker
+//!   (or from the main thread when no worker can start).
 
+pub mod charts;
+pub mod probe;
+pub mod settings;
+
+use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
+
+use pendulum::data::{AngleUnit, ImportError, ImportOptions, ImportReport, Measurement, import_csv};
+use pendulum::fit::{CompareOptions, compare};
+use pendulum::model::Params;
+use pendulum::sim::{SimOptions, Trajectory, simulate};
+
+use charts::{CompareView, Data, SweepView};
+pub use settings::{Settings, SettingsError};
 
 /// Version of this crate, e.g. for the page's footer.
 #[wasm_bindgen]
@@ -17,10 +39,427 @@ pub fn start() {
     console_error_panic_hook::set_once();
 }
 
+/// A JS `Error` with `message` and extra string properties (e.g. `key`, `kind`).
+fn js_error(message: &str, props: &[(&str, &str)]) -> JsValue {
+    let e = js_sys::Error::new(message);
+    for (k, v) in props {
+        let _ = js_sys::Reflect::set(&e, &JsValue::from_str(k), &JsValue::from_str(v));
+    }
+    e.into()
+}
+
+fn settings_error(e: &SettingsError) -> JsValue {
+    js_error(&e.to_string(), &[("key", &e.key)])
+}
+
+fn to_js<T: Serialize>(v: &T) -> Result<JsValue, JsValue> {
+    serde_wasm_bindgen::to_value(v).map_err(|e| js_error(&format!("internal: {e}"), &[]))
+}
+
+/// Charts are laid out this many times smaller than their CSS size and scaled up when rendered:
+/// the core sizes fonts to the drawing area (at least 10 px), which would be small on a page.
+pub const ZOOM: f64 = 1.0;
+
+/// The import choices the page offers (all optional; `null`/absent = automatic).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default)]
+pub struct ImportChoice {
+    pub time_column: Option<usize>,
+    pub angle_column: Option<usize>,
+    /// `"deg"` or `"rad"`.
+    pub angle_unit: Option<String>,
+    pub pivot_x: Option<f64>,
+    pub pivot_y: Option<f64>,
+}
+
+impl ImportChoice {
+    fn from_js(v: JsValue) -> Result<ImportChoice, JsValue> {
+        if v.is_undefined() || v.is_null() {
+            return Ok(ImportChoice::default());
+        }
+        serde_wasm_bindgen::from_value(v).map_err(|e| js_error(&format!("import options: {e}"), &[("kind", "options")]))
+    }
+
+    /// The core's options; a pivot needs both coordinates.
+    pub fn options(&self) -> Result<ImportOptions, String> {
+        let angle_unit = match self.angle_unit.as_deref() {
+            None | Some("") | Some("auto") => None,
+            Some("deg") => Some(AngleUnit::Deg),
+            Some("rad") => Some(AngleUnit::Rad),
+            Some(o) => return Err(format!("angle unit '{o}': expected deg, rad or auto")),
+        };
+        let pivot_xy = match (self.pivot_x, self.pivot_y) {
+            (Some(x), Some(y)) if x.is_finite() && y.is_finite() => Some((x, y)),
+            (None, None) => None,
+            _ => return Err("pivot: give both x and y (in the track's units)".into()),
+        };
+        Ok(ImportOptions { time_column: self.time_column, angle_column: self.angle_column, angle_unit, pivot_xy, ..ImportOptions::default() })
+    }
+}
+
+fn import_kind(e: &ImportError) -> &'static str {
+    match e {
+        ImportError::PivotNeeded { .. } => "pivot_needed",
+        ImportError::CountsNeedUnit { .. } => "counts_need_unit",
+        ImportError::NoTimeColumn { .. } => "no_time_column",
+        ImportError::NoAngleColumn { .. } => "no_angle_column",
+        ImportError::ColumnOutOfRange { .. } | ImportError::SameColumn { .. } => "bad_column",
+        _ => "unreadable",
+    }
+}
+
+/// Import `bytes`; errors as JS `Error`s with the core's message (line numbers included) and a
+/// `kind` the page uses to offer the right input (pivot, unit, columns).
+fn import(bytes: &[u8], choice: &ImportChoice) -> Result<Measurement, JsValue> {
+    let opts = choice.options().map_err(|m| js_error(&m, &[("kind", "options")]))?;
+    import_csv(bytes, &opts).map_err(|e| js_error(&e.to_string(), &[("kind", import_kind(&e))]))
+}
+
+/// What the page shows about an import.
+#[derive(Serialize)]
+struct ReportView<'a> {
+    /// The core's one-line "what was read".
+    summary: String,
+    rows_read: usize,
+    rows_skipped: usize,
+    /// Rows imported.
+    rows: usize,
+    dialect: &'a str,
+    /// Column names exactly as read (display as text only).
+    columns: &'a [String],
+    column_units: &'a [String],
+    time_column: &'a str,
+    angle_column: &'a str,
+    /// Indices of the columns used, when they are single columns of `columns`.
+    time_index: Option<usize>,
+    angle_index: Option<usize>,
+    candidates: &'a [usize],
+    notes: &'a [String],
+    skipped: &'a [(usize, String)],
+    pivot: Option<(f64, f64)>,
+    t_first_s: f64,
+    t_last_s: f64,
+}
+
+fn report_view<'a>(m: &'a Measurement, r: &'a ImportReport) -> ReportView<'a> {
+    let idx = |name: &str| r.columns.iter().position(|c| c == name);
+    ReportView {
+        summary: r.summary(),
+        rows_read: r.rows_read,
+        rows_skipped: r.rows_skipped,
+        rows: m.t_s.len(),
+        dialect: &r.dialect,
+        columns: &r.columns,
+        column_units: &r.column_units,
+        time_column: &r.time_column,
+        angle_column: &r.angle_column,
+        time_index: idx(&r.time_column),
+        angle_index: if r.pivot.is_some() { None } else { idx(&r.angle_column) },
+        candidates: &r.candidates,
+        notes: &r.notes,
+        skipped: &r.skipped,
+        pivot: r.pivot,
+        t_first_s: m.t_s.first().copied().unwrap_or(f64::NAN),
+        t_last_s: m.t_s.last().copied().unwrap_or(f64::NAN),
+    }
+}
+
+/// What the page shows about a simulation.
+#[derive(Serialize)]
+struct SimSummary {
+    samples: usize,
+    t_end_s: f64,
+    first_period_s: Option<f64>,
+    ref_first_period_s: Option<f64>,
+    ref_c: Option<f64>,
+    /// |φ| at the last extremum, degrees.
+    last_amplitude_deg: Option<f64>,
+    extrema: usize,
+    mean_power_w: Option<f64>,
+    energy_j: f64,
+    energy_balance_error_j: f64,
+    mode_changes: usize,
+    steps: u64,
+    rhs_evals: u64,
+    /// For the animation.
+    length_m: f64,
+    spring_nm_per_rad: f64,
+    damper_nms_per_rad: f64,
+    max_abs_v0_m_s: f64,
+}
+
+/// The page's state: settings, the last good simulation, the measurement, the comparison and
+/// the sweep. A failed call leaves everything as it was.
+#[wasm_bindgen]
+pub struct Session {
+    settings: Settings,
+    traj: Option<Trajectory>,
+    phi_deg: Vec<f64>,
+    /// (run, φ in degrees, its C).
+    reference: Option<(Trajectory, Vec<f64>, f64)>,
+    meas: Option<(Measurement, Vec<f64>)>,
+    comparison: Option<CompareView>,
+    sweep: Option<SweepView>,
+}
+
+impl Default for Session {
+    fn default() -> Self {
+        Session { settings: Settings::default(), traj: None, phi_deg: vec![], reference: None, meas: None, comparison: None, sweep: None }
+    }
+}
+
+fn degrees(v: &[f64]) -> Vec<f64> {
+    v.iter().map(|x| x.to_degrees()).collect()
+}
+
+#[wasm_bindgen]
+impl Session {
+    /// A session with the paper's still-air settings (nothing simulated yet).
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> Session {
+        Session::default()
+    }
+
+    /// Replace the settings by those of `query` (the URL form, see [`settings`]); strict: on an
+    /// error (`Error` with `key`) nothing changes. Returns the canonical query.
+    pub fn configure(&mut self, query: &str) -> Result<String, JsValue> {
+        let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
+        self.settings = s;
+        Ok(self.settings.to_query())
+    }
+
+    /// Settings from a link, leniently: returns `{ query, errors: [{ key, message }] }`, bad
+    /// items left at their defaults.
+    pub fn load_url(&mut self, fragment: &str) -> Result<JsValue, JsValue> {
+        #[derive(Serialize)]
+        struct Item {
+            key: String,
+            message: String,
+        }
+        #[derive(Serialize)]
+        struct Out {
+            query: String,
+            errors: Vec<Item>,
+        }
+        let (s, errors) = Settings::from_query_lenient(fragment);
+        self.settings = s;
+        to_js(&Out { query: self.settings.to_query(), errors: errors.into_iter().map(|e| Item { key: e.key, message: e.message }).collect() })
+    }
+
+    /// The canonical query of the current settings.
+    pub fn query(&self) -> String {
+        self.settings.to_query()
+    }
+
+    /// The default settings' query.
+    pub fn default_query() -> String {
+        Settings::default().to_query()
+    }
+
+    /// Simulate the current settings (and the dashed reference run when `cref` is set). On an
+    /// error the previous simulation stays.
+    pub fn simulate(&mut self) -> Result<JsValue, JsValue> {
+        let s = &self.settings;
+        let init = s.initial();
+        let tr = simulate(&s.params, &init, &s.sim).map_err(|e| js_error(&e.to_string(), &[("key", "simulation")]))?;
+        let reference = match s.c_ref {
+            Some(c) => {
+                let p = Params { interaction_c: c, ..s.params.clone() };
+                let r = simulate(&p, &init, &s.sim).map_err(|e| js_error(&format!("reference run C = {c}: {e}"), &[("key", "cref")]))?;
+                let deg = degrees(&r.phi_rad);
+                Some((r, deg, c))
+            }
+            None => None,
+        };
+        self.phi_deg = degrees(&tr.phi_rad);
+        self.traj = Some(tr);
+        self.reference = reference;
+        self.summary()
+    }
+
+    /// The summary of the last simulation.
+    pub fn summary(&self) -> Result<JsValue, JsValue> {
+        let tr = self.traj.as_ref().ok_or_else(|| js_error("nothing simulated yet", &[]))?;
+        let p = &self.settings.params;
+        let t_end = tr.t_s.last().copied().unwrap_or(0.0);
+        to_js(&SimSummary {
+            samples: tr.len(),
+            t_end_s: t_end,
+            first_period_s: tr.first_period_s(),
+            ref_first_period_s: self.reference.as_ref().and_then(|r| r.0.first_period_s()),
+            ref_c: self.reference.as_ref().map(|r| r.2),
+            last_amplitude_deg: tr.extrema.last().map(|e| e.phi_rad.abs().to_degrees()),
+            extrema: tr.extrema.len(),
+            mean_power_w: tr.mean_power_w(0.0, t_end),
+            energy_j: tr.energy_j.last().copied().unwrap_or(0.0),
+            energy_balance_error_j: tr.energy_balance_error_j(),
+            mode_changes: tr.mode_changes.len(),
+            steps: tr.stats.steps(),
+            rhs_evals: tr.stats.rhs_evals,
+            length_m: p.length_m,
+            spring_nm_per_rad: p.spring_nm_per_rad,
+            damper_nms_per_rad: p.damper_nms_per_rad,
+            max_abs_v0_m_s: tr.v0_m_s.iter().fold(0.0, |a: f64, v| a.max(v.abs())),
+        })
+    }
+
+    /// One series of the last simulation as a `Float64Array`: `t` [s], `phi_deg`, `phi` [rad],
+    /// `omega` [rad/s], `v0` [m/s], `power` [W], `energy` [J].
+    pub fn series(&self, name: &str) -> Result<Vec<f64>, JsValue> {
+        let tr = self.traj.as_ref().ok_or_else(|| js_error("nothing simulated yet", &[]))?;
+        Ok(match name {
+            "t" => tr.t_s.clone(),
+            "phi_deg" => self.phi_deg.clone(),
+            "phi" => tr.phi_rad.clone(),
+            "omega" => tr.omega_rad_s.clone(),
+            "v0" => tr.v0_m_s.clone(),
+            "power" => tr.power_w.clone(),
+            "energy" => tr.energy_j.clone(),
+            o => return Err(js_error(&format!("unknown series '{o}' (t, phi_deg, phi, omega, v0, power, energy)"), &[])),
+        })
+    }
+
+    /// The last simulation as CSV (`Trajectory::to_csv`).
+    pub fn csv(&self) -> Result<String, JsValue> {
+        self.traj.as_ref().map(|t| t.to_csv()).ok_or_else(|| js_error("nothing simulated yet", &[]))
+    }
+
+    /// Draw chart `which` (`phi`, `omega`, `power`, `phase`, `compare`, `residual`, `heat`) on
+    /// `canvas`, whose backing store the page has sized to CSS size × `dpr`. The chart is laid out
+    /// in CSS pixels / [`ZOOM`] and rendered through a scaled context, so it is sharp at any
+    /// devicePixelRatio and its text stays legible. Returns the plot windows' data-to-pixel
+    /// mappings in backing-store pixels (see [`charts::Layout`]) for the cursor overlay.
+    pub fn draw(&self, canvas: web_sys::HtmlCanvasElement, which: &str, dpr: f64) -> Result<JsValue, JsValue> {
+        use wasm_bindgen::JsCast;
+        let ctx = canvas
+            .get_context("2d")
+            .ok()
+            .flatten()
+            .and_then(|c| c.dyn_into::<web_sys::CanvasRenderingContext2d>().ok())
+            .ok_or_else(|| js_error("this canvas has no 2D context", &[]))?;
+        let dpr = if dpr.is_finite() && dpr > 0.0 { dpr.clamp(0.5, 4.0) } else { 1.0 };
+        let scale = dpr * ZOOM;
+        ctx.set_transform(scale, 0.0, 0.0, scale, 0.0, 0.0).map_err(|_| js_error("cannot scale the canvas", &[]))?;
+        let backend = plotters_canvas::CanvasBackend::with_canvas_object(canvas).ok_or_else(|| js_error("this canvas has no 2D context", &[]))?;
+        let result = charts::draw(backend, Some(ctx.clone()), which, &self.data(scale));
+        let _ = ctx.set_transform(1.0, 0.0, 0.0, 1.0, 0.0, 0.0);
+        to_js(&result.map_err(|e| js_error(&e.to_string(), &[]))?)
+    }
+
+    /// Import a measured record; on success it replaces the previous one (and drops the
+    /// comparison), on error (an `Error` with the line and reason, and a `kind`) nothing changes.
+    /// `choice`: `{ time_column, angle_column, angle_unit: "deg"|"rad", pivot_x, pivot_y }`.
+    pub fn import_file(&mut self, bytes: &[u8], choice: JsValue) -> Result<JsValue, JsValue> {
+        let choice = ImportChoice::from_js(choice)?;
+        let m = import(bytes, &choice)?;
+        let deg = degrees(&m.phi_rad);
+        self.meas = Some((m, deg));
+        self.comparison = None;
+        self.report()
+    }
+
+    /// The report of the current measurement (see `import_file`).
+    pub fn report(&self) -> Result<JsValue, JsValue> {
+        let (m, _) = self.meas.as_ref().ok_or_else(|| js_error("no measurement", &[]))?;
+        to_js(&report_view(m, &m.report))
+    }
+
+    /// The measurement's `t` [s] or `phi_deg` as a `Float64Array`.
+    pub fn measured(&self, name: &str) -> Result<Vec<f64>, JsValue> {
+        let (m, deg) = self.meas.as_ref().ok_or_else(|| js_error("no measurement", &[]))?;
+        match name {
+            "t" => Ok(m.t_s.clone()),
+            "phi_deg" => Ok(deg.clone()),
+            o => Err(js_error(&format!("unknown measured series '{o}' (t, phi_deg)"), &[])),
+        }
+    }
+
+    /// Show a comparison computed elsewhere (the worker's [`compare_json`] output).
+    pub fn set_comparison(&mut self, json: &str) -> Result<(), JsValue> {
+        let c: CompareView = serde_json::from_str(json).map_err(|e| js_error(&format!("comparison: {e}"), &[]))?;
+        self.comparison = Some(c);
+        Ok(())
+    }
+
+    /// Forget the comparison.
+    pub fn clear_comparison(&mut self) {
+        self.comparison = None;
+    }
+
+    /// Show a sweep computed elsewhere: `b` (columns), `c` (rows), row-major mean power [W]
+    /// (NaN where a run failed). Marks the best cell.
+    pub fn set_sweep(&mut self, b: Vec<f64>, c: Vec<f64>, power_w: Vec<f64>) -> Result<JsValue, JsValue> {
+        if power_w.len() != b.len() * c.len() {
+            return Err(js_error(&format!("sweep: {} values for {} × {} cells", power_w.len(), b.len(), c.len()), &[]));
+        }
+        let best = power_w.iter().enumerate().filter(|(_, p)| p.is_finite()).max_by(|a, b| a.1.total_cmp(b.1)).map(|(k, &p)| (b[k % b.len()], c[k / b.len()], p));
+        self.sweep = Some(SweepView { b, c, power_w, best: best.map(|x| (x.0, x.1)) });
+        #[derive(Serialize)]
+        struct Best {
+            b: f64,
+            c: f64,
+            mean_power_w: f64,
+        }
+        to_js(&best.map(|(b, c, p)| Best { b, c, mean_power_w: p }))
+    }
+}
+
+impl Session {
+    fn data(&self, scale: f64) -> Data<'_> {
+        Data {
+            traj: self.traj.as_ref(),
+            phi_deg: &self.phi_deg,
+            reference: self.reference.as_ref().map(|(r, d, c)| (r, &d[..], *c)),
+            c: self.settings.params.interaction_c,
+            meas: self.meas.as_ref().map(|(m, d)| (m, &d[..])),
+            comparison: self.comparison.as_ref(),
+            sweep: self.sweep.as_ref(),
+            scale,
+        }
+    }
+}
+
+/// Compare a measured record (imported with `choice`) with the model of `query` at C = 0.25,
+/// C = 0.5 and the best-fit C (`pendulum::fit::compare`); `t_start_s` aligns by hand (`None`:
+/// automatic). Returns the comparison as JSON. Runs in the worker.
+#[wasm_bindgen]
+pub fn compare_json(bytes: &[u8], choice: JsValue, query: &str, t_start_s: Option<f64>) -> Result<String, JsValue> {
+    let choice = ImportChoice::from_js(choice)?;
+    let m = import(bytes, &choice)?;
+    let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
+    let c = compare(&m, &s.params, &CompareOptions { t_start_s }).map_err(|e| js_error(&e.to_string(), &[("kind", "fit")]))?;
+    serde_json::to_string(&c).map_err(|e| js_error(&format!("internal: {e}"), &[]))
+}
+
+/// One row of a (b, c) sweep: the mean generator power [W] over [settle_s, t_end] for each `b` at
+/// spring `c`, with the model of `query` and output every `dt_out_s` (NaN where a run failed).
+/// Runs in the worker, row by row, so that it can report progress.
+#[wasm_bindgen]
+pub fn sweep_row(query: &str, b: &[f64], c: f64, settle_s: f64, dt_out_s: f64) -> Result<Vec<f64>, JsValue> {
+    let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
+    let opts = SimOptions { dt_out_s: dt_out_s.max(s.sim.dt_out_s), ..s.sim };
+    if !(settle_s >= 0.0 && settle_s < opts.t_end_s) {
+        return Err(js_error(&format!("settle time {settle_s} s: expected 0 ≤ settle < t_end = {} s", opts.t_end_s), &[("key", "settle")]));
+    }
+    let r = pendulum::sweep::sweep(&s.params, &s.initial(), &opts, b, &[c], settle_s, false).map_err(|e| js_error(&e.to_string(), &[]))?;
+    Ok(r.power_w)
+}
+
 #[cfg(test)]
 mod tests {
+    use super::*;
+
     #[test]
     fn version_is_cargo_version() {
-        assert_eq!(super::version(), env!("CARGO_PKG_VERSION"));
+        assert_eq!(version(), env!("CARGO_PKG_VERSION"));
+    }
+
+    #[test]
+    fn import_choice_needs_both_pivot_coordinates() {
+        let c = ImportChoice { pivot_x: Some(1.0), ..ImportChoice::default() };
+        assert!(c.options().unwrap_err().contains("both"));
+        let c = ImportChoice { pivot_x: Some(0.0), pivot_y: Some(0.5), angle_unit: Some("deg".into()), ..ImportChoice::default() };
+        let o = c.options().unwrap();
+        assert_eq!((o.pivot_xy, o.angle_unit), (Some((0.0, 0.5)), Some(AngleUnit::Deg)));
     }
 }
