@@ -14,6 +14,7 @@
 //! The crate knows nothing of the browser; the wasm bindings live in `bindings/`.
 
 pub mod data;
+pub mod diagnose;
 pub mod fit;
 pub mod integrate;
 pub mod model;

@@ -22,11 +22,84 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Simulate one run and write CSV (t_s, phi_rad, omega_rad_s, v0_m_s, power_w, energy_j, …).
+    #[command(allow_negative_numbers = true)]
     Simulate(SimulateArgs),
     /// Regenerate the paper's figures (PNG and SVG) and the table of our numbers beside the paper's.
+    #[command(allow_negative_numbers = true)]
     Paper(PaperArgs),
     /// Sweep spring c and generator b for the largest mean harvested power; table and heat map.
+    #[command(allow_negative_numbers = true)]
     Sweep(SweepArgs),
+    /// Diagnose the gap between the paper's model and a measured free decay: where it lies, which
+    /// unmodelled effect causes it, how far it shrinks once the effect is added.
+    #[command(allow_negative_numbers = true)]
+    Diagnose(DiagnoseArgs),
+    /// Blind test of the diagnosis on synthetic records with a hidden effect: confusion matrix,
+    /// accuracy and timing.
+    #[command(allow_negative_numbers = true)]
+    Blind(BlindArgs),
+}
+
+#[derive(Args)]
+struct DiagnoseArgs {
+    /// The measured record (CSV/TSV from phyphox, Tracker, Vernier, PASCO or a plain t, φ file).
+    file: PathBuf,
+    /// Plate length L, pivot (top edge) to free edge, m (not needed with --lumped).
+    #[arg(long, value_name = "M", required_unless_present = "lumped")]
+    length: Option<f64>,
+    /// Plate width B, m (not needed with --lumped).
+    #[arg(long, value_name = "M", required_unless_present = "lumped")]
+    width: Option<f64>,
+    /// Plate mass m, kg (not needed with --lumped).
+    #[arg(long, value_name = "KG", required_unless_present = "lumped")]
+    mass: Option<f64>,
+    /// Fluid density ρ, kg/m³.
+    #[arg(long, default_value_t = 1.2, value_name = "KG_M3")]
+    density: f64,
+    /// Geometry-free mode for pendulums that are not the paper's plate: fit the natural frequency
+    /// and a drag factor instead of C.
+    #[arg(long)]
+    lumped: bool,
+    /// Start the model at this data time, s (default: detect the release).
+    #[arg(long, value_name = "S")]
+    t_start: Option<f64>,
+    /// Time column (0-based) when the importer cannot tell.
+    #[arg(long, value_name = "INDEX")]
+    time_column: Option<usize>,
+    /// Angle column (0-based) when the importer cannot tell.
+    #[arg(long, value_name = "INDEX")]
+    angle_column: Option<usize>,
+    /// Unit of the angle column when the header does not say: deg or rad.
+    #[arg(long, value_name = "UNIT")]
+    angle_unit: Option<String>,
+    /// Skip the forecast fits (faster).
+    #[arg(long)]
+    no_forecast: bool,
+    /// Print one JSON object instead of the readable report.
+    #[arg(long)]
+    json: bool,
+    /// Also write the diagnosis plots (fit, residuals, gap map) as PNG files with this prefix.
+    #[arg(long, value_name = "PREFIX")]
+    plots: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct BlindArgs {
+    /// Series seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Number of cases (effects cycle: none, then the eight effects).
+    #[arg(long, default_value_t = 36)]
+    count: usize,
+    /// Print one JSON object instead of the readable report.
+    #[arg(long)]
+    json: bool,
+    /// Write case N's CSV here and print its truth, instead of running the test.
+    #[arg(long, value_name = "FILE", requires = "case")]
+    write_csv: Option<PathBuf>,
+    /// The case to write with --write-csv.
+    #[arg(long, value_name = "N")]
+    case: Option<usize>,
 }
 
 /// Fluid-torque form.
@@ -300,9 +373,19 @@ fn sweep(a: &SweepArgs) -> Result<(), CliError> {
     if !(a.settle >= 0.0 && a.settle < a.run.t_end) {
         return Err(CliError::Input(format!("invalid --settle: got {}, expected a time in [0, --t-end = {}) s", a.settle, a.run.t_end)));
     }
+    if let Some(path) = &a.heat_map {
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        if !matches!(ext.as_deref(), Some("png") | Some("svg")) {
+            return Err(CliError::Input(format!("invalid --heat-map: got '{}', expected a file name ending in .png or .svg", path.display())));
+        }
+    }
     let mut opts = a.run.options();
     opts.dt_out_s = opts.dt_out_s.max(0.01);
     let res = pendulum::sweep::sweep(&params, &a.run.initial(), &opts, &b, &c, a.settle, a.refine)?;
+    if res.failed == res.runs {
+        let why = pendulum::sweep::mean_power(&params, &a.run.initial(), &opts, b[0], c[0], a.settle).err().map(|e| e.to_string()).unwrap_or_default();
+        return Err(CliError::Run(format!("every one of the {} runs failed; the first: {why}", res.runs)));
+    }
     write_out(&a.out, &res.to_csv())?;
     eprintln!(
         "best: b = {:.5} N·m·s/rad, c = {:.5} N·m/rad, mean power {:.5e} W ({} runs{})",
@@ -319,12 +402,74 @@ fn sweep(a: &SweepArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+fn diagnose(a: &DiagnoseArgs) -> Result<(), CliError> {
+    use pendulum::data::{AngleUnit, ImportOptions, import_csv};
+    use pendulum::diagnose::{DiagnoseOptions, diagnose};
+    let bytes = std::fs::read(&a.file).map_err(|e| CliError::Input(format!("cannot read {}: {e}", a.file.display())))?;
+    let angle_unit = match a.angle_unit.as_deref() {
+        None => None,
+        Some("deg") | Some("degrees") => Some(AngleUnit::Deg),
+        Some("rad") | Some("radians") => Some(AngleUnit::Rad),
+        Some(o) => return Err(CliError::Input(format!("invalid --angle-unit: got '{o}', expected deg or rad"))),
+    };
+    let opts = ImportOptions { time_column: a.time_column, angle_column: a.angle_column, angle_unit, ..ImportOptions::default() };
+    let m = import_csv(&bytes, &opts).map_err(|e| CliError::Input(format!("{}: {e}", a.file.display())))?;
+    let d = Params::default();
+    let params = Params { length_m: a.length.unwrap_or(d.length_m), width_m: a.width.unwrap_or(d.width_m), mass_kg: a.mass.unwrap_or(d.mass_kg), density_kg_m3: a.density, ..d };
+    params.validate()?;
+    let dopts = DiagnoseOptions { lumped: a.lumped, t_start_s: a.t_start, no_forecast: a.no_forecast };
+    let diag = diagnose(&m, &params, &dopts).map_err(|e| CliError::Run(e.to_string()))?;
+    if a.json {
+        let mut v = serde_json::to_value(&diag).map_err(|e| CliError::Run(e.to_string()))?;
+        v["import"] = serde_json::Value::String(m.report.summary());
+        write_out(&None, &format!("{}\n", v))?;
+    } else {
+        write_out(&None, &format!("Read {}: {}\n\n{}", a.file.display(), m.report.summary(), diag.to_text()))?;
+    }
+    if let Some(prefix) = &a.plots {
+        let files = pendulum::diagnose::plots::save(&diag, prefix).map_err(CliError::Run)?;
+        eprintln!("plots: {}", files.join(", "));
+    }
+    Ok(())
+}
+
+fn blind(a: &BlindArgs) -> Result<(), CliError> {
+    use pendulum::diagnose::blind;
+    if !(1..=10_000).contains(&a.count) {
+        return Err(CliError::Input(format!("invalid --count: got {}, expected 1 to 10000", a.count)));
+    }
+    if let (Some(path), Some(n)) = (&a.write_csv, a.case) {
+        let c = blind::generate(a.seed, n);
+        write_out(&Some(path.clone()), &c.csv)?;
+        let g = &c.geometry;
+        eprintln!("case {n}: truth {} = {:e}; geometry --length {} --width {} --mass {}", c.truth.effect, c.truth.value, g.length_m, g.width_m, g.mass_kg);
+        return Ok(());
+    }
+    let start = std::time::Instant::now();
+    let now = move || start.elapsed().as_secs_f64() * 1e3;
+    let report = blind::run(a.seed, a.count, &now, |i, n| {
+        if !a.json {
+            eprint!("\rcase {i}/{n}");
+        }
+    });
+    if !a.json {
+        eprintln!();
+    }
+    if a.json {
+        write_out(&None, &format!("{}\n", serde_json::to_string(&report).map_err(|e| CliError::Run(e.to_string()))?))
+    } else {
+        write_out(&None, &report.to_text())
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Simulate(a) => simulate(a),
         Command::Paper(a) => paper(a),
         Command::Sweep(a) => sweep(a),
+        Command::Diagnose(a) => diagnose(a),
+        Command::Blind(a) => blind(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -22,8 +22,9 @@ use crate::model::{Flow, Initial, Model, Params};
 use crate::sim::{Extremum, sample_at};
 pub use swings::{HalfSwing, half_swings, mean_period_s, median, noise_rad};
 
-/// Tolerance of every simulation inside a fit.
-pub const FIT_RTOL: f64 = 1e-10;
+/// Tolerance of every simulation inside a fit (the solver error, ~1e-10 rad, is far below any
+/// measurement noise; the difference step of the Jacobian moves φ by ~1e-7 rad).
+pub const FIT_RTOL: f64 = 1e-9;
 /// Records longer than this are subsampled evenly for fitting (speed; the fit quality is set by
 /// the number of cycles, not the sample rate).
 pub const MAX_FIT_POINTS: usize = 1500;

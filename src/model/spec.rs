@@ -41,7 +41,15 @@ pub fn check_range(param: &str, v: f64, lo: f64, lo_incl: bool, hi: f64, hi_incl
     } else {
         let l = if lo_incl { '[' } else { '(' };
         let h = if hi_incl { ']' } else { ')' };
-        let fmt_b = |b: f64| if b.is_infinite() { if b > 0.0 { "∞".to_string() } else { "−∞".to_string() } } else { format!("{b}") };
+        let fmt_b = |b: f64| {
+            if b.is_infinite() {
+                if b > 0.0 { "∞".to_string() } else { "−∞".to_string() }
+            } else if b != 0.0 && (b.abs() < 1e-3 || b.abs() >= 1e6) {
+                format!("{b:e}")
+            } else {
+                format!("{b}")
+            }
+        };
         let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
         Err(ParamError::new(param, v, format!("a finite number in {l}{}, {}{h}{unit}", fmt_b(lo), fmt_b(hi))))
     }
@@ -79,7 +87,11 @@ impl Spec {
             if k.is_empty() {
                 return Err(ParamError::new(what, format!("'{item}'"), "key=value"));
             }
-            pairs.push((k.to_ascii_lowercase(), v.to_string()));
+            let k = k.to_ascii_lowercase();
+            if pairs.iter().any(|(p, _): &(String, String)| *p == k) {
+                return Err(ParamError::new(format!("{what} {}", kind.to_ascii_lowercase()), format!("key '{k}' given twice"), "each key at most once"));
+            }
+            pairs.push((k, v.to_string()));
         }
         let used = vec![false; pairs.len()];
         Ok(Spec { what: what.to_string(), kind: kind.to_ascii_lowercase(), pairs, used })

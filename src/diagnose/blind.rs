@@ -1,0 +1,276 @@
+//! Synthetic experiments whose effect is withheld from the diagnoser, and the blind test.
+//!
+//! Each case draws a random plate (length, width, thickness of a PMMA sheet), C, release angle,
+//! frame rate (25–240 Hz), noise, optional quantisation (an encoder's 0.1° steps), a recording
+//! that starts up to half a second after the release, and one hidden effect (or none) at a random
+//! but realistic magnitude. The record is written as CSV; the diagnoser gets only that CSV
+//! (through the importer) and the geometry (L, B, m, ρ). Effects cycle with the case index, so
+//! any 9 consecutive cases cover `none` and all eight effects.
+//!
+//! Seeded with ChaCha8: the same seed gives the same cases on every platform.
+
+use std::collections::BTreeMap;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use super::{DiagnoseOptions, PLATE_CANDIDATES, diagnose};
+use crate::data::{ImportOptions, import_csv};
+use crate::model::{Initial, Params, theoretical_added_inertia};
+use crate::sim::{SimOptions, simulate};
+
+/// The hidden truth of a case.
+#[derive(Clone, Debug, Serialize)]
+pub struct Truth {
+    /// Effect name or `none`.
+    pub effect: String,
+    /// Its value in SI (the unit of [`crate::fit::effect_unit_suffix`]); NaN for `none`.
+    pub value: f64,
+}
+
+/// One synthetic experiment.
+#[derive(Clone, Debug, Serialize)]
+pub struct Case {
+    /// Case number.
+    pub index: usize,
+    /// The full true model (with the hidden effect).
+    #[serde(skip)]
+    pub truth_params: Params,
+    /// What the diagnoser is told: geometry and fluid only.
+    #[serde(skip)]
+    pub geometry: Params,
+    /// The hidden effect.
+    pub truth: Truth,
+    /// True C.
+    pub interaction_c: f64,
+    /// Release angle, degrees.
+    pub phi0_deg: f64,
+    /// Frame rate, Hz.
+    pub rate_hz: f64,
+    /// Noise (standard deviation), degrees.
+    pub noise_deg: f64,
+    /// Quantisation step, degrees (0: none).
+    pub quant_deg: f64,
+    /// Time from release to the first sample, s.
+    pub skip_s: f64,
+    /// The record as CSV (`t_s,phi_deg`).
+    #[serde(skip)]
+    pub csv: String,
+}
+
+/// The effect of case `index`: `none` and the eight effects in turn.
+pub fn effect_for(index: usize) -> &'static str {
+    let k = index % (PLATE_CANDIDATES.len() + 1);
+    if k == 0 { "none" } else { PLATE_CANDIDATES[k - 1] }
+}
+
+fn normal(rng: &mut ChaCha8Rng) -> f64 {
+    // Box–Muller (two uniforms in (0, 1]).
+    let u1: f64 = 1.0 - rng.r#gen::<f64>();
+    let u2: f64 = rng.r#gen::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// Generate case `index` of the series `seed`.
+pub fn generate(seed: u64, index: usize) -> Case {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let length = rng.gen_range(0.25..0.55);
+    let width = rng.gen_range(0.06..0.14);
+    let thickness = rng.gen_range(0.001..0.003);
+    let mass = 1190.0 * length * width * thickness;
+    let c = rng.gen_range(0.2..0.8);
+    let geometry = Params { length_m: length, width_m: width, mass_kg: mass, density_kg_m3: 1.2, ..Params::default() };
+    let mut p = Params { interaction_c: c, ..geometry.clone() };
+    let j = p.plate_inertia_kgm2();
+    let k = mass * p.gravity_m_s2 * length / 2.0;
+    let effect = effect_for(index);
+    let sign = if rng.r#gen::<bool>() { 1.0 } else { -1.0 };
+    let value = match effect {
+        "viscous_damping" => rng.gen_range(0.05..0.3) * j,
+        "coulomb_friction" => rng.gen_range(0.1f64..0.5).to_radians() * k / 2.0,
+        "hinge_stiffness" => rng.gen_range(0.03..0.12) * k,
+        "added_inertia" => rng.gen_range(0.5..1.5) * theoretical_added_inertia(1.2, width, length),
+        "angle_offset" => sign * rng.gen_range(0.5f64..3.0).to_radians(),
+        "time_scale" => 1.0 + sign * rng.gen_range(0.01..0.04),
+        "pivot_offset" => rng.gen_range(0.03..0.1) * length,
+        "background_draft" => rng.gen_range(0.3..1.0),
+        _ => f64::NAN,
+    };
+    {
+        let e = &mut p.effects;
+        match effect {
+            "viscous_damping" => e.viscous_damping_nms = value,
+            "coulomb_friction" => e.coulomb_friction_nm = value,
+            "hinge_stiffness" => e.hinge_stiffness_nm_per_rad = value,
+            "added_inertia" => e.added_inertia_kgm2 = value,
+            "angle_offset" => e.angle_offset_rad = value,
+            "time_scale" => e.time_scale = value,
+            "pivot_offset" => e.pivot_offset_m = value,
+            "background_draft" => e.background_draft_m_s = value,
+            _ => {}
+        }
+    }
+    let phi0_deg = rng.gen_range(20.0..40.0) * sign;
+    let rate_hz = rng.gen_range(25.0f64..240.0).round();
+    let noise_deg = rng.gen_range(0.05..0.3);
+    let quant_deg = if rng.gen_range(0.0..1.0) < 0.3 { 0.1 } else { 0.0 };
+    let skip_s = rng.gen_range(0.0..0.5);
+    let period = p.small_angle_period_s();
+    let t_end = skip_s + 10.0 * period;
+    let t_origin = if rng.r#gen::<bool>() { 0.0 } else { rng.gen_range(1.0..40.0) };
+    let dt = 1.0 / rate_hz;
+    let tr = simulate(&p, &Initial { phi_rad: phi0_deg.to_radians(), omega_rad_s: 0.0 }, &SimOptions { t_end_s: t_end, dt_out_s: dt / 4.0, rtol: 1e-11, ..SimOptions::default() });
+    let mut csv = String::from("t_s,phi_deg\n");
+    if let Ok(tr) = tr {
+        // Frames at the camera rate, from skip_s on (every 4th sample of the fine run).
+        for i in (0..tr.len()).step_by(4) {
+            let t = tr.t_s[i];
+            if t < skip_s {
+                continue;
+            }
+            let mut phi = tr.phi_rad[i].to_degrees() + noise_deg * normal(&mut rng);
+            if quant_deg > 0.0 {
+                phi = (phi / quant_deg).round() * quant_deg;
+            }
+            csv.push_str(&format!("{:.6},{:.5}\n", t + t_origin - skip_s, phi));
+        }
+    }
+    Case { index, truth_params: p, geometry, truth: Truth { effect: effect.to_string(), value }, interaction_c: c, phi0_deg, rate_hz, noise_deg, quant_deg, skip_s, csv }
+}
+
+/// What the diagnoser said about one case.
+#[derive(Clone, Debug, Serialize)]
+pub struct CaseResult {
+    /// The case.
+    pub case: Case,
+    /// The verdict's effect.
+    pub verdict: String,
+    /// Effects tied with it.
+    pub ambiguous_with: Vec<String>,
+    /// A pair partner, if any.
+    pub combined_with: Option<String>,
+    /// True when the truth is the verdict, or in its tied set or pair.
+    pub correct: bool,
+    /// Relative error of the truth effect's fitted parameter (its own fit), percent.
+    pub param_error_pct: Option<f64>,
+    /// Wall time of the diagnosis, ms.
+    pub millis: f64,
+    /// Error message, if the diagnosis failed.
+    pub error: Option<String>,
+}
+
+/// The blind test over many cases.
+#[derive(Clone, Debug, Serialize)]
+pub struct BlindReport {
+    /// Series seed.
+    pub seed: u64,
+    /// Every case.
+    pub results: Vec<CaseResult>,
+    /// Fraction of cases with a correct verdict.
+    pub accuracy: f64,
+    /// Fraction of `none` cases diagnosed `none`.
+    pub none_accuracy: f64,
+    /// Fraction of effect cases whose parameter came back within 30 % (identifiable ones:
+    /// all but a tied added_inertia/time_scale pair, where each is fitted alone and so is
+    /// identifiable too).
+    pub param_within_30pct: f64,
+    /// Counts of (truth, verdict).
+    pub confusion: BTreeMap<String, BTreeMap<String, usize>>,
+    /// Median wall time per case, ms.
+    pub median_ms: f64,
+    /// Total wall time, ms.
+    pub total_ms: f64,
+}
+
+/// Diagnose one case and score it. `now_ms` is a clock (ms); pass `|| 0.0` where none exists.
+pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
+    let t0 = now_ms();
+    let outcome = import_csv(case.csv.as_bytes(), &ImportOptions::default()).map_err(|e| e.to_string()).and_then(|m| diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).map_err(|e| e.to_string()));
+    let millis = now_ms() - t0;
+    match outcome {
+        Err(e) => CaseResult { case, verdict: "error".into(), ambiguous_with: vec![], combined_with: None, correct: false, param_error_pct: None, millis, error: Some(e) },
+        Ok(d) => {
+            let v = &d.verdict;
+            let truth = &case.truth.effect;
+            let correct = &v.effect == truth || v.ambiguous_with.iter().any(|a| a == truth) || v.combined_with.as_deref() == Some(truth.as_str());
+            let param_error_pct = if truth == "none" {
+                None
+            } else {
+                let key = format!("{truth}_{}", crate::fit::effect_unit_suffix(truth));
+                d.effects.iter().find(|e| &e.effect == truth).and_then(|e| e.params.iter().find(|p| p.name == key)).map(|p| {
+                    let (fitted, true_v) = if truth == "time_scale" { (p.value - 1.0, case.truth.value - 1.0) } else { (p.value, case.truth.value) };
+                    ((fitted - true_v) / true_v).abs() * 100.0
+                })
+            };
+            CaseResult { verdict: v.effect.clone(), ambiguous_with: v.ambiguous_with.clone(), combined_with: v.combined_with.clone(), correct, param_error_pct, millis, error: None, case }
+        }
+    }
+}
+
+/// Run `count` cases of series `seed`.
+pub fn run(seed: u64, count: usize, now_ms: &dyn Fn() -> f64, mut progress: impl FnMut(usize, usize)) -> BlindReport {
+    let t0 = now_ms();
+    let mut results = vec![];
+    for i in 0..count {
+        results.push(score(generate(seed, i), now_ms));
+        progress(i + 1, count);
+    }
+    let total_ms = now_ms() - t0;
+    let n = results.len().max(1) as f64;
+    let accuracy = results.iter().filter(|r| r.correct).count() as f64 / n;
+    let nones: Vec<&CaseResult> = results.iter().filter(|r| r.case.truth.effect == "none").collect();
+    let none_accuracy = if nones.is_empty() { f64::NAN } else { nones.iter().filter(|r| r.verdict == "none").count() as f64 / nones.len() as f64 };
+    let with_param: Vec<f64> = results.iter().filter_map(|r| r.param_error_pct).collect();
+    let param_within_30pct = if with_param.is_empty() { f64::NAN } else { with_param.iter().filter(|e| **e <= 30.0).count() as f64 / with_param.len() as f64 };
+    let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
+    for r in &results {
+        *confusion.entry(r.case.truth.effect.clone()).or_default().entry(r.verdict.clone()).or_default() += 1;
+    }
+    let mut ms: Vec<f64> = results.iter().map(|r| r.millis).collect();
+    ms.sort_by(f64::total_cmp);
+    let median_ms = if ms.is_empty() { f64::NAN } else { ms[ms.len() / 2] };
+    BlindReport { seed, results, accuracy, none_accuracy, param_within_30pct, confusion, median_ms, total_ms }
+}
+
+impl BlindReport {
+    /// The confusion matrix, accuracy and timing as text.
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let mut cols: Vec<String> = vec!["none".into()];
+        cols.extend(PLATE_CANDIDATES.iter().map(|c| c.to_string()));
+        for m in self.confusion.values() {
+            for k in m.keys() {
+                if !cols.contains(k) {
+                    cols.push(k.clone());
+                }
+            }
+        }
+        let short = |c: &str| c.split('_').map(|w| &w[..w.len().min(4)]).collect::<Vec<_>>().join("_");
+        let _ = write!(s, "{:<18}", "truth \\ verdict");
+        for c in &cols {
+            let _ = write!(s, " {:>10}", short(c));
+        }
+        let _ = writeln!(s);
+        for (truth, row) in &self.confusion {
+            let _ = write!(s, "{truth:<18}");
+            for c in &cols {
+                let _ = write!(s, " {:>10}", row.get(c).copied().unwrap_or(0));
+            }
+            let _ = writeln!(s);
+        }
+        let _ = writeln!(s, "\n(a verdict counts as right when the truth is its effect, its pair partner, or in its tied set)");
+        for r in &self.results {
+            let mark = if r.correct { "ok " } else { "BAD" };
+            let extra = if r.ambiguous_with.is_empty() { String::new() } else { format!(" (tied: {})", r.ambiguous_with.join(", ")) };
+            let pair = r.combined_with.as_ref().map(|c| format!(" + {c}")).unwrap_or_default();
+            let pe = r.param_error_pct.map(|e| format!(", parameter error {e:.1} %")).unwrap_or_default();
+            let err = r.error.as_ref().map(|e| format!(" error: {e}")).unwrap_or_default();
+            let _ = writeln!(s, "{mark} case {:>3}: truth {:<17} verdict {}{pair}{extra}{pe} [{:.0} Hz, noise {:.2}°{}, {:.0} ms]{err}", r.case.index, r.case.truth.effect, r.verdict, r.case.rate_hz, r.case.noise_deg, if r.case.quant_deg > 0.0 { ", 0.1° steps" } else { "" }, r.millis);
+        }
+        let _ = writeln!(s, "\naccuracy {:.1} % ({} cases), none → none {:.1} %, parameters within 30 %: {:.1} %", self.accuracy * 100.0, self.results.len(), self.none_accuracy * 100.0, self.param_within_30pct * 100.0);
+        let _ = writeln!(s, "time: median {:.0} ms per case, total {:.1} s", self.median_ms, self.total_ms / 1e3);
+        s
+    }
+}

@@ -1,0 +1,296 @@
+//! Where the gap lies: per half-swing comparison of data and model, its decomposition into
+//! period, decay, offset and start-up parts, and the damping-law evidence of the data.
+
+use serde::Serialize;
+
+use crate::fit::{Prepared, Setup, half_swings, median};
+
+/// One half-swing, data against model.
+#[derive(Clone, Debug, Serialize)]
+pub struct SwingGap {
+    /// Half-swing number from the start.
+    pub index: usize,
+    /// Time of the data's extremum, s.
+    pub t_s: f64,
+    /// Amplitudes about the centre, degrees.
+    pub amp_data_deg: f64,
+    /// Model amplitude, degrees.
+    pub amp_model_deg: f64,
+    /// Durations, s (NaN for an unfinished half-swing).
+    pub half_period_data_s: f64,
+    /// Model half-period, s.
+    pub half_period_model_s: f64,
+    /// Oscillation centres, degrees.
+    pub centre_data_deg: f64,
+    /// Model centre, degrees.
+    pub centre_model_deg: f64,
+}
+
+/// The gap map and its decomposition.
+#[derive(Clone, Debug, Serialize)]
+pub struct Gap {
+    /// Per half-swing.
+    pub swings: Vec<SwingGap>,
+    /// Mean (data − model)/model of the half-periods, percent, and its standard error.
+    pub period_error_pct: f64,
+    /// Standard error of `period_error_pct`.
+    pub period_error_sigma_pct: f64,
+    /// Trend of the period error, percent per cycle.
+    pub period_trend_pct_per_cycle: f64,
+    /// Mean amplitude mismatch ln(A_data/A_model) × 100, percent.
+    pub amplitude_error_pct: f64,
+    /// Decay mismatch: slope of ln(A_data/A_model) × 100 per cycle (negative: the data decay
+    /// faster than the model).
+    pub decay_mismatch_pct_per_cycle: f64,
+    /// Standard error of `decay_mismatch_pct_per_cycle`.
+    pub decay_mismatch_sigma: f64,
+    /// Mean centre difference data − model, degrees.
+    pub offset_deg: f64,
+    /// Standard error of `offset_deg`.
+    pub offset_sigma_deg: f64,
+    /// RMS residual over the first full cycle, degrees.
+    pub startup_rms_deg: f64,
+    /// RMS residual after the first cycle, degrees.
+    pub later_rms_deg: f64,
+    /// The gap in words.
+    pub summary: String,
+}
+
+/// Least-squares line y = a + b·x: (a, b, σ_a, σ_b).
+pub fn line_fit(x: &[f64], y: &[f64]) -> (f64, f64, f64, f64) {
+    let n = x.len().min(y.len());
+    if n < 2 {
+        let a = if n == 1 { y[0] } else { f64::NAN };
+        return (a, 0.0, f64::INFINITY, f64::INFINITY);
+    }
+    let nf = n as f64;
+    let mx = x[..n].iter().sum::<f64>() / nf;
+    let my = y[..n].iter().sum::<f64>() / nf;
+    let sxx: f64 = x[..n].iter().map(|v| (v - mx).powi(2)).sum();
+    let sxy: f64 = x[..n].iter().zip(&y[..n]).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let b = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    let a = my - b * mx;
+    let rss: f64 = x[..n].iter().zip(&y[..n]).map(|(u, v)| (v - a - b * u).powi(2)).sum();
+    let s2 = if n > 2 { rss / (nf - 2.0) } else { 0.0 };
+    let sb = if sxx > 0.0 { (s2 / sxx).sqrt() } else { f64::INFINITY };
+    let sa = (s2 * (1.0 / nf + mx * mx / sxx.max(1e-300))).sqrt();
+    (a, b, sa, sb)
+}
+
+fn mean_and_se(v: &[f64]) -> (f64, f64) {
+    let n = v.len();
+    if n == 0 {
+        return (f64::NAN, f64::NAN);
+    }
+    let m = v.iter().sum::<f64>() / n as f64;
+    if n < 2 {
+        return (m, f64::INFINITY);
+    }
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64;
+    (m, (var / n as f64).sqrt())
+}
+
+/// The gap map of `data` against `model` (model sampled at the data times).
+pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
+    let centre = median(&data.phi_rad);
+    let band = (3.0 * data.noise_rad).max(1e-4);
+    let d = half_swings(&data.t_s, &data.phi_rad, centre, band);
+    let m = half_swings(&data.t_s, model, centre, band);
+    let k = d.len().min(m.len());
+    let swings: Vec<SwingGap> = (0..k)
+        .map(|i| SwingGap {
+            index: i,
+            t_s: d[i].t_peak_s,
+            amp_data_deg: d[i].peak_rad.abs().to_degrees(),
+            amp_model_deg: m[i].peak_rad.abs().to_degrees(),
+            half_period_data_s: d[i].duration_s,
+            half_period_model_s: m[i].duration_s,
+            centre_data_deg: d[i].centre_rad.to_degrees(),
+            centre_model_deg: m[i].centre_rad.to_degrees(),
+        })
+        .collect();
+    // Period: relative half-period errors, and their trend per full cycle.
+    let (mut cyc, mut perr) = (vec![], vec![]);
+    for s in &swings {
+        if s.half_period_data_s.is_finite() && s.half_period_model_s.is_finite() && s.half_period_model_s > 0.0 {
+            cyc.push(s.index as f64 / 2.0);
+            perr.push((s.half_period_data_s / s.half_period_model_s - 1.0) * 100.0);
+        }
+    }
+    let (period_error_pct, period_error_sigma_pct) = mean_and_se(&perr);
+    let (_, period_trend, _, _) = line_fit(&cyc, &perr);
+    // Amplitude: ln(A_data/A_model), skipping swings lost in the noise.
+    let (mut ac, mut ae) = (vec![], vec![]);
+    for s in &swings {
+        if s.amp_data_deg > 3.0 * band.to_degrees() && s.amp_model_deg > 0.0 {
+            ac.push(s.index as f64 / 2.0);
+            ae.push((s.amp_data_deg / s.amp_model_deg).ln() * 100.0);
+        }
+    }
+    let (amp0, decay, _, decay_sigma) = line_fit(&ac, &ae);
+    let amplitude_error_pct = if ae.is_empty() { f64::NAN } else { ae.iter().sum::<f64>() / ae.len() as f64 };
+    let _ = amp0;
+    // Offset: centres of complete half-swings (pairs of half-swings balance the asymmetry).
+    let offs: Vec<f64> = swings.windows(2).map(|w| 0.5 * (w[0].centre_data_deg + w[1].centre_data_deg) - 0.5 * (w[0].centre_model_deg + w[1].centre_model_deg)).collect();
+    let (offset_deg, offset_sigma_deg) = mean_and_se(&offs);
+    // Start-up: residual over the first cycle against the rest.
+    let t_cycle = data.t_s[0] + 2.0 * swings.get(1).map(|s| s.half_period_data_s).filter(|x| x.is_finite()).unwrap_or(0.5);
+    let (mut s1, mut n1, mut s2, mut n2) = (0.0, 0usize, 0.0, 0usize);
+    for i in 0..data.t_s.len().min(model.len()) {
+        let r = (data.phi_rad[i] - model[i]).powi(2);
+        if data.t_s[i] <= t_cycle {
+            s1 += r;
+            n1 += 1;
+        } else {
+            s2 += r;
+            n2 += 1;
+        }
+    }
+    let startup_rms_deg = if n1 > 0 { (s1 / n1 as f64).sqrt().to_degrees() } else { f64::NAN };
+    let later_rms_deg = if n2 > 0 { (s2 / n2 as f64).sqrt().to_degrees() } else { f64::NAN };
+
+    let mut words = vec![];
+    if period_error_pct.is_finite() && period_error_pct.abs() > 2.0 * period_error_sigma_pct && period_error_pct.abs() > 0.05 {
+        let trend_sig = period_trend.abs() > 0.05 && period_error_sigma_pct.is_finite();
+        words.push(format!(
+            "measured period {:.2} % {} than the model's{}",
+            period_error_pct.abs(),
+            if period_error_pct < 0.0 { "shorter" } else { "longer" },
+            if trend_sig { format!(", changing by {period_trend:+.2} % per cycle") } else { " from the first cycle on".into() }
+        ));
+    } else {
+        words.push("period matches within noise".into());
+    }
+    if decay.is_finite() && decay.abs() > 2.0 * decay_sigma && decay.abs() > 0.2 {
+        words.push(format!("measured amplitude decays {} than the model's by {:.2} % per cycle", if decay < 0.0 { "faster" } else { "slower" }, decay.abs()));
+    } else {
+        words.push("decay matches within noise".into());
+    }
+    if offset_deg.is_finite() && offset_deg.abs() > 2.0 * offset_sigma_deg && offset_deg.abs() > 0.5 * band.to_degrees() {
+        words.push(format!("oscillation centre offset by {offset_deg:+.3}°"));
+    }
+    if startup_rms_deg.is_finite() && later_rms_deg.is_finite() && startup_rms_deg > 2.0 * later_rms_deg && startup_rms_deg > 3.0 * data.noise_rad.to_degrees() {
+        words.push(format!("start-up misfit: first-cycle RMS {startup_rms_deg:.3}° against {later_rms_deg:.3}° later"));
+    }
+    Gap {
+        swings,
+        period_error_pct,
+        period_error_sigma_pct,
+        period_trend_pct_per_cycle: period_trend,
+        amplitude_error_pct,
+        decay_mismatch_pct_per_cycle: decay,
+        decay_mismatch_sigma: decay_sigma,
+        offset_deg,
+        offset_sigma_deg,
+        startup_rms_deg,
+        later_rms_deg,
+        summary: words.join("; "),
+    }
+}
+
+/// Damping-law evidence: the per-half-swing decrement ΔA regressed on the mean amplitude Ā,
+/// ΔA = a₀ + a₁·Ā + a₂·Ā² (radians). a₀: Coulomb friction; a₁: viscous damping; a₂: quadratic drag.
+#[derive(Clone, Debug, Serialize)]
+pub struct DampingEvidence {
+    /// Coefficients [a₀ rad, a₁ 1, a₂ 1/rad].
+    pub coef: [f64; 3],
+    /// Their standard errors.
+    pub sigma: [f64; 3],
+    /// Half-swings used.
+    pub n: usize,
+    /// a₂ predicted by the baseline model, (4/3)·k with k from its C.
+    pub a2_baseline: f64,
+    /// Friction torque implied by a₀, N·m (a₀ = 2τ_f/(m·g·L/2)).
+    pub coulomb_nm: f64,
+    /// Viscous coefficient implied by a₁, N·m·s/rad (a₁ = πβ/(2Jω)).
+    pub viscous_nms: f64,
+    /// The evidence in words.
+    pub summary: String,
+}
+
+/// Regress decrements on amplitude.
+pub fn damping_evidence(data: &Prepared, setup: &Setup) -> DampingEvidence {
+    let centre = median(&data.phi_rad);
+    let band = (3.0 * data.noise_rad).max(1e-4);
+    let sw = half_swings(&data.t_s, &data.phi_rad, centre, band);
+    let amps: Vec<f64> = sw.iter().map(|s| s.peak_rad.abs()).filter(|a| *a > 3.0 * band).collect();
+    let (mut xs, mut ys) = (vec![], vec![]);
+    for w in amps.windows(2) {
+        xs.push(0.5 * (w[0] + w[1]));
+        ys.push(w[0] - w[1]);
+    }
+    let p = &setup.params;
+    let k_model = (1.0 + p.interaction_c) * p.width_m * p.density_kg_m3 * 3.0 * p.length_m.powi(2) / (4.0 * p.mass_kg);
+    let a2_baseline = 4.0 / 3.0 * k_model;
+    let kg = setup.gravity_stiffness();
+    let j = setup.plate_inertia();
+    let omega = (kg / j).sqrt();
+    let n = xs.len();
+    let (coef, sigma) = if n >= 4 { quadratic_fit(&xs, &ys) } else { ([f64::NAN; 3], [f64::INFINITY; 3]) };
+    let coulomb_nm = coef[0] * kg / 2.0;
+    let viscous_nms = coef[1] * 2.0 * j * omega / std::f64::consts::PI;
+    let sig = |i: usize| coef[i].is_finite() && coef[i].abs() > 2.0 * sigma[i];
+    let summary = if n < 4 {
+        format!("too few half-swings ({n} decrements) to regress the decrement on amplitude")
+    } else {
+        let mut parts = vec![];
+        let name = ["constant (Coulomb friction)", "linear (viscous damping)", "quadratic (the paper's drag)"];
+        for i in 0..3 {
+            parts.push(format!("{} term {} ({:.2e} ± {:.1e})", name[i], if sig(i) { "significant" } else { "not significant" }, coef[i], sigma[i]));
+        }
+        let law = match (sig(0), sig(1), sig(2)) {
+            (false, false, true) => "the decay follows the paper's quadratic law".to_string(),
+            (true, false, false) => "the decay is Coulomb-like: constant loss per swing".to_string(),
+            (false, true, false) => "the decay is viscous-like: constant fraction per swing".to_string(),
+            (false, false, false) => "the amplitude range is too narrow to tell the laws apart".to_string(),
+            _ => "more than one damping law is at work".to_string(),
+        };
+        format!("{law}; {}; the fitted C predicts a₂ = {a2_baseline:.3}", parts.join(", "))
+    };
+    DampingEvidence { coef, sigma, n, a2_baseline, coulomb_nm, viscous_nms, summary }
+}
+
+/// Least-squares quadratic y = c₀ + c₁x + c₂x² with standard errors.
+fn quadratic_fit(x: &[f64], y: &[f64]) -> ([f64; 3], [f64; 3]) {
+    let mut a = [0.0; 9];
+    let mut b = [0.0; 3];
+    for (&xi, &yi) in x.iter().zip(y) {
+        let r = [1.0, xi, xi * xi];
+        for i in 0..3 {
+            b[i] += r[i] * yi;
+            for j in 0..3 {
+                a[i * 3 + j] += r[i] * r[j];
+            }
+        }
+    }
+    let Some(c) = crate::fit::lm::cholesky_solve(&a, &b, 3) else { return ([f64::NAN; 3], [f64::INFINITY; 3]) };
+    let rss: f64 = x.iter().zip(y).map(|(&xi, &yi)| (yi - c[0] - c[1] * xi - c[2] * xi * xi).powi(2)).sum();
+    let s2 = rss / (x.len() as f64 - 3.0).max(1.0);
+    let inv = crate::fit::lm::spd_inverse(&a, 3);
+    let sig = match inv {
+        Some(inv) => [(s2 * inv[0]).sqrt(), (s2 * inv[4]).sqrt(), (s2 * inv[8]).sqrt()],
+        None => [f64::INFINITY; 3],
+    };
+    ([c[0], c[1], c[2]], sig)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_fit_recovers_a_line() {
+        let x = [0.0, 1.0, 2.0, 3.0];
+        let y = [1.0, 3.0, 5.0, 7.0];
+        let (a, b, _, sb) = line_fit(&x, &y);
+        assert!((a - 1.0).abs() < 1e-12 && (b - 2.0).abs() < 1e-12 && sb < 1e-9);
+    }
+
+    #[test]
+    fn quadratic_fit_recovers_coefficients() {
+        let x: Vec<f64> = (0..10).map(|i| 0.05 + 0.05 * i as f64).collect();
+        let y: Vec<f64> = x.iter().map(|x| 0.002 + 0.01 * x + 0.6 * x * x).collect();
+        let (c, _) = quadratic_fit(&x, &y);
+        assert!((c[0] - 0.002).abs() < 1e-9 && (c[1] - 0.01).abs() < 1e-8 && (c[2] - 0.6).abs() < 1e-7, "{c:?}");
+    }
+}

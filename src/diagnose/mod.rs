@@ -1,0 +1,547 @@
+//! Diagnosing the sim-to-real gap: where the paper's model departs from a measurement, which
+//! unmodelled effect causes it, and how far the gap shrinks once that effect is added.
+//!
+//! The procedure, for a free-decay record φ(t) and the plate's geometry:
+//! 1. **Baseline**: the paper's model with C and the state at the first sample fitted
+//!    ([`crate::fit`]); also the paper's two values C = 0.25 and C = 0.5 (state fitted).
+//! 2. **Gap map** ([`gap`]): per half-swing, data against the baseline — amplitude, half-period,
+//!    oscillation centre — decomposed into period, decay, offset and start-up parts, in numbers
+//!    and words; and the damping-law evidence (decrement regressed on amplitude).
+//! 3. **Effects**: each unmodelled effect of the model layer is added in turn and the model
+//!    refitted; reported are its parameter ± uncertainty in physical units, RMS, ΔBIC against
+//!    the baseline, a forecast error (fit the first 60 % of the record, predict the rest) and
+//!    whether the fitted magnitude is physically plausible for this geometry.
+//! 4. **Verdict**: the effect with the lowest BIC if it beats the baseline by more than
+//!    [`CLAIM_DELTA_BIC`]; otherwise `none`. Effects within [`TIE_DELTA_BIC`] of the best are
+//!    reported as tied (at most three), with what measurement would separate them. When the best
+//!    single effect leaves the residual well above the noise, pairs are tried.
+//!
+//! BIC uses an effective number of samples n_eff = n(1 − ρ₁)/(1 + ρ₁) from the lag-1
+//! autocorrelation ρ₁ of the baseline residual: quantised or oversampled records have correlated
+//! errors, and counting them as independent would make every tiny improvement look significant.
+
+pub mod blind;
+pub mod gap;
+pub mod plots;
+
+use serde::Serialize;
+
+use crate::data::Measurement;
+use crate::fit::{Fit, FitError, Free, Prepared, Setup, fit, initial_state, prepare, swing_estimates};
+use crate::model::{Initial, Params, theoretical_added_inertia};
+
+pub use gap::{DampingEvidence, Gap};
+
+/// An effect is claimed when its BIC is at least this much below the baseline's.
+pub const CLAIM_DELTA_BIC: f64 = -10.0;
+/// Effects within this much of the best BIC are tied with it ("positive" evidence bound).
+pub const TIE_DELTA_BIC: f64 = 6.0;
+/// At most this many effects in a tied set (a verdict that ties everything says nothing).
+pub const MAX_TIED: usize = 3;
+/// Fraction of the record used to fit before forecasting the rest.
+pub const FORECAST_FRACTION: f64 = 0.6;
+
+/// The candidate effects in plate mode.
+pub const PLATE_CANDIDATES: [&str; 8] = ["viscous_damping", "coulomb_friction", "hinge_stiffness", "added_inertia", "angle_offset", "time_scale", "pivot_offset", "background_draft"];
+/// The candidate effects in lumped mode: inertia, clock and pivot position are absorbed into the
+/// fitted natural frequency there, so they cannot be told from it without the geometry.
+pub const LUMPED_CANDIDATES: [&str; 4] = ["viscous_damping", "coulomb_friction", "hinge_stiffness", "angle_offset"];
+
+/// How to diagnose.
+#[derive(Clone, Debug, Default, serde::Deserialize, Serialize)]
+#[serde(default)]
+pub struct DiagnoseOptions {
+    /// Geometry-free mode: fit natural frequency and drag factor instead of C.
+    pub lumped: bool,
+    /// Manual start of the model (data time, s); `None`: automatic release detection.
+    pub t_start_s: Option<f64>,
+    /// Skip the forecast fits (faster; forecast errors are then absent).
+    pub no_forecast: bool,
+}
+
+/// A fitted parameter with its uncertainty.
+#[derive(Clone, Debug, Serialize)]
+pub struct Param {
+    /// Name with unit suffix, e.g. `viscous_damping_nms_per_rad`.
+    pub name: String,
+    /// Value, SI (the unit is in the name).
+    pub value: f64,
+    /// Standard uncertainty, same unit.
+    pub sigma: f64,
+}
+
+/// The baseline fit.
+#[derive(Clone, Debug, Serialize)]
+pub struct Baseline {
+    /// Fitted C (plate mode; the virtual plate's C in lumped mode).
+    #[serde(rename = "C")]
+    pub c: f64,
+    /// Its uncertainty.
+    #[serde(rename = "C_sigma")]
+    pub c_sigma: f64,
+    /// RMS residual, degrees.
+    pub rms_deg: f64,
+    /// BIC.
+    pub bic: f64,
+    /// "plate" or "lumped".
+    pub mode: &'static str,
+    /// Fitted parameters (state, C or ω_n and k).
+    pub params: Vec<Param>,
+    /// Forecast RMS on the last 40 % after fitting the first 60 %, degrees.
+    pub forecast_rms_deg: Option<f64>,
+}
+
+/// The paper's model at one of its C values.
+#[derive(Clone, Debug, Serialize)]
+pub struct PaperFit {
+    /// The paper's C.
+    #[serde(rename = "C")]
+    pub c: f64,
+    /// RMS residual, degrees.
+    pub rms_deg: f64,
+}
+
+/// One candidate effect, refitted.
+#[derive(Clone, Debug, Serialize)]
+pub struct EffectReport {
+    /// Effect name (`viscous_damping`, …), or two joined by `+` for a pair.
+    pub effect: String,
+    /// RMS residual, degrees.
+    pub rms_deg: f64,
+    /// BIC − baseline BIC (negative: better).
+    pub delta_bic: f64,
+    /// The effect's parameter(s) and the refitted C, SI units ± standard uncertainty.
+    pub params: Vec<Param>,
+    /// Forecast RMS on the last 40 %, degrees.
+    pub forecast_rms_deg: Option<f64>,
+    /// Whether the fitted magnitude is physically plausible for this geometry.
+    pub plausible: bool,
+    /// Why (or why not), in words.
+    pub plausibility: String,
+    /// True when the optimiser converged.
+    pub converged: bool,
+}
+
+/// The conclusion.
+#[derive(Clone, Debug, Serialize)]
+pub struct Verdict {
+    /// The effect that explains the gap, or `none`.
+    pub effect: String,
+    /// A second effect needed with it (pairs), if any.
+    pub combined_with: Option<String>,
+    /// Effects the data cannot separate from `effect` (within ΔBIC 6), at most two.
+    pub ambiguous_with: Vec<String>,
+    /// RMS after adding the effect, degrees (the baseline's for `none`).
+    pub rms_deg: f64,
+    /// RMS of the baseline, degrees.
+    pub baseline_rms_deg: f64,
+    /// (1 − rms/baseline) × 100.
+    pub shrink_pct: f64,
+    /// What measurement would tell the tied effects apart.
+    pub separate_by: Option<String>,
+    /// The verdict in words.
+    pub summary: String,
+}
+
+/// The full report.
+#[derive(Clone, Debug, Serialize)]
+pub struct Diagnosis {
+    /// Baseline: the paper's model with C fitted.
+    pub baseline: Baseline,
+    /// The paper's C = 0.25 and C = 0.5.
+    pub paper: Vec<PaperFit>,
+    /// Where the gap lies.
+    pub gap: Gap,
+    /// Damping-law evidence.
+    pub damping: DampingEvidence,
+    /// Every candidate effect, best first.
+    pub effects: Vec<EffectReport>,
+    /// Pairs tried (when no single effect closed the gap).
+    pub pairs: Vec<EffectReport>,
+    /// The conclusion.
+    pub verdict: Verdict,
+    /// Estimated measurement noise, degrees.
+    pub noise_deg: f64,
+    /// Samples used, and the effective number for BIC.
+    pub n: usize,
+    /// Effective independent samples.
+    pub n_eff: f64,
+    /// Data time at which the model starts, s.
+    pub t_start_s: f64,
+    /// Remarks.
+    pub notes: Vec<String>,
+    /// Simulations run.
+    pub simulations: usize,
+    /// The data as fitted and the curves, for plots.
+    #[serde(skip)]
+    pub curves: Curves,
+}
+
+/// Series for plotting the diagnosis.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Curves {
+    /// Data times, s.
+    pub t_s: Vec<f64>,
+    /// Data, rad.
+    pub data_rad: Vec<f64>,
+    /// Baseline model, rad.
+    pub baseline_rad: Vec<f64>,
+    /// Each effect's improved model (same order as `effects`), rad.
+    pub effect_rad: Vec<(String, Vec<f64>)>,
+}
+
+/// BIC with an effective sample count.
+pub fn bic(rss: f64, n: usize, p: usize, n_eff: f64) -> f64 {
+    let n = n as f64;
+    n_eff * (rss / n).max(1e-300).ln() + p as f64 * n_eff.max(2.0).ln()
+}
+
+/// Effective number of independent samples from the lag-1 autocorrelation of a residual.
+pub fn effective_n(residual: &[f64]) -> f64 {
+    let n = residual.len();
+    if n < 3 {
+        return n as f64;
+    }
+    let mean = residual.iter().sum::<f64>() / n as f64;
+    let var: f64 = residual.iter().map(|r| (r - mean).powi(2)).sum();
+    if var <= 0.0 {
+        return n as f64;
+    }
+    let cov: f64 = residual.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum();
+    let rho = (cov / var).clamp(0.0, 0.99);
+    (n as f64 * (1.0 - rho) / (1.0 + rho)).max(10.0)
+}
+
+fn params_of(f: &Fit) -> Vec<Param> {
+    f.free.iter().zip(&f.values).zip(&f.sigma).map(|((fr, v), s)| Param { name: fr.name(), value: *v, sigma: *s }).collect()
+}
+
+/// The baseline unknowns of a mode.
+fn base_free(lumped: bool) -> Vec<Free> {
+    if lumped { vec![Free::Phi0, Free::Omega0, Free::NaturalFreq, Free::DragFactor] } else { vec![Free::Phi0, Free::Omega0, Free::InteractionC] }
+}
+
+/// The first `fraction` of a prepared record (by time).
+fn head(p: &Prepared, fraction: f64) -> Prepared {
+    let t_cut = p.t_s[0] + fraction * (p.t_s[p.t_s.len() - 1] - p.t_s[0]);
+    let k = p.t_s.partition_point(|&t| t <= t_cut).max(20).min(p.t_s.len());
+    Prepared { t_s: p.t_s[..k].to_vec(), phi_rad: p.phi_rad[..k].to_vec(), ..p.clone() }
+}
+
+/// RMS of data − prediction after `k` samples, degrees.
+fn forecast_rms(p: &Prepared, setup: &Setup, k: usize) -> Option<f64> {
+    let (pred, _) = setup.predict(&p.t_s).ok()?;
+    let n = p.t_s.len();
+    if k >= n {
+        return None;
+    }
+    let ss: f64 = (k..n).map(|i| (p.phi_rad[i] - pred[i]).powi(2)).sum();
+    Some((ss / (n - k) as f64).sqrt().to_degrees())
+}
+
+/// Fit on the head of the record starting from `full`'s solution; forecast the rest.
+fn forecast(p: &Prepared, full: &Fit) -> Option<f64> {
+    let h = head(p, FORECAST_FRACTION);
+    let f = fit(&h, &full.setup, &full.free).ok()?;
+    forecast_rms(p, &f.setup, h.t_s.len())
+}
+
+/// Is a fitted effect magnitude physically plausible for this plate? (yes/no, why)
+pub fn plausibility(effect: &str, value: f64, setup: &Setup, lumped: bool) -> (bool, String) {
+    let j = setup.plate_inertia();
+    let k = setup.gravity_stiffness();
+    let p = &setup.params;
+    let (_, lo, hi) = setup.scale_and_bounds(Free::Effect(leak(effect)));
+    let at_bound = (value - lo).abs() < 1e-9 * (1.0 + lo.abs()) || (value - hi).abs() < 1e-9 * (1.0 + hi.abs());
+    if at_bound {
+        return (false, "the fit ran into its bound".into());
+    }
+    match effect {
+        "viscous_damping" => {
+            let rate = value / j;
+            (value >= 0.0 && rate < 2.0, format!("damping rate β/J = {rate:.3} 1/s (plausible below 2 1/s for a pivot in air)"))
+        }
+        "coulomb_friction" => {
+            let dec = (2.0 * value / k).to_degrees();
+            (value >= 0.0 && dec < 3.0, format!("amplitude loss {dec:.3}° per half-swing from friction (plausible below 3°)"))
+        }
+        "hinge_stiffness" => {
+            let r = value / k;
+            (r.abs() < 0.3, format!("hinge stiffness {:.1} % of gravity's m·g·L/2 (plausible below 30 %)", r * 100.0))
+        }
+        "added_inertia" => {
+            if lumped {
+                return (true, "no geometry: no theoretical value to compare".into());
+            }
+            let theory = theoretical_added_inertia(p.density_kg_m3, p.width_m, p.length_m);
+            let r = value / theory;
+            ((0.3..=3.0).contains(&r), format!("{r:.2} × the flat-plate value ρπB²L³/12 = {theory:.3e} kg·m² (plausible 0.3–3 ×)"))
+        }
+        "angle_offset" => {
+            let d = value.to_degrees();
+            (d.abs() < 5.0, format!("sensor zero off by {d:.2}° (plausible below 5°)"))
+        }
+        "time_scale" => {
+            let e = (value - 1.0) * 100.0;
+            (e.abs() < 5.0, format!("clock {e:+.2} % off (plausible within ±5 %, e.g. a mislabelled frame rate)"))
+        }
+        "pivot_offset" => {
+            let r = value / p.length_m;
+            ((0.0..0.2).contains(&r), format!("pivot {:.1} mm below the top edge, {:.1} % of L (plausible below 20 %)", value * 1e3, r * 100.0))
+        }
+        "background_draft" => (value.abs() < 2.0, format!("steady draft of {value:.2} m/s (plausible below 2 m/s indoors)")),
+        _ => (true, String::new()),
+    }
+}
+
+/// Effect names as `'static` (they come from the fixed lists above).
+fn leak(name: &str) -> &'static str {
+    PLATE_CANDIDATES.iter().chain(LUMPED_CANDIDATES.iter()).copied().find(|&n| n == name).unwrap_or("viscous_damping")
+}
+
+/// What would separate two effects.
+pub fn separating_measurement(a: &str, b: &str) -> String {
+    let pair = |x: &str, y: &str| (a == x && b == y) || (a == y && b == x);
+    if pair("added_inertia", "time_scale") {
+        "with C fitted, extra inertia is exactly a rescaling of time: check the camera's frame rate against a reference clock, or fix C from an independent measurement (another fluid or plate)".into()
+    } else if pair("hinge_stiffness", "time_scale") || pair("hinge_stiffness", "added_inertia") || pair("hinge_stiffness", "pivot_offset") {
+        "a hinge spring dilutes the amplitude dependence of the period: record a release from a larger angle (≥ 45°) and let it run long".into()
+    } else if pair("pivot_offset", "time_scale") || pair("pivot_offset", "added_inertia") {
+        "measure the pivot position on the plate, or check the clock against a reference".into()
+    } else if pair("viscous_damping", "coulomb_friction") {
+        "record the decay over a wider amplitude range (release higher, record until it stops): friction loses a constant amount per swing, viscous damping a constant fraction".into()
+    } else if pair("angle_offset", "background_draft") {
+        "record with the draft source (fan, door, air conditioning) switched off, or read the rest angle before release".into()
+    } else {
+        format!("a record over a wider amplitude range and a longer time, or an independent measurement of {a} or {b}")
+    }
+}
+
+/// Diagnose a record. `params` gives the geometry and fluid (plate mode); in lumped mode only
+/// its gravity is used.
+pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<Diagnosis, FitError> {
+    let data = prepare(m, opts.t_start_s)?;
+    let init = initial_state(&data);
+    let (period, k_est, _, _) = swing_estimates(&data);
+    if !period.is_finite() {
+        return Err(FitError("the record shows no complete swing: nothing to diagnose".into()));
+    }
+    let mut sims = 0usize;
+    let lumped = opts.lumped;
+
+    // 1. Baseline (multi-start on C in plate mode).
+    let base_setup = |c: f64, init: Initial| -> Setup {
+        if lumped {
+            let wn = std::f64::consts::TAU / period;
+            Setup::lumped(wn, k_est, init, data.t_start_s)
+        } else {
+            let mut s = Setup::plate(params, init, data.t_start_s);
+            s.params.interaction_c = c;
+            s
+        }
+    };
+    let free = base_free(lumped);
+    let mut baseline: Option<Fit> = None;
+    let c_est = {
+        let p = params;
+        (4.0 * p.mass_kg * k_est / (3.0 * p.width_m * p.density_kg_m3 * p.length_m.powi(2)) - 1.0).clamp(-0.9, 5.0)
+    };
+    let starts: Vec<f64> = if lumped { vec![0.0] } else { vec![c_est, 0.5] };
+    for c in starts {
+        if let Ok(f) = fit(&data, &base_setup(c, init), &free) {
+            sims += f.evals;
+            if baseline.as_ref().is_none_or(|b| f.rss < b.rss) {
+                baseline = Some(f);
+            }
+        }
+    }
+    let base = baseline.ok_or_else(|| FitError("the paper's model could not be fitted to this record".into()))?;
+    let n = base.n;
+    let n_eff = effective_n(&base.residual_rad);
+    let base_bic = bic(base.rss, n, free.len(), n_eff);
+
+    // The paper's two C values (plate geometry as given).
+    let mut paper = vec![];
+    for c in [0.25, 0.5] {
+        let mut s = Setup::plate(params, base.setup.init, data.t_start_s);
+        s.params.interaction_c = c;
+        if let Ok(f) = fit(&data, &s, &[Free::Phi0, Free::Omega0]) {
+            sims += f.evals;
+            paper.push(PaperFit { c, rms_deg: f.rms_rad.to_degrees() });
+        }
+    }
+
+    // 2. Gap map and damping evidence.
+    let gap = gap::gap_map(&data, &base.model_phi_rad);
+    let damping = gap::damping_evidence(&data, &base.setup);
+
+    // 3. Each effect.
+    let candidates: &[&'static str] = if lumped { &LUMPED_CANDIDATES } else { &PLATE_CANDIDATES };
+    let mut reports: Vec<(EffectReport, Fit)> = vec![];
+    for &e in candidates {
+        let mut s = base.setup.clone();
+        if e == "time_scale" {
+            s.set(Free::Effect(e), 1.0);
+        }
+        let mut fr = free.clone();
+        fr.push(Free::Effect(e));
+        let Ok(f) = fit(&data, &s, &fr) else { continue };
+        sims += f.evals;
+        let v = f.value(Free::Effect(e)).map(|x| x.0).unwrap_or(f64::NAN);
+        let (plausible, why) = plausibility(e, v, &f.setup, lumped);
+        let d_bic = bic(f.rss, n, fr.len(), n_eff) - base_bic;
+        reports.push((EffectReport { effect: e.to_string(), rms_deg: f.rms_rad.to_degrees(), delta_bic: d_bic, params: params_of(&f), forecast_rms_deg: None, plausible, plausibility: why, converged: f.converged }, f));
+    }
+    reports.sort_by(|a, b| a.0.delta_bic.total_cmp(&b.0.delta_bic));
+
+    // 4. Verdict.
+    let base_rms = base.rms_rad.to_degrees();
+    let noise_deg = data.noise_rad.to_degrees();
+    let claimable: Vec<usize> = (0..reports.len()).filter(|&i| reports[i].0.delta_bic <= CLAIM_DELTA_BIC && reports[i].0.plausible).collect();
+    let mut pairs = vec![];
+    let verdict = if let Some(&best) = claimable.first() {
+        let best_bic = reports[best].0.delta_bic;
+        let tied: Vec<String> = claimable.iter().skip(1).filter(|&&i| reports[i].0.delta_bic - best_bic <= TIE_DELTA_BIC).take(MAX_TIED - 1).map(|&i| reports[i].0.effect.clone()).collect();
+        let r = &reports[best].0;
+        let mut v = Verdict {
+            effect: r.effect.clone(),
+            combined_with: None,
+            ambiguous_with: tied.clone(),
+            rms_deg: r.rms_deg,
+            baseline_rms_deg: base_rms,
+            shrink_pct: (1.0 - r.rms_deg / base_rms) * 100.0,
+            separate_by: tied.first().map(|t| separating_measurement(&r.effect, t)),
+            summary: String::new(),
+        };
+        // Pairs, when the best single effect leaves the residual well above the noise.
+        let resid_ratio = reports[best].1.rms_rad / data.noise_rad.max(1e-12);
+        if resid_ratio > 1.5 {
+            let top: Vec<usize> = (0..reports.len().min(4)).collect();
+            for a in 0..top.len() {
+                for b in a + 1..top.len() {
+                    let (ea, eb) = (leak(&reports[top[a]].0.effect), leak(&reports[top[b]].0.effect));
+                    let mut fr = free.clone();
+                    fr.push(Free::Effect(ea));
+                    fr.push(Free::Effect(eb));
+                    let mut s = reports[top[a]].1.setup.clone();
+                    s.set(Free::Effect(eb), if eb == "time_scale" { 1.0 } else { 0.0 });
+                    let Ok(f) = fit(&data, &s, &fr) else { continue };
+                    sims += f.evals;
+                    let d_bic = bic(f.rss, n, fr.len(), n_eff) - base_bic;
+                    let pa = plausibility(ea, f.value(Free::Effect(ea)).map(|x| x.0).unwrap_or(f64::NAN), &f.setup, lumped);
+                    let pb = plausibility(eb, f.value(Free::Effect(eb)).map(|x| x.0).unwrap_or(f64::NAN), &f.setup, lumped);
+                    pairs.push(EffectReport {
+                        effect: format!("{ea}+{eb}"),
+                        rms_deg: f.rms_rad.to_degrees(),
+                        delta_bic: d_bic,
+                        params: params_of(&f),
+                        forecast_rms_deg: None,
+                        plausible: pa.0 && pb.0,
+                        plausibility: format!("{}; {}", pa.1, pb.1),
+                        converged: f.converged,
+                    });
+                }
+            }
+            pairs.sort_by(|a, b| a.delta_bic.total_cmp(&b.delta_bic));
+            if let Some(p) = pairs.first().filter(|p| p.plausible && p.delta_bic < best_bic + CLAIM_DELTA_BIC) {
+                let (a, b) = p.effect.split_once('+').unwrap_or((&p.effect, ""));
+                let (main, other) = if a == v.effect { (a, b) } else if b == v.effect { (b, a) } else { (a, b) };
+                v.effect = main.to_string();
+                v.combined_with = Some(other.to_string());
+                v.ambiguous_with.clear();
+                v.separate_by = None;
+                v.rms_deg = p.rms_deg;
+                v.shrink_pct = (1.0 - p.rms_deg / base_rms) * 100.0;
+            }
+        }
+        v
+    } else {
+        Verdict { effect: "none".into(), combined_with: None, ambiguous_with: vec![], rms_deg: base_rms, baseline_rms_deg: base_rms, shrink_pct: 0.0, separate_by: None, summary: String::new() }
+    };
+
+    // Forecasts (baseline and each effect).
+    let mut base_forecast = None;
+    if !opts.no_forecast {
+        base_forecast = forecast(&data, &base);
+        for (r, f) in reports.iter_mut() {
+            r.forecast_rms_deg = forecast(&data, f);
+        }
+    }
+
+    let mut verdict = verdict;
+    verdict.summary = verdict_words(&verdict, &reports.iter().map(|r| r.0.clone()).collect::<Vec<_>>(), noise_deg);
+
+    let curves = Curves {
+        t_s: data.t_s.clone(),
+        data_rad: data.phi_rad.clone(),
+        baseline_rad: base.model_phi_rad.clone(),
+        effect_rad: reports.iter().map(|(r, f)| (r.effect.clone(), f.model_phi_rad.clone())).collect(),
+    };
+    let (c, c_sigma) = if lumped { (base.setup.params.interaction_c, f64::NAN) } else { base.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN)) };
+    let mut notes = data.notes.clone();
+    if lumped {
+        notes.push("lumped mode: inertia, clock and pivot position are absorbed into the fitted natural frequency, so added_inertia, time_scale and pivot_offset are not tested".into());
+    }
+    Ok(Diagnosis {
+        baseline: Baseline { c, c_sigma, rms_deg: base_rms, bic: base_bic, mode: if lumped { "lumped" } else { "plate" }, params: params_of(&base), forecast_rms_deg: base_forecast },
+        paper,
+        gap,
+        damping,
+        effects: reports.into_iter().map(|r| r.0).collect(),
+        pairs,
+        verdict,
+        noise_deg,
+        n,
+        n_eff,
+        t_start_s: data.t_start_s,
+        notes,
+        simulations: sims,
+        curves,
+    })
+}
+
+fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64) -> String {
+    if v.effect == "none" {
+        let best = effects.first().map(|e| format!(" (best candidate {} improves BIC by only {:.1})", e.effect, -e.delta_bic)).unwrap_or_default();
+        return format!("none: the paper's model with C fitted already fits to {:.3}° RMS against {:.3}° of noise{best}", v.baseline_rms_deg, noise_deg);
+    }
+    let mut s = match &v.combined_with {
+        Some(o) => format!("{} together with {} explain the gap", v.effect, o),
+        None => format!("{} explains the gap", v.effect),
+    };
+    s.push_str(&format!(": RMS {:.3}° → {:.3}° ({:.0} % smaller; noise {:.3}°)", v.baseline_rms_deg, v.rms_deg, v.shrink_pct, noise_deg));
+    if !v.ambiguous_with.is_empty() {
+        s.push_str(&format!("; the data cannot tell it from {} (within ΔBIC {TIE_DELTA_BIC})", v.ambiguous_with.join(", ")));
+    }
+    s
+}
+
+impl Diagnosis {
+    /// A readable report.
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let b = &self.baseline;
+        let _ = writeln!(s, "Diagnosis ({} mode), {} samples from t = {:.3} s, noise ≈ {:.3}°", b.mode, self.n, self.t_start_s, self.noise_deg);
+        for n in &self.notes {
+            let _ = writeln!(s, "  note: {n}");
+        }
+        let _ = writeln!(s, "\nBaseline (paper's model, C fitted): C = {:.4} ± {:.4}, RMS {:.3}°", b.c, b.c_sigma, b.rms_deg);
+        for p in &self.paper {
+            let _ = writeln!(s, "Paper's model with C = {}: RMS {:.3}°", p.c, p.rms_deg);
+        }
+        let _ = writeln!(s, "\nWhere the gap lies: {}", self.gap.summary);
+        let _ = writeln!(s, "Damping-law evidence: {}", self.damping.summary);
+        let _ = writeln!(s, "\n{:<20} {:>9} {:>9} {:>10}  {:<40} plausible", "effect", "RMS [°]", "ΔBIC", "forecast°", "parameter");
+        for e in self.effects.iter().chain(&self.pairs) {
+            let par = e.params.iter().filter(|p| !matches!(p.name.as_str(), "phi0_rad" | "omega0_rad_s" | "C" | "omega_n_rad_s" | "drag_factor_per_rad")).map(|p| format!("{} = {:.4e} ± {:.1e}", p.name, p.value, p.sigma)).collect::<Vec<_>>().join(", ");
+            let fc = e.forecast_rms_deg.map(|f| format!("{f:.3}")).unwrap_or_else(|| "—".into());
+            let _ = writeln!(s, "{:<20} {:>9.3} {:>9.1} {:>10}  {:<40} {} ({})", e.effect, e.rms_deg, e.delta_bic, fc, par, if e.plausible { "yes" } else { "no" }, e.plausibility);
+        }
+        let _ = writeln!(s, "\nVerdict: {}", self.verdict.summary);
+        if let Some(sep) = &self.verdict.separate_by {
+            let _ = writeln!(s, "To separate them: {sep}");
+        }
+        s
+    }
+}
