@@ -417,7 +417,7 @@ fn diagnose(a: &DiagnoseArgs) -> Result<(), CliError> {
     let d = Params::default();
     let params = Params { length_m: a.length.unwrap_or(d.length_m), width_m: a.width.unwrap_or(d.width_m), mass_kg: a.mass.unwrap_or(d.mass_kg), density_kg_m3: a.density, ..d };
     params.validate()?;
-    let dopts = DiagnoseOptions { lumped: a.lumped, t_start_s: a.t_start, no_forecast: a.no_forecast };
+    let dopts = DiagnoseOptions { lumped: a.lumped, t_start_s: a.t_start, no_forecast: a.no_forecast, no_geometry: a.length.is_none() || a.width.is_none() || a.mass.is_none() };
     let diag = diagnose(&m, &params, &dopts).map_err(|e| CliError::Run(e.to_string()))?;
     if a.json {
         let mut v = serde_json::to_value(&diag).map_err(|e| CliError::Run(e.to_string()))?;

@@ -213,7 +213,10 @@ pub fn damping_evidence(data: &Prepared, setup: &Setup) -> DampingEvidence {
     let centre = median(&data.phi_rad);
     let band = (3.0 * data.noise_rad).max(1e-4);
     let sw = half_swings(&data.t_s, &data.phi_rad, centre, band);
-    let amps: Vec<f64> = sw.iter().map(|s| s.peak_rad.abs()).filter(|a| *a > 3.0 * band).collect();
+    // Half the peak-to-peak swing between consecutive extrema: free of any offset of the centre
+    // (which would make the one-sided amplitudes alternate).
+    let peaks: Vec<f64> = sw.iter().map(|s| s.peak_rad + centre).collect();
+    let amps: Vec<f64> = peaks.windows(2).map(|w| 0.5 * (w[0] - w[1]).abs()).filter(|a| *a > 3.0 * band).collect();
     let (mut xs, mut ys) = (vec![], vec![]);
     for w in amps.windows(2) {
         xs.push(0.5 * (w[0] + w[1]));

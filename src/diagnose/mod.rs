@@ -57,6 +57,9 @@ pub struct DiagnoseOptions {
     pub t_start_s: Option<f64>,
     /// Skip the forecast fits (faster; forecast errors are then absent).
     pub no_forecast: bool,
+    /// Lumped mode only: no plate geometry was given, so the paper's C values cannot be tried
+    /// (their RMS is reported as null).
+    pub no_geometry: bool,
 }
 
 /// A fitted parameter with its uncertainty.
@@ -342,20 +345,34 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     };
     let free = base_free(lumped);
     let mut baseline: Option<Fit> = None;
+    let mut last_err = None;
     let c_est = {
         let p = params;
         (4.0 * p.mass_kg * k_est / (3.0 * p.width_m * p.density_kg_m3 * p.length_m.powi(2)) - 1.0).clamp(-0.9, 5.0)
     };
     let starts: Vec<f64> = if lumped { vec![0.0] } else { vec![c_est, 0.5] };
+    // Progressive: fit the first 30 % (a few cycles, where a wrong phase cannot hide), then the
+    // whole record from there. This avoids the local minima of long oscillatory records.
+    let first = head(&data, 0.3);
     for c in starts {
-        if let Ok(f) = fit(&data, &base_setup(c, init), &free) {
-            sims += f.evals;
-            if baseline.as_ref().is_none_or(|b| f.rss < b.rss) {
-                baseline = Some(f);
+        let start = match fit(&first, &base_setup(c, init), &free) {
+            Ok(f) => {
+                sims += f.evals;
+                f.setup
             }
+            Err(_) => base_setup(c, init),
+        };
+        match fit(&data, &start, &free) {
+            Ok(f) => {
+                sims += f.evals;
+                if baseline.as_ref().is_none_or(|b| f.rss < b.rss) {
+                    baseline = Some(f);
+                }
+            }
+            Err(e) => last_err = Some(e),
         }
     }
-    let base = baseline.ok_or_else(|| FitError("the paper's model could not be fitted to this record".into()))?;
+    let base = baseline.ok_or_else(|| FitError(format!("the paper's model could not be fitted to this record: {}", last_err.map(|e| e.0).unwrap_or_default())))?;
     let n = base.n;
     let n_eff = effective_n(&base.residual_rad);
     let base_bic = bic(base.rss, n, free.len(), n_eff);
@@ -363,6 +380,10 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     // The paper's two C values (plate geometry as given).
     let mut paper = vec![];
     for c in [0.25, 0.5] {
+        if lumped && opts.no_geometry {
+            paper.push(PaperFit { c, rms_deg: f64::NAN });
+            continue;
+        }
         let mut s = Setup::plate(params, base.setup.init, data.t_start_s);
         s.params.interaction_c = c;
         if let Ok(f) = fit(&data, &s, &[Free::Phi0, Free::Omega0]) {
@@ -477,7 +498,8 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         baseline_rad: base.model_phi_rad.clone(),
         effect_rad: reports.iter().map(|(r, f)| (r.effect.clone(), f.model_phi_rad.clone())).collect(),
     };
-    let (c, c_sigma) = if lumped { (base.setup.params.interaction_c, f64::NAN) } else { base.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN)) };
+    // In lumped mode there is no C: report the drag factor's equivalent for the given plate.
+    let (c, c_sigma) = if lumped { (f64::NAN, f64::NAN) } else { base.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN)) };
     let mut notes = data.notes.clone();
     if lumped {
         notes.push("lumped mode: inertia, clock and pivot position are absorbed into the fitted natural frequency, so added_inertia, time_scale and pivot_offset are not tested".into());
@@ -503,6 +525,9 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
 fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64) -> String {
     if v.effect == "none" {
         let best = effects.first().map(|e| format!(" (best candidate {} improves BIC by only {:.1})", e.effect, -e.delta_bic)).unwrap_or_default();
+        if v.baseline_rms_deg > 2.0 * noise_deg {
+            return format!("none of the candidate effects explains the gap: the model leaves {:.3}° RMS against {:.3}° of noise{best}; something not in the effect library is at work (see the gap map)", v.baseline_rms_deg, noise_deg);
+        }
         return format!("none: the paper's model with C fitted already fits to {:.3}° RMS against {:.3}° of noise{best}", v.baseline_rms_deg, noise_deg);
     }
     let mut s = match &v.combined_with {
@@ -526,8 +551,13 @@ impl Diagnosis {
         for n in &self.notes {
             let _ = writeln!(s, "  note: {n}");
         }
-        let _ = writeln!(s, "\nBaseline (paper's model, C fitted): C = {:.4} ± {:.4}, RMS {:.3}°", b.c, b.c_sigma, b.rms_deg);
-        for p in &self.paper {
+        if b.mode == "lumped" {
+            let get = |n: &str| b.params.iter().find(|p| p.name == n).map(|p| format!("{:.5} ± {:.5}", p.value, p.sigma)).unwrap_or_default();
+            let _ = writeln!(s, "\nBaseline (φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}°", get("omega_n_rad_s"), get("drag_factor_per_rad"), b.rms_deg);
+        } else {
+            let _ = writeln!(s, "\nBaseline (paper's model, C fitted): C = {:.4} ± {:.4}, RMS {:.3}°", b.c, b.c_sigma, b.rms_deg);
+        }
+        for p in self.paper.iter().filter(|p| p.rms_deg.is_finite()) {
             let _ = writeln!(s, "Paper's model with C = {}: RMS {:.3}°", p.c, p.rms_deg);
         }
         let _ = writeln!(s, "\nWhere the gap lies: {}", self.gap.summary);

@@ -9,8 +9,10 @@
 //! - **plate** (the paper's): geometry L, B, m, ρ given; C free or fixed;
 //! - **lumped** (geometry-free, for pendulums that are not the paper's plate): the natural
 //!   frequency ω_n [rad/s] and the drag factor k [1/rad] of φ̈ = −ω_n² sin φ − k φ̇|φ̇| are
-//!   fitted. They are mapped onto a virtual plate (L = 3g/2ω_n², m = 1 kg, B = 0.1 m, ρ = 1.2,
-//!   C = 4mk/(3BρL²) − 1) so that every effect of the model applies unchanged.
+//!   fitted. They are mapped onto a virtual plate (L = 3g/2ω_n², m = 1 kg, B = 0.1 m, C = 0 and
+//!   fluid density ρ = 4mk/(3BL²)) so that every effect of the model applies unchanged; effect
+//!   parameters are then per this virtual plate (J = mL²/3), and are best read as ratios
+//!   (β/J, τ_f/(m·g·L/2), …), which the diagnosis reports.
 
 pub mod lm;
 pub mod swings;
@@ -33,8 +35,6 @@ pub const MAX_FIT_POINTS: usize = 1500;
 const LUMPED_MASS_KG: f64 = 1.0;
 /// Virtual plate of the lumped model: width, m.
 const LUMPED_WIDTH_M: f64 = 0.1;
-/// Virtual plate of the lumped model: fluid density, kg/m³.
-const LUMPED_DENSITY: f64 = 1.2;
 
 /// An unknown of a fit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -116,8 +116,8 @@ impl Setup {
             p.length_m = 3.0 * p.gravity_m_s2 / (2.0 * w * w);
             p.mass_kg = LUMPED_MASS_KG;
             p.width_m = LUMPED_WIDTH_M;
-            p.density_kg_m3 = LUMPED_DENSITY;
-            p.interaction_c = 4.0 * LUMPED_MASS_KG * k / (3.0 * LUMPED_WIDTH_M * LUMPED_DENSITY * p.length_m * p.length_m) - 1.0;
+            p.interaction_c = 0.0;
+            p.density_kg_m3 = 4.0 * LUMPED_MASS_KG * k / (3.0 * LUMPED_WIDTH_M * p.length_m * p.length_m);
         }
     }
 

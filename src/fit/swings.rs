@@ -36,7 +36,17 @@ pub fn noise_rad(phi: &[f64]) -> f64 {
     d2.iter_mut().for_each(|x| *x = x.abs());
     d2.sort_by(f64::total_cmp);
     let mad = d2[n / 2];
-    1.4826 * mad / 6f64.sqrt()
+    let white = 1.4826 * mad / 6f64.sqrt();
+    // A quantised record (an encoder, a rounded export) has mostly zero second differences: its
+    // noise floor is then the step q/√12, q the smallest non-zero change between samples.
+    let mut steps: Vec<f64> = phi.windows(2).map(|w| (w[1] - w[0]).abs()).filter(|d| *d > 0.0).collect();
+    let zeros = (phi.len() - 1) - steps.len();
+    if zeros * 5 > phi.len() && !steps.is_empty() {
+        steps.sort_by(f64::total_cmp);
+        let q = steps[steps.len() / 20];
+        return white.max(q / 12f64.sqrt());
+    }
+    white
 }
 
 /// Median of a slice (NaN-free).
