@@ -29,5 +29,6 @@ wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sig
 mv "$BG.opt" "$BG"
 echo "[build-web] $BG: after wasm-bindgen $before; after wasm-opt -Oz $(sizes "$BG")"
 
+node scripts/csp.mjs --check index.html
 node scripts/make-single-html.mjs index.html dist/pendulum.html
 echo "[build-web] served page: index.html (+ www/, www/pkg/); single file: dist/pendulum.html"

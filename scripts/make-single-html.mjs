@@ -11,18 +11,17 @@
 // - www/worker.js becomes a classic worker script (see below) in the same kind of block;
 // - www/pkg/*_bg.wasm is embedded as base64 in <script type="application/wasm;base64"
 //   id="pendulum-wasm">; the page compiles it and passes the module to the worker;
-// - the Content-Security-Policy is rewritten for this file: the bootstrap script and the style are
-//   allowed by their SHA-256 hashes, modules and the worker only from blob: URLs the page made
-//   itself, nothing from the network (default-src 'none').
-import { createHash } from 'node:crypto';
+// - the Content-Security-Policy is rewritten for this file (scripts/csp.mjs singleFile()): the
+//   bootstrap script and the style are allowed by their SHA-256 hashes, modules and the worker only
+//   from blob: URLs the page made itself, nothing from the network (default-src 'none').
 import { readFileSync, writeFileSync, mkdirSync, existsSync } from 'node:fs';
 import { dirname, resolve, join, relative } from 'node:path';
+import { sha256, singleFile, setCsp } from './csp.mjs';
 
 const [input = 'index.html', output = 'dist/pendulum.html'] = process.argv.slice(2);
 const root = dirname(resolve(input));
 let html = readFileSync(input, 'utf8');
 const isLocal = (url) => !/^[a-z][a-z0-9+.-]*:|^\/\//i.test(url);
-const sha256 = (text) => `'sha256-${createHash('sha256').update(text, 'utf8').digest('base64')}'`;
 const b64 = (buf) => Buffer.from(buf).toString('base64');
 const rel = (file) => relative(root, file).split('\\').join('/');
 
@@ -100,20 +99,7 @@ const wasmBlock = `<script type="application/wasm;base64" id="pendulum-wasm">${b
 html = html.replace('%%BOOTSTRAP%%', () => `${blocks}\n${wasmBlock}\n<script type="module">${bootstrap}</script>`);
 
 // ---- Content-Security-Policy for the single file -----------------------------------------------
-const csp = [
-  "default-src 'none'",
-  `script-src ${sha256(bootstrap)} blob: 'wasm-unsafe-eval'`,
-  `style-src ${styleHashes.join(' ')}`,
-  'img-src data: blob:',
-  'worker-src blob:',
-  "connect-src 'none'",
-  "object-src 'none'",
-  "base-uri 'none'",
-  "form-action 'none'",
-].join('; ');
-const before = html;
-html = html.replace(/<meta http-equiv="Content-Security-Policy" content="[^"]*">/i, () => `<meta http-equiv="Content-Security-Policy" content="${csp}">`);
-if (html === before) throw new Error('index.html has no Content-Security-Policy meta tag to rewrite');
+html = setCsp(html, singleFile(sha256(bootstrap), styleHashes));
 
 mkdirSync(dirname(resolve(output)), { recursive: true });
 writeFileSync(output, html);

@@ -34,11 +34,12 @@ const errorText = (e) => String(e?.message ?? e);
 
 // ---- settings: URL fragment -> session -> form ---------------------------------------------
 buildFields(form);
+let urlMessage = '';
 {
   const r = session.load_url(location.hash.slice(1));
   queryToForm(form, r.query);
   if (r.errors.length) {
-    status(`Link: ${r.errors.map((e) => `parameter '${e.key}' not used (${e.message})`).join('; ')}. Defaults were used for ${r.errors.length === 1 ? 'it' : 'them'}.`, 'error');
+    urlMessage = `Link: ${r.errors.map((e) => `parameter '${e.key}' not used (${e.message})`).join('; ')}; the default was used instead.`;
   }
 }
 
@@ -147,8 +148,10 @@ function simulateNow({ force = false } = {}) {
 
 function describe(s) {
   const parts = [];
-  if (s.first_period_s != null) parts.push(`first period ${s.first_period_s.toFixed(4)} s`);
-  if (s.ref_c != null && s.ref_first_period_s != null) parts.push(`(C = ${s.ref_c}: ${s.ref_first_period_s.toFixed(4)} s)`);
+  if (s.first_period_s != null) {
+    const ref = s.ref_c != null && s.ref_first_period_s != null ? ` (C = ${s.ref_c}: ${s.ref_first_period_s.toFixed(4)} s)` : '';
+    parts.push(`first period ${s.first_period_s.toFixed(4)} s${ref}`);
+  }
   if (s.last_amplitude_deg != null) parts.push(`last amplitude ${s.last_amplitude_deg.toFixed(2)}°`);
   if (s.damper_nms_per_rad > 0) parts.push(`harvested ${s.energy_j.toPrecision(3)} J, mean power ${(s.mean_power_w ?? 0).toPrecision(3)} W`);
   parts.push(`${s.steps} integrator steps; energy balance error ${s.energy_balance_error_j.toExponential(1)} J`);
@@ -206,44 +209,55 @@ const workReady = work.start().then((mode) => {
 });
 
 // ---- measurement import and comparison -------------------------------------------------------
-let measured = null; // { bytes, name, choice }
+let measured = null; // the file on screen: { bytes, name, choice }
+let attempt = null; // the last file tried (the same unless that import failed)
 let comparisonJson = null;
+let importSeq = 0;
 
 async function readFile(file) {
   const bytes = new Uint8Array(await file.arrayBuffer());
+  $('angle-unit').value = 'auto';
   importBytes(bytes, file.name, {});
 }
 
+/** Imports in Rust; on an error the message (with the line) is shown and the previous data stay. */
 function importBytes(bytes, name, choice) {
+  attempt = { bytes, name, choice };
+  document.documentElement.dataset.importSeq = String(++importSeq);
   let report;
   try {
     report = session.import_file(bytes, choice);
   } catch (e) {
-    const kept = measured ? ` The previous data (${measured.name}) stay.` : '';
+    const kept = measured ? ` The previous data (${measured.name}) stay on screen.` : '';
     status(`Could not import ${name}: ${errorText(e)}.${kept}`, 'error');
-    if (e.kind === 'pivot_needed') {
-      $('pivot-choices').hidden = false;
-      pendingPivot = { bytes, name, choice };
-      $('pivot-x').focus();
+    document.documentElement.dataset.importError = e.kind ?? 'unreadable';
+    // Offer the input that fixes it.
+    $('pivot-choices').hidden = e.kind !== 'pivot_needed' && choice.pivot_x == null;
+    if (e.kind === 'pivot_needed') $('pivot-x').focus();
+    if (e.kind === 'counts_need_unit') {
+      $('import-choices').hidden = false;
+      $('angle-unit').focus();
     }
     return false;
   }
-  measured = { bytes, name, choice };
+  delete document.documentElement.dataset.importError;
+  measured = attempt;
   $('pivot-choices').hidden = !report.pivot;
   const notes = report.notes.length ? ` Notes: ${report.notes.join(' ')}` : '';
   $('import-summary').textContent = `${name}: ${report.summary} (${report.dialect}).${notes}`;
   fillColumns(report);
   status(`Imported ${name}: ${report.rows.toLocaleString('en')} rows.`);
-  document.documentElement.dataset.rows = String(report.rows_read);
+  document.documentElement.dataset.rows = String(report.rows);
   session.clear_comparison();
   comparisonJson = null;
   $('export-json').disabled = true;
   $('compare-table').tBodies[0].replaceChildren();
+  $('compare-notes').textContent = '';
   plots.redraw(['compare', 'residual']);
+  document.documentElement.dataset.compare = 'running';
   runCompare();
   return true;
 }
-let pendingPivot = null;
 
 function fillColumns(report) {
   const box = $('import-choices');
@@ -263,19 +277,17 @@ function fillColumns(report) {
   box.classList.toggle('ambiguous', report.candidates.length > 1);
 }
 
+/** Re-imports the last file tried with one more choice (column, unit, pivot). */
 function reimport(extra) {
-  if (!measured) return;
-  importBytes(measured.bytes, measured.name, { ...measured.choice, ...extra });
+  if (attempt) importBytes(attempt.bytes, attempt.name, { ...attempt.choice, ...extra });
 }
 $('time-col').addEventListener('change', (e) => reimport({ time_column: Number(e.target.value) }));
 $('angle-col').addEventListener('change', (e) => reimport({ angle_column: Number(e.target.value) }));
 $('angle-unit').addEventListener('change', (e) => reimport({ angle_unit: e.target.value }));
 $('pivot-apply').addEventListener('click', () => {
-  const src = pendingPivot ?? measured;
-  if (!src) return;
   const x = $('pivot-x').valueAsNumber, y = $('pivot-y').valueAsNumber;
   if (!Number.isFinite(x) || !Number.isFinite(y)) return status('Pivot: give both x and y (numbers, in the track’s units).', 'error');
-  if (importBytes(src.bytes, src.name, { ...src.choice, pivot_x: x, pivot_y: y })) pendingPivot = null;
+  reimport({ pivot_x: x, pivot_y: y });
 });
 
 $('file').addEventListener('change', (e) => { if (e.target.files[0]) readFile(e.target.files[0]); e.target.value = ''; });
@@ -312,6 +324,7 @@ async function runCompare() {
     session.set_comparison(r.json);
     comparisonJson = r.json;
     showComparison(JSON.parse(r.json), r.ms);
+    globalThis.__pendulumCompareMs = r.ms;
     document.documentElement.dataset.compare = 'done';
   } catch (e) {
     if (seq !== compareSeq) return;
@@ -399,7 +412,10 @@ $('sweep-form').addEventListener('submit', async (e) => {
 // ---- start ------------------------------------------------------------------------------------
 $('version').textContent = version();
 simulateNow({ force: true });
+if (urlMessage) status(urlMessage, 'error');
 plots.redraw(['compare', 'residual', 'heat']);
 requestAnimationFrame(frame);
 document.documentElement.dataset.ready = 'true';
+// For tests/e2e/perf.mjs: module start to interactive, and navigation start to interactive, ms.
 globalThis.__pendulumStartMs = performance.now() - t0;
+globalThis.__pendulumReadyAt = performance.now();

@@ -76,3 +76,43 @@ export async function expectedVersion() {
   const toml = await readFile(join(ROOT, 'bindings', 'Cargo.toml'), 'utf8');
   return /^version\s*=\s*"([^"]+)"/m.exec(toml)[1];
 }
+
+// ---- page helpers of the app tests ---------------------------------------------------------
+
+/** Opens `url` in a new page, waits until the app says it is ready; returns { page, log }. */
+export async function openApp(browser, url, { width = 1440, height = 900, dpr = 1 } = {}) {
+  const page = await browser.newPage({ viewport: { width, height }, deviceScaleFactor: dpr });
+  const log = watch(page);
+  page.on('dialog', (d) => { log.errors.push(`dialog: ${d.message()}`); d.dismiss(); });
+  await page.goto(url, { waitUntil: 'load' });
+  await page.waitForFunction(() => document.documentElement.dataset.ready === 'true', null, { timeout: 15_000 })
+    .catch(() => { throw new Error(`page never became ready; errors: ${log.errors.join(' | ') || 'none'}`); });
+  await page.waitForFunction(() => document.documentElement.dataset.worker, null, { timeout: 15_000 });
+  return { page, log };
+}
+
+/** FNV-1a hash and count of non-background pixels of a canvas (selector). */
+export function canvasStats(page, selector) {
+  return page.$eval(selector, (c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let h = 2166136261, ink = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      h = Math.imul(h ^ (d[i] | (d[i + 1] << 8) | (d[i + 2] << 16)), 16777619);
+      if (d[i + 3] > 0 && (d[i] < 200 || d[i + 1] < 200 || d[i + 2] < 200)) ink++;
+    }
+    return { hash: h >>> 0, ink, width: c.width, height: c.height };
+  });
+}
+
+/** Picks `file` in the page's file input and waits for the import to finish (ok or error). */
+export async function importFile(page, file) {
+  const seq = await page.evaluate(() => Number(document.documentElement.dataset.importSeq ?? 0));
+  await page.setInputFiles('#file', file);
+  await page.waitForFunction((s) => Number(document.documentElement.dataset.importSeq ?? 0) > s, seq, { timeout: 10_000 });
+}
+
+/** Waits for the comparison started by an import to end; returns 'done' or 'error'. */
+export async function compareOutcome(page) {
+  await page.waitForFunction(() => ['done', 'error'].includes(document.documentElement.dataset.compare), null, { timeout: 30_000 });
+  return page.evaluate(() => document.documentElement.dataset.compare);
+}
