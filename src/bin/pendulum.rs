@@ -238,6 +238,13 @@ struct SimulateArgs {
     /// Print a summary (periods, energy, steps) to standard error.
     #[arg(long)]
     summary: bool,
+    /// Add Gaussian noise of this standard deviation to the φ column, degrees (a synthetic
+    /// measurement; see also `pendulum blind`).
+    #[arg(long, default_value_t = 0.0, value_name = "DEG")]
+    noise_deg: f64,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 #[derive(Args)]
@@ -337,7 +344,13 @@ fn write_out(path: &Option<PathBuf>, text: &str) -> Result<(), CliError> {
 fn simulate(a: &SimulateArgs) -> Result<(), CliError> {
     let params = a.model.params()?;
     let window = a.window.as_deref().map(|w| parse_pair("--window", w)).transpose()?;
-    let tr = sim::simulate(&params, &a.run.initial(), &a.run.options())?;
+    if !(a.noise_deg >= 0.0 && a.noise_deg <= 90.0) {
+        return Err(CliError::Input(format!("invalid --noise-deg: got {}, expected a number in [0, 90] deg", a.noise_deg)));
+    }
+    let mut tr = sim::simulate(&params, &a.run.initial(), &a.run.options())?;
+    if a.noise_deg > 0.0 {
+        pendulum::diagnose::blind::add_noise(&mut tr.phi_rad, a.noise_deg.to_radians(), a.seed);
+    }
     write_out(&a.out, &tr.to_csv())?;
     if a.summary {
         let (t0, t1) = window.unwrap_or((0.0, a.run.t_end));

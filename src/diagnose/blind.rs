@@ -72,6 +72,14 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
+/// Add seeded Gaussian noise of standard deviation `sigma` to `values`.
+pub fn add_noise(values: &mut [f64], sigma: f64, seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for v in values.iter_mut() {
+        *v += sigma * normal(&mut rng);
+    }
+}
+
 /// Generate case `index` of the series `seed`.
 pub fn generate(seed: u64, index: usize) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));

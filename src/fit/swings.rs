@@ -37,14 +37,19 @@ pub fn noise_rad(phi: &[f64]) -> f64 {
     d2.sort_by(f64::total_cmp);
     let mad = d2[n / 2];
     let white = 1.4826 * mad / 6f64.sqrt();
-    // A quantised record (an encoder, a rounded export) has mostly zero second differences: its
-    // noise floor is then the step q/√12, q the smallest non-zero change between samples.
-    let mut steps: Vec<f64> = phi.windows(2).map(|w| (w[1] - w[0]).abs()).filter(|d| *d > 0.0).collect();
-    let zeros = (phi.len() - 1) - steps.len();
-    if zeros * 5 > phi.len() && !steps.is_empty() {
+    // A quantised record (an encoder, a rounded export) moves in multiples of a step q: its noise
+    // floor is then at least q/√12, which second differences (mostly 0 or ±q) underestimate.
+    let mut steps: Vec<f64> = phi.windows(2).map(|w| (w[1] - w[0]).abs()).filter(|d| *d > 1e-12).collect();
+    if steps.len() >= 10 {
         steps.sort_by(f64::total_cmp);
-        let q = steps[steps.len() / 20];
-        return white.max(q / 12f64.sqrt());
+        let q = steps[steps.len() / 50];
+        let on_lattice = steps.iter().filter(|d| {
+            let k = *d / q;
+            (k - k.round()).abs() < 0.05 * k.round().max(1.0)
+        });
+        if on_lattice.count() * 10 >= steps.len() * 9 {
+            return white.max(q / 12f64.sqrt());
+        }
     }
     white
 }
@@ -244,6 +249,15 @@ mod tests {
         let (t, phi) = damped(3000, 1.0 / 240.0, 0.01);
         let sw = half_swings(&t, &phi, 0.0, 3.0 * sigma);
         assert!((mean_period_s(&sw) - 1.0).abs() < 5e-3);
+    }
+
+    #[test]
+    fn quantised_records_have_a_noise_floor() {
+        // A slow sine rounded to 0.1° steps: second differences are mostly zero.
+        let q = 0.1f64.to_radians();
+        let phi: Vec<f64> = (0..5000).map(|i| ((0.5 * (i as f64 * 5e-5 * std::f64::consts::TAU).sin()) / q).round() * q).collect();
+        let sigma = noise_rad(&phi);
+        assert!((sigma / (q / 12f64.sqrt()) - 1.0).abs() < 0.2, "{sigma} vs {}", q / 12f64.sqrt());
     }
 
     #[test]
