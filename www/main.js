@@ -74,18 +74,24 @@ function frame(now) {
     anim.t += dtReal * anim.speed;
     if (anim.t > anim.tEnd) anim.t = 0;
   }
-  paint();
+  paint(!anim.playing);
   frames.work.push(performance.now() - w0);
   if (frames.work.length > 4000) { frames.work.splice(0, 2000); frames.interval.splice(0, 2000); }
   requestAnimationFrame(frame);
 }
 
-function paint() {
-  if (view.resize()) {/* size changed: drawn below anyway */}
+const timeOut = $('time-out');
+let paints = 0;
+/** Draws the plate and the plot cursors at anim.t; the slider and read-out at 10 Hz while
+ * playing (each update of a form control costs a layout), at once otherwise. */
+function paint(controls = true) {
+  view.resize();
   view.draw(anim.t);
   if (anim.phiDeg) plots.cursor(anim.t, view.at(anim.phiDeg, anim.t), view.at(anim.omega, anim.t));
-  timeInput.value = String(anim.t);
-  $('time-out').value = `${anim.t.toFixed(2)} s`;
+  if (controls || ++paints % 6 === 0) {
+    timeInput.value = String(anim.t);
+    timeOut.value = `${anim.t.toFixed(2)} s`;
+  }
 }
 
 function setPlaying(on) {
@@ -98,7 +104,7 @@ const step = (k) => { setPlaying(false); anim.t = Math.min(anim.tEnd, Math.max(0
 $('step').addEventListener('click', () => step(1));
 $('step-back').addEventListener('click', () => step(-1));
 $('speed').addEventListener('change', (e) => { anim.speed = Number(e.target.value); });
-timeInput.addEventListener('input', () => { anim.t = Number(timeInput.value); paint(); });
+timeInput.addEventListener('input', () => { anim.t = Number(timeInput.value); paint(false); timeOut.value = `${anim.t.toFixed(2)} s`; });
 $('anim').tabIndex = 0;
 $('anim').addEventListener('keydown', (e) => {
   if (e.key === ' ') { e.preventDefault(); setPlaying(!anim.playing); }

@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import { mkdir, readFile, access } from 'node:fs/promises';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { ROOT, SCREENSHOTS, startServer, launchBrowser, foreignRequests, openApp, canvasStats, importFile, compareOutcome } from './helpers.mjs';
+import { ROOT, SCREENSHOTS, startServer, launchBrowser, foreignRequests, openApp, canvasStats, importFile, compareOutcome, watch } from './helpers.mjs';
 
 const FIX = join(ROOT, 'tests', 'fixtures', 'import');
 const REAL = join(ROOT, 'data', 'realdata');
@@ -191,6 +191,47 @@ test('a malformed file shows the line and the reason, and the previous data stay
     assert.match(await text(page, '#status'), /line 2: comma as delimiter and as decimal mark is ambiguous/);
     assert.equal(await attr(page, 'rows'), '5');
     await shot(page, 'app-import-error.png');
+    clean(log);
+  } finally {
+    await page.close();
+  }
+});
+
+test('a file dropped on the page is imported; its name is shown as text', async () => {
+  const { page, log } = await openApp(browser, server.url);
+  try {
+    const csv = await readFile(join(FIX, 'plain_t_s_phi_deg.csv'), 'utf8');
+    const seq = Number((await attr(page, 'importSeq')) ?? 0);
+    await page.evaluate((text) => {
+      const dt = new DataTransfer();
+      dt.items.add(new File([text], '<b onmouseover=alert(3)>run 1</b>.csv', { type: 'text/csv' }));
+      document.querySelector('#drop').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }, csv);
+    await waitImport(page, seq);
+    assert.equal(await attr(page, 'rows'), '5');
+    assert.ok((await text(page, '#import-summary')).startsWith('<b onmouseover=alert(3)>run 1</b>.csv: 5 rows'));
+    assert.equal(await page.$$eval('#import-summary b, #status b', (b) => b.length), 0, 'no element made from the file name');
+    await compareOutcome(page);
+    clean(log);
+  } finally {
+    await page.close();
+  }
+});
+
+test('without Web Workers the heavy work runs on the main thread, with a note', async () => {
+  const page = await browser.newPage();
+  const log = watch(page);
+  try {
+    await page.addInitScript(() => { delete globalThis.Worker; });
+    await page.goto(server.url);
+    await page.waitForFunction(() => document.documentElement.dataset.worker === 'main thread', null, { timeout: 15_000 });
+    assert.match(await text(page, '#worker-note'), /main thread/);
+    await importFile(page, join(ROOT, 'tests', 'fixtures', 'e2e', 'c04_60hz_10cycles.csv'));
+    assert.ok(['done', 'error'].includes(await compareOutcome(page)));
+    await page.fill('#sweep-form [name=n]', '3');
+    await page.click('#sweep-run');
+    await statusMatches(page, /^Sweep done: 9 simulations/, 30_000);
+    assert.match(await text(page, '#sweep-summary'), /main thread/);
     clean(log);
   } finally {
     await page.close();
