@@ -125,7 +125,7 @@ export class PlateView {
     ctx.lineWidth = 2.5;
     const rows = 5;
     for (let k = 0; k < rows; k++) {
-      const y = H * (0.3 + (0.62 * k) / (rows - 1));
+      const y = H * (0.3 + (0.5 * k) / (rows - 1));
       const x0 = W * 0.04 + ((time * 20 * frac + k * 13) % 12);
       const len = maxLen * frac;
       if (Math.abs(len) < 1) continue;
@@ -148,13 +148,13 @@ export class PlateView {
     ctx.fillText('flow', W * 0.04, H * 0.3 - 8);
   }
 
-  /** A scale bar of a round length, bottom left: makes "to scale" checkable. */
+  /** A scale bar of a round length, bottom right: makes "to scale" checkable. */
   drawScale(W, H, px) {
     const ctx = this.ctx;
     const target = (W * 0.18) / px;
     const p = 10 ** Math.floor(Math.log10(target));
     const len = [1, 2, 5].map((m) => m * p).filter((v) => v <= target).pop() ?? p;
-    const x = 12, y = H - 14;
+    const x = W - 12 - len * px - 50, y = H - 14;
     ctx.strokeStyle = '#333';
     ctx.lineWidth = 2;
     ctx.beginPath();
