@@ -236,6 +236,7 @@ function importBytes(bytes, name, choice) {
   } catch (e) {
     const kept = measured ? ` The previous data (${measured.name}) stay on screen.` : '';
     status(`Could not import ${name}: ${errorText(e)}.${kept}`, 'error');
+    $('import-error').textContent = `Could not import ${name}: ${errorText(e)}.${kept}`;
     document.documentElement.dataset.importError = e.kind ?? 'unreadable';
     // Offer the input that fixes it.
     $('pivot-choices').hidden = e.kind !== 'pivot_needed' && choice.pivot_x == null;
@@ -247,6 +248,7 @@ function importBytes(bytes, name, choice) {
     return false;
   }
   delete document.documentElement.dataset.importError;
+  $('import-error').textContent = '';
   measured = attempt;
   $('pivot-choices').hidden = !report.pivot;
   const notes = report.notes.length ? ` Notes: ${report.notes.join(' ')}` : '';
@@ -335,6 +337,7 @@ async function runCompare() {
   } catch (e) {
     if (seq !== compareSeq) return;
     status(`Comparison: ${errorText(e)}. The measured data are shown without model curves.`, 'error');
+    $('compare-notes').textContent = `Comparison: ${errorText(e)}.`;
     document.documentElement.dataset.compare = 'error';
   } finally {
     if (seq === compareSeq) $('compare-progress').hidden = true;
