@@ -226,7 +226,7 @@ fn rejects(args: &[&str], needles: &[&str]) {
 
 #[test]
 fn bad_parameters_are_named_with_their_range() {
-    rejects(&["--mass=-1"], &["--mass", "(0, 1000000] kg"]);
+    rejects(&["--mass=-1"], &["--mass", "(0, 1e6] kg"]);
     rejects(&["--mass", "0"], &["--mass", "kg"]);
     rejects(&["--length", "0"], &["--length", "(0, 100] m"]);
     rejects(&["--width=-0.1"], &["--width", "m"]);
@@ -234,9 +234,9 @@ fn bad_parameters_are_named_with_their_range() {
     rejects(&["--interaction", "-3"], &["--interaction", "[-1, 100]"]);
     rejects(&["--spring=-1"], &["--spring", "N·m/rad"]);
     rejects(&["--damper=-1"], &["--damper", "N·m·s/rad"]);
-    rejects(&["--t-end=-1"], &["--t-end", "(0, 1000000] s"]);
+    rejects(&["--t-end=-1"], &["--t-end", "(0, 1e6] s"]);
     rejects(&["--t-end", "0"], &["--t-end"]);
-    rejects(&["--dt-out", "0"], &["--dt-out", "(0, 1000000] s"]);
+    rejects(&["--dt-out", "0"], &["--dt-out", "(0, 1e6] s"]);
     rejects(&["--dt-out", "1e-9", "--t-end", "1000"], &["--dt-out", "output rows"]);
     rejects(&["--rtol", "0"], &["--rtol"]);
     rejects(&["--phi0-deg", "200"], &["--phi0-deg", "[-180, 180] deg"]);

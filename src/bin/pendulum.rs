@@ -207,7 +207,7 @@ struct RunArgs {
     #[arg(long, default_value_t = 0.001, value_name = "S")]
     dt_out: f64,
     /// Relative tolerance of the adaptive integrator.
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value_t = 1e-8, allow_hyphen_values = true)]
     rtol: f64,
     /// Step budget of the integrator.
     #[arg(long, default_value_t = 5_000_000)]
