@@ -433,7 +433,7 @@ pub struct CompareOptions {
 }
 
 /// One model curve against the data.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Curve {
     /// "C = 0.25", "C = 0.5", "best fit C = 0.41".
     pub label: String,
@@ -454,7 +454,7 @@ pub struct Curve {
 }
 
 /// The result of [`compare`].
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Comparison {
     /// Data time at which the model starts, s.
     pub t_start_s: f64,
