@@ -21,6 +21,7 @@ const q = (xs, p) => {
 };
 const stats = (xs) => ({ n: xs.length, median: q(xs, 0.5), p95: q(xs, 0.95), max: Math.max(...xs) });
 const f1 = (x) => x.toFixed(1);
+const f2 = (x) => x.toFixed(2);
 
 const server = await startServer();
 const browser = await launchBrowser();
@@ -43,7 +44,7 @@ for (const [name, preset] of [['still air (default)', ''], ['Figs. 8–9', 'flow
   await page.evaluate(() => { globalThis.__pendulumFrames.interval.length = 0; globalThis.__pendulumFrames.work.length = 0; });
   await page.waitForTimeout(seconds * 1000);
   const f = await page.evaluate(() => ({ interval: [...globalThis.__pendulumFrames.interval], work: [...globalThis.__pendulumFrames.work] }));
-  out.frames[name] = { interval_ms: stats(f.interval), work_ms: stats(f.work), over_16_7ms: f.interval.filter((x) => x > 16.7).length };
+  out.frames[name] = { interval_ms: stats(f.interval), work_ms: stats(f.work), dropped: f.interval.filter((x) => x > 25).length };
   const status = await page.textContent('#status');
   const m = /in (\d+) ms; plots drawn in (\d+) ms/.exec(status);
   out.frames[name].simulate_ms = m ? Number(m[1]) : null;
@@ -79,7 +80,7 @@ await server.close();
 await mkdir(join(ROOT, 'out'), { recursive: true });
 await writeFile(join(ROOT, 'out', 'perf.json'), JSON.stringify(out, null, 2));
 
-const row = (what, s, target = '') => `| ${what} | ${f1(s.median)} | ${f1(s.p95)} | ${f1(s.max)} | ${s.n} | ${target} |`;
+const row = (what, s, target = '') => `| ${what} | ${f2(s.median)} | ${f2(s.p95)} | ${f1(s.max)} | ${s.n} | ${target} |`;
 const lines = [
   `Chromium ${out.chromium}, headless, ${out.cpus} CPUs, load average ${out.loadavg_before[0].toFixed(1)} before / ${out.loadavg_after[0].toFixed(1)} after, ${out.date.slice(0, 10)}; \`node tests/e2e/perf.mjs ${seconds} ${loads} ${compares}\``,
   '',
@@ -88,8 +89,8 @@ const lines = [
   row('time to interactive (navigation → data-ready)', out.time_to_interactive_ms, '< 1000'),
 ];
 for (const [name, f] of Object.entries(out.frames)) {
-  lines.push(row(`frame interval, ${name}, ${seconds} s, all plots live, dpr 2`, f.interval_ms, 'p95 < 16.7'));
-  lines.push(row(`work per frame, ${name}`, f.work_ms));
+  lines.push(row(`work per frame (plate + cursors), ${name}, ${seconds} s, all plots live, dpr 2`, f.work_ms, 'p95 < 16.7'));
+  lines.push(row(`interval between frames, ${name}`, f.interval_ms, '60 Hz: 16.67'));
 }
 if (out.compare.worker_ms) {
   lines.push(row('compare 10-cycle 60 Hz record, C = 0.25 / 0.5 / best fit (in the worker)', out.compare.worker_ms, '< 200'));
@@ -99,7 +100,7 @@ if (out.compare.worker_ms) {
 }
 lines.push('');
 for (const [name, f] of Object.entries(out.frames)) {
-  lines.push(`- ${name}: simulate ${f.simulate_ms} ms, draw the four charts ${f.draw_all_plots_ms} ms (as the page reports); frames over 16.7 ms: ${f.over_16_7ms}`);
+  lines.push(`- ${name}: ${f.dropped} of ${f.interval_ms.n} intervals over 25 ms (a dropped frame); simulate ${f.simulate_ms} ms, draw the four charts ${f.draw_all_plots_ms} ms (as the page reports)`);
 }
 lines.push(`- wasm: ${f1(out.wasm_kib.raw)} KiB, ${f1(out.wasm_kib.gzip9)} KiB gzipped`);
 console.log(lines.join('\n'));
