@@ -30,6 +30,10 @@
 use pendulum::model::{Control, EFFECT_NAMES, Effects, Flow, FluidTorque, Initial, ParamError, Params};
 use pendulum::sim::{SimOptions, validate_initial};
 
+/// The most samples one simulated run may have in the page (9 series × 8 B × 2·10⁶ ≈ 140 MB of
+/// wasm memory, and every chart and the animation read them).
+pub const MAX_PAGE_SAMPLES: usize = 2_000_000;
+
 /// Everything that defines a simulated view.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
@@ -212,6 +216,10 @@ impl Settings {
         let e = |e: ParamError| err(key_of(&e), e.to_string());
         self.params.validate().map_err(e)?;
         self.sim.validate().map_err(e)?;
+        let samples = (self.sim.t_end_s / self.sim.dt_out_s).floor() + 1.0;
+        if samples > MAX_PAGE_SAMPLES as f64 {
+            return Err(err("dt", format!("t_end / dt gives {samples:.0} samples; the page keeps at most {MAX_PAGE_SAMPLES} (memory and drawing): raise dt to at least {:.3e} s or shorten t_end", self.sim.t_end_s / (MAX_PAGE_SAMPLES - 1) as f64)));
+        }
         validate_initial(&self.initial()).map_err(e)?;
         if let Some(c) = self.c_ref {
             let p = Params { interaction_c: c, ..self.params.clone() };
@@ -327,6 +335,8 @@ mod tests {
         assert_eq!(Settings::from_query("phi0=400").unwrap_err().key, "phi0");
         assert_eq!(Settings::from_query("effect=magic=1").unwrap_err().key, "effect");
         assert_eq!(Settings::from_query("zzz=1").unwrap_err().key, "zzz");
+        let e = Settings::from_query("t_end=3000&dt=0.001").unwrap_err();
+        assert!(e.key == "dt" && e.message.contains("at most 2000000"), "{e}");
         let e = Settings::from_query("L=0").unwrap_err();
         assert!(e.message.contains("--length") && e.message.contains("(0, 100]"), "{e}");
     }
