@@ -86,6 +86,7 @@ let paints = 0;
  * playing (each update of a form control costs a layout), at once otherwise. */
 function paint(controls = true) {
   view.resize();
+  plots.checkDpr();
   view.draw(anim.t);
   if (anim.phiDeg) plots.cursor(anim.t, view.at(anim.phiDeg, anim.t), view.at(anim.omega, anim.t));
   if (controls || ++paints % 6 === 0) {

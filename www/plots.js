@@ -23,6 +23,14 @@ export class Plots {
     for (const { fig } of this.charts.values()) ro.observe(fig.querySelector('.layer'));
   }
 
+  /** Redraws everything when devicePixelRatio changed (window moved to another screen, zoom)
+   * without a change of CSS size; called every frame, costs one comparison. */
+  checkDpr() {
+    const dpr = window.devicePixelRatio || 1;
+    if (this.dpr !== undefined && dpr !== this.dpr) this.redraw();
+    this.dpr = dpr;
+  }
+
   /** Sizes the backing stores; returns the dpr used. */
   size(entry) {
     const dpr = window.devicePixelRatio || 1;
