@@ -157,6 +157,22 @@ pub fn save_heat_map(res: &SweepResult, path: &std::path::Path) -> Result<(), St
 mod tests {
     use super::*;
 
+    /// Mean power must vanish for b → 0 (no generator) and for b → ∞ (the plate is held still):
+    /// the sweep's best b lies inside the range, and refining never makes it worse.
+    #[test]
+    fn the_optimum_generator_is_interior_and_refinement_only_improves() {
+        let p = Params { flow: crate::model::Flow::paper_fig8(), ..Params::default() };
+        let opts = SimOptions { t_end_s: 20.0, dt_out_s: 0.01, rtol: 1e-7, ..SimOptions::default() };
+        let b = [1e-4, 0.01, 0.1, 1.0, 5.0, 200.0];
+        let grid = sweep(&p, &Initial::default(), &opts, &b, &[3.0], 5.0, false).unwrap();
+        let (first, last) = (grid.power_w[0], grid.power_w[b.len() - 1]);
+        let best = grid.best.2;
+        assert!(best > 20.0 * first && best > 5.0 * last, "{:?}", grid.power_w);
+        assert!(grid.best.0 > b[0] && grid.best.0 < b[b.len() - 1]);
+        let refined = sweep(&p, &Initial::default(), &opts, &b, &[3.0], 5.0, true).unwrap();
+        assert!(refined.best.2 >= best);
+    }
+
     #[test]
     fn nelder_mead_finds_the_minimum_of_a_quadratic() {
         let (x, fx, n) = nelder_mead(|x| (x[0] - 1.0).powi(2) + 3.0 * (x[1] + 2.0).powi(2), [0.0, 0.0], 0.5, 400);
