@@ -200,6 +200,12 @@ w("")
 w(f"- **Run**: {date}, {elapsed // 60} min {elapsed % 60} s for the whole report; load average (1, 5, 15 min) {load_b} before, {load_a} after.")
 w(f"- **Machine**: CPU \"{cpu}\" ({cores} cores as `nproc` counts them), {mem} memory; a shared virtual machine, so expect a few per cent between runs.")
 w(f"- **Versions**: {rustc}; node {node}; {py}; code at commit {commit} ({dirty}). Native: `[profile.bench]` (opt-level 3, thin LTO, 1 codegen unit); wasm: the same profile for `wasm32-unknown-unknown`, bound with wasm-bindgen `--target nodejs`, no wasm-opt, run in node.")
+try:
+    busy = max(float(load_b.split()[0]), float(load_a.split()[0])) > float(cores)
+except (ValueError, IndexError):
+    busy = False
+if busy:
+    w(f"- **The machine was busy**: the 1-minute load average exceeded the {cores} cores (other builds ran alongside), so absolute medians are inflated by an unknown amount; ratios between figures of this run are more robust than the figures themselves.")
 if failures:
     w("- **Stages that failed in this run** (their rows say \"not measured\"): " + "; ".join(failures))
 w("")
