@@ -61,6 +61,7 @@ pub fn runs() -> Result<PaperRuns, SimError> {
 }
 
 /// Linear interpolation of (t, y) at `t0` (held at the ends).
+#[cfg(not(target_arch = "wasm32"))]
 fn interpolate(t: &[f64], y: &[f64], t0: f64) -> f64 {
     let i = t.partition_point(|&x| x < t0);
     if i == 0 {
@@ -73,6 +74,7 @@ fn interpolate(t: &[f64], y: &[f64], t0: f64) -> f64 {
     y[i - 1] + f * (y[i] - y[i - 1])
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 fn deg(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x.to_degrees()).collect()
 }
