@@ -893,7 +893,7 @@ fn check_trajectory(tr: &Trajectory) -> Result<f64, String> {
     let scale = tv(&tr.mech_energy_j) + tv(&tr.fluid_work_j) + tv(&tr.energy_j) + tv(&tr.dissipated_j) + tr.mech_energy_j.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let err = tr.energy_balance_error_j();
     let rel = if scale > 0.0 { err / scale } else { err };
-    if !(rel <= ENERGY_REL_TOL) {
+    if rel.is_nan() || rel > ENERGY_REL_TOL {
         return Err(format!("energy balance error {err:.3e} J against {scale:.3e} J of energy throughput (relative {rel:.2e})"));
     }
     Ok(rel)
