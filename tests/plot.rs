@@ -190,7 +190,7 @@ fn svg_contains_title_axis_labels_and_legend() {
         ..chart.clone()
     };
     let svg = render_svg_string(W, H, |a| draw_line_chart(a, &one)).unwrap();
-    assert!(!svg.contains(">measured<"));
+    assert!(!svg.contains("measured"), "no legend for a single series");
 }
 
 #[test]
@@ -678,4 +678,120 @@ fn demo_figures() {
         ..Default::default()
     };
     save_png(&dir.join("long.png"), W, H, |a| draw_line_chart(a, &big)).unwrap();
+}
+
+#[test]
+fn frames_give_each_plot_window_and_its_data_to_pixel_mapping() {
+    let red = (255, 0, 0);
+    let x = leak(vec![0.0, 10.0]);
+    let chart = LineChart {
+        title: "Frame".into(),
+        x_label: "x".into(),
+        y_label: "y".into(),
+        series: vec![line("", x, leak(vec![0.5, 0.5]), red)],
+        x_range: Some((0.0, 10.0)),
+        y_range: Some((-1.0, 1.0)),
+        ..Default::default()
+    };
+    let mut frames: Vec<PlotFrame> = vec![];
+    let buf = render_rgb(W, H, |a| {
+        frames = draw_line_chart(a, &chart)?;
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(frames.len(), 1);
+    let f = frames[0];
+    assert!(!f.is_empty());
+    assert_eq!((f.x_range, f.y_range), ((0.0, 10.0), (-1.0, 1.0)));
+    assert!(
+        f.left > 30 && f.right < W as i32 && f.top > 10 && f.bottom < H as i32,
+        "{f:?}"
+    );
+    // The red line at y = 0.5 is where the frame says.
+    let rows = rows_with(&buf, red, 300);
+    assert!(
+        (mean(&rows) - f.y_px(0.5)).abs() <= 1.5,
+        "line at {} vs frame {}",
+        mean(&rows),
+        f.y_px(0.5)
+    );
+    assert_eq!(f.x_px(0.0), f.left as f64);
+    assert_eq!(f.x_px(10.0), f.right as f64);
+    // The frame's edges are drawn in the frame colour there.
+    let frame_rgb = (110, 110, 110);
+    let mid_y = ((f.top + f.bottom) / 2) as u32;
+    assert_eq!(pixel(&buf, f.right as u32, mid_y), frame_rgb);
+    assert_eq!(
+        pixel(&buf, ((f.left + f.right) / 2) as u32, f.top as u32),
+        frame_rgb
+    );
+
+    // A stack: one frame per chart, aligned, top to bottom; data units despite a ×10⁻⁹ axis.
+    let tiny = leak(vec![0.0, 3e-9]);
+    let charts = [
+        chart.clone(),
+        LineChart {
+            series: vec![line("", x, tiny, red)],
+            y_range: None,
+            ..chart.clone()
+        },
+    ];
+    let mut frames: Vec<PlotFrame> = vec![];
+    render_rgb(W, H, |a| {
+        frames = draw_stack(a, &charts)?;
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(frames.len(), 2);
+    assert_eq!(
+        (frames[0].left, frames[0].right),
+        (frames[1].left, frames[1].right)
+    );
+    assert!(frames[0].bottom < frames[1].top && frames[1].bottom < H as i32);
+    let (y0, y1) = frames[1].y_range;
+    assert!(
+        y0 < 0.0 && y1 > 3e-9 && y1 < 4e-9,
+        "{:?}",
+        frames[1].y_range
+    );
+
+    // Too small to draw: an empty frame, no error.
+    let frames: Vec<PlotFrame> = {
+        let mut out = vec![];
+        render_rgb(40, 30, |a| {
+            out = draw_line_chart(a, &chart)?;
+            Ok(())
+        })
+        .unwrap();
+        out
+    };
+    assert!(frames[0].is_empty());
+}
+
+#[test]
+fn legend_is_drawn_from_plain_text_in_a_free_corner() {
+    // Data fill the upper half: the legend goes to a lower corner; its labels are plain text.
+    let x = leak((0..200).map(|i| i as f64 / 20.0).collect());
+    let high = leak(x.iter().map(|t| 0.6 + 0.3 * (t * 3.0).sin()).collect());
+    let chart = LineChart {
+        series: vec![
+            line("upper curve", x, high, (255, 0, 0)),
+            line("other", x, leak(vec![0.8; 200]), (0, 0, 255)),
+        ],
+        x_range: Some((0.0, 10.0)),
+        y_range: Some((-1.0, 1.0)),
+        ..Default::default()
+    };
+    let svg = render_svg_string(W, H, |a| draw_line_chart(a, &chart)).unwrap();
+    assert!(
+        svg.contains("upper curve") && svg.contains("other"),
+        "labels as text"
+    );
+    let buf = render_rgb(W, H, |a| draw_line_chart(a, &chart)).unwrap();
+    // Legend samples: short red and blue runs below the middle (the lower legend box).
+    let red_rows: Vec<u32> = rows_with(&buf, (255, 0, 0), 10)
+        .into_iter()
+        .filter(|&r| r > H / 2)
+        .collect();
+    assert!(!red_rows.is_empty(), "a legend sample in the lower half");
 }

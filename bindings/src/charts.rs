@@ -1,17 +1,19 @@
 //! The page's charts, built from the session's data and drawn with `pendulum::plot` on any
 //! backend (the page: plotters-canvas; tests: a null backend).
 //!
-//! Every chart gets explicit axis ranges, so that the plot window found by [`crate::probe`] and
-//! these ranges give the data-to-pixel mapping the page's cursor overlay needs ([`Layout`]).
+//! `pendulum::plot` returns each plot window and its ranges ([`PlotFrame`]); [`draw`] hands them
+//! to the page in backing-store pixels ([`Layout`]) for the cursor overlay.
 
 use plotters::prelude::{DrawingBackend, IntoDrawingArea};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use pendulum::data::Measurement;
-use pendulum::plot::{HeatMap, LineChart, PALETTE, PlotError, Series, SeriesStyle, draw_heat_map, draw_line_chart, draw_stack};
+use pendulum::fit::{Comparison, Curve};
+use pendulum::plot::{HeatMap, LineChart, PALETTE, PlotError, PlotFrame, Series, SeriesStyle, draw_heat_map, draw_line_chart, draw_stack};
 use pendulum::sim::Trajectory;
 
-use crate::probe::Probe;
+use crate::diagnosis::{BASELINE_COLOR, DiagCharts, effect_color};
+use crate::measure::Measure;
 
 /// Data-to-pixel mapping of one plot window, in the canvas' backing-store pixels:
 /// x_px = left + (x − x0)/(x1 − x0)·(right − left), y_px = bottom − (y − y0)/(y1 − y0)·(bottom − top).
@@ -27,29 +29,12 @@ pub struct Layout {
     pub y1: f64,
 }
 
-/// One model curve of a comparison, as the core serialises `pendulum::fit::Curve`.
-#[derive(Clone, Debug, Deserialize, Serialize)]
-pub struct CurveView {
-    pub label: String,
-    pub interaction_c: f64,
-    pub t_s: Vec<f64>,
-    pub model_phi_rad: Vec<f64>,
-    pub residual_rad: Vec<f64>,
-    pub rms_deg: f64,
-    pub period_error_pct: f64,
-    pub amplitude_error_deg: Vec<f64>,
-}
-
-/// A comparison as the core serialises `pendulum::fit::Comparison` (read back on the main
-/// thread from the worker's JSON; unknown fields are ignored).
-#[derive(Clone, Debug, Deserialize, Serialize)]
-pub struct CompareView {
-    pub t_start_s: f64,
-    #[serde(default)]
-    pub best_c: f64,
-    pub curves: Vec<CurveView>,
-    #[serde(default)]
-    pub notes: Vec<String>,
+impl Layout {
+    /// A frame of `pendulum::plot` (in layout pixels) in backing-store pixels.
+    pub fn new(f: &PlotFrame, scale: f64) -> Layout {
+        let px = |v: i32| (v as f64 * scale).round() as i32;
+        Layout { left: px(f.left), top: px(f.top), right: px(f.right), bottom: px(f.bottom), x0: f.x_range.0, x1: f.x_range.1, y0: f.y_range.0, y1: f.y_range.1 }
+    }
 }
 
 /// A finished (b, c) sweep.
@@ -70,15 +55,19 @@ pub struct Data<'a> {
     pub reference: Option<(&'a Trajectory, &'a [f64], f64)>,
     pub c: f64,
     pub meas: Option<(&'a Measurement, &'a [f64])>,
-    pub comparison: Option<&'a CompareView>,
+    /// The core's comparison (read back from the worker's JSON).
+    pub comparison: Option<&'a Comparison>,
     pub sweep: Option<&'a SweepView>,
+    /// The diagnosis' series, and the effects whose improved fit is overlaid.
+    pub diagnosis: Option<&'a DiagCharts>,
+    pub overlay: &'a [String],
     /// Backing-store pixels per layout pixel (devicePixelRatio × zoom); charts are laid out in
     /// the backend's size divided by this.
     pub scale: f64,
 }
 
 /// The chart names the page may ask for.
-pub const CHARTS: [&str; 7] = ["phi", "omega", "power", "phase", "compare", "residual", "heat"];
+pub const CHARTS: [&str; 10] = ["phi", "omega", "power", "phase", "compare", "residual", "heat", "diag-fit", "diag-residual", "diag-gap"];
 
 /// A padded range over the finite values that is never degenerate.
 pub fn range(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) {
@@ -119,16 +108,62 @@ fn time_range(t: &[f64]) -> (f64, f64) {
     }
 }
 
-fn no_data<'a>(title: &str) -> Result<Vec<LineChart<'a>>, PlotError> {
-    Ok(vec![chart(title, "", "", vec![], (0.0, 1.0), (0.0, 1.0))])
+fn no_data<'a>(title: &str) -> Vec<LineChart<'a>> {
+    vec![chart(title, "", "", vec![], (0.0, 1.0), (0.0, 1.0))]
+}
+
+fn deg(v: &[f64]) -> Vec<f64> {
+    v.iter().map(|x| x.to_degrees()).collect()
+}
+
+/// Series computed for a chart (the charts borrow from these).
+#[derive(Default)]
+struct Owned {
+    /// Comparison: each curve's model and residual, degrees.
+    model_deg: Vec<Vec<f64>>,
+    resid_deg: Vec<Vec<f64>>,
+    /// Diagnosis: the baseline's residual and each overlaid effect's (name, residual).
+    base_resid: Vec<f64>,
+    effect_resid: Vec<(String, Vec<f64>)>,
+}
+
+impl Owned {
+    fn new(which: &str, d: &Data) -> Owned {
+        let mut o = Owned::default();
+        let curves: &[Curve] = d.comparison.map(|c| &c.curves[..]).unwrap_or(&[]);
+        match which {
+            "compare" | "residual" => {
+                o.model_deg = curves.iter().map(|c| deg(&c.model_phi_rad)).collect();
+                o.resid_deg = curves.iter().map(|c| deg(&c.residual_rad)).collect();
+            }
+            "diag-residual" => {
+                if let Some(g) = d.diagnosis {
+                    let minus = |m: &[f64]| g.data_deg.iter().zip(m).map(|(a, b)| a - b).collect::<Vec<f64>>();
+                    o.base_resid = minus(&g.baseline_deg);
+                    o.effect_resid = overlaid(g, d.overlay).map(|(n, v)| (n.to_string(), minus(v))).collect();
+                }
+            }
+            _ => {}
+        }
+        o
+    }
+}
+
+/// The overlaid effects that the diagnosis has a curve for, in the table's order.
+fn overlaid<'a>(g: &'a DiagCharts, overlay: &'a [String]) -> impl Iterator<Item = (&'a str, &'a [f64])> {
+    g.effects.iter().filter(|(n, _)| overlay.iter().any(|o| o == n)).map(|(n, v)| (n.as_str(), &v[..]))
+}
+
+fn effect_line(name: &str) -> SeriesStyle {
+    SeriesStyle::Line { color: effect_color(name), width: 2, dashed: false }
 }
 
 /// The charts for `which`; one, or several for a stack.
-fn build<'a>(which: &str, d: &Data<'a>, omega_ref: &'a [f64]) -> Result<Vec<LineChart<'a>>, PlotError> {
+fn build<'a>(which: &str, d: &Data<'a>, o: &'a Owned) -> Result<Vec<LineChart<'a>>, PlotError> {
     let label_c = |c: f64| format!("C = {c}");
     match which {
         "phi" | "omega" | "power" | "phase" => {
-            let Some(tr) = d.traj else { return no_data("no simulation") };
+            let Some(tr) = d.traj else { return Ok(no_data("no simulation")) };
             let tx = time_range(&tr.t_s);
             match which {
                 "phi" => {
@@ -142,7 +177,7 @@ fn build<'a>(which: &str, d: &Data<'a>, omega_ref: &'a [f64]) -> Result<Vec<Line
                 "omega" => {
                     let mut s = vec![Series { label: label_c(d.c), x: &tr.t_s, y: &tr.omega_rad_s, style: line(0, false) }];
                     if let Some((r, _, c)) = d.reference {
-                        s.push(Series { label: label_c(c), x: &r.t_s, y: omega_ref, style: line(1, true) });
+                        s.push(Series { label: label_c(c), x: &r.t_s, y: &r.omega_rad_s, style: line(1, true) });
                     }
                     let y = y_of(&s);
                     Ok(vec![chart("Angular velocity φ̇(t)", "t [s]", "φ̇ [rad/s]", s, tx, y)])
@@ -162,93 +197,95 @@ fn build<'a>(which: &str, d: &Data<'a>, omega_ref: &'a [f64]) -> Result<Vec<Line
             }
         }
         "compare" | "residual" => {
-            let Some((m, phi_deg)) = d.meas else { return no_data("no measurement: drop a CSV file on the page") };
+            let Some((m, phi_deg)) = d.meas else { return Ok(no_data("no measurement: drop a CSV file on the page")) };
             let tx = time_range(&m.t_s);
-            let dot = SeriesStyle::Points { color: (60, 60, 60), size: 2 };
-            let curves: &[CurveView] = d.comparison.map(|c| &c.curves[..]).unwrap_or(&[]);
+            let curves: &[Curve] = d.comparison.map(|c| &c.curves[..]).unwrap_or(&[]);
             if which == "compare" {
-                let mut s = vec![Series { label: "measured".into(), x: &m.t_s, y: phi_deg, style: dot }];
-                for (i, c) in curves.iter().enumerate() {
-                    s.push(Series { label: c.label.clone(), x: &c.t_s, y: &[], style: line(i, i < 2) });
+                let mut s = vec![Series { label: "measured".into(), x: &m.t_s, y: phi_deg, style: SeriesStyle::Points { color: (60, 60, 60), size: 2 } }];
+                for (i, (c, y)) in curves.iter().zip(&o.model_deg).enumerate() {
+                    s.push(Series { label: c.label.clone(), x: &c.t_s, y, style: line(i, i < 2) });
                 }
-                // The model curves' y (degrees) is filled in by `draw`, which owns the arrays.
-                let y = y_of(&s[..1]);
+                let y = y_of(&s);
                 Ok(vec![chart("Measured φ(t) and the model", "t [s]", "φ [deg]", s, tx, y)])
             } else {
                 if curves.is_empty() {
-                    return no_data("residuals: no comparison yet");
+                    return Ok(no_data("residuals: no comparison yet"));
                 }
-                let s: Vec<Series> = curves.iter().enumerate().map(|(i, c)| Series { label: c.label.clone(), x: &c.t_s, y: &[], style: line(i, false) }).collect();
-                Ok(vec![chart("Residual: measured − model", "t [s]", "residual [deg]", s, tx, (0.0, 1.0))])
+                let s: Vec<Series> = curves.iter().zip(&o.resid_deg).enumerate().map(|(i, (c, y))| Series { label: c.label.clone(), x: &c.t_s, y, style: line(i, false) }).collect();
+                let r = range(o.resid_deg.iter().flatten().copied().chain([0.0]), 0.06);
+                Ok(vec![chart("Residual: measured − model", "t [s]", "residual [deg]", s, tx, r)])
+            }
+        }
+        "diag-fit" | "diag-residual" | "diag-gap" => {
+            let Some(g) = d.diagnosis else { return Ok(no_data("no diagnosis yet: press “Diagnose”")) };
+            let tx = time_range(&g.t_s);
+            let base = SeriesStyle::Line { color: BASELINE_COLOR, width: 2, dashed: false };
+            match which {
+                "diag-fit" => {
+                    let mut s = vec![
+                        Series { label: "measured".into(), x: &g.t_s, y: &g.data_deg, style: SeriesStyle::Points { color: (90, 90, 90), size: 1 } },
+                        Series { label: "paper's model, C fitted".into(), x: &g.t_s, y: &g.baseline_deg, style: base },
+                    ];
+                    for (n, v) in overlaid(g, d.overlay) {
+                        s.push(Series { label: format!("with {n}"), x: &g.t_s, y: v, style: effect_line(n) });
+                    }
+                    let y = y_of(&s[..1]);
+                    Ok(vec![chart("Measured φ(t) and the fits", "t [s]", "φ [deg]", s, tx, y)])
+                }
+                "diag-residual" => {
+                    let mut s = vec![Series { label: "paper's model".into(), x: &g.t_s, y: &o.base_resid, style: base }];
+                    for (n, v) in &o.effect_resid {
+                        s.push(Series { label: format!("with {n}"), x: &g.t_s, y: v, style: effect_line(n) });
+                    }
+                    let y = range(s.iter().flat_map(|s| s.y.iter().copied()).chain([0.0]), 0.06);
+                    Ok(vec![chart("Residual, data − model", "t [s]", "residual [deg]", s, tx, y)])
+                }
+                _ => {
+                    let pts = |c| SeriesStyle::Points { color: c, size: 3 };
+                    let a = vec![Series { label: "amplitude".into(), x: &g.swing_t_s, y: &g.amp_gap_deg, style: pts((200, 80, 40)) }];
+                    let p = vec![Series { label: "half-period".into(), x: &g.swing_t_s, y: &g.half_period_gap_pct, style: pts((40, 120, 200)) }];
+                    let (ya, yp) = (range(g.amp_gap_deg.iter().copied().chain([0.0]), 0.1), range(g.half_period_gap_pct.iter().copied().chain([0.0]), 0.1));
+                    Ok(vec![
+                        chart("Gap map per half-swing (data − paper's model)", "", "amplitude [deg]", a, tx, ya),
+                        chart("", "t [s]", "half-period [%]", p, tx, yp),
+                    ])
+                }
             }
         }
         other => Err(PlotError(format!("unknown chart '{other}' (one of {})", CHARTS.join(", ")))),
     }
 }
 
-/// Draws chart `which` onto `backend`, returning the plot windows' mappings.
-/// `measure`: the canvas' 2D context, to measure text with (see [`crate::probe`]).
+/// Draws chart `which` onto `backend`, returning the plot windows' mappings in the backend's
+/// pixels. `measure`: the canvas' 2D context, to measure text with (see [`crate::measure`]).
 pub fn draw<B: DrawingBackend>(backend: B, measure: Option<web_sys::CanvasRenderingContext2d>, which: &str, d: &Data) -> Result<Vec<Layout>, PlotError> {
-    let scale = d.scale;
-    let (probe, rects) = Probe::new(backend, measure, scale);
-    let area = probe.into_drawing_area();
+    let scale = if d.scale.is_finite() && d.scale > 0.0 { d.scale } else { 1.0 };
+    let area = Measure::new(backend, measure, scale).into_drawing_area();
     if which == "heat" {
-        let Some(sw) = d.sweep else {
-            let charts = no_data("no sweep yet: press “Run sweep”")?;
-            draw_line_chart(&area, &charts[0])?;
-            return Ok(vec![]);
-        };
-        let map = HeatMap {
-            title: "Mean harvested power".into(),
-            x_label: "generator b [N·m·s/rad]".into(),
-            y_label: "spring c [N·m/rad]".into(),
-            z_label: "mean power [W]".into(),
-            x: &sw.b,
-            y: &sw.c,
-            z: &sw.power_w,
-            mark: sw.best,
-        };
-        draw_heat_map(&area, &map)?;
+        match d.sweep {
+            None => draw_line_chart::<_, ()>(&area, &no_data("no sweep yet: press “Run sweep”")[0])?,
+            Some(sw) => {
+                let map = HeatMap {
+                    title: "Mean harvested power".into(),
+                    x_label: "generator b [N·m·s/rad]".into(),
+                    y_label: "spring c [N·m/rad]".into(),
+                    z_label: "mean power [W]".into(),
+                    x: &sw.b,
+                    y: &sw.c,
+                    z: &sw.power_w,
+                    mark: sw.best,
+                };
+                draw_heat_map(&area, &map)?;
+            }
+        }
         area.present().map_err(|e| PlotError(e.to_string()))?;
         return Ok(vec![]);
     }
-    let omega_ref: &[f64] = d.reference.map(|r| &r.0.omega_rad_s[..]).unwrap_or(&[]);
-    // Comparison curves in degrees (owned here, borrowed by the series).
-    let curves: &[CurveView] = d.comparison.map(|c| &c.curves[..]).unwrap_or(&[]);
-    let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<f64>>();
-    let model_deg: Vec<Vec<f64>> = curves.iter().map(|c| deg(&c.model_phi_rad)).collect();
-    let resid_deg: Vec<Vec<f64>> = curves.iter().map(|c| deg(&c.residual_rad)).collect();
-    let mut charts = build(which, d, omega_ref)?;
-    if which == "compare" && d.meas.is_some() {
-        for (s, y) in charts[0].series.iter_mut().skip(1).zip(&model_deg) {
-            s.y = y;
-        }
-        charts[0].y_range = Some(y_of(&charts[0].series));
-    }
-    if which == "residual" && !curves.is_empty() {
-        for (s, y) in charts[0].series.iter_mut().zip(&resid_deg) {
-            s.y = y;
-        }
-        let r = range(resid_deg.iter().flatten().copied().chain([0.0]), 0.06);
-        charts[0].y_range = Some(r);
-    }
-    if charts.len() == 1 {
-        draw_line_chart(&area, &charts[0])?;
-    } else {
-        draw_stack(&area, &charts)?;
-    }
+    let owned = Owned::new(which, d);
+    let charts = build(which, d, &owned)?;
+    let frames: Vec<PlotFrame> = if charts.len() == 1 { draw_line_chart(&area, &charts[0])? } else { draw_stack(&area, &charts)? };
     area.present().map_err(|e| PlotError(e.to_string()))?;
-    let rects = rects.borrow();
-    Ok(charts
-        .iter()
-        .zip(rects.iter())
-        .map(|(c, r)| {
-            let (x0, x1) = c.x_range.unwrap_or((0.0, 1.0));
-            let (y0, y1) = c.y_range.unwrap_or((0.0, 1.0));
-            let px = |v: i32| (v as f64 * scale).round() as i32;
-            Layout { left: px(r.left), top: px(r.top), right: px(r.right), bottom: px(r.bottom), x0, x1, y0, y1 }
-        })
-        .collect())
+    Ok(frames.iter().filter(|f| !f.is_empty()).map(|f| Layout::new(f, scale)).collect())
 }
 
 #[cfg(test)]
@@ -305,6 +342,58 @@ mod tests {
         // No data: drawn as an empty chart, not an error.
         assert!(draw(Null(800, 400), None, "compare", &Data { scale: 1.0, ..Data::default() }).is_ok());
         assert!(draw(Null(800, 400), None, "heat", &Data { scale: 1.0, ..Data::default() }).is_ok());
+        for which in ["diag-fit", "diag-residual", "diag-gap"] {
+            assert_eq!(draw(Null(800, 400), None, which, &Data { scale: 1.0, ..Data::default() }).unwrap().len(), 1, "{which} without a diagnosis");
+        }
+        // Layouts are in backing-store pixels: twice the layout pixels at scale 2.
+        let l1 = draw(Null(800, 400), None, "phi", &d).unwrap()[0];
+        let l2 = draw(Null(1600, 800), None, "phi", &Data { scale: 2.0, ..Data { traj: Some(&tr), phi_deg: &deg, c: 0.5, ..Data::default() } }).unwrap()[0];
+        assert_eq!((l2.left, l2.right, l2.bottom), (2 * l1.left, 2 * l1.right, 2 * l1.bottom));
+    }
+
+    fn small_diagnosis() -> DiagCharts {
+        let t: Vec<f64> = (0..300).map(|i| i as f64 * 0.04).collect();
+        let data: Vec<f64> = t.iter().map(|t| 30.0 * (-0.05 * t).exp() * (5.8 * t).cos() + 0.5).collect();
+        let base: Vec<f64> = t.iter().map(|t| 30.0 * (-0.05 * t).exp() * (5.8 * t).cos()).collect();
+        let swings: Vec<f64> = (0..20).map(|k| k as f64 * 0.54).collect();
+        DiagCharts {
+            effects: vec![("angle_offset".into(), data.clone()), ("hinge_stiffness".into(), base.iter().map(|v| v + 0.3).collect())],
+            amp_gap_deg: swings.iter().map(|_| 0.1).collect(),
+            half_period_gap_pct: swings.iter().enumerate().map(|(i, _)| if i == 19 { f64::NAN } else { -0.5 }).collect(),
+            swing_t_s: swings,
+            t_s: t,
+            data_deg: data,
+            baseline_deg: base,
+            ..DiagCharts::default()
+        }
+    }
+
+    #[test]
+    fn diagnosis_charts_overlay_the_toggled_effects() {
+        let g = small_diagnosis();
+        let overlay = vec!["hinge_stiffness".to_string(), "not_tried".to_string()];
+        let d = Data { diagnosis: Some(&g), overlay: &overlay, scale: 1.0, ..Data::default() };
+        for (which, n) in [("diag-fit", 1), ("diag-residual", 1), ("diag-gap", 2)] {
+            let l = draw(Null(900, 450), None, which, &d).unwrap();
+            assert_eq!(l.len(), n, "{which}");
+            assert_eq!((l[0].x0, l[0].x1), (0.0, g.t_s[299]), "{which}: the record's time range");
+        }
+        let series = |which: &str, overlay: &[String]| {
+            let d = Data { diagnosis: Some(&g), overlay, scale: 1.0, ..Data::default() };
+            let o = Owned::new(which, &d);
+            let c = build(which, &d, &o).unwrap();
+            c[0].series.iter().map(|s| s.label.clone()).collect::<Vec<_>>()
+        };
+        assert_eq!(series("diag-fit", &[]), ["measured", "paper's model, C fitted"]);
+        assert_eq!(series("diag-fit", &overlay), ["measured", "paper's model, C fitted", "with hinge_stiffness"]);
+        let both = vec!["hinge_stiffness".to_string(), "angle_offset".to_string()];
+        // In the table's order, whatever the toggling order.
+        assert_eq!(series("diag-residual", &both), ["paper's model", "with angle_offset", "with hinge_stiffness"]);
+        // The residual of angle_offset (a perfect fit here) is zero.
+        let d = Data { diagnosis: Some(&g), overlay: &both, scale: 1.0, ..Data::default() };
+        let o = Owned::new("diag-residual", &d);
+        assert!(o.effect_resid[0].1.iter().all(|r| r.abs() < 1e-12));
+        assert!(o.base_resid.iter().all(|r| (r - 0.5).abs() < 1e-12));
     }
 
     #[test]

@@ -6,24 +6,28 @@
 //! message is the core's (with a `key` or `kind` property where the page can act on it).
 //!
 //! - [`settings`]: the model settings and their URL form (the only settings format the page uses);
-//! - [`charts`]: the page's charts from the session's data, drawn by `pendulum::plot`;
-//! - [`probe`]: a pass-through backend that finds the plot windows for the cursor overlay;
-//! - free functions [`compare_json`] and [`sweep_row`]: the heavy work, called from the Web Worker
-//!   (or from the main thread when no worker can start).
+//! - [`charts`]: the page's charts from the session's data, drawn by `pendulum::plot` (which
+//!   also returns each plot window, for the cursor overlay);
+//! - [`measure`]: a pass-through backend that measures text with the canvas;
+//! - [`diagnosis`]: the diagnosis panel's view and series, and the mystery measurement;
+//! - free functions [`compare_json`], [`diagnose_json`] and [`sweep_row`]: the heavy work, called
+//!   from the Web Worker (or from the main thread when no worker can start).
 
 pub mod charts;
-pub mod probe;
+pub mod diagnosis;
+pub mod measure;
 pub mod settings;
 
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use pendulum::data::{AngleUnit, ImportError, ImportOptions, ImportReport, Measurement, import_csv};
-use pendulum::fit::{CompareOptions, compare};
+use pendulum::fit::{CompareOptions, Comparison, compare};
 use pendulum::model::Params;
 use pendulum::sim::{SimOptions, Trajectory, simulate};
 
-use charts::{CompareView, Data, SweepView};
+use charts::{Data, SweepView};
+use diagnosis::{DiagCharts, Mystery};
 pub use settings::{Settings, SettingsError};
 
 /// Version of this crate, e.g. for the page's footer.
@@ -198,13 +202,17 @@ pub struct Session {
     /// (run, φ in degrees, its C).
     reference: Option<(Trajectory, Vec<f64>, f64)>,
     meas: Option<(Measurement, Vec<f64>)>,
-    comparison: Option<CompareView>,
+    comparison: Option<Comparison>,
     sweep: Option<SweepView>,
+    diagnosis: Option<DiagCharts>,
+    /// Effects whose improved fit is overlaid on the diagnosis charts.
+    overlay: Vec<String>,
+    mystery: Option<Mystery>,
 }
 
 impl Default for Session {
     fn default() -> Self {
-        Session { settings: Settings::default(), traj: None, phi_deg: vec![], reference: None, meas: None, comparison: None, sweep: None }
+        Session { settings: Settings::default(), traj: None, phi_deg: vec![], reference: None, meas: None, comparison: None, sweep: None, diagnosis: None, overlay: vec![], mystery: None }
     }
 }
 
@@ -324,7 +332,8 @@ impl Session {
         self.traj.as_ref().map(|t| t.to_csv()).ok_or_else(|| js_error("nothing simulated yet", &[]))
     }
 
-    /// Draw chart `which` (`phi`, `omega`, `power`, `phase`, `compare`, `residual`, `heat`) on
+    /// Draw chart `which` (`phi`, `omega`, `power`, `phase`, `compare`, `residual`, `heat`,
+    /// `diag-fit`, `diag-residual`, `diag-gap`) on
     /// `canvas`, whose backing store the page has sized to CSS size × `dpr`. The chart is laid out
     /// in CSS pixels / [`ZOOM`] and rendered through a scaled context, so it is sharp at any
     /// devicePixelRatio and its text stays legible. Returns the plot windows' data-to-pixel
@@ -355,6 +364,7 @@ impl Session {
         let deg = degrees(&m.phi_rad);
         self.meas = Some((m, deg));
         self.comparison = None;
+        self.diagnosis = None;
         self.report()
     }
 
@@ -376,7 +386,7 @@ impl Session {
 
     /// Show a comparison computed elsewhere (the worker's [`compare_json`] output).
     pub fn set_comparison(&mut self, json: &str) -> Result<(), JsValue> {
-        let c: CompareView = serde_json::from_str(json).map_err(|e| js_error(&format!("comparison: {e}"), &[]))?;
+        let c: Comparison = serde_json::from_str(json).map_err(|e| js_error(&format!("comparison: {e}"), &[]))?;
         self.comparison = Some(c);
         Ok(())
     }
@@ -404,6 +414,67 @@ impl Session {
     }
 }
 
+/// The diagnosis panel and the mystery measurement.
+#[wasm_bindgen]
+impl Session {
+    /// Show a diagnosis computed elsewhere: the `charts` of the worker's [`diagnose_json`]
+    /// output. The overlay starts with the verdict's effect (and its pair partner).
+    pub fn set_diagnosis(&mut self, charts: JsValue) -> Result<(), JsValue> {
+        let g: DiagCharts = serde_wasm_bindgen::from_value(charts).map_err(|e| js_error(&format!("diagnosis: {e}"), &[]))?;
+        let v = &g.verdict;
+        self.overlay = std::iter::once(v.effect.clone()).chain(v.combined_with.clone()).filter(|e| g.effect(e).is_some()).collect();
+        self.diagnosis = Some(g);
+        Ok(())
+    }
+
+    /// Forget the diagnosis.
+    pub fn clear_diagnosis(&mut self) {
+        self.diagnosis = None;
+        self.overlay.clear();
+    }
+
+    /// The effects whose improved fit the diagnosis charts overlay (names the diagnosis did not
+    /// try are kept but draw nothing).
+    pub fn set_overlay(&mut self, effects: Vec<String>) {
+        self.overlay = effects;
+    }
+
+    /// The overlaid effects.
+    pub fn overlay(&self) -> Vec<String> {
+        self.overlay.clone()
+    }
+
+    /// A new mystery measurement: case `index` of the blind generator's series `seed` (one
+    /// hidden effect, or none; effects cycle with the index). Returns what the page may show
+    /// before the reveal: `{ csv, name, length_m, width_m, mass_kg, density_kg_m3, rows }`;
+    /// the truth stays here until [`Session::mystery_reveal`].
+    pub fn mystery_new(&mut self, seed: u32, index: u32) -> Result<JsValue, JsValue> {
+        let m = Mystery::new(seed, index);
+        let r = to_js(&m.record())?;
+        self.mystery = Some(m);
+        Ok(r)
+    }
+
+    /// Whether a mystery measurement is open.
+    pub fn mystery_open(&self) -> bool {
+        self.mystery.is_some()
+    }
+
+    /// Leave the mystery mode (e.g. when the user imports a file of their own).
+    pub fn mystery_forget(&mut self) {
+        self.mystery = None;
+    }
+
+    /// The truth of the open mystery against `guess` (`none` or an effect name) and the shown
+    /// diagnosis' verdict: `{ truth, truth_text, guess, guess_right, diagnoser_right, summary,
+    /// conditions }`.
+    pub fn mystery_reveal(&self, guess: &str) -> Result<JsValue, JsValue> {
+        let m = self.mystery.as_ref().ok_or_else(|| js_error("no mystery measurement is open", &[]))?;
+        let g = self.diagnosis.as_ref().ok_or_else(|| js_error("diagnose the mystery measurement first", &[]))?;
+        to_js(&m.reveal(guess, &g.verdict))
+    }
+}
+
 impl Session {
     fn data(&self, scale: f64) -> Data<'_> {
         Data {
@@ -414,6 +485,8 @@ impl Session {
             meas: self.meas.as_ref().map(|(m, d)| (m, &d[..])),
             comparison: self.comparison.as_ref(),
             sweep: self.sweep.as_ref(),
+            diagnosis: self.diagnosis.as_ref(),
+            overlay: &self.overlay,
             scale,
         }
     }
@@ -429,6 +502,33 @@ pub fn compare_json(bytes: &[u8], choice: JsValue, query: &str, t_start_s: Optio
     let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
     let c = compare(&m, &s.params, &CompareOptions { t_start_s }).map_err(|e| js_error(&e.to_string(), &[("kind", "fit")]))?;
     serde_json::to_string(&c).map_err(|e| js_error(&format!("internal: {e}"), &[]))
+}
+
+/// Diagnose a measured record (imported with `choice`) with the geometry, fluid and gravity of
+/// `query` (`pendulum::diagnose`, forecasts included); `lumped`: not a plate (the form's geometry
+/// is not used); `t_start_s` as for [`compare_json`]. Returns `{ json, view, charts }`: the
+/// core's diagnosis as JSON (for export), the panel's formatted view, and the chart series for
+/// [`Session::set_diagnosis`]. Runs in the worker (0.2–1 s).
+#[wasm_bindgen]
+pub fn diagnose_json(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>) -> Result<JsValue, JsValue> {
+    let choice = ImportChoice::from_js(choice)?;
+    let m = import(bytes, &choice)?;
+    let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
+    let (json, view, charts) = diagnosis::run(&m, &s.params, lumped, t_start_s).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
+    #[derive(Serialize)]
+    struct Out {
+        json: String,
+        view: diagnosis::DiagnosisView,
+        charts: DiagCharts,
+    }
+    to_js(&Out { json, view, charts })
+}
+
+/// The candidate effects of the diagnosis (plate mode), in the core's order: the mystery
+/// mode's guess list.
+#[wasm_bindgen]
+pub fn diagnosis_effects() -> Vec<String> {
+    pendulum::diagnose::PLATE_CANDIDATES.iter().map(|s| s.to_string()).collect()
 }
 
 /// One row of a (b, c) sweep: the mean generator power [W] over [settle_s, t_end] for each `b` at

@@ -1,48 +1,29 @@
-//! A pass-through drawing backend that notes where the plot rectangles of the charts are.
+//! A pass-through drawing backend that measures text with the canvas' own `measureText` and lays
+//! charts out in CSS pixels.
 //!
-//! The page draws each chart once per simulation and the animation cursor on a transparent
-//! canvas above it, so it needs the chart's data-to-pixel mapping. `pendulum::plot` does not
-//! return it (yet), but it draws every plot window's top and right edges as one three-point path
-//! `(x.lo, y.hi) → (x.hi, y.hi) → (x.hi, y.lo)` in its frame colour: with the axis ranges fixed
-//! by the caller, the corners of that path give the mapping exactly.
+//! plotters' default text measurement on wasm32 inserts a `<span style=…>` into the page for
+//! every string, which a strict Content-Security-Policy (no inline styles) blocks, and which
+//! forces a page layout each time. Everything `pendulum::plot` draws measures text through the
+//! backend (its legends too: they are plain `Text` elements), so this backend is all it takes.
 //!
-//! It also measures text with the canvas' own `measureText`: plotters' default measurement on
-//! wasm32 inserts a `<span style=…>` into the page for every string, which a strict
-//! Content-Security-Policy (no inline styles) blocks, and which forces a page layout each time.
-
-use std::cell::RefCell;
-use std::rc::Rc;
+//! The plot windows come from `pendulum::plot` itself ([`pendulum::plot::PlotFrame`]).
 
 use plotters_backend::{BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingBackend, DrawingErrorKind};
 
-/// The frame colour of `pendulum::plot` (its theme's `FRAME`).
-const FRAME_RGB: (u8, u8, u8) = (110, 110, 110);
-
-/// A plot window in backend pixels.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Rect {
-    pub left: i32,
-    pub top: i32,
-    pub right: i32,
-    pub bottom: i32,
-}
-
-/// Forwards everything to `inner`, recording plot windows into `rects`; measures text with
-/// `measure` when given; reports a size `scale` times smaller than the inner backend's (the
-/// caller has scaled the canvas context by `scale`, so charts are laid out in CSS-like pixels
-/// and rendered at full backing-store resolution).
-pub struct Probe<B> {
+/// Forwards everything to `inner`; measures text with `measure` when given; reports a size
+/// `scale` times smaller than the inner backend's (the caller has scaled the canvas context by
+/// `scale`, so charts are laid out in CSS-like pixels and rendered at full backing-store
+/// resolution).
+pub struct Measure<B> {
     pub inner: B,
-    pub rects: Rc<RefCell<Vec<Rect>>>,
     pub measure: Option<web_sys::CanvasRenderingContext2d>,
     pub scale: f64,
 }
 
-impl<B> Probe<B> {
-    pub fn new(inner: B, measure: Option<web_sys::CanvasRenderingContext2d>, scale: f64) -> (Self, Rc<RefCell<Vec<Rect>>>) {
-        let rects = Rc::new(RefCell::new(Vec::new()));
+impl<B> Measure<B> {
+    pub fn new(inner: B, measure: Option<web_sys::CanvasRenderingContext2d>, scale: f64) -> Self {
         let scale = if scale.is_finite() && scale > 0.0 { scale } else { 1.0 };
-        (Probe { inner, rects: rects.clone(), measure, scale }, rects)
+        Measure { inner, measure, scale }
     }
 }
 
@@ -55,7 +36,7 @@ fn measure_text<T: BackendTextStyle>(ctx: &web_sys::CanvasRenderingContext2d, te
     Some((m.width().ceil().max(0.0) as u32, h.ceil() as u32))
 }
 
-impl<B: DrawingBackend> DrawingBackend for Probe<B> {
+impl<B: DrawingBackend> DrawingBackend for Measure<B> {
     type ErrorType = B::ErrorType;
 
     fn get_size(&self) -> (u32, u32) {
@@ -78,17 +59,7 @@ impl<B: DrawingBackend> DrawingBackend for Probe<B> {
         self.inner.draw_rect(a, b, s, fill)
     }
     fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(&mut self, path: I, s: &S) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-        let pts: Vec<BackendCoord> = path.into_iter().collect();
-        if let [a, b, c] = pts[..]
-            && s.color().rgb == FRAME_RGB
-            && a.1 == b.1
-            && b.0 == c.0
-            && a.0 < b.0
-            && c.1 > b.1
-        {
-            self.rects.borrow_mut().push(Rect { left: a.0, top: a.1, right: b.0, bottom: c.1 });
-        }
-        self.inner.draw_path(pts, s)
+        self.inner.draw_path(path, s)
     }
     fn draw_circle<S: BackendStyle>(&mut self, c: BackendCoord, r: u32, s: &S, fill: bool) -> Result<(), DrawingErrorKind<B::ErrorType>> {
         self.inner.draw_circle(c, r, s, fill)

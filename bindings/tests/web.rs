@@ -5,7 +5,7 @@
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::*;
 
-use pendulum_web::{Session, compare_json, sweep_row};
+use pendulum_web::{Session, compare_json, diagnose_json, diagnosis_effects, sweep_row};
 
 wasm_bindgen_test_configure!(run_in_browser);
 
@@ -86,7 +86,7 @@ fn charts_draw_onto_a_canvas_and_report_their_windows() {
     doc.body().unwrap().append_child(&canvas).unwrap();
     let mut s = Session::new();
     s.simulate().unwrap();
-    for (which, n) in [("phi", 1), ("omega", 1), ("power", 2), ("phase", 1), ("compare", 1), ("residual", 1), ("heat", 0)] {
+    for (which, n) in [("phi", 1), ("omega", 1), ("power", 2), ("phase", 1), ("compare", 1), ("residual", 1), ("heat", 0), ("diag-fit", 1), ("diag-residual", 1), ("diag-gap", 1)] {
         let layouts = s.draw(canvas.clone(), which, 2.0).unwrap_or_else(|e| panic!("{which}: {}", message(&e)));
         let arr: js_sys::Array = layouts.dyn_into().unwrap();
         assert_eq!(arr.length(), n, "{which}");
@@ -118,4 +118,74 @@ fn sweep_row_and_compare_are_values_or_errors() {
         Ok(json) => assert!(json.contains("\"curves\"")),
         Err(e) => assert!(!message(&e).is_empty()),
     }
+}
+
+fn string(v: &JsValue, key: &str) -> String {
+    get(v, key).as_string().unwrap_or_else(|| panic!("{key} is not a string: {:?}", get(v, key)))
+}
+
+#[wasm_bindgen_test]
+fn mystery_records_are_deterministic_for_a_seed() {
+    let a = Session::new().mystery_new(42, 7).unwrap();
+    let b = Session::new().mystery_new(42, 7).unwrap();
+    let c = Session::new().mystery_new(43, 7).unwrap();
+    assert_eq!(string(&a, "csv"), string(&b, "csv"));
+    assert_eq!(num(&a, "length_m"), num(&b, "length_m"));
+    assert_ne!(string(&a, "csv"), string(&c, "csv"), "another seed, another record");
+    assert!(string(&a, "csv").starts_with("t_s,phi_deg\n"));
+    assert_eq!(string(&a, "name"), "mystery measurement", "the name gives nothing away");
+    assert!(num(&a, "rows") > 100.0);
+    assert_eq!(diagnosis_effects().len(), 8);
+}
+
+#[wasm_bindgen_test]
+fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
+    // Case 5 of a series hides an angle offset (effects cycle with the index).
+    let mut s = Session::new();
+    assert!(!s.mystery_open());
+    let r = s.mystery_new(20261213, 5).unwrap();
+    assert!(s.mystery_open());
+    assert!(s.mystery_reveal("none").is_err(), "no reveal before a diagnosis");
+    let csv = string(&r, "csv");
+    s.import_file(csv.as_bytes(), JsValue::UNDEFINED).unwrap();
+    let q = format!("L={}&B={}&m={}&rho={}", num(&r, "length_m"), num(&r, "width_m"), num(&r, "mass_kg"), num(&r, "density_kg_m3"));
+    let out = diagnose_json(csv.as_bytes(), JsValue::UNDEFINED, &q, false, None).unwrap_or_else(|e| panic!("{}", message(&e)));
+    let view = get(&out, "view");
+    let verdict = get(&view, "verdict");
+    assert_eq!(string(&verdict, "effect"), "angle_offset", "{}", string(&verdict, "summary"));
+    let effects: js_sys::Array = get(&view, "effects").dyn_into().unwrap();
+    assert_eq!(effects.length(), 8);
+    assert!(string(&effects.get(0), "param").starts_with("δ = "));
+    let json = string(&out, "json");
+    assert!(json.contains("\"effect\":\"angle_offset\""), "the core's JSON");
+
+    s.set_diagnosis(get(&out, "charts")).unwrap();
+    assert_eq!(s.overlay(), vec!["angle_offset".to_string()], "the verdict's effect is overlaid");
+    let reveal = s.mystery_reveal("angle_offset").unwrap();
+    assert_eq!(string(&reveal, "truth"), "angle_offset");
+    assert_eq!(get(&reveal, "guess_right").as_bool(), Some(true));
+    assert_eq!(get(&reveal, "diagnoser_right").as_bool(), Some(true));
+    assert!(string(&reveal, "summary").starts_with("The hidden effect was angle_offset: δ = "));
+
+    // The diagnosis charts draw on a canvas; the overlay changes the fit chart.
+    let doc = web_sys::window().unwrap().document().unwrap();
+    let canvas: web_sys::HtmlCanvasElement = doc.create_element("canvas").unwrap().dyn_into().unwrap();
+    canvas.set_width(900);
+    canvas.set_height(500);
+    let ctx: web_sys::CanvasRenderingContext2d = canvas.get_context("2d").unwrap().unwrap().dyn_into().unwrap();
+    let pixels = |s: &Session, which: &str| {
+        s.draw(canvas.clone(), which, 1.0).unwrap();
+        ctx.get_image_data(0.0, 0.0, 900.0, 500.0).unwrap().data().to_vec()
+    };
+    let gap: js_sys::Array = s.draw(canvas.clone(), "diag-gap", 1.0).unwrap().dyn_into().unwrap();
+    assert_eq!(gap.length(), 2, "amplitude and half-period");
+    let with = pixels(&s, "diag-fit");
+    s.set_overlay(vec![]);
+    assert_ne!(pixels(&s, "diag-fit"), with);
+
+    // Errors: a record with no swing says so.
+    let e = diagnose_json(b"t_s,phi_deg\n0,1\n0.1,1\n0.2,1\n", JsValue::UNDEFINED, "", false, None).unwrap_err();
+    assert!(!message(&e).is_empty());
+    s.mystery_forget();
+    assert!(!s.mystery_open());
 }

@@ -9,7 +9,7 @@ use super::decimate::{
 };
 use super::scale::{Axis, X_PAD, Y_PAD, finite_min_max, union, usable_range, widen};
 use super::theme::*;
-use super::{LineChart, PlotError, SeriesStyle};
+use super::{LineChart, PlotError, PlotFrame, SeriesStyle};
 
 /// Layout decided before drawing, so that a stack can align its charts.
 pub(crate) struct Plan {
@@ -105,7 +105,7 @@ fn plan<DB: DrawingBackend>(
 pub(crate) fn draw_one<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     chart: &LineChart,
-) -> Result<(), PlotError> {
+) -> Result<PlotFrame, PlotError> {
     let p = plan(area, chart, None, true);
     render(area, chart, &p)
 }
@@ -113,10 +113,10 @@ pub(crate) fn draw_one<DB: DrawingBackend>(
 pub(crate) fn draw_stack<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     charts: &[LineChart],
-) -> Result<(), PlotError> {
+) -> Result<Vec<PlotFrame>, PlotError> {
     area.fill(&WHITE)?;
     if charts.is_empty() {
-        return Ok(());
+        return Ok(vec![]);
     }
     let n = charts.len();
     let areas = area.split_evenly((n, 1));
@@ -145,10 +145,12 @@ pub(crate) fn draw_stack<DB: DrawingBackend>(
         p.y_area = y_area;
         p.right_margin = right;
     }
-    for ((c, a), p) in charts.iter().zip(&areas).zip(&plans) {
-        render(a, c, p)?;
-    }
-    Ok(())
+    charts
+        .iter()
+        .zip(&areas)
+        .zip(&plans)
+        .map(|((c, a), p)| render(a, c, p))
+        .collect()
 }
 
 /// What was drawn of one series, for the legend.
@@ -157,11 +159,16 @@ struct Drawn {
     style: SeriesStyle,
 }
 
+/// The data ranges of an axis (display units back to data units).
+fn data_range(a: &Axis) -> (f64, f64) {
+    (a.lo / a.factor, a.hi / a.factor)
+}
+
 fn render<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     chart: &LineChart,
     plan: &Plan,
-) -> Result<(), PlotError> {
+) -> Result<PlotFrame, PlotError> {
     area.fill(&WHITE)?;
     let (w, h) = area.dim_in_pixel();
     let (x, y, fonts) = (&plan.x, &plan.y, &plan.fonts);
@@ -173,8 +180,16 @@ fn render<DB: DrawingBackend>(
     if w < plan.y_area + plan.right_margin + fonts.margin + 20
         || h < plan.x_area + title_h + 2 * fonts.margin + 20
     {
-        // Too small for a chart; leave it blank rather than fail.
-        return Ok(());
+        // Too small for a chart; leave it blank rather than fail (an empty frame).
+        let (px, py) = area.get_base_pixel();
+        return Ok(PlotFrame {
+            left: px,
+            top: py,
+            right: px,
+            bottom: py,
+            x_range: data_range(x),
+            y_range: data_range(y),
+        });
     }
 
     let mut builder = ChartBuilder::on(area);
@@ -319,72 +334,151 @@ fn render<DB: DrawingBackend>(
         ))?;
     }
 
+    let (left, top) = cc.backend_coord(&(x.lo, y.hi));
+    let (right, bottom) = cc.backend_coord(&(x.hi, y.lo));
+    let frame = PlotFrame {
+        left,
+        top,
+        right,
+        bottom,
+        x_range: data_range(x),
+        y_range: data_range(y),
+    };
+
     let labelled: Vec<&Drawn> = drawn.iter().filter(|d| !d.label.is_empty()).collect();
     if drawn.len() > 1 && !labelled.is_empty() {
-        for d in &labelled {
-            let anno = cc.draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?;
-            anno.label(d.label.clone());
-            match d.style {
-                SeriesStyle::Line {
-                    color,
-                    width,
-                    dashed: false,
-                } => {
-                    let st = rgb(color).stroke_width(width.clamp(1, 6));
-                    anno.legend(move |(px, py)| {
-                        PathElement::new(vec![(px, py), (px + 22, py)], st)
-                    });
-                }
-                SeriesStyle::Line {
-                    color,
-                    width,
-                    dashed: true,
-                } => {
-                    let st = rgb(color).stroke_width(width.clamp(1, 6));
-                    anno.legend(move |(px, py)| {
-                        EmptyElement::at((px, py))
-                            + PathElement::new(vec![(0, 0), (7, 0)], st)
-                            + PathElement::new(vec![(11, 0), (18, 0)], st)
-                            + PathElement::new(vec![(22, 0), (24, 0)], st)
-                    });
-                }
-                SeriesStyle::Points { color, size } => {
-                    let st = rgb(color).filled();
-                    let r = size.clamp(2, 6);
-                    anno.legend(move |(px, py)| Circle::new((px + 11, py), r, st));
-                }
-            }
-        }
-        let label_w = labelled
+        let lay = LegendLayout::new(area, &labelled, fonts);
+        let position = free_corner(
+            &occupied,
+            (lay.w + fonts.margin) as f64 / pw.max(1) as f64,
+            (lay.h + fonts.margin) as f64 / ph.max(1) as f64,
+            pw,
+            ph,
+        );
+        draw_legend(
+            &cc.plotting_area().strip_coord_spec(),
+            &labelled,
+            &lay,
+            position,
+            fonts,
+        )?;
+    }
+    Ok(frame)
+}
+
+/// Size of a legend box, in pixels.
+struct LegendLayout {
+    w: u32,
+    h: u32,
+    row: u32,
+    pad: u32,
+}
+
+/// Width of a legend entry's sample (line or marker), pixels.
+const SAMPLE_W: u32 = 24;
+
+impl LegendLayout {
+    fn new<DB: DrawingBackend>(
+        area: &DrawingArea<DB, Shift>,
+        entries: &[&Drawn],
+        fonts: &Fonts,
+    ) -> Self {
+        let label_w = entries
             .iter()
             .map(|d| text_width(area, &d.label, fonts.tick))
             .max()
             .unwrap_or(0);
-        let box_w = (label_w + 24 + 30 + fonts.margin) as f64 / pw.max(1) as f64;
-        let box_h = (labelled.len() as f64 * (fonts.tick + 8.0) + 12.0 + fonts.margin as f64)
-            / ph.max(1) as f64;
-        let position = free_corner(&occupied, box_w, box_h, pw, ph);
-        cc.configure_series_labels()
-            .position(position)
-            .margin(fonts.margin)
-            .legend_area_size(26)
-            .background_style(WHITE.mix(0.88))
-            .border_style(GRID)
-            .label_font(text_style(fonts.tick))
-            .draw()?;
+        let pad = (fonts.tick * 0.5).round().max(4.0) as u32;
+        let row = (fonts.tick * 1.45).round() as u32;
+        LegendLayout {
+            w: pad + SAMPLE_W + pad + label_w + pad,
+            h: pad + row * entries.len() as u32 + pad / 2,
+            row,
+            pad,
+        }
+    }
+}
+
+/// Draws the legend in a corner of the plot window `plot` (pixel coordinates relative to it):
+/// a translucent box, then per entry its line sample or marker and its label as plain `Text`.
+fn draw_legend<DB: DrawingBackend>(
+    plot: &DrawingArea<DB, Shift>,
+    entries: &[&Drawn],
+    lay: &LegendLayout,
+    corner: Corner,
+    fonts: &Fonts,
+) -> Result<(), PlotError> {
+    let (pw, ph) = plot.dim_in_pixel();
+    let m = fonts.margin as i32;
+    let (w, h) = (lay.w as i32, lay.h as i32);
+    let x0 = match corner {
+        Corner::UpperLeft | Corner::LowerLeft => m,
+        _ => pw as i32 - m - w,
+    };
+    let y0 = match corner {
+        Corner::UpperLeft | Corner::UpperRight => m,
+        _ => ph as i32 - m - h,
+    };
+    plot.draw(&Rectangle::new(
+        [(x0, y0), (x0 + w, y0 + h)],
+        WHITE.mix(0.88).filled(),
+    ))?;
+    plot.draw(&Rectangle::new(
+        [(x0, y0), (x0 + w, y0 + h)],
+        GRID.stroke_width(1),
+    ))?;
+    let pad = lay.pad as i32;
+    for (i, d) in entries.iter().enumerate() {
+        let cy = y0 + pad + i as i32 * lay.row as i32 + lay.row as i32 / 2;
+        let sx = x0 + pad;
+        match d.style {
+            SeriesStyle::Line {
+                color,
+                width,
+                dashed,
+            } => {
+                let st = rgb(color).stroke_width(width.clamp(1, 6));
+                if dashed {
+                    for (a, b) in [(0, 7), (11, 18), (22, 24)] {
+                        plot.draw(&PathElement::new(vec![(sx + a, cy), (sx + b, cy)], st))?;
+                    }
+                } else {
+                    plot.draw(&PathElement::new(
+                        vec![(sx, cy), (sx + SAMPLE_W as i32, cy)],
+                        st,
+                    ))?;
+                }
+            }
+            SeriesStyle::Points { color, size } => {
+                let r = size.clamp(2, 6) as i32;
+                plot.draw(&Circle::new(
+                    (sx + SAMPLE_W as i32 / 2, cy),
+                    r,
+                    rgb(color).filled(),
+                ))?;
+            }
+        }
+        plot.draw(&Text::new(
+            d.label.clone(),
+            (sx + SAMPLE_W as i32 + pad, cy),
+            text_style(fonts.tick).pos(Pos::new(HPos::Left, VPos::Center)),
+        ))?;
     }
     Ok(())
 }
 
+/// A corner of the plot window.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Corner {
+    UpperRight,
+    UpperLeft,
+    LowerRight,
+    LowerLeft,
+}
+
 /// The plot corner whose legend-sized box covers the fewest drawn points (sampled along lines).
-fn free_corner(
-    occupied: &[Vec<(f64, f64)>],
-    box_w: f64,
-    box_h: f64,
-    pw: u32,
-    ph: u32,
-) -> SeriesLabelPosition {
-    use SeriesLabelPosition::*;
+fn free_corner(occupied: &[Vec<(f64, f64)>], box_w: f64, box_h: f64, pw: u32, ph: u32) -> Corner {
+    use Corner::*;
     let (bw, bh) = (box_w.min(1.0), box_h.min(1.0));
     // (position, u range, v range) with v = 1 at the top.
     let corners = [

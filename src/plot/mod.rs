@@ -28,6 +28,10 @@
 //! - scatter series keep one point per pixel; heat maps finer than the plot's pixels are averaged
 //!   down to about one cell per pixel, and equal-coloured neighbours in a row are merged into one
 //!   rectangle;
+//! - legends are drawn from plain elements (a box, line samples, one `Text` per label), so all
+//!   text goes through the backend's `draw_text`/`estimate_text_size` (plotters' own series
+//!   labels measure text with `MultiLineText`, which on wasm32 inserts a styled `<span>` into the
+//!   page: blocked by a strict Content-Security-Policy);
 //! - plotters' native glyph renderer cannot place combining marks, so in PNG output `φ̇` is
 //!   written `dφ/dt` (SVG and canvas show it as given);
 //! - nothing here panics on awkward data; drawing failures of the backend come back as
@@ -139,26 +143,86 @@ impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for PlotE
     }
 }
 
+/// Where one chart's plot window landed and what it shows: the data-to-pixel mapping a caller
+/// needs to draw on top of a chart (a cursor, a marker) without redrawing it.
+///
+/// Pixels are the backend's (the same coordinates as the `DrawingArea` handed in, absolute within
+/// its backend); `left`/`top` are the pixels of (x₀, y₁), `right`/`bottom` those of (x₁, y₀), so
+/// x_px = left + (x − x₀)/(x₁ − x₀)·(right − left) and
+/// y_px = bottom − (y − y₀)/(y₁ − y₀)·(bottom − top). Ranges are in data units (as the series are
+/// given, before any `×10ⁿ` display factor).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlotFrame {
+    pub left: i32,
+    pub top: i32,
+    pub right: i32,
+    pub bottom: i32,
+    /// (x₀, x₁) shown.
+    pub x_range: (f64, f64),
+    /// (y₀, y₁) shown.
+    pub y_range: (f64, f64),
+}
+
+impl PlotFrame {
+    /// True when the chart was too small to draw (its frame has no area).
+    pub fn is_empty(&self) -> bool {
+        self.right <= self.left || self.bottom <= self.top
+    }
+
+    /// Horizontal pixel of data `x` (fractional; not clamped to the window).
+    pub fn x_px(&self, x: f64) -> f64 {
+        let (x0, x1) = self.x_range;
+        self.left as f64 + (x - x0) / (x1 - x0) * (self.right - self.left) as f64
+    }
+
+    /// Vertical pixel of data `y` (fractional; not clamped to the window).
+    pub fn y_px(&self, y: f64) -> f64 {
+        let (y0, y1) = self.y_range;
+        self.bottom as f64 - (y - y0) / (y1 - y0) * (self.bottom - self.top) as f64
+    }
+}
+
+/// What [`draw_line_chart`] and [`draw_stack`] give back: `Vec<PlotFrame>` (one frame per chart,
+/// in order), or `()` for a caller that only draws. The type follows from the context, e.g.
+/// `let frames: Vec<PlotFrame> = draw_stack(area, &charts)?;` or a closure that must return
+/// `Result<(), PlotError>` (as [`save_png`] takes); a bare `draw_stack(area, &charts)?;`
+/// statement needs `::<_, ()>` or a type annotation.
+pub trait FromFrames {
+    /// Builds the result from the frames of the charts drawn.
+    fn from_frames(frames: Vec<PlotFrame>) -> Self;
+}
+
+impl FromFrames for () {
+    fn from_frames(_: Vec<PlotFrame>) -> Self {}
+}
+
+impl FromFrames for Vec<PlotFrame> {
+    fn from_frames(frames: Vec<PlotFrame>) -> Self {
+        frames
+    }
+}
+
 /// Draws `chart` filling `area` (white background, title, axes with labels, light grid, the
-/// series, a legend when there is more than one series, the cursor line).
-pub fn draw_line_chart<DB: DrawingBackend>(
+/// series, a legend when there is more than one series, the cursor line). Returns its
+/// [`PlotFrame`] (as a one-element `Vec`) or `()`, see [`FromFrames`].
+pub fn draw_line_chart<DB: DrawingBackend, R: FromFrames>(
     area: &DrawingArea<DB, Shift>,
     chart: &LineChart,
-) -> Result<(), PlotError> {
+) -> Result<R, PlotError> {
     ensure_font();
-    line::draw_one(area, chart)
+    line::draw_one(area, chart).map(|f| R::from_frames(vec![f]))
 }
 
 /// Draws several charts stacked vertically in `area`, one above the other with equal heights
 /// (for figures like φ above φ̇ above power). Their plot areas are aligned; when all charts have
 /// the same x label and no fixed x range they share one x range, and only the bottom one
-/// repeats the x label.
-pub fn draw_stack<DB: DrawingBackend>(
+/// repeats the x label. Returns one [`PlotFrame`] per chart, or `()`, see [`FromFrames`].
+pub fn draw_stack<DB: DrawingBackend, R: FromFrames>(
     area: &DrawingArea<DB, Shift>,
     charts: &[LineChart],
-) -> Result<(), PlotError> {
+) -> Result<R, PlotError> {
     ensure_font();
-    line::draw_stack(area, charts)
+    line::draw_stack(area, charts).map(R::from_frames)
 }
 
 /// Draws `map` filling `area`: the cells coloured on a [`viridis`] scale, a colour bar labelled

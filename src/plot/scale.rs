@@ -244,7 +244,45 @@ fn nice_step(raw: f64) -> f64 {
     n * p
 }
 
+/// The next {1, 2, 5} × 10ⁿ step below `step` (itself such a step).
+fn smaller_step(step: f64) -> f64 {
+    let p = 10f64.powf((step.log10() + 1e-9).floor());
+    let m = step / p;
+    if m > 4.5 {
+        2.0 * p
+    } else if m > 1.5 {
+        p
+    } else {
+        0.5 * p
+    }
+}
+
+/// Multiples of `step` inside `[lo, hi]` (with a little tolerance), or `None` when there would
+/// be absurdly many.
+fn multiples(lo: f64, hi: f64, step: f64) -> Option<Vec<f64>> {
+    let first = (lo / step).ceil();
+    let last = (hi / step).floor();
+    let count = last - first + 1.0;
+    if !(first.is_finite() && last.is_finite()) || count > 200.0 {
+        return None;
+    }
+    Some(
+        (0..count.max(0.0) as usize)
+            .map(|i| {
+                let v = (first + i as f64) * step;
+                // Snap values like 1e-17 to zero so the label reads "0".
+                if v.abs() < step * 1e-9 { 0.0 } else { v }
+            })
+            .filter(|v| *v >= lo - step * 1e-9 && *v <= hi + step * 1e-9)
+            .collect(),
+    )
+}
+
 /// Ticks at multiples of a nice step inside `[lo, hi]`, about `target` of them; also the step.
+///
+/// Any finite range with `hi > lo` gets at least two labelled ticks (a single label would not
+/// tell the scale): when the step closest to `span / target` leaves fewer than two multiples in
+/// the range, the next smaller 1-2-5 step is used. An empty or non-finite range gives `[lo]`.
 pub(crate) fn nice_ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
     let span = hi - lo;
     if !(span.is_finite() && span > 0.0) {
@@ -252,25 +290,20 @@ pub(crate) fn nice_ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
     }
     let mut step = nice_step(span / target.max(1) as f64);
     for _ in 0..4 {
-        let first = (lo / step).ceil();
-        let last = (hi / step).floor();
-        let count = last - first + 1.0;
+        let count = (hi / step).floor() - (lo / step).ceil() + 1.0;
         if count.is_finite() && count > target as f64 * 1.5 + 1.0 {
             step = nice_step(step * 1.01);
             continue;
         }
-        if !(first.is_finite() && last.is_finite()) || count > 200.0 {
-            break;
+        break;
+    }
+    // At most three halvings-ish are needed (a step ≤ span/2 always has two multiples inside).
+    for _ in 0..6 {
+        match multiples(lo, hi, step) {
+            Some(t) if t.len() >= 2 => return (t, step),
+            Some(_) => step = smaller_step(step),
+            None => break,
         }
-        let ticks: Vec<f64> = (0..count.max(0.0) as usize)
-            .map(|i| {
-                let v = (first + i as f64) * step;
-                // Snap values like 1e-17 to zero so the label reads "0".
-                if v.abs() < step * 1e-9 { 0.0 } else { v }
-            })
-            .filter(|v| *v >= lo - step * 1e-9 && *v <= hi + step * 1e-9)
-            .collect();
-        return (ticks, step);
     }
     (vec![lo, hi], span)
 }
@@ -375,6 +408,42 @@ mod tests {
         assert_eq!(t, vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
         let (t, _) = nice_ticks(3.0, 3.0000001, 5);
         assert!(t.len() >= 2);
+    }
+
+    #[test]
+    fn every_range_gets_at_least_two_labelled_ticks() {
+        // Ranges whose closest step has only one multiple inside, e.g. 0.15..0.95 with two
+        // ticks wanted (step 0.5: only 0.5 inside).
+        let (t, step) = nice_ticks(0.15, 0.95, 2);
+        assert!(t.len() >= 2, "{t:?}");
+        assert_eq!(step, 0.2);
+        // −0.3..0.45: step 0.5 has only 0 inside; 0.2 gives −0.2, 0, 0.2, 0.4.
+        assert_eq!(nice_ticks(-0.3, 0.45, 2).0, vec![-0.2, 0.0, 0.2, 0.4]);
+        // A sweep over many offsets, spans and targets.
+        let mut worst = usize::MAX;
+        for i in 0..400 {
+            for target in 2..=10 {
+                let span = 10f64.powf(-6.0 + i as f64 * 0.031);
+                let lo = (i as f64 * 0.377).sin() * 3.0 * span - 1e-3 * span;
+                let (t, step) = nice_ticks(lo, lo + span, target);
+                worst = worst.min(t.len());
+                assert!(t.len() >= 2, "lo {lo} span {span} target {target}: {t:?}");
+                assert!(
+                    t.len() <= 2 * target + 2,
+                    "too many: lo {lo} span {span} target {target}: {t:?}"
+                );
+                assert!(
+                    t.iter()
+                        .all(|v| *v >= lo - step * 1e-6 && *v <= lo + span + step * 1e-6),
+                    "{t:?}"
+                );
+                assert!(t.windows(2).all(|w| w[1] > w[0]));
+            }
+        }
+        assert_eq!(worst, 2);
+        // Degenerate ranges: one value, no panic.
+        assert_eq!(nice_ticks(1.0, 1.0, 5).0, vec![1.0]);
+        assert_eq!(nice_ticks(f64::NAN, 1.0, 5).0.len(), 1);
     }
 
     #[test]

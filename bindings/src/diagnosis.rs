@@ -1,0 +1,457 @@
+//! The page's diagnosis panel and its "mystery measurement" mode, around the core's
+//! `pendulum::diagnose`.
+//!
+//! The diagnosis runs in the Web Worker ([`run`], called through `diagnose_json`); the main thread
+//! gets three things back: the core's [`Diagnosis`] as JSON (shown nowhere as raw text, exported
+//! as is), a [`DiagnosisView`] with every number the panel shows already formatted with its unit,
+//! and the [`DiagCharts`] series the charts are drawn from (the core's `curves` are not part of
+//! its JSON). All text here is plain text: the page sets it with `textContent`.
+
+use serde::{Deserialize, Serialize};
+
+use pendulum::data::Measurement;
+use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, PLATE_CANDIDATES, blind, diagnose};
+use pendulum::fit::effect_unit_suffix;
+use pendulum::model::Params;
+
+/// Line colour of each effect's improved fit, in [`PLATE_CANDIDATES`] order (the paper's model is
+/// drawn in [`BASELINE_COLOR`], the data in grey): distinct from each other and from those two.
+pub const EFFECT_COLORS: [(u8, u8, u8); 8] = [
+    (255, 127, 14),  // viscous_damping: orange
+    (44, 160, 44),   // coulomb_friction: green
+    (214, 39, 40),   // hinge_stiffness: red
+    (148, 103, 189), // added_inertia: purple
+    (140, 86, 75),   // angle_offset: brown
+    (227, 119, 194), // time_scale: pink
+    (23, 190, 207),  // pivot_offset: cyan
+    (188, 189, 34),  // background_draft: olive
+];
+/// The paper's model (C fitted).
+pub const BASELINE_COLOR: (u8, u8, u8) = (31, 119, 180);
+
+/// The colour of effect `name` (grey for an unknown name).
+pub fn effect_color(name: &str) -> (u8, u8, u8) {
+    PLATE_CANDIDATES.iter().position(|&c| c == name).map(|i| EFFECT_COLORS[i]).unwrap_or((100, 100, 100))
+}
+
+/// `#rrggbb`.
+pub fn hex(c: (u8, u8, u8)) -> String {
+    format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
+}
+
+/// How an effect's parameter is shown: symbol, unit, and the factor from the core's SI value
+/// (rad → °, m → mm).
+pub fn display_unit(effect: &str) -> (&'static str, &'static str, f64) {
+    match effect {
+        "viscous_damping" => ("β", "N·m·s/rad", 1.0),
+        "coulomb_friction" => ("τ_f", "N·m", 1.0),
+        "hinge_stiffness" => ("k_h", "N·m/rad", 1.0),
+        "added_inertia" => ("ΔJ", "kg·m²", 1.0),
+        "angle_offset" => ("δ", "°", 180.0 / std::f64::consts::PI),
+        "time_scale" => ("s", "(clock ratio)", 1.0),
+        "pivot_offset" => ("d", "mm", 1e3),
+        "background_draft" => ("V_d", "m/s", 1.0),
+        _ => ("", "", 1.0),
+    }
+}
+
+fn superscript(n: i32) -> String {
+    n.to_string()
+        .chars()
+        .map(|c| match c {
+            '-' => '⁻',
+            '0' => '⁰',
+            '1' => '¹',
+            '2' => '²',
+            '3' => '³',
+            '4' => '⁴',
+            '5' => '⁵',
+            '6' => '⁶',
+            '7' => '⁷',
+            '8' => '⁸',
+            '9' => '⁹',
+            c => c,
+        })
+        .collect()
+}
+
+/// Minus sign instead of hyphen.
+fn minus(s: String) -> String {
+    s.replace('-', "−")
+}
+
+/// `v ± s` with the value rounded to the uncertainty's second significant digit; a common
+/// power of ten for small or large magnitudes: `(1.186 ± 0.004)·10⁻²`. Without a usable `s`,
+/// four significant digits.
+pub fn value_pm(v: f64, s: Option<f64>) -> String {
+    if !v.is_finite() {
+        return "–".into();
+    }
+    let mag = v.abs().max(s.filter(|s| s.is_finite()).unwrap_or(0.0));
+    let exp = if mag > 0.0 && !(1e-2..1e4).contains(&mag) { mag.log10().floor() as i32 } else { 0 };
+    let k = 10f64.powi(exp);
+    let (m, ms) = (v / k, s.map(|s| s / k));
+    let body = match ms.filter(|s| s.is_finite() && *s > 0.0) {
+        Some(ms) => {
+            let d = (1 - ms.log10().floor() as i32).clamp(0, 8) as usize;
+            format!("{m:.d$} ± {ms:.d$}")
+        }
+        None => {
+            let d = if m == 0.0 { 3 } else { (3 - m.abs().log10().floor() as i32).clamp(0, 8) as usize };
+            format!("{m:.d$}")
+        }
+    };
+    let body = minus(body);
+    if exp == 0 {
+        body
+    } else if s.is_some_and(|s| s.is_finite() && s > 0.0) {
+        format!("({body})·10{}", superscript(exp))
+    } else {
+        format!("{body}·10{}", superscript(exp))
+    }
+}
+
+/// An effect's value as the page shows it: `k_h = (1.186 ± 0.004)·10⁻² N·m/rad`.
+pub fn param_text(effect: &str, value: f64, sigma: Option<f64>) -> String {
+    let (sym, unit, f) = display_unit(effect);
+    let unit = match unit {
+        "" => String::new(),
+        "°" => unit.to_string(),
+        u => format!(" {u}"),
+    };
+    format!("{sym} = {}{unit}", value_pm(value * f, sigma.map(|s| s * f)))
+}
+
+/// The core's parameter name of an effect (`hinge_stiffness_nm_per_rad`).
+fn key(effect: &str) -> String {
+    format!("{effect}_{}", effect_unit_suffix(effect))
+}
+
+/// One row of the ranked effects table.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EffectRow {
+    pub effect: String,
+    /// Line colour of its overlay, `#rrggbb` (empty for pairs, which have no curve).
+    pub color: String,
+    /// The effect's parameter(s) ± uncertainty with unit.
+    pub param: String,
+    pub rms_deg: f64,
+    pub delta_bic: f64,
+    pub forecast_rms_deg: Option<f64>,
+    pub plausible: bool,
+    pub plausibility: String,
+    pub converged: bool,
+}
+
+fn row(e: &EffectReport) -> EffectRow {
+    let names: Vec<&str> = e.effect.split('+').collect();
+    let param = names
+        .iter()
+        .filter_map(|n| e.params.iter().find(|p| p.name == key(n)).map(|p| param_text(n, p.value, Some(p.sigma))))
+        .collect::<Vec<_>>()
+        .join("; ");
+    EffectRow {
+        effect: e.effect.clone(),
+        color: if names.len() == 1 { hex(effect_color(&e.effect)) } else { String::new() },
+        param,
+        rms_deg: e.rms_deg,
+        delta_bic: e.delta_bic,
+        forecast_rms_deg: e.forecast_rms_deg,
+        plausible: e.plausible,
+        plausibility: e.plausibility.clone(),
+        converged: e.converged,
+    }
+}
+
+/// The verdict as the page needs it.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct VerdictView {
+    pub effect: String,
+    pub combined_with: Option<String>,
+    pub ambiguous_with: Vec<String>,
+    pub summary: String,
+    pub separate_by: Option<String>,
+    pub rms_deg: f64,
+    pub baseline_rms_deg: f64,
+    pub shrink_pct: f64,
+}
+
+impl VerdictView {
+    /// Whether the verdict names `truth`: its effect, its pair partner, or one of the effects it
+    /// says it cannot tell apart (`none` only as the verdict itself).
+    pub fn names(&self, truth: &str) -> bool {
+        self.effect == truth || self.combined_with.as_deref() == Some(truth) || self.ambiguous_with.iter().any(|a| a == truth)
+    }
+}
+
+/// Everything the diagnosis panel shows, formatted.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct DiagnosisView {
+    pub verdict: VerdictView,
+    /// "Baseline (paper's model, C fitted): C = … , RMS …°" and the paper's two C values.
+    pub baseline: String,
+    pub gap_summary: String,
+    pub damping_summary: String,
+    pub notes: Vec<String>,
+    /// Best first (by ΔBIC), as the core ranks them.
+    pub effects: Vec<EffectRow>,
+    /// Pairs tried, if any.
+    pub pairs: Vec<EffectRow>,
+    pub noise_deg: f64,
+    pub n: usize,
+    pub t_start_s: f64,
+    /// `plate` or `lumped`.
+    pub mode: String,
+}
+
+/// The panel's view of a diagnosis.
+pub fn view(d: &Diagnosis) -> DiagnosisView {
+    let b = &d.baseline;
+    let mut baseline = if b.mode == "lumped" {
+        let get = |n: &str| b.params.iter().find(|p| p.name == n).map(|p| value_pm(p.value, Some(p.sigma))).unwrap_or_else(|| "–".into());
+        format!("Baseline (lumped φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}°", get("omega_n_rad_s"), get("drag_factor_per_rad"), b.rms_deg)
+    } else {
+        format!("Baseline (paper's model, C fitted): C = {}, RMS {:.3}°", value_pm(b.c, Some(b.c_sigma)), b.rms_deg)
+    };
+    for p in d.paper.iter().filter(|p| p.rms_deg.is_finite()) {
+        baseline.push_str(&format!("; with C = {}: RMS {:.3}°", p.c, p.rms_deg));
+    }
+    baseline.push_str(&format!(" (noise ≈ {:.3}°, {} samples from t = {:.3} s)", d.noise_deg, d.n, d.t_start_s));
+    let v = &d.verdict;
+    DiagnosisView {
+        verdict: VerdictView {
+            effect: v.effect.clone(),
+            combined_with: v.combined_with.clone(),
+            ambiguous_with: v.ambiguous_with.clone(),
+            summary: v.summary.clone(),
+            separate_by: v.separate_by.clone(),
+            rms_deg: v.rms_deg,
+            baseline_rms_deg: v.baseline_rms_deg,
+            shrink_pct: v.shrink_pct,
+        },
+        baseline,
+        gap_summary: d.gap.summary.clone(),
+        damping_summary: d.damping.summary.clone(),
+        notes: d.notes.clone(),
+        effects: d.effects.iter().map(row).collect(),
+        pairs: d.pairs.iter().map(row).collect(),
+        noise_deg: d.noise_deg,
+        n: d.n,
+        t_start_s: d.t_start_s,
+        mode: b.mode.to_string(),
+    }
+}
+
+/// The series of the diagnosis charts, in degrees (the core's `Diagnosis::curves` and gap map).
+/// Crosses from the worker as a JS object (NaN stays NaN).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct DiagCharts {
+    /// Data times as fitted, s.
+    pub t_s: Vec<f64>,
+    pub data_deg: Vec<f64>,
+    /// The paper's model with C fitted.
+    pub baseline_deg: Vec<f64>,
+    /// Each effect's improved fit (best first, as the table).
+    pub effects: Vec<(String, Vec<f64>)>,
+    /// Per half-swing: time of the data's extremum, s; amplitude data − model, °; half-period
+    /// (data/model − 1) × 100, %.
+    pub swing_t_s: Vec<f64>,
+    pub amp_gap_deg: Vec<f64>,
+    pub half_period_gap_pct: Vec<f64>,
+    /// For the mystery reveal.
+    pub verdict: VerdictView,
+}
+
+impl DiagCharts {
+    /// From a diagnosis (the gap-map series as `pendulum::diagnose::plots` computes them).
+    pub fn new(d: &Diagnosis) -> DiagCharts {
+        let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
+        let c = &d.curves;
+        let sw = &d.gap.swings;
+        DiagCharts {
+            t_s: c.t_s.clone(),
+            data_deg: deg(&c.data_rad),
+            baseline_deg: deg(&c.baseline_rad),
+            effects: c.effect_rad.iter().map(|(n, v)| (n.clone(), deg(v))).collect(),
+            swing_t_s: sw.iter().map(|s| s.t_s).collect(),
+            amp_gap_deg: sw.iter().map(|s| s.amp_data_deg - s.amp_model_deg).collect(),
+            half_period_gap_pct: sw.iter().map(|s| if s.half_period_model_s > 0.0 { (s.half_period_data_s / s.half_period_model_s - 1.0) * 100.0 } else { f64::NAN }).collect(),
+            verdict: view(d).verdict,
+        }
+    }
+
+    /// The improved fit of `effect`, if it was tried.
+    pub fn effect(&self, effect: &str) -> Option<&[f64]> {
+        self.effects.iter().find(|(n, _)| n == effect).map(|(_, v)| &v[..])
+    }
+}
+
+/// What the diagnoser is told of the plate: geometry, fluid and gravity from the page's model,
+/// nothing else (no flow, spring, generator or effects of the form).
+pub fn geometry(p: &Params) -> Params {
+    Params { length_m: p.length_m, width_m: p.width_m, mass_kg: p.mass_kg, density_kg_m3: p.density_kg_m3, gravity_m_s2: p.gravity_m_s2, ..Params::default() }
+}
+
+/// Diagnose `m` with the plate of `params` (see [`geometry`]). `lumped`: the pendulum is not a
+/// plate; the form's geometry is then not used (the paper's C values are not tried).
+pub fn run(m: &Measurement, params: &Params, lumped: bool, t_start_s: Option<f64>) -> Result<(String, DiagnosisView, DiagCharts), String> {
+    let opts = DiagnoseOptions { lumped, t_start_s, no_forecast: false, no_geometry: lumped };
+    let d = diagnose(m, &geometry(params), &opts).map_err(|e| e.to_string())?;
+    let mut json = serde_json::to_value(&d).map_err(|e| format!("internal: {e}"))?;
+    json["import"] = serde_json::Value::String(m.report.summary());
+    Ok((json.to_string(), view(&d), DiagCharts::new(&d)))
+}
+
+/// A mystery measurement: one case of the blind generator.
+#[derive(Clone, Debug)]
+pub struct Mystery {
+    pub seed: u32,
+    pub index: u32,
+    pub case: blind::Case,
+}
+
+/// What the page may show before the reveal: the record and the plate.
+#[derive(Clone, Debug, Serialize)]
+pub struct MysteryRecord {
+    /// The record as CSV (`t_s,phi_deg`), to import like a file.
+    pub csv: String,
+    /// A name to show for it.
+    pub name: String,
+    pub length_m: f64,
+    pub width_m: f64,
+    pub mass_kg: f64,
+    pub density_kg_m3: f64,
+    pub rows: usize,
+}
+
+/// The reveal.
+#[derive(Clone, Debug, Serialize)]
+pub struct Reveal {
+    /// The hidden effect (`none` or an effect name).
+    pub truth: String,
+    /// "hinge_stiffness: k_h = 1.23·10⁻² N·m/rad" (or "none: no hidden effect").
+    pub truth_text: String,
+    pub guess: String,
+    pub guess_right: bool,
+    /// The verdict names the truth (see [`VerdictView::names`]).
+    pub diagnoser_right: bool,
+    /// The whole outcome in one sentence.
+    pub summary: String,
+    /// How the record was made (C, release, frame rate, noise, …).
+    pub conditions: String,
+}
+
+impl Mystery {
+    /// Case `index` of series `seed` (deterministic: the same on every machine).
+    pub fn new(seed: u32, index: u32) -> Mystery {
+        Mystery { seed, index, case: blind::generate(seed as u64, index as usize) }
+    }
+
+    pub fn record(&self) -> MysteryRecord {
+        let g = &self.case.geometry;
+        MysteryRecord {
+            csv: self.case.csv.clone(),
+            // Neither seed nor index: the index would give the effect away (they cycle with it).
+            name: "mystery measurement".into(),
+            length_m: g.length_m,
+            width_m: g.width_m,
+            mass_kg: g.mass_kg,
+            density_kg_m3: g.density_kg_m3,
+            rows: self.case.csv.lines().count().saturating_sub(1),
+        }
+    }
+
+    /// The truth against `guess` and the diagnosis' verdict.
+    pub fn reveal(&self, guess: &str, verdict: &VerdictView) -> Reveal {
+        let t = &self.case.truth;
+        let truth_text = if t.effect == "none" { "none: no hidden effect".to_string() } else { format!("{}: {}", t.effect, param_text(&t.effect, t.value, None)) };
+        let guess_right = guess == t.effect;
+        let diagnoser_right = verdict.names(&t.effect);
+        let said = match (&verdict.combined_with, verdict.ambiguous_with.is_empty()) {
+            (Some(o), _) => format!("{} with {}", verdict.effect, o),
+            (None, true) => verdict.effect.clone(),
+            (None, false) => format!("{} (tied with {})", verdict.effect, verdict.ambiguous_with.join(", ")),
+        };
+        let summary = format!(
+            "The hidden effect was {truth_text}. Your guess, {guess}, was {}. The diagnoser said {said}: {}.",
+            if guess_right { "right" } else { "wrong" },
+            if diagnoser_right { "right" } else { "wrong" }
+        );
+        let c = &self.case;
+        let conditions = format!(
+            "Case {} of series {}: C = {:.3}, released from {:.1}°, {:.0} Hz, noise {:.2}°{}, recording from {:.2} s after the release.",
+            self.index,
+            self.seed,
+            c.interaction_c,
+            c.phi0_deg,
+            c.rate_hz,
+            c.noise_deg,
+            if c.quant_deg > 0.0 { format!(", {}° steps", c.quant_deg) } else { String::new() },
+            c.skip_s
+        );
+        Reveal { truth: t.effect.clone(), truth_text, guess: guess.to_string(), guess_right, diagnoser_right, summary: minus(summary), conditions: minus(conditions) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pendulum::data::{ImportOptions, import_csv};
+
+    #[test]
+    fn values_with_uncertainties_read_well() {
+        assert_eq!(value_pm(1.1862e-2, Some(3.8e-5)), "0.011862 ± 0.000038");
+        assert_eq!(value_pm(1.1862e-3, Some(3.8e-6)), "(1.1862 ± 0.0038)·10⁻³");
+        assert_eq!(value_pm(0.946, Some(0.012)), "0.946 ± 0.012");
+        assert_eq!(value_pm(-0.57, Some(0.02)), "−0.570 ± 0.020");
+        assert_eq!(value_pm(2.5, None), "2.500");
+        assert_eq!(value_pm(-3.0e-4, None), "−3.000·10⁻⁴");
+        assert_eq!(value_pm(f64::NAN, Some(1.0)), "–");
+        assert_eq!(param_text("angle_offset", 0.01, Some(0.001)), "δ = 0.573 ± 0.057°");
+        assert_eq!(param_text("pivot_offset", 0.0525, None), "d = 52.50 mm");
+        assert_eq!(hex(effect_color("added_inertia")), "#9467bd");
+        let mut seen = EFFECT_COLORS.to_vec();
+        seen.push(BASELINE_COLOR);
+        seen.sort();
+        seen.dedup();
+        assert_eq!(seen.len(), 9, "every overlay has its own colour");
+    }
+
+    #[test]
+    fn verdict_names_its_effect_partner_and_ties() {
+        let v = VerdictView { effect: "added_inertia".into(), ambiguous_with: vec!["time_scale".into()], ..VerdictView::default() };
+        assert!(v.names("added_inertia") && v.names("time_scale") && !v.names("none") && !v.names("hinge_stiffness"));
+        let v = VerdictView { effect: "angle_offset".into(), combined_with: Some("hinge_stiffness".into()), ..VerdictView::default() };
+        assert!(v.names("hinge_stiffness"));
+    }
+
+    #[test]
+    fn a_mystery_case_is_diagnosed_and_revealed() {
+        // Case 5 of any series hides an angle offset (effects cycle with the index).
+        let m = Mystery::new(20261213, 5);
+        assert_eq!(m.case.truth.effect, "angle_offset");
+        let r = m.record();
+        assert_eq!(r.name, "mystery measurement");
+        assert!(r.csv.starts_with("t_s,phi_deg\n") && r.rows > 100, "{} rows", r.rows);
+        let again = Mystery::new(20261213, 5).record();
+        assert_eq!((again.csv, again.length_m), (r.csv.clone(), r.length_m), "deterministic");
+
+        let meas = import_csv(r.csv.as_bytes(), &ImportOptions::default()).unwrap();
+        let (json, view, charts) = run(&meas, &m.case.geometry, false, None).unwrap();
+        assert!(json.contains("\"verdict\"") && json.contains("\"import\""));
+        assert_eq!(view.verdict.effect, "angle_offset", "{}", view.verdict.summary);
+        assert_eq!(view.effects.len(), 8);
+        assert!(view.effects.iter().all(|e| !e.param.is_empty() && e.color.starts_with('#')), "{:?}", view.effects);
+        assert_eq!(charts.effects.len(), 8);
+        assert_eq!(charts.t_s.len(), charts.data_deg.len());
+        assert!(charts.effect("angle_offset").is_some_and(|v| v.len() == charts.t_s.len()));
+        assert!(!charts.swing_t_s.is_empty() && charts.swing_t_s.len() == charts.amp_gap_deg.len());
+
+        let rv = m.reveal("angle_offset", &charts.verdict);
+        assert!(rv.guess_right && rv.diagnoser_right, "{rv:?}");
+        assert!(rv.truth_text.starts_with("angle_offset: δ = "), "{}", rv.truth_text);
+        assert!(rv.summary.contains("was right") && rv.summary.contains(": right."), "{}", rv.summary);
+        let rv = m.reveal("none", &charts.verdict);
+        assert!(!rv.guess_right && rv.summary.contains("was wrong"), "{}", rv.summary);
+    }
+}
