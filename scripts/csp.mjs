@@ -3,25 +3,16 @@
 //   node scripts/csp.mjs --check index.html   exit 1 if index.html's CSP meta tag is not served()
 //   node scripts/csp.mjs --write index.html   rewrite it
 //
-// Why style hashes: plotters 0.3.7 (wasm32) measures legend text by inserting a <span> with
-// style="display: inline-block; font-family:…; font-style:…; font-size: Npx; position: fixed;
-// top: 100%" (MultiLineText → FontDesc::box_size). Everything else is measured through our
-// backend (bindings/src/probe.rs, canvas measureText). Those style strings depend only on the font
-// size, which pendulum::plot keeps to whole pixels in 10..22, so 'unsafe-hashes' with their
-// hashes allows exactly those attributes and nothing else (no 'unsafe-inline').
+// No inline styles at all: the page's own stylesheet ('self'), in the single file that stylesheet
+// inlined and allowed by its hash. Chart text is measured through the canvas (bindings/src/
+// measure.rs) and pendulum::plot draws legends as plain text, so plotters' DOM text measurement
+// (a <span style=…> per string, which needed 'unsafe-hashes' and a hash per font size) is never
+// used. The page sets colours only through the CSSOM (element.style.x = …), which style-src does
+// not govern.
 import { createHash } from 'node:crypto';
 import { readFileSync, writeFileSync } from 'node:fs';
 
 export const sha256 = (text) => `'sha256-${createHash('sha256').update(text, 'utf8').digest('base64')}'`;
-
-/** Hashes of the style attributes plotters' web font measurement sets (font sizes 8..32 px). */
-export function legendStyleHashes() {
-  const out = [];
-  for (let px = 8; px <= 32; px++) {
-    out.push(sha256(`display: inline-block; font-family:sans-serif; font-style:normal; font-size: ${px}px; position: fixed; top: 100%`));
-  }
-  return out;
-}
 
 const common = ["object-src 'none'", "base-uri 'none'", "form-action 'none'"];
 
@@ -30,7 +21,7 @@ export function served() {
   return [
     "default-src 'self'",
     "script-src 'self' 'wasm-unsafe-eval'",
-    `style-src 'self' 'unsafe-hashes' ${legendStyleHashes().join(' ')}`,
+    "style-src 'self'",
     "img-src 'self' data: blob:",
     "worker-src 'self'",
     "connect-src 'self'",
@@ -44,7 +35,7 @@ export function singleFile(bootstrapHash, styleHashes) {
   return [
     "default-src 'none'",
     `script-src ${bootstrapHash} blob: 'wasm-unsafe-eval'`,
-    `style-src ${styleHashes.join(' ')} 'unsafe-hashes' ${legendStyleHashes().join(' ')}`,
+    `style-src ${styleHashes.join(' ')}`,
     'img-src data: blob:',
     'worker-src blob:',
     "connect-src 'none'",
@@ -69,6 +60,10 @@ if (import.meta.url === `file://${process.argv[1]}`) {
     writeFileSync(file, want);
     console.log(`[csp] ${file}: Content-Security-Policy written`);
   } else if (mode === '--check') {
+    if (/'unsafe-(inline|hashes)'/.test(served())) {
+      console.error("[csp] served(): no 'unsafe-inline' or 'unsafe-hashes' (see the comment at the top)");
+      process.exit(1);
+    }
     if (want !== html) {
       console.error(`[csp] ${file}: the Content-Security-Policy differs from scripts/csp.mjs served(); run node scripts/csp.mjs --write ${file}`);
       process.exit(1);

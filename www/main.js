@@ -4,7 +4,7 @@
 // Served (scripts/serve.sh): this module loads ./pkg/pendulum_web_bg.wasm next to the glue.
 // Single file (dist/pendulum.html, scripts/make-single-html.mjs): the modules come as blob: URLs
 // and the wasm as base64 from globalThis.PENDULUM_BUNDLE.
-import init, { Session, version } from './pkg/pendulum_web.js';
+import init, { Session, version, diagnosis_effects } from './pkg/pendulum_web.js';
 import { PlateView } from './anim.js';
 import { Plots, download } from './plots.js';
 import { buildFields, formToQuery, queryToForm, inputFor } from './state.js';
@@ -151,6 +151,7 @@ function simulateNow({ force = false } = {}) {
   $('sim-summary').textContent = describe(summary);
   status(`Simulated ${summary.samples.toLocaleString('en')} samples in ${simMs.toFixed(0)} ms; plots drawn in ${drawMs.toFixed(0)} ms.`);
   if (measured) scheduleCompare();
+  markStale();
 }
 
 function describe(s) {
@@ -227,9 +228,10 @@ async function readFile(file) {
   importBytes(bytes, file.name, {});
 }
 
-/** Imports in Rust; on an error the message (with the line) is shown and the previous data stay. */
-function importBytes(bytes, name, choice) {
-  attempt = { bytes, name, choice };
+/** Imports in Rust; on an error the message (with the line) is shown and the previous data stay.
+ * `mystery`: the record is the open mystery measurement (any other import leaves that mode). */
+function importBytes(bytes, name, choice, mystery = false) {
+  attempt = { bytes, name, choice, mystery };
   document.documentElement.dataset.importSeq = String(++importSeq);
   let report;
   try {
@@ -251,6 +253,8 @@ function importBytes(bytes, name, choice) {
   delete document.documentElement.dataset.importError;
   $('import-error').textContent = '';
   measured = attempt;
+  if (!mystery) leaveMystery();
+  clearDiagnosis();
   $('pivot-choices').hidden = !report.pivot;
   const notes = report.notes.length ? ` Notes: ${report.notes.join(' ')}` : '';
   $('import-summary').textContent = `${name}: ${report.summary} (${report.dialect}).${notes}`;
@@ -288,7 +292,7 @@ function fillColumns(report) {
 
 /** Re-imports the last file tried with one more choice (column, unit, pivot). */
 function reimport(extra) {
-  if (attempt) importBytes(attempt.bytes, attempt.name, { ...attempt.choice, ...extra });
+  if (attempt) importBytes(attempt.bytes, attempt.name, { ...attempt.choice, ...extra }, attempt.mystery);
 }
 $('time-col').addEventListener('change', (e) => reimport({ time_column: Number(e.target.value) }));
 $('angle-col').addEventListener('change', (e) => reimport({ angle_column: Number(e.target.value) }));
@@ -370,6 +374,218 @@ $('export-json').addEventListener('click', () => {
   download(new Blob([text], { type: 'application/json' }), 'pendulum-comparison.json');
 });
 
+// ---- diagnosis (pendulum::diagnose in the worker) and the mystery measurement -----------------
+// The worker returns the core's diagnosis as JSON (exported as is), a view with every number
+// already formatted (bindings/src/diagnosis.rs) and the chart series (handed to the Session).
+// Everything shown is set with textContent.
+let diagnosisJson = null;
+let diagnosisQuery = null;
+let diagSeq = 0;
+const mystery = { open: false, revealed: false };
+const DIAG_CHARTS = ['diag-fit', 'diag-residual', 'diag-gap'];
+const EFFECTS = diagnosis_effects();
+$('mystery-guess').append(...EFFECTS.map((e) => new Option(e, e)));
+
+function setText(id, text) { $(id).textContent = text ?? ''; }
+
+function updateDiagnoseButton() {
+  $('diagnose-run').disabled = !measured || (mystery.open && !mystery.revealed);
+}
+
+function clearDiagnosis() {
+  diagSeq++;
+  session.clear_diagnosis();
+  diagnosisJson = null;
+  diagnosisQuery = null;
+  for (const id of ['diagnose-error', 'diagnose-separate', 'diagnose-stale', 'diagnose-baseline', 'diagnose-gap', 'diagnose-damping', 'diagnose-pairs', 'diagnose-elapsed']) setText(id, '');
+  $('diagnose-verdict').hidden = true;
+  $('diagnose-table').tBodies[0].replaceChildren();
+  $('diagnose-notes').replaceChildren();
+  $('export-diagnosis').disabled = true;
+  $('diagnose-progress').hidden = true;
+  $('diagnose-results').hidden = true;
+  delete document.documentElement.dataset.diagnose;
+  plots.redraw(DIAG_CHARTS);
+  updateDiagnoseButton();
+}
+
+function markStale() {
+  setText('diagnose-stale', diagnosisQuery && diagnosisQuery !== session.query()
+    ? 'The model settings changed since this diagnosis; press “Diagnose” to update it.' : '');
+}
+
+/** Runs the diagnosis of the measurement on screen in the worker; resolves to the view or null. */
+async function runDiagnosis() {
+  if (!measured) return null;
+  const seq = ++diagSeq;
+  document.documentElement.dataset.diagnose = 'running';
+  await workReady;
+  if (seq !== diagSeq) return null;
+  const tStart = $('auto-align').checked ? null : $('t-start').valueAsNumber;
+  if (tStart !== null && !Number.isFinite(tStart)) {
+    status('Time shift: enter the data time at which the model starts, in s.', 'error');
+    document.documentElement.dataset.diagnose = 'error';
+    return null;
+  }
+  const query = session.query();
+  const bar = $('diagnose-progress');
+  bar.hidden = false;
+  $('diagnose-run').disabled = true;
+  setText('diagnose-error', '');
+  const t0 = performance.now();
+  const tick = setInterval(() => setText('diagnose-elapsed', `diagnosing… ${((performance.now() - t0) / 1000).toFixed(1)} s`), 100);
+  try {
+    const r = await work.run('diagnose', { bytes: measured.bytes, choice: measured.choice, query, lumped: $('diagnose-lumped').checked, tStart });
+    if (seq !== diagSeq) return null;
+    session.set_diagnosis(r.charts);
+    diagnosisJson = r.json;
+    diagnosisQuery = query;
+    showDiagnosis(r.view, r.ms);
+    setText('diagnose-elapsed', `diagnosed in ${(r.ms / 1000).toFixed(2)} s (${work.mode})`);
+    globalThis.__pendulumDiagnoseMs = r.ms;
+    document.documentElement.dataset.diagnose = 'done';
+    return r.view;
+  } catch (e) {
+    if (seq !== diagSeq) return null;
+    setText('diagnose-elapsed', '');
+    status(`Diagnosis: ${errorText(e)}`, 'error');
+    setText('diagnose-error', `Diagnosis: ${errorText(e)}.`);
+    document.documentElement.dataset.diagnose = 'error';
+    return null;
+  } finally {
+    clearInterval(tick);
+    if (seq === diagSeq) {
+      bar.hidden = true;
+      updateDiagnoseButton();
+    }
+  }
+}
+
+const fmt = (x, d) => (x == null || !Number.isFinite(x) ? '–' : x.toFixed(d).replace('-', '−'));
+
+function showDiagnosis(v, ms) {
+  $('diagnose-results').hidden = false;
+  $('diagnose-verdict').hidden = false;
+  setText('diagnose-verdict', `Verdict: ${v.verdict.summary}`);
+  setText('diagnose-separate', v.verdict.separate_by ? `To separate them: ${v.verdict.separate_by}.` : '');
+  setText('diagnose-baseline', v.baseline);
+  setText('diagnose-gap', `Where the gap lies: ${v.gap_summary}`);
+  setText('diagnose-damping', `Damping-law evidence: ${v.damping_summary}`);
+  setText('diagnose-stale', '');
+  const on = new Set(session.overlay());
+  const rows = v.effects.map((e) => {
+    const tr = document.createElement('tr');
+    tr.dataset.effect = e.effect;
+    if (!e.plausible) tr.classList.add('implausible');
+    const cell = (text, cls) => {
+      const td = document.createElement('td');
+      if (cls) td.className = cls;
+      td.textContent = text;
+      tr.append(td);
+      return td;
+    };
+    const toggle = cell('', 'toggle');
+    const box = document.createElement('input');
+    box.type = 'checkbox';
+    box.checked = on.has(e.effect);
+    box.dataset.effect = e.effect;
+    box.setAttribute('aria-label', `overlay the fit with ${e.effect}`);
+    const swatch = document.createElement('span');
+    swatch.className = 'swatch';
+    swatch.style.backgroundColor = e.color; // CSSOM, not a style attribute: allowed by the CSP
+    toggle.append(box, swatch);
+    const name = document.createElement('th');
+    name.scope = 'row';
+    name.textContent = e.effect + (e.converged ? '' : ' (fit did not converge)');
+    tr.append(name);
+    cell(e.param, 'param');
+    cell(fmt(e.rms_deg, 3));
+    cell(fmt(e.delta_bic, 1));
+    cell(fmt(e.forecast_rms_deg, 3));
+    const why = cell(e.plausible ? 'yes' : 'no', 'why');
+    const small = document.createElement('small');
+    small.textContent = e.plausibility;
+    why.append(small);
+    return tr;
+  });
+  $('diagnose-table').tBodies[0].replaceChildren(...rows);
+  setText('diagnose-pairs', v.pairs.length
+    ? `Pairs tried (no single effect closed the gap): ${v.pairs.map((p) => `${p.effect} RMS ${fmt(p.rms_deg, 3)}°, ΔBIC ${fmt(p.delta_bic, 1)}${p.plausible ? '' : ' (not plausible)'}`).join('; ')}.` : '');
+  $('diagnose-notes').replaceChildren(...v.notes.map((n) => { const li = document.createElement('li'); li.textContent = n; return li; }));
+  $('export-diagnosis').disabled = false;
+  plots.redraw(DIAG_CHARTS);
+  status(`Diagnosed in ${ms.toFixed(0)} ms (${work.mode}): ${v.verdict.effect}.`);
+}
+
+$('diagnose-table').addEventListener('change', (e) => {
+  if (!e.target.matches('input[type=checkbox][data-effect]')) return;
+  const names = [...$('diagnose-table').querySelectorAll('input[type=checkbox][data-effect]:checked')].map((b) => b.dataset.effect);
+  session.set_overlay(names);
+  plots.redraw(['diag-fit', 'diag-residual']);
+});
+$('diagnose-run').addEventListener('click', () => runDiagnosis());
+$('diagnose-lumped').addEventListener('change', () => { if (diagnosisJson) markStale(); });
+$('export-diagnosis').addEventListener('click', () => {
+  if (!diagnosisJson) return;
+  const text = `{"settings":${JSON.stringify(diagnosisQuery ?? session.query())},"measurement":${JSON.stringify(measured?.name ?? '')},"lumped":${$('diagnose-lumped').checked},"diagnosis":${diagnosisJson}}`;
+  download(new Blob([text], { type: 'application/json' }), 'pendulum-diagnosis.json');
+});
+
+function leaveMystery() {
+  if (!mystery.open) return;
+  session.mystery_forget();
+  mystery.open = false;
+  $('mystery').hidden = true;
+  delete document.documentElement.dataset.mystery;
+}
+
+/** Generates a hidden-effect record (random series and case), loads its plate into the form and
+ * the record as the measurement. */
+$('mystery-new').addEventListener('click', () => {
+  const [seed, pick] = crypto.getRandomValues(new Uint32Array(2));
+  const r = session.mystery_new(seed, pick % 9000);
+  const set = (k, v) => { form.elements[k].value = String(+v.toPrecision(5)); };
+  set('L', r.length_m); set('B', r.width_m); set('m', r.mass_kg); set('rho', r.density_kg_m3);
+  $('diagnose-lumped').checked = false;
+  simulateNow();
+  mystery.open = true;
+  mystery.revealed = false;
+  $('mystery').hidden = false;
+  $('mystery-guess').value = '';
+  $('mystery-guess').disabled = false;
+  $('mystery-reveal').disabled = true;
+  $('mystery-result').hidden = true;
+  $('mystery-result').classList.remove('right', 'wrong');
+  setText('mystery-conditions', '');
+  document.documentElement.dataset.mystery = 'open';
+  importBytes(new TextEncoder().encode(r.csv), r.name, {}, true);
+  status(`Mystery measurement loaded (${r.rows} samples); its plate is in the model form. Guess, then reveal.`);
+});
+$('mystery-guess').addEventListener('change', (e) => { $('mystery-reveal').disabled = !e.target.value || mystery.revealed; });
+$('mystery-reveal').addEventListener('click', async () => {
+  const guess = $('mystery-guess').value;
+  if (!guess || !mystery.open) return;
+  $('mystery-reveal').disabled = true;
+  $('mystery-guess').disabled = true;
+  mystery.revealed = true;
+  const view = await runDiagnosis();
+  if (!view || !mystery.open) {
+    mystery.revealed = false;
+    $('mystery-guess').disabled = false;
+    $('mystery-reveal').disabled = false;
+    return;
+  }
+  const r = session.mystery_reveal(guess);
+  const box = $('mystery-result');
+  box.hidden = false;
+  box.textContent = r.summary;
+  box.classList.toggle('right', r.guess_right);
+  box.classList.toggle('wrong', !r.guess_right);
+  setText('mystery-conditions', r.conditions);
+  document.documentElement.dataset.mystery = 'revealed';
+  updateDiagnoseButton();
+});
+
 // ---- (b, c) sweep -----------------------------------------------------------------------------
 const grid = (a, b, n) => Array.from({ length: n }, (_, i) => (n === 1 ? a : a + ((b - a) * i) / (n - 1)));
 let sweepBest = null;
@@ -423,7 +639,7 @@ $('sweep-form').addEventListener('submit', async (e) => {
 $('version').textContent = version();
 simulateNow({ force: true });
 if (urlMessage) status(urlMessage, 'error');
-plots.redraw(['compare', 'residual', 'heat']);
+plots.redraw(['compare', 'residual', 'heat', ...DIAG_CHARTS]);
 requestAnimationFrame(frame);
 document.documentElement.dataset.ready = 'true';
 // For tests/e2e/perf.mjs: module start to interactive, and navigation start to interactive, ms.

@@ -1,8 +1,8 @@
-// Runs heavy jobs (compare, sweep) in the module Web Worker (www/worker.js), or, when no worker
+// Runs heavy jobs (compare, diagnose, sweep) in the module Web Worker (www/worker.js), or, when no worker
 // can start (e.g. a browser that refuses module workers from blob: URLs in the single-file build),
-// in the main thread with a note. Same job code either way: the wasm functions compare_json and
-// sweep_row.
-import { compare_json, sweep_row } from './pkg/pendulum_web.js';
+// in the main thread with a note. Same job code either way: the wasm functions compare_json,
+// diagnose_json and sweep_row.
+import { compare_json, diagnose_json, sweep_row } from './pkg/pendulum_web.js';
 
 export class Work {
   /** worker: { url, type: 'module' | 'classic' }; wasmModule: a compiled WebAssembly.Module to
@@ -49,7 +49,7 @@ export class Work {
     else job.reject(Object.assign(new Error(m.message), { kind: m.kind }));
   }
 
-  /** Runs job `type` ('compare' | 'sweep') with `payload`; resolves to the result message. */
+  /** Runs job `type` ('compare' | 'diagnose' | 'sweep') with `payload`; resolves to the result message. */
   run(type, payload, onProgress) {
     if (this.worker) {
       const id = this.nextId++;
@@ -70,6 +70,12 @@ const mainThread = {
     const t0 = performance.now();
     const json = compare_json(m.bytes, m.choice, m.query, m.tStart ?? undefined);
     return { json, ms: performance.now() - t0 };
+  },
+  async diagnose(m) {
+    await frame();
+    const t0 = performance.now();
+    const { json, view, charts } = diagnose_json(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined);
+    return { json, view, charts, ms: performance.now() - t0 };
   },
   async sweep(m, onProgress) {
     const t0 = performance.now();

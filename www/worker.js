@@ -1,8 +1,8 @@
-// Web Worker (module) for the heavy work: the comparison/fit and the (b, c) sweep. It runs the
+// Web Worker (module) for the heavy work: the comparison/fit, the diagnosis and the (b, c) sweep. It runs the
 // same wasm as the page; the page draws the results (plotters-canvas needs an HtmlCanvasElement).
-// Protocol: {type: 'init', module?} -> {type: 'ready'}; {type: 'compare'|'sweep', id, …} ->
+// Protocol: {type: 'init', module?} -> {type: 'ready'}; {type: 'compare'|'diagnose'|'sweep', id, …} ->
 // {type: 'progress', id, done, total}*, then {type: 'result', id, …} or {type: 'error', id, message}.
-import init, { compare_json, sweep_row } from './pkg/pendulum_web.js';
+import init, { compare_json, diagnose_json, sweep_row } from './pkg/pendulum_web.js';
 
 let ready = null;
 
@@ -11,6 +11,11 @@ const jobs = {
     const t0 = performance.now();
     const json = compare_json(m.bytes, m.choice, m.query, m.tStart ?? undefined);
     return { json, ms: performance.now() - t0 };
+  },
+  diagnose(m) {
+    const t0 = performance.now();
+    const { json, view, charts } = diagnose_json(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined);
+    return { json, view, charts, ms: performance.now() - t0 };
   },
   sweep(m, progress) {
     const t0 = performance.now();

@@ -84,6 +84,11 @@ export async function openApp(browser, url, { width = 1440, height = 900, dpr = 
   const page = await browser.newPage({ viewport: { width, height }, deviceScaleFactor: dpr });
   const log = watch(page);
   page.on('dialog', (d) => { log.errors.push(`dialog: ${d.message()}`); d.dismiss(); });
+  // Content-Security-Policy violations (e.g. an inline style) as console errors, so that every
+  // test's clean-log check fails on them.
+  await page.addInitScript(() => document.addEventListener('securitypolicyviolation', (e) => {
+    console.error(`CSP violation: ${e.violatedDirective} blocked ${e.blockedURI || 'inline'} ${e.sample || ''}`);
+  }));
   await page.goto(url, { waitUntil: 'load' });
   await page.waitForFunction(() => document.documentElement.dataset.ready === 'true', null, { timeout: 15_000 })
     .catch(() => { throw new Error(`page never became ready; errors: ${log.errors.join(' | ') || 'none'}`); });
@@ -115,4 +120,10 @@ export async function importFile(page, file) {
 export async function compareOutcome(page) {
   await page.waitForFunction(() => ['done', 'error'].includes(document.documentElement.dataset.compare), null, { timeout: 30_000 });
   return page.evaluate(() => document.documentElement.dataset.compare);
+}
+
+/** Waits for the diagnosis that was started to end; returns 'done' or 'error'. */
+export async function diagnosisOutcome(page, timeout = 60_000) {
+  await page.waitForFunction(() => ['done', 'error'].includes(document.documentElement.dataset.diagnose), null, { timeout });
+  return page.evaluate(() => document.documentElement.dataset.diagnose);
 }

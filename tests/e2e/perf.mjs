@@ -1,5 +1,5 @@
 // Browser timing of the page in headless Chromium (needs scripts/build-web.sh first):
-//   node tests/e2e/perf.mjs [seconds=10] [loads=7] [compares=7]
+//   node tests/e2e/perf.mjs [seconds=10] [loads=7] [compares=7] [diagnoses=7]
 // Prints a Markdown table (copied into docs/web.md) and writes out/perf.json.
 // - time to interactive: navigation start → the page's `data-ready` (wasm loaded, first run
 //   simulated, all charts drawn), over fresh page loads;
@@ -7,14 +7,17 @@
 //   (plate, cursor overlays), over `seconds` s, at devicePixelRatio 2, for two presets;
 // - compare of a 10-cycle 60 Hz record (tests/fixtures/e2e/c04_60hz_10cycles.csv) against
 //   C = 0.25, C = 0.5 and the best fit: time inside the worker, and import → table on screen;
+// - full diagnosis of the same record (pendulum::diagnose with forecasts: baseline, the paper's two
+//   C, gap map, eight effects refitted, forecasts): time inside the worker, and click → verdict on
+//   screen;
 // - simulate + draw times as the page reports them, and the wasm size.
 import { mkdir, readFile, writeFile } from 'node:fs/promises';
 import { gzipSync } from 'node:zlib';
 import { loadavg, cpus } from 'node:os';
 import { join } from 'node:path';
-import { ROOT, startServer, launchBrowser, openApp, importFile, compareOutcome } from './helpers.mjs';
+import { ROOT, startServer, launchBrowser, openApp, importFile, compareOutcome, diagnosisOutcome } from './helpers.mjs';
 
-const [seconds = 10, loads = 7, compares = 7] = process.argv.slice(2).map(Number);
+const [seconds = 10, loads = 7, compares = 7, diagnoses = 7] = process.argv.slice(2).map(Number);
 const q = (xs, p) => {
   const s = [...xs].sort((a, b) => a - b);
   return s[Math.min(s.length - 1, Math.max(0, Math.ceil(p * s.length) - 1))];
@@ -71,6 +74,24 @@ for (const [name, preset] of [['still air (default)', ''], ['Figs. 8–9', 'flow
   await page.close();
 }
 
+// ---- diagnosis -------------------------------------------------------------------------------
+{
+  const { page } = await openApp(browser, server.url);
+  await importFile(page, join(ROOT, 'tests', 'fixtures', 'e2e', 'c04_60hz_10cycles.csv'));
+  await compareOutcome(page);
+  const worker = [], total = [];
+  for (let i = 0; i < diagnoses; i++) {
+    const t0 = Date.now();
+    await page.click('#diagnose-run');
+    const outcome = await diagnosisOutcome(page);
+    if (outcome !== 'done') { out.diagnose = { error: await page.textContent('#status') }; break; }
+    total.push(Date.now() - t0);
+    worker.push(await page.evaluate(() => globalThis.__pendulumDiagnoseMs));
+  }
+  if (!out.diagnose) out.diagnose = { worker_ms: stats(worker), click_to_verdict_ms: stats(total), verdict: await page.textContent('#diagnose-verdict') };
+  await page.close();
+}
+
 const wasm = await readFile(join(ROOT, 'www', 'pkg', 'pendulum_web_bg.wasm'));
 out.wasm_kib = { raw: wasm.length / 1024, gzip9: gzipSync(wasm, { level: 9 }).length / 1024 };
 out.loadavg_after = loadavg();
@@ -82,7 +103,7 @@ await writeFile(join(ROOT, 'out', 'perf.json'), JSON.stringify(out, null, 2));
 
 const row = (what, s, target = '') => `| ${what} | ${f2(s.median)} | ${f2(s.p95)} | ${f1(s.max)} | ${s.n} | ${target} |`;
 const lines = [
-  `Chromium ${out.chromium}, headless, ${out.cpus} CPUs, load average ${out.loadavg_before[0].toFixed(1)} before / ${out.loadavg_after[0].toFixed(1)} after, ${out.date.slice(0, 10)}; \`node tests/e2e/perf.mjs ${seconds} ${loads} ${compares}\``,
+  `Chromium ${out.chromium}, headless, ${out.cpus} CPUs, load average ${out.loadavg_before[0].toFixed(1)} before / ${out.loadavg_after[0].toFixed(1)} after, ${out.date.slice(0, 10)}; \`node tests/e2e/perf.mjs ${seconds} ${loads} ${compares} ${diagnoses}\``,
   '',
   '| measurement | median ms | p95 ms | max ms | n | target |',
   '|---|---|---|---|---|---|',
@@ -97,6 +118,12 @@ if (out.compare.worker_ms) {
   lines.push(row('import → comparison table on screen', out.compare.import_to_table_ms));
 } else {
   lines.push(`| compare | ${out.compare.error} | | | | |`);
+}
+if (out.diagnose.worker_ms) {
+  lines.push(row('diagnose the same record: baseline, C = 0.25 / 0.5, gap map, 8 effects, forecasts (in the worker)', out.diagnose.worker_ms, '< 1000'));
+  lines.push(row('click “Diagnose” → verdict and table on screen', out.diagnose.click_to_verdict_ms));
+} else {
+  lines.push(`| diagnose | ${out.diagnose.error} | | | | |`);
 }
 lines.push('');
 for (const [name, f] of Object.entries(out.frames)) {

@@ -1,0 +1,203 @@
+// End-to-end tests of the diagnosis panel and the mystery measurement (run by scripts/test.sh
+// after scripts/build-web.sh):  node --test tests/e2e/
+//
+// Fixture: tests/fixtures/e2e/blind_seed7_case8.csv, written by the core's blind generator,
+//   pendulum blind --seed 7 --case 8 --write-csv tests/fixtures/e2e/blind_seed7_case8.csv
+// which prints its truth and geometry on stderr:
+//   case 8: truth background_draft = 3.333809936389244e-1; geometry --length 0.5078863061967263
+//   --width 0.09406188904707516 --mass 0.1442096720223303
+// (a random plate in air with a steady draft of 0.33 m/s, ~150 Hz, 1669 samples).
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdir, readFile } from 'node:fs/promises';
+import { join } from 'node:path';
+import { ROOT, SCREENSHOTS, startServer, launchBrowser, foreignRequests, openApp, canvasStats, importFile, compareOutcome, diagnosisOutcome } from './helpers.mjs';
+
+const FIXTURE = join(ROOT, 'tests', 'fixtures', 'e2e', 'blind_seed7_case8.csv');
+const TRUTH = { effect: 'background_draft', L: '0.50789', B: '0.094062', m: '0.14421' };
+let server, browser, origin;
+
+before(async () => {
+  await mkdir(SCREENSHOTS, { recursive: true });
+  server = await startServer();
+  origin = new URL(server.url).origin;
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+const text = (page, sel) => page.textContent(sel);
+const attr = (page, name) => page.evaluate((n) => document.documentElement.dataset[n], name);
+const clean = (log) => {
+  assert.deepEqual(log.errors, [], 'no console errors, CSP violations, page errors or dialogs');
+  assert.deepEqual(log.failed, [], 'no failed requests');
+  assert.deepEqual(foreignRequests(log.requests, origin), [], 'no request leaves the page’s origin');
+};
+const rowsOf = (page) => page.$$eval('#diagnose-table tbody tr', (trs) => trs.map((tr) => ({
+  effect: tr.dataset.effect,
+  cells: [...tr.children].map((c) => c.textContent),
+  checked: tr.querySelector('input[type=checkbox]').checked,
+})));
+/** Watches #diagnose-progress from now on; returns a function telling whether it was shown. */
+async function watchProgress(page) {
+  await page.evaluate(() => {
+    globalThis.__progressShown = false;
+    const bar = document.getElementById('diagnose-progress');
+    new MutationObserver(() => { if (!bar.hidden) globalThis.__progressShown = true; }).observe(bar, { attributes: true });
+  });
+  return () => page.evaluate(() => globalThis.__progressShown);
+}
+
+test('diagnosis of a hidden-effect record: the verdict names the truth, 8 ranked effects, overlays toggle, export', async () => {
+  const { page, log } = await openApp(browser, server.url);
+  try {
+    const csp = await page.$eval('meta[http-equiv=Content-Security-Policy]', (m) => m.content);
+    assert.match(csp, /style-src 'self';/);
+    assert.doesNotMatch(csp, /unsafe-hashes|unsafe-inline/, 'no inline-style exceptions left');
+    assert.equal(await page.isDisabled('#diagnose-run'), true, 'nothing to diagnose before an import');
+    for (const [k, v] of [['L', TRUTH.L], ['B', TRUTH.B], ['m', TRUTH.m]]) await page.fill(`[name=${k}]`, v);
+    await page.waitForFunction(() => /^Simulated/.test(document.getElementById('status').textContent) && location.hash.includes('L=0.50789'));
+    await importFile(page, FIXTURE);
+    assert.equal(await attr(page, 'rows'), '1669');
+    assert.equal(await compareOutcome(page), 'done');
+    const fit0 = await canvasStats(page, 'figure[data-chart=diag-fit] canvas.chart');
+    const shown = await watchProgress(page);
+    await page.click('#diagnose-run');
+    assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
+    assert.equal(await shown(), true, 'a progress bar while the worker diagnoses');
+    assert.equal(await page.isHidden('#diagnose-progress'), true, 'and gone afterwards');
+
+    const verdict = await text(page, '#diagnose-verdict');
+    assert.match(verdict, /^Verdict: background_draft explains the gap: RMS [\d.]+° → [\d.]+° \(\d+ % smaller/, verdict);
+    assert.match(await text(page, '#diagnose-gap'), /^Where the gap lies: /);
+    assert.match(await text(page, '#diagnose-damping'), /^Damping-law evidence: /);
+    assert.match(await text(page, '#diagnose-baseline'), /C = .* ± .*RMS/);
+    const rows = await rowsOf(page);
+    assert.equal(rows.length, 8, JSON.stringify(rows));
+    assert.equal(rows[0].effect, TRUTH.effect, 'ranked first');
+    assert.match(rows[0].cells[2], /^V_d = 0\.3\d+ ± 0\.0\d+ m\/s$/, `parameter with uncertainty and unit: ${rows[0].cells[2]}`);
+    assert.deepEqual(rows.map((r) => r.checked), [true, false, false, false, false, false, false, false], 'the verdict’s effect overlaid at first');
+    for (const r of rows) {
+      assert.match(r.cells[3], /^\d+\.\d{3}$/, `RMS of ${r.effect}`);
+      assert.match(r.cells[4], /^−?\d+\.\d$/, `ΔBIC of ${r.effect}`);
+      assert.match(r.cells[5], /^(\d+\.\d{3}|–)$/, `forecast of ${r.effect}`);
+      assert.match(r.cells[6], /^(yes|no)./, `plausible of ${r.effect}`);
+    }
+    assert.equal(new Set(rows.map((r) => r.effect)).size, 8);
+
+    const fit1 = await canvasStats(page, 'figure[data-chart=diag-fit] canvas.chart');
+    const res1 = await canvasStats(page, 'figure[data-chart=diag-residual] canvas.chart');
+    const gap = await canvasStats(page, 'figure[data-chart=diag-gap] canvas.chart');
+    assert.notEqual(fit1.hash, fit0.hash, 'fit chart drawn');
+    assert.ok(gap.ink > 3000 && res1.ink > 3000, `gap map (${gap.ink}) and residuals (${res1.ink}) drawn`);
+    await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-panel.png') });
+
+    // Toggle another effect on: both charts change; off again: back to the same pixels.
+    await page.check(`#diagnose-table tr[data-effect=${rows[1].effect}] input[type=checkbox]`);
+    const fit2 = await canvasStats(page, 'figure[data-chart=diag-fit] canvas.chart');
+    const res2 = await canvasStats(page, 'figure[data-chart=diag-residual] canvas.chart');
+    assert.notEqual(fit2.hash, fit1.hash, 'overlay added to the fit chart');
+    assert.notEqual(res2.hash, res1.hash, 'and its residual');
+    await page.uncheck(`#diagnose-table tr[data-effect=${TRUTH.effect}] input[type=checkbox]`);
+    await page.uncheck(`#diagnose-table tr[data-effect=${rows[1].effect}] input[type=checkbox]`);
+    const fit3 = await canvasStats(page, 'figure[data-chart=diag-fit] canvas.chart');
+    assert.notEqual(fit3.hash, fit1.hash, 'no overlay: only data and the paper’s model');
+    await page.check(`#diagnose-table tr[data-effect=${TRUTH.effect}] input[type=checkbox]`);
+    assert.equal((await canvasStats(page, 'figure[data-chart=diag-fit] canvas.chart')).hash, fit1.hash, 'toggling back restores the chart');
+    assert.equal((await canvasStats(page, 'figure[data-chart=diag-residual] canvas.chart')).hash, res1.hash);
+
+    // Export: the core's diagnosis as JSON.
+    const dl = page.waitForEvent('download');
+    await page.click('#export-diagnosis');
+    const d = await dl;
+    assert.equal(d.suggestedFilename(), 'pendulum-diagnosis.json');
+    const json = JSON.parse(await readFile(await d.path(), 'utf8'));
+    assert.equal(json.diagnosis.verdict.effect, TRUTH.effect);
+    assert.equal(json.diagnosis.effects.length, 8);
+    assert.ok(json.diagnosis.baseline.rms_deg > json.diagnosis.verdict.rms_deg);
+    assert.equal(json.measurement, 'blind_seed7_case8.csv');
+    assert.ok(json.settings.includes('L=0.50789'), json.settings);
+
+    // A narrow window: one column, the table scrolls inside its box, nothing else overflows.
+    await page.setViewportSize({ width: 720, height: 1000 });
+    await page.waitForTimeout(300);
+    const overflow = await page.evaluate(() => document.documentElement.scrollWidth - document.documentElement.clientWidth);
+    assert.ok(overflow <= 0, `no horizontal scrolling (${overflow} px too wide)`);
+    await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-narrow.png') });
+    await page.setViewportSize({ width: 1440, height: 900 });
+
+    // A settings change marks the diagnosis as stale; a new import clears it.
+    await page.fill('[name=B]', '0.095');
+    await page.waitForFunction(() => document.getElementById('diagnose-stale').textContent.includes('changed'));
+    await importFile(page, join(ROOT, 'tests', 'fixtures', 'e2e', 'c04_60hz_10cycles.csv'));
+    assert.equal(await page.isHidden('#diagnose-verdict'), true);
+    assert.equal((await rowsOf(page)).length, 0);
+    clean(log);
+  } finally {
+    await page.close();
+  }
+});
+
+test('lumped mode on a measured string pendulum: four candidate effects, the verdict in words', async () => {
+  const { page, log } = await openApp(browser, server.url);
+  try {
+    await importFile(page, join(ROOT, 'data', 'realdata', 'opencv_simple_L065.csv'));
+    await compareOutcome(page);
+    await page.check('#diagnose-lumped');
+    await page.click('#diagnose-run');
+    assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
+    const rows = await rowsOf(page);
+    assert.deepEqual(rows.map((r) => r.effect).sort(), ['angle_offset', 'coulomb_friction', 'hinge_stiffness', 'viscous_damping']);
+    assert.match(await text(page, '#diagnose-baseline'), /lumped .* ω_n = 3\.84\d+ ± /);
+    assert.match(await text(page, '#diagnose-verdict'), /^Verdict: angle_offset/);
+    assert.match(await text(page, '#diagnose-notes'), /lumped mode/);
+    clean(log);
+  } finally {
+    await page.close();
+  }
+});
+
+test('mystery measurement: generate, guess, reveal the diagnosis and the truth', async () => {
+  const { page, log } = await openApp(browser, server.url);
+  try {
+    const L0 = await page.inputValue('[name=L]');
+    // The page draws the series and the case from crypto.getRandomValues; pin them here (series 7,
+    // case 3: a hinge spring) so the test is the same every run.
+    await page.evaluate(() => {
+      const real = crypto.getRandomValues.bind(crypto);
+      crypto.getRandomValues = (a) => (a instanceof Uint32Array && a.length === 2 ? Object.assign(a, [7, 3]) : real(a));
+    });
+    await page.click('#mystery-new');
+    assert.equal(await attr(page, 'mystery'), 'open');
+    assert.equal(await compareOutcome(page), 'done', await text(page, '#status'));
+    assert.notEqual(await page.inputValue('[name=L]'), L0, 'the mystery plate is in the model form');
+    assert.match(await text(page, '#import-summary'), /^mystery measurement: [\d,]+ rows/);
+    assert.equal(await page.isDisabled('#diagnose-run'), true, 'no peeking before the guess');
+    assert.equal(await page.isDisabled('#mystery-reveal'), true, 'reveal needs a guess');
+    const guesses = await page.$$eval('#mystery-guess option', (os) => os.map((o) => o.value));
+    assert.deepEqual(guesses, ['', 'none', 'viscous_damping', 'coulomb_friction', 'hinge_stiffness', 'added_inertia', 'angle_offset', 'time_scale', 'pivot_offset', 'background_draft']);
+    await page.selectOption('#mystery-guess', 'hinge_stiffness');
+    await page.click('#mystery-reveal');
+    assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
+    await page.waitForFunction(() => document.documentElement.dataset.mystery === 'revealed');
+    const result = await text(page, '#mystery-result');
+    assert.match(result, /^The hidden effect was (none: no hidden effect|[a-z_]+: .+ = .+)\. Your guess, hinge_stiffness, was (right|wrong)\. The diagnoser said .+: (right|wrong)\.$/, result);
+    assert.match(result, /^The hidden effect was hinge_stiffness: k_h = [\d.]+·10⁻³ N·m\/rad\. Your guess, hinge_stiffness, was right\./, result);
+    const verdict = await text(page, '#diagnose-verdict');
+    assert.match(verdict, /^Verdict: [a-z_]+ explains the gap/);
+    assert.match(result, /The diagnoser said .*hinge_stiffness.*: right\.$/, 'the verdict (or its tied set) names the truth');
+    assert.match(await page.getAttribute('#mystery-result', 'class'), /\bright\b/);
+    assert.match(await text(page, '#mystery-conditions'), /^Case 3 of series 7: C = [\d.]+, released from −?[\d.]+°, \d+ Hz, noise [\d.]+°/);
+    assert.equal((await rowsOf(page)).length, 8);
+    assert.equal(await page.isDisabled('#diagnose-run'), false, 'after the reveal the panel is free again');
+    await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-mystery.png') });
+    // Importing a file of one's own leaves the mystery mode.
+    await importFile(page, FIXTURE);
+    assert.equal(await page.isHidden('#mystery'), true);
+    clean(log);
+  } finally {
+    await page.close();
+  }
+});
