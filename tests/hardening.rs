@@ -755,10 +755,9 @@ fn fits_on_absurd_magnitudes() {
     hostile_fit("1e-12 rad swings", &measurement(t, phi), Duration::from_secs(30));
 }
 
-/// BUG (reported): on swings of 1e300 rad, compare returns Ok with infinite RMS values
-/// (the residual squared overflows). Expected: an Err saying the angles are not plausible.
+/// Regression (was a bug): on swings of 1e300 rad, compare returned Ok with infinite RMS values
+/// (the residual squared overflows). Now: an Err saying the angles are not plausible.
 #[test]
-#[ignore = "bug in src/fit: Ok with an infinite RMS on a 1e300-rad record (reported)"]
 fn bug_compare_ok_with_infinite_rms_on_1e300_rad() {
     let t = uniform_times(600, 1.0 / 60.0);
     let phi: Vec<f64> = t.iter().map(|t| 1e300 * (5.83 * t).cos()).collect();
@@ -785,10 +784,9 @@ fn fits_on_non_uniform_time_steps() {
 }
 
 /// One hour at 1 kHz (3.6 million samples): subsampling must keep both under 30 s.
-/// BUG (reported): compare takes ~33 s and diagnose ~360 s here: the record is subsampled to
-/// 1500 points, but every simulation of the fit still integrates the whole hour.
+/// Regression (was a bug): compare took ~33 s and diagnose ~360 s here, because every simulation
+/// of the fit integrated the whole hour; now only the first 300 s after the start are fitted.
 #[test]
-#[ignore = "bug in src/fit, src/diagnose: a 1-hour record takes ~33 s (compare) and ~6 min (diagnose) (reported)"]
 fn fits_on_a_one_hour_record_at_1khz() {
     let n = 3_600_000;
     let mut rng = Rng(11);
@@ -1049,11 +1047,9 @@ fn extreme_range_edges() {
 // Bugs found here, reported with their exact inputs; each test fails until the bug is fixed.
 // Run them with `cargo test --test hardening -- --ignored`.
 
-/// BUG (reported): a time in minutes near the float limit overflows to +∞ when scaled to seconds
-/// and is imported as a time (t_s = [0, inf]). Expected: the row skipped as an infinite value, or
-/// an error naming line 3.
+/// Regression (was a bug): a time in minutes near the float limit overflowed to +∞ when scaled to
+/// seconds and was imported as a time (t_s = [0, inf]). Now the row is skipped as an infinite value.
 #[test]
-#[ignore = "bug in src/data: t_min = 1e307 is imported as t = inf (reported)"]
 fn bug_time_unit_scaling_overflows_to_infinity() {
     let text = "t_min,phi_deg\n0,1\n1e307,2\n1e308,3\n";
     match imp(text.as_bytes()) {
@@ -1062,12 +1058,10 @@ fn bug_time_unit_scaling_overflows_to_infinity() {
     }
 }
 
-/// BUG (reported): a spring–generator oscillator in still air (c = 0.5 N·m/rad, b = 0.05
-/// N·m·s/rad, from 29.7° at rest) decays to rest; once φ and φ̇ underflow (t ≈ 84.7 s) the run
-/// stops with "switching function 0 chatters". Any t_end ≥ 85 s fails; 84 s succeeds.
-/// Expected: the plate stays at rest and the run finishes.
+/// Regression (was a bug): a spring–generator oscillator in still air (c = 0.5 N·m/rad, b = 0.05
+/// N·m·s/rad, from 29.7° at rest) decays to rest; once φ and φ̇ underflowed (t ≈ 84.7 s) the run
+/// stopped with "switching function 0 chatters". Now switching functions below 1e-280 are noise.
 #[test]
-#[ignore = "bug in src/model or src/integrate: a decayed oscillator at rest reports chattering at t = 84.68 s (reported)"]
 fn bug_decayed_oscillator_reports_chattering() {
     let p = Params { spring_nm_per_rad: 0.5, damper_nms_per_rad: 0.05, ..Params::default() };
     let r = simulate(&p, &Initial::default(), &SimOptions { t_end_s: 100.0, dt_out_s: 1.0, ..SimOptions::default() });

@@ -706,6 +706,11 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
         }
         let [tv, a, b] = vals;
         let t = tv * t_scale;
+        if !t.is_finite() {
+            // A finite number of minutes can still overflow when turned into seconds.
+            skips.add(line, "infinite value", format!("time {} {t_unit} in column '{time_name}' is too large to express in seconds", num(tv)));
+            continue;
+        }
         if let Some((prev_t, prev_line)) = last {
             if t <= prev_t || t.is_nan() {
                 disorder += 1;

@@ -193,6 +193,31 @@ pub struct Curves {
     pub effect_rad: Vec<(String, Vec<f64>)>,
 }
 
+/// Map `f` over `items`, in order. Natively the work is shared between two threads (the effect
+/// fits are independent; this machine class has two cores); on wasm32 it runs in sequence.
+fn par_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(2);
+        if threads > 1 && items.len() > 1 {
+            let mid = items.len().div_ceil(2);
+            let (a, b) = items.split_at(mid);
+            let f = &f;
+            return std::thread::scope(|sc| {
+                let h = sc.spawn(move || b.iter().map(f).collect::<Vec<R>>());
+                let mut out: Vec<R> = a.iter().map(f).collect();
+                match h.join() {
+                    Ok(rest) => out.extend(rest),
+                    // A panic in the other half is a bug; redo that half here rather than lose it.
+                    Err(_) => out.extend(b.iter().map(f)),
+                }
+                out
+            });
+        }
+    }
+    items.iter().map(f).collect()
+}
+
 /// BIC with an effective sample count.
 pub fn bic(rss: f64, n: usize, p: usize, n_eff: f64) -> f64 {
     let n = n as f64;
@@ -399,18 +424,20 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     // 3. Each effect.
     let candidates: &[&'static str] = if lumped { &LUMPED_CANDIDATES } else { &PLATE_CANDIDATES };
     let mut reports: Vec<(EffectReport, Fit)> = vec![];
-    for &e in candidates {
+    let effect_fits = par_map(candidates, |&e| {
         let mut s = base.setup.clone();
         if e == "time_scale" {
             s.set(Free::Effect(e), 1.0);
         }
         let mut fr = free.clone();
         fr.push(Free::Effect(e));
-        let Ok(f) = fit(&data, &s, &fr) else { continue };
+        fit(&data, &s, &fr).ok().map(|f| (e, fr.len(), f))
+    });
+    for (e, p, f) in effect_fits.into_iter().flatten() {
         sims += f.evals;
         let v = f.value(Free::Effect(e)).map(|x| x.0).unwrap_or(f64::NAN);
         let (plausible, why) = plausibility(e, v, &f.setup, lumped);
-        let d_bic = bic(f.rss, n, fr.len(), n_eff) - base_bic;
+        let d_bic = bic(f.rss, n, p, n_eff) - base_bic;
         reports.push((EffectReport { effect: e.to_string(), rms_deg: f.rms_rad.to_degrees(), delta_bic: d_bic, params: params_of(&f), forecast_rms_deg: None, plausible, plausibility: why, converged: f.converged }, f));
     }
     reports.sort_by(|a, b| a.0.delta_bic.total_cmp(&b.0.delta_bic));
@@ -484,8 +511,9 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     let mut base_forecast = None;
     if !opts.no_forecast {
         base_forecast = forecast(&data, &base);
-        for (r, f) in reports.iter_mut() {
-            r.forecast_rms_deg = forecast(&data, f);
+        let fc = par_map(&reports, |(_, f)| forecast(&data, f));
+        for ((r, _), f) in reports.iter_mut().zip(fc) {
+            r.forecast_rms_deg = f;
         }
     }
 
@@ -524,7 +552,10 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
 
 fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64) -> String {
     if v.effect == "none" {
-        let best = effects.first().map(|e| format!(" (best candidate {} improves BIC by only {:.1})", e.effect, -e.delta_bic)).unwrap_or_default();
+        let best = effects
+            .first()
+            .map(|e| if e.delta_bic < 0.0 { format!(" (the best candidate, {}, improves BIC by only {:.1})", e.effect, -e.delta_bic) } else { format!(" (no candidate improves BIC; the best, {}, changes it by {:+.1})", e.effect, e.delta_bic) })
+            .unwrap_or_default();
         if v.baseline_rms_deg > 2.0 * noise_deg {
             return format!("none of the candidate effects explains the gap: the model leaves {:.3}° RMS against {:.3}° of noise{best}; something not in the effect library is at work (see the gap map)", v.baseline_rms_deg, noise_deg);
         }

@@ -31,6 +31,11 @@ pub const FIT_RTOL: f64 = 1e-9;
 /// the number of cycles, not the sample rate).
 pub const MAX_FIT_POINTS: usize = 1500;
 
+/// Angles beyond this are not a pendulum record (≈ 160 turns), rad.
+pub const MAX_ANGLE_RAD: f64 = 1e3;
+/// Only this much of a long record is fitted (every evaluation integrates the whole span), s.
+pub const MAX_FIT_SPAN_S: f64 = 150.0;
+
 /// Virtual plate of the lumped model: mass, kg.
 const LUMPED_MASS_KG: f64 = 1.0;
 /// Virtual plate of the lumped model: width, m.
@@ -244,7 +249,14 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
     if n < 20 {
         return Err(FitError(format!("the record has {n} samples; a fit needs at least 20")));
     }
-    let sigma = noise_rad(&phi[..n]);
+    if let Some(bad) = phi[..n].iter().position(|x| !x.is_finite() || x.abs() > MAX_ANGLE_RAD) {
+        return Err(FitError(format!(
+            "sample {} has φ = {:e} rad: a pendulum record stays within ±{MAX_ANGLE_RAD} rad (wrong column or unit?)",
+            bad + 1,
+            phi[bad]
+        )));
+    }
+    let sigma = noise_rad(&phi[..n.min(200_000)]);
     let mut notes = vec![];
     let mut start = 0usize;
     let mut released_from_hold = false;
@@ -269,6 +281,11 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
             released_from_hold = true;
             notes.push(format!("held still until t = {:.3} s: the model starts at the release", t[start]));
         }
+    }
+    let total = n;
+    let n = if t[n - 1] - t[start] > MAX_FIT_SPAN_S { t.partition_point(|&x| x <= t[start] + MAX_FIT_SPAN_S).clamp(start + 1, total) } else { n };
+    if n < total {
+        notes.push(format!("the record runs {:.0} s from the start: only the first {MAX_FIT_SPAN_S} s are fitted (set a later start time to fit another part)", t[total - 1] - t[start]));
     }
     let rest = n - start;
     if rest < 20 {

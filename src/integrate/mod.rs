@@ -258,8 +258,12 @@ fn finite<const N: usize>(y: &[f64; N]) -> bool {
     y.iter().all(|v| v.is_finite())
 }
 
+/// Below this magnitude a switching function's sign is rounding noise (a motion decayed to
+/// ~1e-300 has extrema that mean nothing and would fire endlessly).
+const SWITCH_FLOOR: f64 = 1e-280;
+
 fn sign_change(a: f64, b: f64) -> bool {
-    (a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0)
+    a.abs().max(b.abs()) > SWITCH_FLOOR && ((a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0))
 }
 
 /// Integrate `sys` from (`t0`, `y0`) to `t_end`, reporting accepted segments and events to `observe`.
