@@ -7,6 +7,7 @@
 //! and the [`DiagCharts`] series the charts are drawn from (the core's `curves` are not part of
 //! its JSON). All text here is plain text: the page sets it with `textContent`.
 
+use pendulum::plot::superscript;
 use serde::{Deserialize, Serialize};
 
 use pendulum::data::Measurement;
@@ -53,26 +54,6 @@ pub fn display_unit(effect: &str) -> (&'static str, &'static str, f64) {
         "background_draft" => ("V_d", "m/s", 1.0),
         _ => ("", "", 1.0),
     }
-}
-
-fn superscript(n: i32) -> String {
-    n.to_string()
-        .chars()
-        .map(|c| match c {
-            '-' => '⁻',
-            '0' => '⁰',
-            '1' => '¹',
-            '2' => '²',
-            '3' => '³',
-            '4' => '⁴',
-            '5' => '⁵',
-            '6' => '⁶',
-            '7' => '⁷',
-            '8' => '⁸',
-            '9' => '⁹',
-            c => c,
-        })
-        .collect()
 }
 
 /// Minus sign instead of hyphen.

@@ -105,19 +105,8 @@ pub fn generate(seed: u64, index: usize) -> Case {
         "background_draft" => rng.gen_range(0.3..1.0),
         _ => f64::NAN,
     };
-    {
-        let e = &mut p.effects;
-        match effect {
-            "viscous_damping" => e.viscous_damping_nms = value,
-            "coulomb_friction" => e.coulomb_friction_nm = value,
-            "hinge_stiffness" => e.hinge_stiffness_nm_per_rad = value,
-            "added_inertia" => e.added_inertia_kgm2 = value,
-            "angle_offset" => e.angle_offset_rad = value,
-            "time_scale" => e.time_scale = value,
-            "pivot_offset" => e.pivot_offset_m = value,
-            "background_draft" => e.background_draft_m_s = value,
-            _ => {}
-        }
+    if let Some(f) = p.effects.field_mut(effect) {
+        *f = value;
     }
     let phi0_deg = rng.gen_range(20.0..40.0) * sign;
     let rate_hz = rng.gen_range(25.0f64..240.0).round();

@@ -145,17 +145,7 @@ impl Setup {
             Free::InteractionC => self.params.interaction_c,
             Free::NaturalFreq => self.lumped.map(|l| l.0).unwrap_or(f64::NAN),
             Free::DragFactor => self.lumped.map(|l| l.1).unwrap_or(f64::NAN),
-            Free::Effect(name) => match name {
-                "viscous_damping" => e.viscous_damping_nms,
-                "coulomb_friction" => e.coulomb_friction_nm,
-                "hinge_stiffness" => e.hinge_stiffness_nm_per_rad,
-                "added_inertia" => e.added_inertia_kgm2,
-                "angle_offset" => e.angle_offset_rad,
-                "time_scale" => e.time_scale,
-                "pivot_offset" => e.pivot_offset_m,
-                "background_draft" => e.background_draft_m_s,
-                _ => f64::NAN,
-            },
+            Free::Effect(name) => e.si(name).unwrap_or(f64::NAN),
         }
     }
 
@@ -178,17 +168,11 @@ impl Setup {
                 }
                 self.sync_lumped();
             }
-            Free::Effect(name) => match name {
-                "viscous_damping" => e.viscous_damping_nms = v,
-                "coulomb_friction" => e.coulomb_friction_nm = v,
-                "hinge_stiffness" => e.hinge_stiffness_nm_per_rad = v,
-                "added_inertia" => e.added_inertia_kgm2 = v,
-                "angle_offset" => e.angle_offset_rad = v,
-                "time_scale" => e.time_scale = v,
-                "pivot_offset" => e.pivot_offset_m = v,
-                "background_draft" => e.background_draft_m_s = v,
-                _ => {}
-            },
+            Free::Effect(name) => {
+                if let Some(f) = e.field_mut(name) {
+                    *f = v;
+                }
+            }
         }
     }
 

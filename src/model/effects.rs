@@ -76,19 +76,32 @@ impl Default for Effects {
 }
 
 impl Effects {
-    /// Value of effect `name` in its public unit (see the table above; `angle_offset` in degrees).
-    pub fn get(&self, name: &str) -> Option<f64> {
+    /// The field of effect `name`, in SI units (`angle_offset` in rad); `None` for an unknown name.
+    /// The one place that maps names to fields; no range check (fitters keep their own bounds).
+    pub fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
         Some(match name {
-            "viscous_damping" => self.viscous_damping_nms,
-            "coulomb_friction" => self.coulomb_friction_nm,
-            "hinge_stiffness" => self.hinge_stiffness_nm_per_rad,
-            "added_inertia" => self.added_inertia_kgm2,
-            "angle_offset" => self.angle_offset_rad.to_degrees(),
-            "time_scale" => self.time_scale,
-            "pivot_offset" => self.pivot_offset_m,
-            "background_draft" => self.background_draft_m_s,
+            "viscous_damping" => &mut self.viscous_damping_nms,
+            "coulomb_friction" => &mut self.coulomb_friction_nm,
+            "hinge_stiffness" => &mut self.hinge_stiffness_nm_per_rad,
+            "added_inertia" => &mut self.added_inertia_kgm2,
+            "angle_offset" => &mut self.angle_offset_rad,
+            "time_scale" => &mut self.time_scale,
+            "pivot_offset" => &mut self.pivot_offset_m,
+            "background_draft" => &mut self.background_draft_m_s,
             _ => return None,
         })
+    }
+
+    /// Value of effect `name` in SI units (`angle_offset` in rad).
+    pub fn si(&self, name: &str) -> Option<f64> {
+        let mut copy = *self;
+        copy.field_mut(name).map(|v| *v)
+    }
+
+    /// Value of effect `name` in its public unit (see the table above; `angle_offset` in degrees).
+    pub fn get(&self, name: &str) -> Option<f64> {
+        let v = self.si(name)?;
+        Some(if name == "angle_offset" { v.to_degrees() } else { v })
     }
 
     /// Set effect `name` to `value` in its public unit, checking the range.

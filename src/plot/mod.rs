@@ -51,6 +51,7 @@ use plotters::prelude::{DrawingArea, DrawingAreaErrorKind, DrawingBackend};
 
 pub use color::{PALETTE, viridis};
 pub use decimate::decimate_min_max;
+pub use scale::superscript;
 #[cfg(not(target_arch = "wasm32"))]
 pub use native::{
     register_bundled_font, render_png_bytes, render_rgb, render_svg_string, save_png, save_svg,

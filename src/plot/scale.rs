@@ -361,7 +361,7 @@ pub(crate) fn format_fixed(v: f64, decimals: usize) -> String {
 }
 
 /// `-6` → `⁻⁶`.
-fn superscript(n: i32) -> String {
+pub fn superscript(n: i32) -> String {
     n.to_string()
         .chars()
         .map(|c| match c {
