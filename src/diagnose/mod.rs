@@ -295,7 +295,8 @@ pub fn plausibility(effect: &str, value: f64, setup: &Setup, lumped: bool) -> (b
         }
         "hinge_stiffness" => {
             let r = value / k;
-            (r.abs() < 0.3, format!("hinge stiffness {:.1} % of gravity's m·g·L/2 (plausible below 30 %)", r * 100.0))
+            // (+ 0.0 turns a −0.0 into 0.0, so a vanishing stiffness does not print as "-0.0 %")
+            (r.abs() < 0.3, format!("hinge stiffness {:.1} % of gravity's m·g·L/2 (plausible below 30 %)", (r * 100.0 * 10.0).round() / 10.0 + 0.0))
         }
         "added_inertia" => {
             if lumped {
