@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import { mkdir, readFile, access } from 'node:fs/promises';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { ROOT, SCREENSHOTS, startServer, launchBrowser, foreignRequests, openApp, canvasStats, importFile, compareOutcome, watch } from './helpers.mjs';
+import { ROOT, SCREENSHOTS, startServer, launchBrowser, foreignRequests, openApp, canvasStats, importFile, compareOutcome, watch, assertClean, text, attr } from './helpers.mjs';
 
 const FIX = join(ROOT, 'tests', 'fixtures', 'import');
 const REAL = join(ROOT, 'data', 'realdata');
@@ -24,13 +24,7 @@ after(async () => {
 });
 
 const shot = (page, name) => page.screenshot({ path: join(SCREENSHOTS, name), fullPage: true });
-const text = (page, sel) => page.textContent(sel);
-const attr = (page, name) => page.evaluate((n) => document.documentElement.dataset[n], name);
-const clean = (log, where = origin) => {
-  assert.deepEqual(log.errors, [], 'no console errors, page errors or dialogs');
-  assert.deepEqual(log.failed, [], 'no failed requests');
-  assert.deepEqual(foreignRequests(log.requests, where), [], 'no request leaves the page’s origin');
-};
+const clean = (log, where = origin) => assertClean(log, where);
 /** Waits until the status line matches `re`; returns it. */
 async function statusMatches(page, re, timeout = 10_000) {
   await page.waitForFunction((src) => new RegExp(src).test(document.getElementById('status').textContent), re.source, { timeout })

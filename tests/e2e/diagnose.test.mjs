@@ -11,7 +11,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdir, readFile } from 'node:fs/promises';
 import { join } from 'node:path';
-import { ROOT, SCREENSHOTS, startServer, launchBrowser, foreignRequests, openApp, canvasStats, importFile, compareOutcome, diagnosisOutcome } from './helpers.mjs';
+import { ROOT, SCREENSHOTS, startServer, launchBrowser, foreignRequests, openApp, canvasStats, importFile, compareOutcome, diagnosisOutcome, assertClean, text, attr } from './helpers.mjs';
 
 const FIXTURE = join(ROOT, 'tests', 'fixtures', 'e2e', 'blind_seed7_case8.csv');
 const TRUTH = { effect: 'background_draft', L: '0.50789', B: '0.094062', m: '0.14421' };
@@ -28,13 +28,7 @@ after(async () => {
   await server?.close();
 });
 
-const text = (page, sel) => page.textContent(sel);
-const attr = (page, name) => page.evaluate((n) => document.documentElement.dataset[n], name);
-const clean = (log) => {
-  assert.deepEqual(log.errors, [], 'no console errors, CSP violations, page errors or dialogs');
-  assert.deepEqual(log.failed, [], 'no failed requests');
-  assert.deepEqual(foreignRequests(log.requests, origin), [], 'no request leaves the page’s origin');
-};
+const clean = (log) => assertClean(log, origin);
 const rowsOf = (page) => page.$$eval('#diagnose-table tbody tr', (trs) => trs.map((tr) => ({
   effect: tr.dataset.effect,
   cells: [...tr.children].map((c) => c.textContent),

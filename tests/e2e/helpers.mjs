@@ -1,3 +1,4 @@
+import assert from 'node:assert/strict';
 // Shared helpers of the e2e tests: a static file server on a free loopback port, and Debian's
 // Chromium driven by playwright-core (never `npx playwright install`: no downloads here).
 import { createServer } from 'node:http';
@@ -70,6 +71,18 @@ export function foreignRequests(requests, origin) {
     return origin === 'file:' ? url.protocol !== 'file:' : url.origin !== origin;
   });
 }
+
+/** Fails unless the page logged no error, no request failed and none left `origin`. */
+export function assertClean(log, origin) {
+  assert.deepEqual(log.errors, [], 'no console errors, CSP violations, page errors or dialogs');
+  assert.deepEqual(log.failed, [], 'no failed requests');
+  assert.deepEqual(foreignRequests(log.requests, origin), [], 'no request leaves the page’s origin');
+}
+
+/** textContent of the element at `sel`. */
+export const text = (page, sel) => page.textContent(sel);
+/** A data attribute of the document element. */
+export const attr = (page, name) => page.evaluate((n) => document.documentElement.dataset[n], name);
 
 /** The version the wasm `version()` must report: bindings/Cargo.toml's package version. */
 export async function expectedVersion() {
