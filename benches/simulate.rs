@@ -44,8 +44,20 @@ fn cases() -> Vec<Case> {
     let flow = |b: f64, c: f64| Params { flow: Flow::paper_fig8(), spring_nm_per_rad: c, damper_nms_per_rad: b, ..Params::default() };
     vec![
         Case { name: "still_air_10s", what: "still air, 10 s, output every 1 ms", params: Params::default(), t_end: 10.0, dt_out: 1e-3 },
-        Case { name: "flow_generator_60s", what: "Fig. 8 flow, c = 0.5, b = 0.05, 60 s, output every 10 ms", params: flow(0.05, 0.5), t_end: 60.0, dt_out: 1e-2 },
-        Case { name: "stiff_generator_60s", what: "Fig. 8 flow, c = 3.6, b = 4.8 (stiff), 60 s, output every 10 ms", params: flow(4.8, 3.6), t_end: 60.0, dt_out: 1e-2 },
+        Case {
+            name: "flow_generator_60s",
+            what: "Fig. 8 flow, c = 0.5, b = 0.05, 60 s, output every 10 ms",
+            params: flow(0.05, 0.5),
+            t_end: 60.0,
+            dt_out: 1e-2,
+        },
+        Case {
+            name: "stiff_generator_60s",
+            what: "Fig. 8 flow, c = 3.6, b = 4.8 (stiff), 60 s, output every 10 ms",
+            params: flow(4.8, 3.6),
+            t_end: 60.0,
+            dt_out: 1e-2,
+        },
     ]
 }
 
@@ -176,7 +188,9 @@ fn fmt_time(ns: f64) -> String {
 fn summary() {
     let Some(dir) = criterion_dir() else { return };
     println!("\n## Summary (medians of this run; floor = RHS evaluations × median ns per evaluation)\n");
-    println!("| case | steps (rejected) | RHS evals | switch evals | events | ns/eval (eval, rhs N=5) | floor | simulate | ratio | coarse output | ratio | integrate only | ratio | solver overhead per step |");
+    println!(
+        "| case | steps (rejected) | RHS evals | switch evals | events | ns/eval (eval, rhs N=5) | floor | simulate | ratio | coarse output | ratio | integrate only | ratio | solver overhead per step |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for case in cases() {
         let tr = sim::simulate(&case.params, &Initial::default(), &case.opts(case.dt_out)).unwrap();

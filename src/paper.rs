@@ -9,7 +9,7 @@
 
 use std::fmt::Write;
 
-use crate::model::{FluidTorque, Flow, Initial, Params};
+use crate::model::{Flow, FluidTorque, Initial, Params};
 use crate::sim::{SimError, SimOptions, Trajectory, simulate};
 
 /// Spring used for Figs. 8–9, N·m/rad (chosen; not printed in the paper).
@@ -29,7 +29,13 @@ pub mod printed {
 
 /// The Figs. 8–9 model: V0 = 10(1 + sin 1.12t) with the chosen spring and generator.
 pub fn fig8_params(form: FluidTorque) -> Params {
-    Params { flow: Flow::paper_fig8(), spring_nm_per_rad: FIG8_SPRING_NM_PER_RAD, damper_nms_per_rad: FIG8_DAMPER_NMS_PER_RAD, fluid_torque: form, ..Params::default() }
+    Params {
+        flow: Flow::paper_fig8(),
+        spring_nm_per_rad: FIG8_SPRING_NM_PER_RAD,
+        damper_nms_per_rad: FIG8_DAMPER_NMS_PER_RAD,
+        fluid_torque: form,
+        ..Params::default()
+    }
 }
 
 /// The still-air model with interaction coefficient `c`.
@@ -133,7 +139,12 @@ pub fn reproduce(out_dir: &std::path::Path) -> Result<String, String> {
             y_label: "φ [deg]".into(),
             series: vec![
                 Series { label: format!("model, C = {c}"), x: &tr.t_s[..n], y: &phi[..n], style: SeriesStyle::line(0) },
-                Series { label: "model stretched to the measured period 1.02 s".into(), x: &tr.t_s[..n], y: &reference, style: SeriesStyle::Line { color: (120, 120, 120), width: 2, dashed: true } },
+                Series {
+                    label: "model stretched to the measured period 1.02 s".into(),
+                    x: &tr.t_s[..n],
+                    y: &reference,
+                    style: SeriesStyle::Line { color: (120, 120, 120), width: 2, dashed: true },
+                },
             ],
             cursor_x: Some(ours),
             ..LineChart::default()
@@ -145,15 +156,45 @@ pub fn reproduce(out_dir: &std::path::Path) -> Result<String, String> {
     let f8 = &r.fig8_exact;
     let phi8 = deg(&f8.phi_rad);
     let stack = [
-        LineChart { title: "Fig. 8: V0 = 10(1 + sin 1.12t) m/s, spring c = 0.5 N·m/rad, generator b = 0.05 N·m·s/rad (chosen)".into(), x_label: "t [s]".into(), y_label: "φ [deg]".into(), series: vec![Series { label: "φ".into(), x: &f8.t_s, y: &phi8, style: SeriesStyle::line(0) }], ..LineChart::default() },
-        LineChart { title: String::new(), x_label: "t [s]".into(), y_label: "φ̇ [rad/s]".into(), series: vec![Series { label: "φ̇".into(), x: &f8.t_s, y: &f8.omega_rad_s, style: SeriesStyle::line(1) }], ..LineChart::default() },
-        LineChart { title: String::new(), x_label: "t [s]".into(), y_label: "V0 [m/s]".into(), series: vec![Series { label: "V0".into(), x: &f8.t_s, y: &f8.v0_m_s, style: SeriesStyle::line(2) }], ..LineChart::default() },
+        LineChart {
+            title: "Fig. 8: V0 = 10(1 + sin 1.12t) m/s, spring c = 0.5 N·m/rad, generator b = 0.05 N·m·s/rad (chosen)".into(),
+            x_label: "t [s]".into(),
+            y_label: "φ [deg]".into(),
+            series: vec![Series { label: "φ".into(), x: &f8.t_s, y: &phi8, style: SeriesStyle::line(0) }],
+            ..LineChart::default()
+        },
+        LineChart {
+            title: String::new(),
+            x_label: "t [s]".into(),
+            y_label: "φ̇ [rad/s]".into(),
+            series: vec![Series { label: "φ̇".into(), x: &f8.t_s, y: &f8.omega_rad_s, style: SeriesStyle::line(1) }],
+            ..LineChart::default()
+        },
+        LineChart {
+            title: String::new(),
+            x_label: "t [s]".into(),
+            y_label: "V0 [m/s]".into(),
+            series: vec![Series { label: "V0".into(), x: &f8.t_s, y: &f8.v0_m_s, style: SeriesStyle::line(2) }],
+            ..LineChart::default()
+        },
     ];
     save("fig8_flow", 1000, 900, &stack)?;
     let power_mw: Vec<f64> = f8.power_w.iter().map(|p| p * 1e3).collect();
     let fig9 = [
-        LineChart { title: "Fig. 9: generator power P = b·φ̇² and harvested energy".into(), x_label: "t [s]".into(), y_label: "P [mW]".into(), series: vec![Series { label: "P".into(), x: &f8.t_s, y: &power_mw, style: SeriesStyle::line(3) }], ..LineChart::default() },
-        LineChart { title: String::new(), x_label: "t [s]".into(), y_label: "E [J]".into(), series: vec![Series { label: "harvested energy".into(), x: &f8.t_s, y: &f8.energy_j, style: SeriesStyle::line(4) }], ..LineChart::default() },
+        LineChart {
+            title: "Fig. 9: generator power P = b·φ̇² and harvested energy".into(),
+            x_label: "t [s]".into(),
+            y_label: "P [mW]".into(),
+            series: vec![Series { label: "P".into(), x: &f8.t_s, y: &power_mw, style: SeriesStyle::line(3) }],
+            ..LineChart::default()
+        },
+        LineChart {
+            title: String::new(),
+            x_label: "t [s]".into(),
+            y_label: "E [J]".into(),
+            series: vec![Series { label: "harvested energy".into(), x: &f8.t_s, y: &f8.energy_j, style: SeriesStyle::line(4) }],
+            ..LineChart::default()
+        },
     ];
     save("fig9_power", 1000, 650, &fig9)?;
 
@@ -175,25 +216,51 @@ pub fn numbers_markdown(r: &PaperRuns) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "<!-- generated by `pendulum paper --numbers docs/paper-numbers.md`; do not edit by hand -->");
     let _ = writeln!(s, "# Our numbers beside the paper's\n");
-    let _ = writeln!(s, "Plate (**inferred**, the paper prints none): L = {} m, B = {} m, m = {} kg, ρ = {} kg/m³, φ₀ = 29.7°, released from rest; g = {} m/s². Integrated with DOPRI5 at rtol 1e-11.\n", p.length_m, p.width_m, p.mass_kg, p.density_kg_m3, p.gravity_m_s2);
+    let _ = writeln!(
+        s,
+        "Plate (**inferred**, the paper prints none): L = {} m, B = {} m, m = {} kg, ρ = {} kg/m³, φ₀ = 29.7°, released from rest; g = {} m/s². Integrated with DOPRI5 at rtol 1e-11.\n",
+        p.length_m, p.width_m, p.mass_kg, p.density_kg_m3, p.gravity_m_s2
+    );
     let _ = writeln!(s, "| quantity | paper | ours | note |");
     let _ = writeln!(s, "|---|---|---|---|");
     let _ = writeln!(s, "| starting period T_s, C = 0.5 | {} s | {:.4} s | first full period from release |", printed::T_S_C050, t05);
     let _ = writeln!(s, "| starting period T_s, C = 0.25 | {} s | {:.4} s | |", printed::T_S_C025, t025);
-    let _ = writeln!(s, "| measured starting period T_se | {} s | — | {:.1} % shorter than our C = 0.5 model |", printed::T_SE, (1.0 - printed::T_SE / t05) * 100.0);
-    let _ = writeln!(s, "| small-angle period 2π√(2L/3g) | — | {t0:.4} s | T_se is {:.1} % shorter than even this limit: no dissipative effect can explain it |", (1.0 - printed::T_SE / t0) * 100.0);
+    let _ = writeln!(
+        s,
+        "| measured starting period T_se | {} s | — | {:.1} % shorter than our C = 0.5 model |",
+        printed::T_SE,
+        (1.0 - printed::T_SE / t05) * 100.0
+    );
+    let _ = writeln!(
+        s,
+        "| small-angle period 2π√(2L/3g) | — | {t0:.4} s | T_se is {:.1} % shorter than even this limit: no dissipative effect can explain it |",
+        (1.0 - printed::T_SE / t0) * 100.0
+    );
     let _ = writeln!(s, "| amplitude after 5 full swings, C = 0.5 | (Fig. 2, not printed) | {:.2}° | |", amp_after(d05, 5));
     let _ = writeln!(s, "| amplitude after 5 full swings, C = 0.25 | (Fig. 2, not printed) | {:.2}° | smaller C, slower decay |", amp_after(d025, 5));
-    let _ = writeln!(s, "| Figs. 8–9: spring c, generator b | not printed | {} N·m/rad, {} N·m·s/rad | **chosen** |", FIG8_SPRING_NM_PER_RAD, FIG8_DAMPER_NMS_PER_RAD);
+    let _ = writeln!(
+        s,
+        "| Figs. 8–9: spring c, generator b | not printed | {} N·m/rad, {} N·m·s/rad | **chosen** |",
+        FIG8_SPRING_NM_PER_RAD, FIG8_DAMPER_NMS_PER_RAD
+    );
     let _ = writeln!(s, "| Figs. 8–9: range of φ over 30 s | (Fig. 8) | {phi_min:.1}° to {phi_max:.1}° | |");
-    let _ = writeln!(s, "| Figs. 8–9: mean power over 10–30 s | (Fig. 9) | {:.2} mW | harvested {:.3} J in 30 s |", f8.mean_power_w(10.0, 30.0).unwrap_or(f64::NAN) * 1e3, f8.energy_j.last().copied().unwrap_or(f64::NAN));
+    let _ = writeln!(
+        s,
+        "| Figs. 8–9: mean power over 10–30 s | (Fig. 9) | {:.2} mW | harvested {:.3} J in 30 s |",
+        f8.mean_power_w(10.0, 30.0).unwrap_or(f64::NAN) * 1e3,
+        f8.energy_j.last().copied().unwrap_or(f64::NAN)
+    );
     let why = if min_tip >= 0.0 {
         format!("V_n at the tip stays ≥ {min_tip:.3} m/s: V_n never changes sign along the plate, so the forms coincide")
     } else {
         format!("V_n at the tip dips only to {min_tip:.3} m/s, briefly, near the flow minimum: the forms differ only there")
     };
     let _ = writeln!(s, "| Figs. 8–9: exact integral vs the paper's tip-sign form | — | largest difference in φ: {diff:.2e}° | {why} |");
-    let _ = writeln!(s, "\nThe period barely depends on C (the paper's own conclusion): {:.4} s vs {:.4} s. The amplitudes do, which is how the paper fits C.", t05, t025);
+    let _ = writeln!(
+        s,
+        "\nThe period barely depends on C (the paper's own conclusion): {:.4} s vs {:.4} s. The amplitudes do, which is how the paper fits C.",
+        t05, t025
+    );
     s
 }
 

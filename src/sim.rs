@@ -42,7 +42,11 @@ impl SimOptions {
         check_range("--rtol", self.rtol, 1e-14, true, 1e-2, true, "")?;
         let n = (self.t_end_s / self.dt_out_s).floor() + 1.0;
         if n > MAX_SAMPLES as f64 {
-            return Err(ParamError::new("--dt-out", self.dt_out_s, format!("at least --t-end / {MAX_SAMPLES} = {:.3e} s (at most {MAX_SAMPLES} output rows)", self.t_end_s / MAX_SAMPLES as f64)));
+            return Err(ParamError::new(
+                "--dt-out",
+                self.dt_out_s,
+                format!("at least --t-end / {MAX_SAMPLES} = {:.3e} s (at most {MAX_SAMPLES} output rows)", self.t_end_s / MAX_SAMPLES as f64),
+            ));
         }
         Ok(())
     }
@@ -125,7 +129,15 @@ impl Trajectory {
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{},{},{},{}",
-                self.t_s[i], self.phi_rad[i], self.omega_rad_s[i], self.v0_m_s[i], self.power_w[i], self.energy_j[i], self.fluid_work_j[i], self.dissipated_j[i], self.mech_energy_j[i]
+                self.t_s[i],
+                self.phi_rad[i],
+                self.omega_rad_s[i],
+                self.v0_m_s[i],
+                self.power_w[i],
+                self.energy_j[i],
+                self.fluid_work_j[i],
+                self.dissipated_j[i],
+                self.mech_energy_j[i]
             );
         }
         s
@@ -169,9 +181,7 @@ impl Trajectory {
             return 0.0;
         }
         let e0 = self.mech_energy_j[0];
-        (0..self.len())
-            .map(|i| ((self.mech_energy_j[i] - e0) - (self.fluid_work_j[i] - self.energy_j[i] - self.dissipated_j[i])).abs())
-            .fold(0.0, f64::max)
+        (0..self.len()).map(|i| ((self.mech_energy_j[i] - e0) - (self.fluid_work_j[i] - self.energy_j[i] - self.dissipated_j[i])).abs()).fold(0.0, f64::max)
     }
 }
 

@@ -24,7 +24,13 @@ fn text(b: &[u8]) -> String {
 }
 
 fn show(args: &[&str], o: &Output) -> String {
-    format!("pendulum {}\nexit: {:?}\nstderr:\n{}\nstdout (start):\n{}", args.join(" "), o.status.code(), text(&o.stderr), text(&o.stdout).chars().take(600).collect::<String>())
+    format!(
+        "pendulum {}\nexit: {:?}\nstderr:\n{}\nstdout (start):\n{}",
+        args.join(" "),
+        o.status.code(),
+        text(&o.stderr),
+        text(&o.stdout).chars().take(600).collect::<String>()
+    )
 }
 
 fn no_panic(args: &[&str], o: &Output) {
@@ -122,8 +128,23 @@ fn help_on_the_binary_and_every_subcommand() {
                 assert!(h.contains(unit), "`{}` mentions the unit '{unit}'", form.join(" "));
             }
             for flag in [
-                "--length", "--width", "--mass", "--density", "--interaction", "--phi0-deg", "--omega0", "--t-end", "--dt-out", "--rtol", "--flow", "--flow-table", "--spring",
-                "--damper", "--control", "--effect", "--out",
+                "--length",
+                "--width",
+                "--mass",
+                "--density",
+                "--interaction",
+                "--phi0-deg",
+                "--omega0",
+                "--t-end",
+                "--dt-out",
+                "--rtol",
+                "--flow",
+                "--flow-table",
+                "--spring",
+                "--damper",
+                "--control",
+                "--effect",
+                "--out",
             ] {
                 assert!(h.contains(flag), "`{}` lists {flag}", form.join(" "));
             }
@@ -290,7 +311,17 @@ fn bad_flow_tables_are_named_with_the_line() {
 /// `--mass=-1` works. The example of invalid input is "a negative mass".
 #[test]
 fn negative_values_after_a_space_are_validated_like_the_rest() {
-    for (flag, value) in [("--mass", "-1"), ("--length", "-0.4"), ("--width", "-0.1"), ("--density", "-1"), ("--spring", "-1"), ("--damper", "-1"), ("--t-end", "-1"), ("--dt-out", "-0.1"), ("--rtol", "-1e-8")] {
+    for (flag, value) in [
+        ("--mass", "-1"),
+        ("--length", "-0.4"),
+        ("--width", "-0.1"),
+        ("--density", "-1"),
+        ("--spring", "-1"),
+        ("--damper", "-1"),
+        ("--t-end", "-1"),
+        ("--dt-out", "-0.1"),
+        ("--rtol", "-1e-8"),
+    ] {
         let err = fails(2, &["simulate", flag, value]);
         assert!(err.contains(flag) && err.contains("expected"), "`pendulum simulate {flag} {value}` should name {flag} and its range:\n{err}");
     }
@@ -331,7 +362,10 @@ fn every_flow_form_parses_and_runs() {
         ("harmonic:mean=10,omega=1.12", Box::new(|t: f64| 10.0 * (1.0 + (1.12 * t).sin()))),
         ("decaying:mean=10,amp=0.5,omega=1.12,tau=2", Box::new(|t: f64| 10.0 * (-t / 2.0).exp() * (1.0 + 0.5 * (1.12 * t).sin()))),
         ("pulse:base=1,peak=6,start=1,width=1", Box::new(|t: f64| if (1.0..2.0).contains(&t) { 6.0 } else { 1.0 })),
-        ("pulse:base=0,peak=4,start=0.5,width=0.5,period=1,count=2", Box::new(|t: f64| if (0.5..1.0).contains(&t) || (1.5..2.0).contains(&t) { 4.0 } else { 0.0 })),
+        (
+            "pulse:base=0,peak=4,start=0.5,width=0.5,period=1,count=2",
+            Box::new(|t: f64| if (0.5..1.0).contains(&t) || (1.5..2.0).contains(&t) { 4.0 } else { 0.0 }),
+        ),
         (
             "pulse:base=1,peak=6,start=1,width=1,rise=0.2",
             Box::new(move |t: f64| {
@@ -381,7 +415,17 @@ fn every_flow_form_parses_and_runs() {
 #[test]
 fn every_control_law_runs_with_a_generator() {
     let base = ["--flow", "paper", "--spring", "0.5", "--damper", "0.05", "--t-end", "10", "--dt-out", "0.01"];
-    for law in ["constant", "omega:b_off=0", "omega:b_on=0.1,b_off=0.01", "phi_omega", "phi_omega:b_off=0", "omega_vn", "omega_vn:b_off=0", "perforated:area_off=0.5", "perforated:area_off=0.2,signal=phi_omega"] {
+    for law in [
+        "constant",
+        "omega:b_off=0",
+        "omega:b_on=0.1,b_off=0.01",
+        "phi_omega",
+        "phi_omega:b_off=0",
+        "omega_vn",
+        "omega_vn:b_off=0",
+        "perforated:area_off=0.5",
+        "perforated:area_off=0.2,signal=phi_omega",
+    ] {
         let mut args = base.to_vec();
         args.extend(["--control", law]);
         let csv = simulate(&args);
@@ -473,7 +517,10 @@ fn energy_columns_balance_and_power_is_b_omega_squared() {
         for i in 0..csv.rows.len() {
             let lhs = em[i] - em[0];
             let rhs = wf[i] - eh[i] - ed[i];
-            assert!((lhs - rhs).abs() <= 1e-6 * scale, "{extra:?} row {i}: ΔE_mech = {lhs} J, W_fluid − E_harvested − E_dissipated = {rhs} J (scale {scale} J)");
+            assert!(
+                (lhs - rhs).abs() <= 1e-6 * scale,
+                "{extra:?} row {i}: ΔE_mech = {lhs} J, W_fluid − E_harvested − E_dissipated = {rhs} J (scale {scale} J)"
+            );
         }
         let (w, p) = (csv.col("omega_rad_s"), csv.col("power_w"));
         for (w, p) in w.iter().zip(&p) {
@@ -502,7 +549,12 @@ fn sweep_prints_a_table_and_the_best_point() {
     // The best line names the largest power of the table.
     let pmax = p.iter().cloned().fold(f64::MIN, f64::max);
     let i = p.iter().position(|&x| x == pmax).unwrap();
-    assert!(best.contains(&format!("b = {:.5}", b[i])) && best.contains(&format!("c = {:.5}", c[i])), "{best} vs the table's maximum at b = {}, c = {}", b[i], c[i]);
+    assert!(
+        best.contains(&format!("b = {:.5}", b[i])) && best.contains(&format!("c = {:.5}", c[i])),
+        "{best} vs the table's maximum at b = {}, c = {}",
+        b[i],
+        c[i]
+    );
     // Still air too (the brief's grid).
     let (out, err) = ok(&["sweep", "--b-range", "0.01,0.1,3", "--c-range", "0.5,1,2", "--t-end", "15", "--settle", "5"]);
     assert_eq!(Csv::parse(&out).rows.len(), 6);
@@ -514,7 +566,23 @@ fn sweep_writes_the_table_and_a_heat_map() {
     let d = scratch("sweep");
     let (table, png, svg) = (d.join("sweep.csv"), d.join("heat.png"), d.join("heat.svg"));
     for map in [&png, &svg] {
-        let (out, _) = ok(&["sweep", "--flow", "paper", "--b-range", "0.01,0.1,2", "--c-range", "0.5,1,2", "--t-end", "4", "--settle", "1", "--out", table.to_str().unwrap(), "--heat-map", map.to_str().unwrap()]);
+        let (out, _) = ok(&[
+            "sweep",
+            "--flow",
+            "paper",
+            "--b-range",
+            "0.01,0.1,2",
+            "--c-range",
+            "0.5,1,2",
+            "--t-end",
+            "4",
+            "--settle",
+            "1",
+            "--out",
+            table.to_str().unwrap(),
+            "--heat-map",
+            map.to_str().unwrap(),
+        ]);
         assert!(out.is_empty());
         assert_eq!(Csv::parse(&std::fs::read_to_string(&table).unwrap()).rows.len(), 4);
     }

@@ -23,7 +23,15 @@ fn blind_diagnosis_meets_its_accuracy_contract() {
     }
     // The effects that are separable from everything else must come out alone at least half
     // the time (a diagnoser that always ties would pass the accuracy test but say nothing).
-    let alone = report.results.iter().filter(|r| ["angle_offset", "viscous_damping", "coulomb_friction", "background_draft"].contains(&r.case.truth.effect.as_str()) && r.correct && r.ambiguous_with.is_empty()).count();
+    let alone = report
+        .results
+        .iter()
+        .filter(|r| {
+            ["angle_offset", "viscous_damping", "coulomb_friction", "background_draft"].contains(&r.case.truth.effect.as_str())
+                && r.correct
+                && r.ambiguous_with.is_empty()
+        })
+        .count();
     assert!(alone >= 8, "only {alone} of 16 separable cases named alone");
 }
 

@@ -185,8 +185,31 @@ mod props {
 
     fn header_name() -> impl Strategy<Value = String> {
         prop::sample::select(vec![
-            "t", "t_s", "t_ms", "t_min", "t_ns", "time", "Time (s)", "Zeit (s)", "phi_deg", "angle_rad", "Angle (°)", "θ", "φ", "x", "y", "counts", "ω (rad/s)", "Gyroscope x (rad/s)",
-            "fit_residual_rad", "\"quoted, name\"", "<b>markup</b>", "", "Run 1: Angle (°)", "s", "rad",
+            "t",
+            "t_s",
+            "t_ms",
+            "t_min",
+            "t_ns",
+            "time",
+            "Time (s)",
+            "Zeit (s)",
+            "phi_deg",
+            "angle_rad",
+            "Angle (°)",
+            "θ",
+            "φ",
+            "x",
+            "y",
+            "counts",
+            "ω (rad/s)",
+            "Gyroscope x (rad/s)",
+            "fit_residual_rad",
+            "\"quoted, name\"",
+            "<b>markup</b>",
+            "",
+            "Run 1: Angle (°)",
+            "s",
+            "rad",
         ])
         .prop_map(String::from)
     }
@@ -232,8 +255,28 @@ mod props {
     /// A flow spec built from the grammar: a kind (known or not), keys (known or not), values in
     /// many spellings (in range, out of range, lists, non-numbers).
     fn flow_spec() -> impl Strategy<Value = String> {
-        let kinds = vec!["still", "none", "paper", "fig8", "constant", "harmonic", "decaying", "decaying_harmonic", "pulse", "poly", "polyharmonic", "table", "Harmonic", " pulse ", "bogus", ""];
-        let keys = vec!["v", "mean", "amp", "omega", "phase", "tau", "base", "peak", "start", "width", "period", "count", "rise", "amps", "omegas", "phases", "t", "MEAN", "x", ""];
+        let kinds = vec![
+            "still",
+            "none",
+            "paper",
+            "fig8",
+            "constant",
+            "harmonic",
+            "decaying",
+            "decaying_harmonic",
+            "pulse",
+            "poly",
+            "polyharmonic",
+            "table",
+            "Harmonic",
+            " pulse ",
+            "bogus",
+            "",
+        ];
+        let keys = vec![
+            "v", "mean", "amp", "omega", "phase", "tau", "base", "peak", "start", "width", "period", "count", "rise", "amps", "omegas", "phases", "t", "MEAN",
+            "x", "",
+        ];
         let value = prop_oneof![
             4 => (-600.0f64..600.0).prop_map(|v| format!("{v}")),
             2 => (0u32..20).prop_map(|v| format!("{v}")),
@@ -255,13 +298,21 @@ mod props {
         prop_oneof![
             Just(Flow::Still),
             v().prop_map(|v_m_s| Flow::Constant { v_m_s }),
-            (-200.0f64..200.0, -1.5f64..1.5, 0.0f64..1e4, -1e3f64..1e3).prop_map(|(mean_m_s, amp, omega_rad_s, phase_rad)| Flow::Harmonic { mean_m_s, amp, omega_rad_s, phase_rad }),
-            (-200.0f64..200.0, -1.5f64..1.5, 0.0f64..1e4, -1e3f64..1e3, 1e-9f64..1e9).prop_map(|(mean_m_s, amp, omega_rad_s, phase_rad, decay_s)| Flow::DecayingHarmonic { mean_m_s, amp, omega_rad_s, phase_rad, decay_s }),
-            (v(), v(), -1e9f64..1e9, 1e-9f64..1e9, 0.0f64..2.0, 0u32..1000, 0.0f64..0.5).prop_map(|(base_m_s, peak_m_s, start_s, width_s, period_factor, count, rise)| {
-                let period_s = if period_factor < 1.0 { 0.0 } else { width_s * period_factor };
-                let shape = if rise == 0.0 { PulseShape::Rectangular } else { PulseShape::Smooth { rise_s: rise * width_s } };
-                Flow::Pulse { base_m_s, peak_m_s, start_s, width_s, period_s, count, shape }
+            (-200.0f64..200.0, -1.5f64..1.5, 0.0f64..1e4, -1e3f64..1e3).prop_map(|(mean_m_s, amp, omega_rad_s, phase_rad)| Flow::Harmonic {
+                mean_m_s,
+                amp,
+                omega_rad_s,
+                phase_rad
             }),
+            (-200.0f64..200.0, -1.5f64..1.5, 0.0f64..1e4, -1e3f64..1e3, 1e-9f64..1e9)
+                .prop_map(|(mean_m_s, amp, omega_rad_s, phase_rad, decay_s)| Flow::DecayingHarmonic { mean_m_s, amp, omega_rad_s, phase_rad, decay_s }),
+            (v(), v(), -1e9f64..1e9, 1e-9f64..1e9, 0.0f64..2.0, 0u32..1000, 0.0f64..0.5).prop_map(
+                |(base_m_s, peak_m_s, start_s, width_s, period_factor, count, rise)| {
+                    let period_s = if period_factor < 1.0 { 0.0 } else { width_s * period_factor };
+                    let shape = if rise == 0.0 { PulseShape::Rectangular } else { PulseShape::Smooth { rise_s: rise * width_s } };
+                    Flow::Pulse { base_m_s, peak_m_s, start_s, width_s, period_s, count, shape }
+                }
+            ),
             (-100.0f64..100.0, list(-50.0..50.0), list(0.0..1e4), list(-1e3..1e3)).prop_map(|(mean_m_s, mut amps_m_s, mut omegas_rad_s, mut phases_rad)| {
                 let n = amps_m_s.len().min(omegas_rad_s.len()).min(phases_rad.len());
                 amps_m_s.truncate(n);
@@ -506,8 +557,16 @@ fn bounded_time_on_pathological_shapes() {
     let limit = Duration::from_secs(5);
     let cases: Vec<(&str, Vec<u8>)> = vec![
         ("one 1 MB line without a newline (500 000 fields)", b"0,".repeat(500_000)),
-        ("100 000 columns", format!("{}\n{}\n{}\n", (0..100_000).map(|i| format!("c{i}")).collect::<Vec<_>>().join(","), "1,".repeat(100_000), "2,".repeat(100_000)).into_bytes()),
-        ("an unterminated quote over 2 MB", { let mut v = b"t_s,phi_deg\n0,1\n\"".to_vec(); v.extend(b"0.1,2\n".repeat(350_000)); v }),
+        (
+            "100 000 columns",
+            format!("{}\n{}\n{}\n", (0..100_000).map(|i| format!("c{i}")).collect::<Vec<_>>().join(","), "1,".repeat(100_000), "2,".repeat(100_000))
+                .into_bytes(),
+        ),
+        ("an unterminated quote over 2 MB", {
+            let mut v = b"t_s,phi_deg\n0,1\n\"".to_vec();
+            v.extend(b"0.1,2\n".repeat(350_000));
+            v
+        }),
         ("1 000 000 blank lines", b"\n".repeat(1_000_000)),
         ("delimiters only", b",;\t ,;\t \n".repeat(200_000)),
         ("500 000 header-like lines", b"Time (s),Angle (rad)\n".repeat(500_000)),
@@ -585,7 +644,11 @@ fn a_million_rows_in_linear_time_and_memory() {
     let t_big = t.elapsed();
     let m = r.unwrap();
     assert_eq!(m.t_s.len(), 1_000_000);
-    eprintln!("1e5 rows: {t_small:?}, peak {peak_small} B; 1e6 rows ({} B): {t_big:?}, peak {peak_big} B ({:.2} × input)", big.len(), peak_big as f64 / big.len() as f64);
+    eprintln!(
+        "1e5 rows: {t_small:?}, peak {peak_small} B; 1e6 rows ({} B): {t_big:?}, peak {peak_big} B ({:.2} × input)",
+        big.len(),
+        peak_big as f64 / big.len() as f64
+    );
     assert!(t_big < Duration::from_secs(10), "1 000 000 rows took {t_big:?}");
     // Linear: ten times the rows, about ten times the heap (vectors double, so allow 2.5×).
     let ratio = peak_big as f64 / peak_small.max(1) as f64;
@@ -671,8 +734,16 @@ fn hostile_fit_problems(what: &str, m: &Measurement, limit: Duration) -> (String
         }
         Ok(Ok(d)) => {
             let v = &d.verdict;
-            if !(v.rms_deg.is_finite() && v.baseline_rms_deg.is_finite() && v.shrink_pct.is_finite() && d.baseline.rms_deg.is_finite() && d.noise_deg.is_finite()) {
-                bad.push(format!("{what}: diagnose returned Ok, but verdict RMS {}°, baseline {}°, shrink {} %, noise {}°", v.rms_deg, v.baseline_rms_deg, v.shrink_pct, d.noise_deg));
+            if !(v.rms_deg.is_finite()
+                && v.baseline_rms_deg.is_finite()
+                && v.shrink_pct.is_finite()
+                && d.baseline.rms_deg.is_finite()
+                && d.noise_deg.is_finite())
+            {
+                bad.push(format!(
+                    "{what}: diagnose returned Ok, but verdict RMS {}°, baseline {}°, shrink {} %, noise {}°",
+                    v.rms_deg, v.baseline_rms_deg, v.shrink_pct, d.noise_deg
+                ));
             }
             for e in &d.effects {
                 if !e.rms_deg.is_finite() {
@@ -822,8 +893,14 @@ fn flows() -> Vec<(&'static str, Flow)> {
         ("still", Flow::Still),
         ("constant 100", Flow::Constant { v_m_s: 100.0 }),
         ("harmonic 50(1+sin 1.12t)", Flow::Harmonic { mean_m_s: 50.0, amp: 1.0, omega_rad_s: 1.12, phase_rad: 0.0 }),
-        ("pulse 0→100 (0.5 s every 2 s)", Flow::Pulse { base_m_s: 0.0, peak_m_s: 100.0, start_s: 1.0, width_s: 0.5, period_s: 2.0, count: 0, shape: PulseShape::Rectangular }),
-        ("smooth pulse 10→100", Flow::Pulse { base_m_s: 10.0, peak_m_s: 100.0, start_s: 0.5, width_s: 1.0, period_s: 3.0, count: 0, shape: PulseShape::Smooth { rise_s: 0.2 } }),
+        (
+            "pulse 0→100 (0.5 s every 2 s)",
+            Flow::Pulse { base_m_s: 0.0, peak_m_s: 100.0, start_s: 1.0, width_s: 0.5, period_s: 2.0, count: 0, shape: PulseShape::Rectangular },
+        ),
+        (
+            "smooth pulse 10→100",
+            Flow::Pulse { base_m_s: 10.0, peak_m_s: 100.0, start_s: 0.5, width_s: 1.0, period_s: 3.0, count: 0, shape: PulseShape::Smooth { rise_s: 0.2 } },
+        ),
     ]
 }
 
@@ -888,7 +965,8 @@ fn check_trajectory(tr: &Trajectory) -> Result<f64, String> {
     }
     // The energy that went through the plate: total variation of each energy column.
     let tv = |c: &[f64]| c.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>();
-    let scale = tv(&tr.mech_energy_j) + tv(&tr.fluid_work_j) + tv(&tr.energy_j) + tv(&tr.dissipated_j) + tr.mech_energy_j.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let scale =
+        tv(&tr.mech_energy_j) + tv(&tr.fluid_work_j) + tv(&tr.energy_j) + tv(&tr.dissipated_j) + tr.mech_energy_j.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let err = tr.energy_balance_error_j();
     let rel = if scale > 0.0 { err / scale } else { err };
     if rel.is_nan() || rel > ENERGY_REL_TOL {
@@ -930,7 +1008,9 @@ fn report(name: &str, outcomes: Vec<(Outcome, Vec<String>)>) {
         }
         bugs.extend(b);
     }
-    eprintln!("{name}: {fine} finished (worst relative energy-balance error {worst_rel:.1e}: {worst_label}), {failed} stopped with an error; slowest run {slowest:.2?} ({slowest_label})");
+    eprintln!(
+        "{name}: {fine} finished (worst relative energy-balance error {worst_rel:.1e}: {worst_label}), {failed} stopped with an error; slowest run {slowest:.2?} ({slowest_label})"
+    );
     assert!(bugs.is_empty(), "{name}: {} problems:\n{}", bugs.len(), bugs.join("\n"));
 }
 
@@ -970,7 +1050,14 @@ fn extreme_springs_generators_controls_friction() {
             for (cname, control) in &controls {
                 for friction in [0.0, 0.05] {
                     for rho in [1.2, 1000.0] {
-                        let mut p = Params { flow: flow.clone(), spring_nm_per_rad: c, damper_nms_per_rad: b, control: control.clone(), density_kg_m3: rho, ..Params::default() };
+                        let mut p = Params {
+                            flow: flow.clone(),
+                            spring_nm_per_rad: c,
+                            damper_nms_per_rad: b,
+                            control: control.clone(),
+                            density_kg_m3: rho,
+                            ..Params::default()
+                        };
                         p.effects.coulomb_friction_nm = friction;
                         let label = format!("{fname}, ρ = {rho}, c = {c}, b = {b}, control {cname}, friction {friction} N·m, 10 s");
                         out.push(run(label, &p, 10.0, 0.01));
@@ -1018,8 +1105,17 @@ fn extreme_range_edges() {
         ("c = 1e6 N·m/rad", Params { spring_nm_per_rad: 1e6, ..base.clone() }),
         ("b = 1e6 N·m·s/rad", Params { damper_nms_per_rad: 1e6, ..base.clone() }),
         ("harmonic ω = 1e4 rad/s, 100 m/s", Params { flow: Flow::Harmonic { mean_m_s: 50.0, amp: 1.0, omega_rad_s: 1e4, phase_rad: 0.0 }, ..base.clone() }),
-        ("pulse width 1e-9 s every 1e-9 s", Params { flow: Flow::Pulse { base_m_s: 0.0, peak_m_s: 100.0, start_s: 0.0, width_s: 1e-9, period_s: 1e-9, count: 0, shape: PulseShape::Rectangular }, ..base.clone() }),
-        ("friction 1 N·m (sticks), flow 10", Params { flow: Flow::Constant { v_m_s: 10.0 }, effects: Effects { coulomb_friction_nm: 1.0, ..Effects::default() }, ..base.clone() }),
+        (
+            "pulse width 1e-9 s every 1e-9 s",
+            Params {
+                flow: Flow::Pulse { base_m_s: 0.0, peak_m_s: 100.0, start_s: 0.0, width_s: 1e-9, period_s: 1e-9, count: 0, shape: PulseShape::Rectangular },
+                ..base.clone()
+            },
+        ),
+        (
+            "friction 1 N·m (sticks), flow 10",
+            Params { flow: Flow::Constant { v_m_s: 10.0 }, effects: Effects { coulomb_friction_nm: 1.0, ..Effects::default() }, ..base.clone() },
+        ),
         ("hinge −0.2 N·m/rad (unstable)", Params { effects: Effects { hinge_stiffness_nm_per_rad: -0.2, ..Effects::default() }, ..base.clone() }),
         ("added inertia −0.99 J", Params { effects: Effects { added_inertia_kgm2: -0.99 * base.plate_inertia_kgm2(), ..Effects::default() }, ..base.clone() }),
     ];
@@ -1029,14 +1125,22 @@ fn extreme_range_edges() {
     // φ0 = 180° (upside down, at rest): an equilibrium, unstable.
     let p = Params::default();
     let start = Instant::now();
-    let r = simulate(&p, &Initial { phi_rad: std::f64::consts::PI, omega_rad_s: 0.0 }, &SimOptions { t_end_s: 10.0, dt_out_s: 0.01, max_steps: SWEEP_STEPS, ..SimOptions::default() });
+    let r = simulate(
+        &p,
+        &Initial { phi_rad: std::f64::consts::PI, omega_rad_s: 0.0 },
+        &SimOptions { t_end_s: 10.0, dt_out_s: 0.01, max_steps: SWEEP_STEPS, ..SimOptions::default() },
+    );
     assert!(start.elapsed() < RUN_LIMIT);
     if let Ok(tr) = &r {
         check_trajectory(tr).unwrap();
     }
     // ω0 = 1000 rad/s in water.
     let p = Params { density_kg_m3: 1000.0, ..Params::default() };
-    let r = simulate(&p, &Initial { phi_rad: 0.0, omega_rad_s: 1000.0 }, &SimOptions { t_end_s: 10.0, dt_out_s: 0.01, max_steps: SWEEP_STEPS, ..SimOptions::default() });
+    let r = simulate(
+        &p,
+        &Initial { phi_rad: 0.0, omega_rad_s: 1000.0 },
+        &SimOptions { t_end_s: 10.0, dt_out_s: 0.01, max_steps: SWEEP_STEPS, ..SimOptions::default() },
+    );
     if let Ok(tr) = &r {
         check_trajectory(tr).unwrap();
     }

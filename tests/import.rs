@@ -291,7 +291,11 @@ fn plain_tsv_without_units() {
     ends(&m, 4, (0.0, 0.3), (0.5, 0.11));
     let r = &m.report;
     assert_eq!(r.angle_unit, AngleUnit::Rad);
-    assert!(r.notes.iter().any(|n| n == "'angle' has no unit; values stay within ±0.5, so read as radians; set angle_unit if they are degrees"), "{:?}", r.notes);
+    assert!(
+        r.notes.iter().any(|n| n == "'angle' has no unit; values stay within ±0.5, so read as radians; set angle_unit if they are degrees"),
+        "{:?}",
+        r.notes
+    );
     let deg_opts = ImportOptions { angle_unit: Some(AngleUnit::Deg), ..Default::default() };
     let m = import_with("plain.tsv", &deg_opts);
     close(m.phi_rad[0], deg(0.5));
@@ -506,7 +510,10 @@ fn never_panics_on_mutated_fixtures() {
                     1 => {
                         b.remove(i);
                     }
-                    _ => b.insert(i, { let pool = b",;\t\n\"'e-0.NaN"; pool[(next() % pool.len() as u64) as usize] }),
+                    _ => b.insert(i, {
+                        let pool = b",;\t\n\"'e-0.NaN";
+                        pool[(next() % pool.len() as u64) as usize]
+                    }),
                 }
                 if b.is_empty() {
                     break;

@@ -1,7 +1,7 @@
 //! Physics tests with known answers: conservation laws, analytic limits, the paper's periods.
 //! Each would fail if the equations or the integrator were wrong.
 
-use pendulum::model::{Effects, FluidTorque, Flow, Initial, Params, PulseShape, theoretical_added_inertia};
+use pendulum::model::{Effects, Flow, FluidTorque, Initial, Params, PulseShape, theoretical_added_inertia};
 use pendulum::sim::{SimOptions, Trajectory, simulate};
 
 fn run(p: &Params, init: Initial, t_end: f64, dt: f64, rtol: f64) -> Trajectory {

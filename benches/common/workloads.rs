@@ -20,7 +20,8 @@ pub const RECORD_NOISE_DEG: f64 = 0.2;
 
 /// Still air, the paper's plate (C = 0.5), from 29.7° at rest, 10 s, rtol 1e-8, output every 1 ms.
 pub fn still_air() -> Trajectory {
-    simulate(&Params::default(), &Initial::default(), &SimOptions { t_end_s: 10.0, dt_out_s: 1e-3, rtol: 1e-8, ..SimOptions::default() }).expect("still air runs")
+    simulate(&Params::default(), &Initial::default(), &SimOptions { t_end_s: 10.0, dt_out_s: 1e-3, rtol: 1e-8, ..SimOptions::default() })
+        .expect("still air runs")
 }
 
 /// The paper's flow V0 = 10(1 + sin 1.12t), spring c = 0.5 N·m/rad, generator b = 0.05 N·m·s/rad,
@@ -30,7 +31,8 @@ pub fn flow_generator_params() -> Params {
 }
 
 pub fn flow_generator() -> Trajectory {
-    simulate(&flow_generator_params(), &Initial::default(), &SimOptions { t_end_s: 60.0, dt_out_s: 1e-2, rtol: 1e-8, ..SimOptions::default() }).expect("flow + generator runs")
+    simulate(&flow_generator_params(), &Initial::default(), &SimOptions { t_end_s: 60.0, dt_out_s: 1e-2, rtol: 1e-8, ..SimOptions::default() })
+        .expect("flow + generator runs")
 }
 
 /// xorshift64 with a sum of 12 uniforms: portable, seeded, no dependency.

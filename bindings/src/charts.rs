@@ -33,7 +33,16 @@ impl Layout {
     /// A frame of `pendulum::plot` (in layout pixels) in backing-store pixels.
     pub fn new(f: &PlotFrame, scale: f64) -> Layout {
         let px = |v: i32| (v as f64 * scale).round() as i32;
-        Layout { left: px(f.left), top: px(f.top), right: px(f.right), bottom: px(f.bottom), x0: f.x_range.0, x1: f.x_range.1, y0: f.y_range.0, y1: f.y_range.1 }
+        Layout {
+            left: px(f.left),
+            top: px(f.top),
+            right: px(f.right),
+            bottom: px(f.bottom),
+            x0: f.x_range.0,
+            x1: f.x_range.1,
+            y0: f.y_range.0,
+            y1: f.y_range.1,
+        }
     }
 }
 
@@ -211,7 +220,12 @@ fn build<'a>(which: &str, d: &Data<'a>, o: &'a Owned) -> Result<Vec<LineChart<'a
                 if curves.is_empty() {
                     return Ok(no_data("residuals: no comparison yet"));
                 }
-                let s: Vec<Series> = curves.iter().zip(&o.resid_deg).enumerate().map(|(i, (c, y))| Series { label: c.label.clone(), x: &c.t_s, y, style: line(i, false) }).collect();
+                let s: Vec<Series> = curves
+                    .iter()
+                    .zip(&o.resid_deg)
+                    .enumerate()
+                    .map(|(i, (c, y))| Series { label: c.label.clone(), x: &c.t_s, y, style: line(i, false) })
+                    .collect();
                 let r = range(o.resid_deg.iter().flatten().copied().chain([0.0]), 0.06);
                 Ok(vec![chart("Residual: measured − model", "t [s]", "residual [deg]", s, tx, r)])
             }

@@ -126,11 +126,8 @@ pub struct EffectRow {
 
 fn row(e: &EffectReport) -> EffectRow {
     let names: Vec<&str> = e.effect.split('+').collect();
-    let param = names
-        .iter()
-        .filter_map(|n| e.params.iter().find(|p| p.name == key(n)).map(|p| param_text(n, p.value, Some(p.sigma))))
-        .collect::<Vec<_>>()
-        .join("; ");
+    let param =
+        names.iter().filter_map(|n| e.params.iter().find(|p| p.name == key(n)).map(|p| param_text(n, p.value, Some(p.sigma)))).collect::<Vec<_>>().join("; ");
     EffectRow {
         effect: e.effect.clone(),
         color: if names.len() == 1 { hex(effect_color(&e.effect)) } else { String::new() },
@@ -190,7 +187,12 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
     let b = &d.baseline;
     let mut baseline = if b.mode == "lumped" {
         let get = |n: &str| b.params.iter().find(|p| p.name == n).map(|p| value_pm(p.value, Some(p.sigma))).unwrap_or_else(|| "–".into());
-        format!("Baseline (lumped φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}°", get("omega_n_rad_s"), get("drag_factor_per_rad"), b.rms_deg)
+        format!(
+            "Baseline (lumped φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}°",
+            get("omega_n_rad_s"),
+            get("drag_factor_per_rad"),
+            b.rms_deg
+        )
     } else {
         format!("Baseline (paper's model, C fitted): C = {}, RMS {:.3}°", value_pm(b.c, Some(b.c_sigma)), b.rms_deg)
     };
@@ -256,7 +258,10 @@ impl DiagCharts {
             effects: c.effect_rad.iter().map(|(n, v)| (n.clone(), deg(v))).collect(),
             swing_t_s: sw.iter().map(|s| s.t_s).collect(),
             amp_gap_deg: sw.iter().map(|s| s.amp_data_deg - s.amp_model_deg).collect(),
-            half_period_gap_pct: sw.iter().map(|s| if s.half_period_model_s > 0.0 { (s.half_period_data_s / s.half_period_model_s - 1.0) * 100.0 } else { f64::NAN }).collect(),
+            half_period_gap_pct: sw
+                .iter()
+                .map(|s| if s.half_period_model_s > 0.0 { (s.half_period_data_s / s.half_period_model_s - 1.0) * 100.0 } else { f64::NAN })
+                .collect(),
             verdict: view(d).verdict,
         }
     }
@@ -345,7 +350,8 @@ impl Mystery {
     /// The truth against `guess` and the diagnosis' verdict.
     pub fn reveal(&self, guess: &str, verdict: &VerdictView) -> Reveal {
         let t = &self.case.truth;
-        let truth_text = if t.effect == "none" { "none: no hidden effect".to_string() } else { format!("{}: {}", t.effect, param_text(&t.effect, t.value, None)) };
+        let truth_text =
+            if t.effect == "none" { "none: no hidden effect".to_string() } else { format!("{}: {}", t.effect, param_text(&t.effect, t.value, None)) };
         let guess_right = guess == t.effect;
         let diagnoser_right = verdict.names(&t.effect);
         let said = match (&verdict.combined_with, verdict.ambiguous_with.is_empty()) {
@@ -370,7 +376,15 @@ impl Mystery {
             if c.quant_deg > 0.0 { format!(", {}° steps", c.quant_deg) } else { String::new() },
             c.skip_s
         );
-        Reveal { truth: t.effect.clone(), truth_text, guess: guess.to_string(), guess_right, diagnoser_right, summary: minus(summary), conditions: minus(conditions) }
+        Reveal {
+            truth: t.effect.clone(),
+            truth_text,
+            guess: guess.to_string(),
+            guess_right,
+            diagnoser_right,
+            summary: minus(summary),
+            conditions: minus(conditions),
+        }
     }
 }
 

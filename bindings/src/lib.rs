@@ -212,7 +212,18 @@ pub struct Session {
 
 impl Default for Session {
     fn default() -> Self {
-        Session { settings: Settings::default(), traj: None, phi_deg: vec![], reference: None, meas: None, comparison: None, sweep: None, diagnosis: None, overlay: vec![], mystery: None }
+        Session {
+            settings: Settings::default(),
+            traj: None,
+            phi_deg: vec![],
+            reference: None,
+            meas: None,
+            comparison: None,
+            sweep: None,
+            diagnosis: None,
+            overlay: vec![],
+            mystery: None,
+        }
     }
 }
 
@@ -402,7 +413,8 @@ impl Session {
         if power_w.len() != b.len() * c.len() {
             return Err(js_error(&format!("sweep: {} values for {} × {} cells", power_w.len(), b.len(), c.len()), &[]));
         }
-        let best = power_w.iter().enumerate().filter(|(_, p)| p.is_finite()).max_by(|a, b| a.1.total_cmp(b.1)).map(|(k, &p)| (b[k % b.len()], c[k / b.len()], p));
+        let best =
+            power_w.iter().enumerate().filter(|(_, p)| p.is_finite()).max_by(|a, b| a.1.total_cmp(b.1)).map(|(k, &p)| (b[k % b.len()], c[k / b.len()], p));
         self.sweep = Some(SweepView { b, c, power_w, best: best.map(|x| (x.0, x.1)) });
         #[derive(Serialize)]
         struct Best {

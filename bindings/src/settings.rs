@@ -218,7 +218,13 @@ impl Settings {
         self.sim.validate().map_err(e)?;
         let samples = (self.sim.t_end_s / self.sim.dt_out_s).floor() + 1.0;
         if samples > MAX_PAGE_SAMPLES as f64 {
-            return Err(err("dt", format!("t_end / dt gives {samples:.0} samples; the page keeps at most {MAX_PAGE_SAMPLES} (memory and drawing): raise dt to at least {:.3e} s or shorten t_end", self.sim.t_end_s / (MAX_PAGE_SAMPLES - 1) as f64)));
+            return Err(err(
+                "dt",
+                format!(
+                    "t_end / dt gives {samples:.0} samples; the page keeps at most {MAX_PAGE_SAMPLES} (memory and drawing): raise dt to at least {:.3e} s or shorten t_end",
+                    self.sim.t_end_s / (MAX_PAGE_SAMPLES - 1) as f64
+                ),
+            ));
         }
         validate_initial(&self.initial()).map_err(e)?;
         if let Some(c) = self.c_ref {

@@ -86,7 +86,18 @@ fn charts_draw_onto_a_canvas_and_report_their_windows() {
     doc.body().unwrap().append_child(&canvas).unwrap();
     let mut s = Session::new();
     s.simulate().unwrap();
-    for (which, n) in [("phi", 1), ("omega", 1), ("power", 2), ("phase", 1), ("compare", 1), ("residual", 1), ("heat", 0), ("diag-fit", 1), ("diag-residual", 1), ("diag-gap", 1)] {
+    for (which, n) in [
+        ("phi", 1),
+        ("omega", 1),
+        ("power", 2),
+        ("phase", 1),
+        ("compare", 1),
+        ("residual", 1),
+        ("heat", 0),
+        ("diag-fit", 1),
+        ("diag-residual", 1),
+        ("diag-gap", 1),
+    ] {
         let layouts = s.draw(canvas.clone(), which, 2.0).unwrap_or_else(|e| panic!("{which}: {}", message(&e)));
         let arr: js_sys::Array = layouts.dyn_into().unwrap();
         assert_eq!(arr.length(), n, "{which}");

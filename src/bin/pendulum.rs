@@ -9,7 +9,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use pendulum::model::{Control, Effects, FluidTorque, Flow, Initial, ParamError, Params};
+use pendulum::model::{Control, Effects, Flow, FluidTorque, Initial, ParamError, Params};
 use pendulum::sim::{self, SimError, SimOptions};
 
 #[derive(Parser)]
@@ -361,7 +361,12 @@ fn simulate(a: &SimulateArgs) -> Result<(), CliError> {
             let _ = writeln!(e, "first full period: {t:.6} s");
         }
         let _ = writeln!(e, "extrema: {}, mode changes: {}", tr.extrema.len(), tr.mode_changes.len());
-        let _ = writeln!(e, "harvested energy: {:.6e} J, mean power over [{t0}, {t1}] s: {:.6e} W", tr.energy_j.last().copied().unwrap_or(0.0), tr.mean_power_w(t0, t1).unwrap_or(0.0));
+        let _ = writeln!(
+            e,
+            "harvested energy: {:.6e} J, mean power over [{t0}, {t1}] s: {:.6e} W",
+            tr.energy_j.last().copied().unwrap_or(0.0),
+            tr.mean_power_w(t0, t1).unwrap_or(0.0)
+        );
         let _ = writeln!(e, "energy balance error: {:.3e} J", tr.energy_balance_error_j());
         let _ = writeln!(e, "integrator: {} steps ({} rejected), {} evaluations, {} events", s.steps(), s.rejected, s.rhs_evals, s.events);
     }
@@ -428,9 +433,20 @@ fn diagnose(a: &DiagnoseArgs) -> Result<(), CliError> {
     let opts = ImportOptions { time_column: a.time_column, angle_column: a.angle_column, angle_unit, ..ImportOptions::default() };
     let m = import_csv(&bytes, &opts).map_err(|e| CliError::Input(format!("{}: {e}", a.file.display())))?;
     let d = Params::default();
-    let params = Params { length_m: a.length.unwrap_or(d.length_m), width_m: a.width.unwrap_or(d.width_m), mass_kg: a.mass.unwrap_or(d.mass_kg), density_kg_m3: a.density, ..d };
+    let params = Params {
+        length_m: a.length.unwrap_or(d.length_m),
+        width_m: a.width.unwrap_or(d.width_m),
+        mass_kg: a.mass.unwrap_or(d.mass_kg),
+        density_kg_m3: a.density,
+        ..d
+    };
     params.validate()?;
-    let dopts = DiagnoseOptions { lumped: a.lumped, t_start_s: a.t_start, no_forecast: a.no_forecast, no_geometry: a.length.is_none() || a.width.is_none() || a.mass.is_none() };
+    let dopts = DiagnoseOptions {
+        lumped: a.lumped,
+        t_start_s: a.t_start,
+        no_forecast: a.no_forecast,
+        no_geometry: a.length.is_none() || a.width.is_none() || a.mass.is_none(),
+    };
     let diag = diagnose(&m, &params, &dopts).map_err(|e| CliError::Run(e.to_string()))?;
     if a.json {
         let mut v = serde_json::to_value(&diag).map_err(|e| CliError::Run(e.to_string()))?;

@@ -25,7 +25,10 @@ pub(crate) enum Kind {
     /// A time column; `None` when no unit was given (seconds are then assumed).
     Time(Option<(f64, &'static str)>),
     /// An angle; `named` when the name (not only the unit) says angle.
-    Angle { unit: Option<AngleUnit>, named: bool },
+    Angle {
+        unit: Option<AngleUnit>,
+        named: bool,
+    },
     /// Angular velocity or acceleration (ω, α, rad/s, °/s).
     AngularRate,
     /// Encoder counts or pulses: an angle in unknown steps.
@@ -125,9 +128,8 @@ fn suffix_unit(toks: &[String]) -> Option<String> {
 }
 
 const TIME_WORDS: &[&str] = &["t", "time", "zeit", "temps", "tiempo", "tempo", "czas", "tijd", "tid", "aika", "время", "timestamp"];
-const ANGLE_WORDS: &[&str] = &[
-    "θ", "ϑ", "theta", "phi", "φ", "ϕ", "angle", "winkel", "angulo", "ángulo", "angolo", "ângulo", "hoek", "kąt", "tilt", "inclination", "neigung",
-];
+const ANGLE_WORDS: &[&str] =
+    &["θ", "ϑ", "theta", "phi", "φ", "ϕ", "angle", "winkel", "angulo", "ángulo", "angolo", "ângulo", "hoek", "kąt", "tilt", "inclination", "neigung"];
 const RATE_WORDS: &[&str] = &["ω", "omega", "α", "alpha", "velocity", "vel", "speed", "rate", "gyro", "gyroscope", "acceleration", "accel", "geschwindigkeit"];
 const COUNT_WORDS: &[&str] = &["counts", "count", "pulses", "pulse", "ticks", "encoder", "cnt"];
 const DERIVED_WORDS: &[&str] = &["residual", "residuals", "fit", "fitted", "model", "error", "err", "uncertainty", "sigma", "std", "stddev"];

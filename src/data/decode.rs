@@ -45,7 +45,13 @@ pub(crate) fn decode(bytes: &[u8]) -> Result<Decoded, ImportError> {
     let (text, line_ends) = if text.contains('\r') {
         let crlf = text.matches("\r\n").count();
         let cr = text.matches('\r').count();
-        let ends = if crlf > 0 && crlf == cr { "CRLF line ends" } else if crlf == 0 { "CR line ends" } else { "mixed line ends" };
+        let ends = if crlf > 0 && crlf == cr {
+            "CRLF line ends"
+        } else if crlf == 0 {
+            "CR line ends"
+        } else {
+            "mixed line ends"
+        };
         (text.replace("\r\n", "\n").replace('\r', "\n"), ends)
     } else {
         (text, "")
@@ -129,13 +135,10 @@ fn utf16(bytes: &[u8], big_endian: bool, notes: &mut Vec<String>) -> String {
 /// table, the rest are Latin-1.
 fn windows_1252(bytes: &[u8]) -> String {
     const HIGH: [char; 32] = [
-        '€', '\u{81}', '‚', 'ƒ', '„', '…', '†', '‡', 'ˆ', '‰', 'Š', '‹', 'Œ', '\u{8D}', 'Ž', '\u{8F}', '\u{90}', '‘', '’', '“', '”', '•',
-        '–', '—', '˜', '™', 'š', '›', 'œ', '\u{9D}', 'ž', 'Ÿ',
+        '€', '\u{81}', '‚', 'ƒ', '„', '…', '†', '‡', 'ˆ', '‰', 'Š', '‹', 'Œ', '\u{8D}', 'Ž', '\u{8F}', '\u{90}', '‘', '’', '“', '”', '•', '–', '—', '˜', '™',
+        'š', '›', 'œ', '\u{9D}', 'ž', 'Ÿ',
     ];
-    bytes
-        .iter()
-        .map(|&b| if (0x80..0xA0).contains(&b) { HIGH.get(usize::from(b - 0x80)).copied().unwrap_or('\u{FFFD}') } else { char::from(b) })
-        .collect()
+    bytes.iter().map(|&b| if (0x80..0xA0).contains(&b) { HIGH.get(usize::from(b - 0x80)).copied().unwrap_or('\u{FFFD}') } else { char::from(b) }).collect()
 }
 
 #[cfg(test)]

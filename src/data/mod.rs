@@ -260,27 +260,70 @@ impl fmt::Display for ImportError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         use ImportError::*;
         match self {
-            TooLarge { bytes, max } => write!(f, "the file is {} bytes, over the limit of {} bytes (max_bytes); split it or raise the limit", thousands(*bytes), thousands(*max)),
+            TooLarge { bytes, max } => {
+                write!(f, "the file is {} bytes, over the limit of {} bytes (max_bytes); split it or raise the limit", thousands(*bytes), thousands(*max))
+            }
             NotText { line, detail } => write!(f, "line {line}: not a text file ({detail}); export the data as CSV or tab-separated text"),
             Empty => write!(f, "the file is empty: no lines with data"),
-            NoData { header_lines, last_line } => write!(f, "no data rows: the file has only {} (up to line {last_line}) and no numeric rows below", plural(*header_lines, "header line", "header lines")),
+            NoData { header_lines, last_line } => write!(
+                f,
+                "no data rows: the file has only {} (up to line {last_line}) and no numeric rows below",
+                plural(*header_lines, "header line", "header lines")
+            ),
             TooFewRows { rows, rows_read, line, first_skip } => {
-                write!(f, "line {line}: the data start here, but only {} of {} read can be used; at least 2 are needed", plural(*rows, "row", "rows"), rows_read)?;
+                write!(
+                    f,
+                    "line {line}: the data start here, but only {} of {} read can be used; at least 2 are needed",
+                    plural(*rows, "row", "rows"),
+                    rows_read
+                )?;
                 if let Some((line, why)) = first_skip {
                     write!(f, " (first skipped: line {line}: {why})")?;
                 }
                 Ok(())
             }
-            ColumnOutOfRange { option, index, columns } => write!(f, "{option} = {index} is out of range: the file has {} (indices 0 to {})", plural(*columns, "column", "columns"), columns.saturating_sub(1)),
+            ColumnOutOfRange { option, index, columns } => write!(
+                f,
+                "{option} = {index} is out of range: the file has {} (indices 0 to {})",
+                plural(*columns, "column", "columns"),
+                columns.saturating_sub(1)
+            ),
             SameColumn { index, name } => write!(f, "column {index} ('{name}') cannot be both the time and the angle"),
-            NoTimeColumn { columns } => write!(f, "no time column: none of {} is named or unit-marked as time, and the first column does not increase; choose one with time_column (no sampling rate is assumed)", quoted_list(columns)),
-            NoAngleColumn { columns } => write!(f, "no angle column: none of {} is named as an angle (θ, φ, angle) or has an angle unit (rad, deg, °); choose one with angle_column", quoted_list(columns)),
-            AngularVelocityOnly { columns } => write!(f, "the file holds angular velocity, not angle ({}); it is not integrated here: export an angle (e.g. video tracking), or integrate it yourself", quoted_list(columns)),
-            PivotNeeded { x, y } => write!(f, "columns '{x}' and '{y}' are a position track, not an angle: give the pivot position (pivot_xy, in the track's units) to turn it into an angle"),
-            CountsNeedUnit { column } => write!(f, "column '{column}' holds encoder counts or pulses, not an angle: convert to degrees (counts × 360 / counts per revolution), or set angle_unit if the values already are degrees or radians"),
-            AmbiguousDecimalComma { line, fields, names } => write!(f, "line {line}: comma as delimiter and as decimal mark is ambiguous here: up to {fields} fields under {names} column names, not exactly twice as many; re-export with tab or semicolon as delimiter"),
+            NoTimeColumn { columns } => write!(
+                f,
+                "no time column: none of {} is named or unit-marked as time, and the first column does not increase; choose one with time_column (no sampling rate is assumed)",
+                quoted_list(columns)
+            ),
+            NoAngleColumn { columns } => write!(
+                f,
+                "no angle column: none of {} is named as an angle (θ, φ, angle) or has an angle unit (rad, deg, °); choose one with angle_column",
+                quoted_list(columns)
+            ),
+            AngularVelocityOnly { columns } => write!(
+                f,
+                "the file holds angular velocity, not angle ({}); it is not integrated here: export an angle (e.g. video tracking), or integrate it yourself",
+                quoted_list(columns)
+            ),
+            PivotNeeded { x, y } => write!(
+                f,
+                "columns '{x}' and '{y}' are a position track, not an angle: give the pivot position (pivot_xy, in the track's units) to turn it into an angle"
+            ),
+            CountsNeedUnit { column } => write!(
+                f,
+                "column '{column}' holds encoder counts or pulses, not an angle: convert to degrees (counts × 360 / counts per revolution), or set angle_unit if the values already are degrees or radians"
+            ),
+            AmbiguousDecimalComma { line, fields, names } => write!(
+                f,
+                "line {line}: comma as delimiter and as decimal mark is ambiguous here: up to {fields} fields under {names} column names, not exactly twice as many; re-export with tab or semicolon as delimiter"
+            ),
             NotANumber { line, column, text } => write!(f, "line {line}: column '{column}': cannot read '{text}' as a number"),
-            TimeNotIncreasing { line, column, t, prev_line, prev_t, out_of_order } => write!(f, "line {line}: column '{column}': time {} s does not come after {} s (line {prev_line}); {} out of order, too many to skip: is this more than one run in one file? Split it or choose another time_column", num(*t), num(*prev_t), plural(*out_of_order, "row", "rows")),
+            TimeNotIncreasing { line, column, t, prev_line, prev_t, out_of_order } => write!(
+                f,
+                "line {line}: column '{column}': time {} s does not come after {} s (line {prev_line}); {} out of order, too many to skip: is this more than one run in one file? Split it or choose another time_column",
+                num(*t),
+                num(*prev_t),
+                plural(*out_of_order, "row", "rows")
+            ),
         }
     }
 }
@@ -334,13 +377,7 @@ fn locate(text: &str) -> Result<Layout<'_>, ImportError> {
             Some(&(last_line, _)) => ImportError::NoData { header_lines: preamble.len(), last_line },
         });
     };
-    let sample = text
-        .get(data_offset..)
-        .unwrap_or("")
-        .split('\n')
-        .filter(|l| sniff::classify_line(l) == LineKind::Numeric)
-        .take(sniff::SAMPLE_LINES)
-        .collect();
+    let sample = text.get(data_offset..).unwrap_or("").split('\n').filter(|l| sniff::classify_line(l) == LineKind::Numeric).take(sniff::SAMPLE_LINES).collect();
     Ok(Layout { preamble, data_line, data_offset, sample })
 }
 
@@ -468,9 +505,11 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
             paired = true;
             notes.push(format!("comma used both as delimiter and decimal mark: {width} fields per row re-joined pairwise into {h} values"));
         } else if wider * 2 >= sample_rows.len() {
-            let (ints, total) = sample_rows.iter().flatten().filter(|f| !f.is_empty()).fold((0usize, 0usize), |(i, t), f| {
-                (i + usize::from(f.trim().bytes().all(|b| b.is_ascii_digit() || b == b'-' || b == b'+')), t + 1)
-            });
+            let (ints, total) = sample_rows
+                .iter()
+                .flatten()
+                .filter(|f| !f.is_empty())
+                .fold((0usize, 0usize), |(i, t), f| (i + usize::from(f.trim().bytes().all(|b| b.is_ascii_digit() || b == b'-' || b == b'+')), t + 1));
             if ints * 2 > total {
                 let fields = sample_rows.iter().map(Vec::len).max().unwrap_or(width);
                 return Err(ImportError::AmbiguousDecimalComma { line: layout.data_line, fields, names: h });
@@ -636,7 +675,8 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
 
     // Read all rows.
     let body_str = text.get(layout.data_offset..).unwrap_or("");
-    let body: Cow<'_, str> = if delim == Delim::Whitespace && body_str.contains('\t') { Cow::Owned(body_str.replace('\t', " ")) } else { Cow::Borrowed(body_str) };
+    let body: Cow<'_, str> =
+        if delim == Delim::Whitespace && body_str.contains('\t') { Cow::Owned(body_str.replace('\t', " ")) } else { Cow::Borrowed(body_str) };
     let body_bytes = body.as_bytes();
     let mut rdr = sniff::reader(body_bytes, delim);
     let mut rec = csv::StringRecord::new();
@@ -794,15 +834,22 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
         notes.push(format!("time starts at {} s; kept as recorded (not shifted to zero)", num(t0)));
     }
     if let (Some((big, big_line)), true) = (max_step, t_s.len() >= 3) {
-        let mut steps: Vec<f64> = t_s.windows(2).map(|w| match w {
-            [a, b] => b - a,
-            _ => 0.0,
-        }).collect();
+        let mut steps: Vec<f64> = t_s
+            .windows(2)
+            .map(|w| match w {
+                [a, b] => b - a,
+                _ => 0.0,
+            })
+            .collect();
         let mid = steps.len() / 2;
         let (_, median, _) = steps.select_nth_unstable_by(mid, f64::total_cmp);
         let median = *median;
         if big > 1.5 * median {
-            notes.push(format!("uneven time steps: median {} s, largest {} s before line {big_line} (dropped frames or a paused clock?)", num(median), num(big)));
+            notes.push(format!(
+                "uneven time steps: median {} s, largest {} s before line {big_line} (dropped frames or a paused clock?)",
+                num(median),
+                num(big)
+            ));
         }
     }
     let skipped_above = layout.preamble.len().saturating_sub(header.used);
@@ -938,7 +985,9 @@ mod tests {
                 b.extend_from_slice(pieces.get((seed >> 33) as usize % pieces.len()).copied().unwrap_or(b""));
             }
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
-            for opts in [ImportOptions::default(), ImportOptions { time_column: Some(1), angle_column: Some(0), pivot_xy: Some((1.0, 1.0)), ..Default::default() }] {
+            for opts in
+                [ImportOptions::default(), ImportOptions { time_column: Some(1), angle_column: Some(0), pivot_xy: Some((1.0, 1.0)), ..Default::default() }]
+            {
                 if let Ok(m) = import_csv(&b, &opts) {
                     assert!(m.t_s.len() >= 2 && m.t_s.windows(2).all(|w| w[1] > w[0]));
                 }

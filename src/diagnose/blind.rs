@@ -117,7 +117,11 @@ pub fn generate(seed: u64, index: usize) -> Case {
     let t_end = skip_s + 10.0 * period;
     let t_origin = if rng.r#gen::<bool>() { 0.0 } else { rng.gen_range(1.0..40.0) };
     let dt = 1.0 / rate_hz;
-    let tr = simulate(&p, &Initial { phi_rad: phi0_deg.to_radians(), omega_rad_s: 0.0 }, &SimOptions { t_end_s: t_end, dt_out_s: dt / 4.0, rtol: 1e-11, ..SimOptions::default() });
+    let tr = simulate(
+        &p,
+        &Initial { phi_rad: phi0_deg.to_radians(), omega_rad_s: 0.0 },
+        &SimOptions { t_end_s: t_end, dt_out_s: dt / 4.0, rtol: 1e-11, ..SimOptions::default() },
+    );
     let mut csv = String::from("t_s,phi_deg\n");
     if let Ok(tr) = tr {
         // Frames at the camera rate, from skip_s on (every 4th sample of the fine run).
@@ -133,7 +137,19 @@ pub fn generate(seed: u64, index: usize) -> Case {
             csv.push_str(&format!("{:.6},{:.5}\n", t + t_origin - skip_s, phi));
         }
     }
-    Case { index, truth_params: p, geometry, truth: Truth { effect: effect.to_string(), value }, interaction_c: c, phi0_deg, rate_hz, noise_deg, quant_deg, skip_s, csv }
+    Case {
+        index,
+        truth_params: p,
+        geometry,
+        truth: Truth { effect: effect.to_string(), value },
+        interaction_c: c,
+        phi0_deg,
+        rate_hz,
+        noise_deg,
+        quant_deg,
+        skip_s,
+        csv,
+    }
 }
 
 /// What the diagnoser said about one case.
@@ -183,10 +199,21 @@ pub struct BlindReport {
 /// Diagnose one case and score it. `now_ms` is a clock (ms); pass `|| 0.0` where none exists.
 pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
     let t0 = now_ms();
-    let outcome = import_csv(case.csv.as_bytes(), &ImportOptions::default()).map_err(|e| e.to_string()).and_then(|m| diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).map_err(|e| e.to_string()));
+    let outcome = import_csv(case.csv.as_bytes(), &ImportOptions::default())
+        .map_err(|e| e.to_string())
+        .and_then(|m| diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).map_err(|e| e.to_string()));
     let millis = now_ms() - t0;
     match outcome {
-        Err(e) => CaseResult { case, verdict: "error".into(), ambiguous_with: vec![], combined_with: None, correct: false, param_error_pct: None, millis, error: Some(e) },
+        Err(e) => CaseResult {
+            case,
+            verdict: "error".into(),
+            ambiguous_with: vec![],
+            combined_with: None,
+            correct: false,
+            param_error_pct: None,
+            millis,
+            error: Some(e),
+        },
         Ok(d) => {
             let v = &d.verdict;
             let truth = &case.truth.effect;
@@ -200,7 +227,16 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
                     ((fitted - true_v) / true_v).abs() * 100.0
                 })
             };
-            CaseResult { verdict: v.effect.clone(), ambiguous_with: v.ambiguous_with.clone(), combined_with: v.combined_with.clone(), correct, param_error_pct, millis, error: None, case }
+            CaseResult {
+                verdict: v.effect.clone(),
+                ambiguous_with: v.ambiguous_with.clone(),
+                combined_with: v.combined_with.clone(),
+                correct,
+                param_error_pct,
+                millis,
+                error: None,
+                case,
+            }
         }
     }
 }
@@ -264,9 +300,26 @@ impl BlindReport {
             let pair = r.combined_with.as_ref().map(|c| format!(" + {c}")).unwrap_or_default();
             let pe = r.param_error_pct.map(|e| format!(", parameter error {e:.1} %")).unwrap_or_default();
             let err = r.error.as_ref().map(|e| format!(" error: {e}")).unwrap_or_default();
-            let _ = writeln!(s, "{mark} case {:>3}: truth {:<17} verdict {}{pair}{extra}{pe} [{:.0} Hz, noise {:.2}°{}, {:.0} ms]{err}", r.case.index, r.case.truth.effect, r.verdict, r.case.rate_hz, r.case.noise_deg, if r.case.quant_deg > 0.0 { ", 0.1° steps" } else { "" }, r.millis);
+            let _ = writeln!(
+                s,
+                "{mark} case {:>3}: truth {:<17} verdict {}{pair}{extra}{pe} [{:.0} Hz, noise {:.2}°{}, {:.0} ms]{err}",
+                r.case.index,
+                r.case.truth.effect,
+                r.verdict,
+                r.case.rate_hz,
+                r.case.noise_deg,
+                if r.case.quant_deg > 0.0 { ", 0.1° steps" } else { "" },
+                r.millis
+            );
         }
-        let _ = writeln!(s, "\naccuracy {:.1} % ({} cases), none → none {:.1} %, parameters within 30 %: {:.1} %", self.accuracy * 100.0, self.results.len(), self.none_accuracy * 100.0, self.param_within_30pct * 100.0);
+        let _ = writeln!(
+            s,
+            "\naccuracy {:.1} % ({} cases), none → none {:.1} %, parameters within 30 %: {:.1} %",
+            self.accuracy * 100.0,
+            self.results.len(),
+            self.none_accuracy * 100.0,
+            self.param_within_30pct * 100.0
+        );
         let _ = writeln!(s, "time: median {:.0} ms per case, total {:.1} s", self.median_ms, self.total_ms / 1e3);
         s
     }

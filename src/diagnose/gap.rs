@@ -131,7 +131,8 @@ pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
     let amplitude_error_pct = if ae.is_empty() { f64::NAN } else { ae.iter().sum::<f64>() / ae.len() as f64 };
     let _ = amp0;
     // Offset: centres of complete half-swings (pairs of half-swings balance the asymmetry).
-    let offs: Vec<f64> = swings.windows(2).map(|w| 0.5 * (w[0].centre_data_deg + w[1].centre_data_deg) - 0.5 * (w[0].centre_model_deg + w[1].centre_model_deg)).collect();
+    let offs: Vec<f64> =
+        swings.windows(2).map(|w| 0.5 * (w[0].centre_data_deg + w[1].centre_data_deg) - 0.5 * (w[0].centre_model_deg + w[1].centre_model_deg)).collect();
     let (offset_deg, offset_sigma_deg) = mean_and_se(&offs);
     // Start-up: residual over the first cycle against the rest.
     let t_cycle = data.t_s[0] + 2.0 * swings.get(1).map(|s| s.half_period_data_s).filter(|x| x.is_finite()).unwrap_or(0.5);
@@ -169,7 +170,8 @@ pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
     if offset_deg.is_finite() && offset_deg.abs() > 2.0 * offset_sigma_deg && offset_deg.abs() > 0.5 * band.to_degrees() {
         words.push(format!("oscillation centre offset by {offset_deg:+.3}°"));
     }
-    if startup_rms_deg.is_finite() && later_rms_deg.is_finite() && startup_rms_deg > 2.0 * later_rms_deg && startup_rms_deg > 3.0 * data.noise_rad.to_degrees() {
+    if startup_rms_deg.is_finite() && later_rms_deg.is_finite() && startup_rms_deg > 2.0 * later_rms_deg && startup_rms_deg > 3.0 * data.noise_rad.to_degrees()
+    {
         words.push(format!("start-up misfit: first-cycle RMS {startup_rms_deg:.3}° against {later_rms_deg:.3}° later"));
     }
     Gap {

@@ -42,7 +42,8 @@ pub const MAX_TIED: usize = 3;
 pub const FORECAST_FRACTION: f64 = 0.6;
 
 /// The candidate effects in plate mode.
-pub const PLATE_CANDIDATES: [&str; 8] = ["viscous_damping", "coulomb_friction", "hinge_stiffness", "added_inertia", "angle_offset", "time_scale", "pivot_offset", "background_draft"];
+pub const PLATE_CANDIDATES: [&str; 8] =
+    ["viscous_damping", "coulomb_friction", "hinge_stiffness", "added_inertia", "angle_offset", "time_scale", "pivot_offset", "background_draft"];
 /// The candidate effects in lumped mode: inertia, clock and pivot position are absorbed into the
 /// fitted natural frequency there, so they cannot be told from it without the geometry.
 pub const LUMPED_CANDIDATES: [&str; 4] = ["viscous_damping", "coulomb_friction", "hinge_stiffness", "angle_offset"];
@@ -398,7 +399,8 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             Err(e) => last_err = Some(e),
         }
     }
-    let base = baseline.ok_or_else(|| FitError(format!("the paper's model could not be fitted to this record: {}", last_err.map(|e| e.0).unwrap_or_default())))?;
+    let base =
+        baseline.ok_or_else(|| FitError(format!("the paper's model could not be fitted to this record: {}", last_err.map(|e| e.0).unwrap_or_default())))?;
     let n = base.n;
     let n_eff = effective_n(&base.residual_rad);
     let base_bic = bic(base.rss, n, free.len(), n_eff);
@@ -439,7 +441,19 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         let v = f.value(Free::Effect(e)).map(|x| x.0).unwrap_or(f64::NAN);
         let (plausible, why) = plausibility(e, v, &f.setup, lumped);
         let d_bic = bic(f.rss, n, p, n_eff) - base_bic;
-        reports.push((EffectReport { effect: e.to_string(), rms_deg: f.rms_rad.to_degrees(), delta_bic: d_bic, params: params_of(&f), forecast_rms_deg: None, plausible, plausibility: why, converged: f.converged }, f));
+        reports.push((
+            EffectReport {
+                effect: e.to_string(),
+                rms_deg: f.rms_rad.to_degrees(),
+                delta_bic: d_bic,
+                params: params_of(&f),
+                forecast_rms_deg: None,
+                plausible,
+                plausibility: why,
+                converged: f.converged,
+            },
+            f,
+        ));
     }
     reports.sort_by(|a, b| a.0.delta_bic.total_cmp(&b.0.delta_bic));
 
@@ -450,7 +464,13 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     let mut pairs = vec![];
     let verdict = if let Some(&best) = claimable.first() {
         let best_bic = reports[best].0.delta_bic;
-        let tied: Vec<String> = claimable.iter().skip(1).filter(|&&i| reports[i].0.delta_bic - best_bic <= TIE_DELTA_BIC).take(MAX_TIED - 1).map(|&i| reports[i].0.effect.clone()).collect();
+        let tied: Vec<String> = claimable
+            .iter()
+            .skip(1)
+            .filter(|&&i| reports[i].0.delta_bic - best_bic <= TIE_DELTA_BIC)
+            .take(MAX_TIED - 1)
+            .map(|&i| reports[i].0.effect.clone())
+            .collect();
         let r = &reports[best].0;
         let mut v = Verdict {
             effect: r.effect.clone(),
@@ -494,7 +514,13 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             pairs.sort_by(|a, b| a.delta_bic.total_cmp(&b.delta_bic));
             if let Some(p) = pairs.first().filter(|p| p.plausible && p.delta_bic < best_bic + CLAIM_DELTA_BIC) {
                 let (a, b) = p.effect.split_once('+').unwrap_or((&p.effect, ""));
-                let (main, other) = if a == v.effect { (a, b) } else if b == v.effect { (b, a) } else { (a, b) };
+                let (main, other) = if a == v.effect {
+                    (a, b)
+                } else if b == v.effect {
+                    (b, a)
+                } else {
+                    (a, b)
+                };
                 v.effect = main.to_string();
                 v.combined_with = Some(other.to_string());
                 v.ambiguous_with.clear();
@@ -505,7 +531,16 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         }
         v
     } else {
-        Verdict { effect: "none".into(), combined_with: None, ambiguous_with: vec![], rms_deg: base_rms, baseline_rms_deg: base_rms, shrink_pct: 0.0, separate_by: None, summary: String::new() }
+        Verdict {
+            effect: "none".into(),
+            combined_with: None,
+            ambiguous_with: vec![],
+            rms_deg: base_rms,
+            baseline_rms_deg: base_rms,
+            shrink_pct: 0.0,
+            separate_by: None,
+            summary: String::new(),
+        }
     };
 
     // Forecasts (baseline and each effect).
@@ -534,7 +569,15 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         notes.push("lumped mode: inertia, clock and pivot position are absorbed into the fitted natural frequency, so added_inertia, time_scale and pivot_offset are not tested".into());
     }
     Ok(Diagnosis {
-        baseline: Baseline { c, c_sigma, rms_deg: base_rms, bic: base_bic, mode: if lumped { "lumped" } else { "plate" }, params: params_of(&base), forecast_rms_deg: base_forecast },
+        baseline: Baseline {
+            c,
+            c_sigma,
+            rms_deg: base_rms,
+            bic: base_bic,
+            mode: if lumped { "lumped" } else { "plate" },
+            params: params_of(&base),
+            forecast_rms_deg: base_forecast,
+        },
         paper,
         gap,
         damping,
@@ -555,10 +598,19 @@ fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64) -> Strin
     if v.effect == "none" {
         let best = effects
             .first()
-            .map(|e| if e.delta_bic < 0.0 { format!(" (the best candidate, {}, improves BIC by only {:.1})", e.effect, -e.delta_bic) } else { format!(" (no candidate improves BIC; the best, {}, changes it by {:+.1})", e.effect, e.delta_bic) })
+            .map(|e| {
+                if e.delta_bic < 0.0 {
+                    format!(" (the best candidate, {}, improves BIC by only {:.1})", e.effect, -e.delta_bic)
+                } else {
+                    format!(" (no candidate improves BIC; the best, {}, changes it by {:+.1})", e.effect, e.delta_bic)
+                }
+            })
             .unwrap_or_default();
         if v.baseline_rms_deg > 2.0 * noise_deg {
-            return format!("none of the candidate effects explains the gap: the model leaves {:.3}° RMS against {:.3}° of noise{best}; something not in the effect library is at work (see the gap map)", v.baseline_rms_deg, noise_deg);
+            return format!(
+                "none of the candidate effects explains the gap: the model leaves {:.3}° RMS against {:.3}° of noise{best}; something not in the effect library is at work (see the gap map)",
+                v.baseline_rms_deg, noise_deg
+            );
         }
         return format!("none: the paper's model with C fitted already fits to {:.3}° RMS against {:.3}° of noise{best}", v.baseline_rms_deg, noise_deg);
     }
@@ -585,7 +637,13 @@ impl Diagnosis {
         }
         if b.mode == "lumped" {
             let get = |n: &str| b.params.iter().find(|p| p.name == n).map(|p| format!("{:.5} ± {:.5}", p.value, p.sigma)).unwrap_or_default();
-            let _ = writeln!(s, "\nBaseline (φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}°", get("omega_n_rad_s"), get("drag_factor_per_rad"), b.rms_deg);
+            let _ = writeln!(
+                s,
+                "\nBaseline (φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}°",
+                get("omega_n_rad_s"),
+                get("drag_factor_per_rad"),
+                b.rms_deg
+            );
         } else {
             let _ = writeln!(s, "\nBaseline (paper's model, C fitted): C = {:.4} ± {:.4}, RMS {:.3}°", b.c, b.c_sigma, b.rms_deg);
         }
@@ -596,9 +654,25 @@ impl Diagnosis {
         let _ = writeln!(s, "Damping-law evidence: {}", self.damping.summary);
         let _ = writeln!(s, "\n{:<20} {:>9} {:>9} {:>10}  {:<40} plausible", "effect", "RMS [°]", "ΔBIC", "forecast°", "parameter");
         for e in self.effects.iter().chain(&self.pairs) {
-            let par = e.params.iter().filter(|p| !matches!(p.name.as_str(), "phi0_rad" | "omega0_rad_s" | "C" | "omega_n_rad_s" | "drag_factor_per_rad")).map(|p| format!("{} = {:.4e} ± {:.1e}", p.name, p.value, p.sigma)).collect::<Vec<_>>().join(", ");
+            let par = e
+                .params
+                .iter()
+                .filter(|p| !matches!(p.name.as_str(), "phi0_rad" | "omega0_rad_s" | "C" | "omega_n_rad_s" | "drag_factor_per_rad"))
+                .map(|p| format!("{} = {:.4e} ± {:.1e}", p.name, p.value, p.sigma))
+                .collect::<Vec<_>>()
+                .join(", ");
             let fc = e.forecast_rms_deg.map(|f| format!("{f:.3}")).unwrap_or_else(|| "—".into());
-            let _ = writeln!(s, "{:<20} {:>9.3} {:>9.1} {:>10}  {:<40} {} ({})", e.effect, e.rms_deg, e.delta_bic, fc, par, if e.plausible { "yes" } else { "no" }, e.plausibility);
+            let _ = writeln!(
+                s,
+                "{:<20} {:>9.3} {:>9.1} {:>10}  {:<40} {} ({})",
+                e.effect,
+                e.rms_deg,
+                e.delta_bic,
+                fc,
+                par,
+                if e.plausible { "yes" } else { "no" },
+                e.plausibility
+            );
         }
         let _ = writeln!(s, "\nVerdict: {}", self.verdict.summary);
         if let Some(sep) = &self.verdict.separate_by {

@@ -40,7 +40,10 @@ impl ChartData {
             res_best,
             swing_t: sw.iter().map(|s| s.t_s).collect(),
             amp_err: sw.iter().map(|s| s.amp_data_deg - s.amp_model_deg).collect(),
-            per_err: sw.iter().map(|s| if s.half_period_model_s > 0.0 { (s.half_period_data_s / s.half_period_model_s - 1.0) * 100.0 } else { f64::NAN }).collect(),
+            per_err: sw
+                .iter()
+                .map(|s| if s.half_period_model_s > 0.0 { (s.half_period_data_s / s.half_period_model_s - 1.0) * 100.0 } else { f64::NAN })
+                .collect(),
         }
     }
 
@@ -57,19 +60,35 @@ impl ChartData {
         }
         vec![
             LineChart { title: "Measured φ(t) and the fits".into(), x_label: "t [s]".into(), y_label: "φ [deg]".into(), series: fit, ..LineChart::default() },
-            LineChart { title: "Residual, data − model".into(), x_label: "t [s]".into(), y_label: "residual [deg]".into(), series: res, ..LineChart::default() },
+            LineChart {
+                title: "Residual, data − model".into(),
+                x_label: "t [s]".into(),
+                y_label: "residual [deg]".into(),
+                series: res,
+                ..LineChart::default()
+            },
             LineChart {
                 title: "Gap map per half-swing (data − paper's model)".into(),
                 x_label: "t [s]".into(),
                 y_label: "amplitude [deg]".into(),
-                series: vec![Series { label: "amplitude".into(), x: &self.swing_t, y: &self.amp_err, style: SeriesStyle::Points { color: (200, 80, 40), size: 3 } }],
+                series: vec![Series {
+                    label: "amplitude".into(),
+                    x: &self.swing_t,
+                    y: &self.amp_err,
+                    style: SeriesStyle::Points { color: (200, 80, 40), size: 3 },
+                }],
                 ..LineChart::default()
             },
             LineChart {
                 title: String::new(),
                 x_label: "t [s]".into(),
                 y_label: "half-period [%]".into(),
-                series: vec![Series { label: "half-period".into(), x: &self.swing_t, y: &self.per_err, style: SeriesStyle::Points { color: (40, 120, 200), size: 3 } }],
+                series: vec![Series {
+                    label: "half-period".into(),
+                    x: &self.swing_t,
+                    y: &self.per_err,
+                    style: SeriesStyle::Points { color: (40, 120, 200), size: 3 },
+                }],
                 ..LineChart::default()
             },
         ]

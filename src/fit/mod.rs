@@ -269,7 +269,10 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
     let total = n;
     let n = if t[n - 1] - t[start] > MAX_FIT_SPAN_S { t.partition_point(|&x| x <= t[start] + MAX_FIT_SPAN_S).clamp(start + 1, total) } else { n };
     if n < total {
-        notes.push(format!("the record runs {:.0} s from the start: only the first {MAX_FIT_SPAN_S} s are fitted (set a later start time to fit another part)", t[total - 1] - t[start]));
+        notes.push(format!(
+            "the record runs {:.0} s from the start: only the first {MAX_FIT_SPAN_S} s are fitted (set a later start time to fit another part)",
+            t[total - 1] - t[start]
+        ));
     }
     let rest = n - start;
     if rest < 20 {

@@ -73,7 +73,13 @@ pub fn half_swings(t: &[f64], phi: &[f64], centre: f64, band: f64) -> Vec<HalfSw
     let mut last_out = 0usize;
     for i in 0..n {
         let x = phi[i] - centre;
-        let s = if x > band { 1 } else if x < -band { -1 } else { 0 };
+        let s = if x > band {
+            1
+        } else if x < -band {
+            -1
+        } else {
+            0
+        };
         if s != 0 {
             if state != 0 && s != state {
                 // The crossing lies between the last sample outside the band on the old side and
@@ -177,16 +183,15 @@ fn peak_vertex(t: &[f64], phi: &[f64], im: usize, i0: usize, i1: usize, c: f64, 
     // Accept the vertex only inside the fitted window and curving the right way.
     let (xl, xh) = (t[lo] - t[im], t[hi] - t[im]);
     let curving_right = (phi[im] - c).signum() * p[2] < 0.0;
-    if xv >= xl && xv <= xh && curving_right {
-        (t[im] + xv, p[0] + p[1] * xv + p[2] * xv * xv)
-    } else {
-        (t[im], phi[im])
-    }
+    if xv >= xl && xv <= xh && curving_right { (t[im] + xv, p[0] + p[1] * xv + p[2] * xv * xv) } else { (t[im], phi[im]) }
 }
 
 /// Solve a 3×3 system by Cramer's rule; `None` if singular.
 fn solve3(m: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
-    let det = |m: &[[f64; 3]; 3]| m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    let det = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
     let d = det(&m);
     if d.abs() < 1e-300 || !d.is_finite() {
         return None;

@@ -129,10 +129,18 @@ pub enum ErrorKind {
 impl fmt::Display for IntegrateError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match &self.kind {
-            ErrorKind::StepBudget(n) => write!(f, "integration stopped at t = {:.6} s: step budget of {n} steps used up (the motion is too fast or too long for this tolerance)", self.t),
-            ErrorKind::StepTooSmall(h) => write!(f, "integration stopped at t = {:.6} s: step size {h:.3e} s below the minimum (the equations are too stiff or singular here)", self.t),
+            ErrorKind::StepBudget(n) => write!(
+                f,
+                "integration stopped at t = {:.6} s: step budget of {n} steps used up (the motion is too fast or too long for this tolerance)",
+                self.t
+            ),
+            ErrorKind::StepTooSmall(h) => {
+                write!(f, "integration stopped at t = {:.6} s: step size {h:.3e} s below the minimum (the equations are too stiff or singular here)", self.t)
+            }
             ErrorKind::NonFinite => write!(f, "integration stopped at t = {:.6} s: the state or its derivative became NaN or infinite", self.t),
-            ErrorKind::Chattering(k) => write!(f, "integration stopped at t = {:.6} s: switching function {k} chatters (switches again and again without time advancing)", self.t),
+            ErrorKind::Chattering(k) => {
+                write!(f, "integration stopped at t = {:.6} s: switching function {k} chatters (switches again and again without time advancing)", self.t)
+            }
             ErrorKind::BadInput(m) => write!(f, "integration not started: {m}"),
         }
     }
@@ -527,14 +535,7 @@ where
 
 /// Locate the root of switching function `k` along `dense` by the Illinois method.
 /// Returns a time just past the root (on the new side), so that the new mode starts there.
-fn locate_root<const N: usize, S: OdeSystem<N>>(
-    sys: &S,
-    dense: &Dense<N>,
-    mode: &S::Mode,
-    k: usize,
-    g0: f64,
-    stats: &mut Stats,
-) -> f64 {
+fn locate_root<const N: usize, S: OdeSystem<N>>(sys: &S, dense: &Dense<N>, mode: &S::Mode, k: usize, g0: f64, stats: &mut Stats) -> f64 {
     let mut g = [0.0; MAX_SWITCHES];
     let mut eval = |t: f64, stats: &mut Stats| {
         let y = dense.eval(t);
@@ -577,15 +578,7 @@ fn locate_root<const N: usize, S: OdeSystem<N>>(
 }
 
 /// Hairer's HINIT: a first step from the size of y and y'.
-fn initial_step<const N: usize, S: OdeSystem<N>>(
-    sys: &S,
-    t: f64,
-    y: &[f64; N],
-    mode: &S::Mode,
-    f0: &[f64; N],
-    opts: &Options,
-    stats: &mut Stats,
-) -> f64 {
+fn initial_step<const N: usize, S: OdeSystem<N>>(sys: &S, t: f64, y: &[f64; N], mode: &S::Mode, f0: &[f64; N], opts: &Options, stats: &mut Stats) -> f64 {
     let mut dnf = 0.0;
     let mut dny = 0.0;
     for i in 0..N {

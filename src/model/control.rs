@@ -87,10 +87,17 @@ impl Control {
                 s.finish(&["signal", "area_on", "area_off"])?;
                 return Ok(c);
             }
-            other => return Err(ParamError::new("--control", format!("unknown control law '{other}'"), "one of constant, omega, phi_omega, omega_vn, perforated")),
+            other => {
+                return Err(ParamError::new("--control", format!("unknown control law '{other}'"), "one of constant, omega, phi_omega, omega_vn, perforated"));
+            }
         }
         c.b_on = match s.raw("b_on") {
-            Some(v) => Some(v.parse().ok().filter(|x: &f64| x.is_finite() && *x >= 0.0 && *x <= 1e3).ok_or_else(|| ParamError::new("--control: b_on", format!("'{v}'"), "a number in [0, 1000] N·m·s/rad"))?),
+            Some(v) => Some(
+                v.parse()
+                    .ok()
+                    .filter(|x: &f64| x.is_finite() && *x >= 0.0 && *x <= 1e3)
+                    .ok_or_else(|| ParamError::new("--control: b_on", format!("'{v}'"), "a number in [0, 1000] N·m·s/rad"))?,
+            ),
             None => None,
         };
         c.b_off = Some(s.num("b_off", Some(0.0), 0.0, 1e3, "N·m·s/rad")?);

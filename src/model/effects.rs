@@ -21,16 +21,8 @@ use serde::{Deserialize, Serialize};
 use super::spec::{ParamError, check_range};
 
 /// The names of all effects, in a fixed order.
-pub const EFFECT_NAMES: [&str; 8] = [
-    "viscous_damping",
-    "coulomb_friction",
-    "hinge_stiffness",
-    "added_inertia",
-    "angle_offset",
-    "time_scale",
-    "pivot_offset",
-    "background_draft",
-];
+pub const EFFECT_NAMES: [&str; 8] =
+    ["viscous_damping", "coulomb_friction", "hinge_stiffness", "added_inertia", "angle_offset", "time_scale", "pivot_offset", "background_draft"];
 
 /// Added inertia of a flat plate moving normal to itself: ρπ(B/2)² per unit length, integrated
 /// over ξ² from 0 to L: ΔJ = ρπB²L³/12 [kg·m²].
@@ -142,11 +134,7 @@ impl Effects {
     /// The active effects as `name=value` strings (CLI form).
     pub fn to_specs(&self) -> Vec<String> {
         let none = Effects::default();
-        EFFECT_NAMES
-            .iter()
-            .filter(|n| self.get(n) != none.get(n))
-            .map(|n| format!("{n}={}", self.get(n).unwrap_or(0.0)))
-            .collect()
+        EFFECT_NAMES.iter().filter(|n| self.get(n) != none.get(n)).map(|n| format!("{n}={}", self.get(n).unwrap_or(0.0))).collect()
     }
 }
 

@@ -365,7 +365,11 @@ impl Flow {
             Flow::PolyHarmonic { mean_m_s, amps_m_s, omegas_rad_s, phases_rad } => {
                 sp("mean", *mean_m_s)?;
                 if amps_m_s.len() != omegas_rad_s.len() || amps_m_s.len() != phases_rad.len() || amps_m_s.is_empty() || amps_m_s.len() > 64 {
-                    return Err(ParamError::new("flow poly: amps/omegas/phases", format!("{}/{}/{} terms", amps_m_s.len(), omegas_rad_s.len(), phases_rad.len()), "lists of equal length, 1 to 64 terms"));
+                    return Err(ParamError::new(
+                        "flow poly: amps/omegas/phases",
+                        format!("{}/{}/{} terms", amps_m_s.len(), omegas_rad_s.len(), phases_rad.len()),
+                        "lists of equal length, 1 to 64 terms",
+                    ));
                 }
                 let mut total = mean_m_s.abs();
                 for k in 0..amps_m_s.len() {
@@ -378,13 +382,21 @@ impl Flow {
             }
             Flow::Table { t_s, v_m_s } => {
                 if t_s.len() != v_m_s.len() || t_s.is_empty() {
-                    return Err(ParamError::new("flow table", format!("{} times and {} speeds", t_s.len(), v_m_s.len()), "equal, non-zero numbers of times and speeds"));
+                    return Err(ParamError::new(
+                        "flow table",
+                        format!("{} times and {} speeds", t_s.len(), v_m_s.len()),
+                        "equal, non-zero numbers of times and speeds",
+                    ));
                 }
                 for i in 0..t_s.len() {
                     check_range(&format!("flow table: t at row {}", i + 1), t_s[i], -1e9, true, 1e9, true, "s")?;
                     sp(&format!("table v at row {}", i + 1), v_m_s[i])?;
                     if i > 0 && t_s[i] <= t_s[i - 1] {
-                        return Err(ParamError::new(format!("flow table: t at row {}", i + 1), t_s[i], format!("times strictly increasing (previous {})", t_s[i - 1])));
+                        return Err(ParamError::new(
+                            format!("flow table: t at row {}", i + 1),
+                            t_s[i],
+                            format!("times strictly increasing (previous {})", t_s[i - 1]),
+                        ));
                     }
                 }
             }
@@ -471,7 +483,11 @@ impl Flow {
                 Flow::Table { t_s: t, v_m_s: vv }
             }
             other => {
-                return Err(ParamError::new("--flow", format!("unknown flow form '{other}'"), "one of still, constant, harmonic, decaying, pulse, poly, table, paper"));
+                return Err(ParamError::new(
+                    "--flow",
+                    format!("unknown flow form '{other}'"),
+                    "one of still, constant, harmonic, decaying, pulse, poly, table, paper",
+                ));
             }
         };
         flow.validate()?;
@@ -512,7 +528,9 @@ impl Flow {
             Flow::Still => "still".into(),
             Flow::Constant { v_m_s } => format!("constant:v={v_m_s}"),
             Flow::Harmonic { mean_m_s, amp, omega_rad_s, phase_rad } => format!("harmonic:mean={mean_m_s},amp={amp},omega={omega_rad_s},phase={phase_rad}"),
-            Flow::DecayingHarmonic { mean_m_s, amp, omega_rad_s, phase_rad, decay_s } => format!("decaying:mean={mean_m_s},amp={amp},omega={omega_rad_s},phase={phase_rad},tau={decay_s}"),
+            Flow::DecayingHarmonic { mean_m_s, amp, omega_rad_s, phase_rad, decay_s } => {
+                format!("decaying:mean={mean_m_s},amp={amp},omega={omega_rad_s},phase={phase_rad},tau={decay_s}")
+            }
             Flow::Pulse { base_m_s, peak_m_s, start_s, width_s, period_s, count, shape } => {
                 let rise = match shape {
                     PulseShape::Rectangular => 0.0,
@@ -520,7 +538,9 @@ impl Flow {
                 };
                 format!("pulse:base={base_m_s},peak={peak_m_s},start={start_s},width={width_s},period={period_s},count={count},rise={rise}")
             }
-            Flow::PolyHarmonic { mean_m_s, amps_m_s, omegas_rad_s, phases_rad } => format!("poly:mean={mean_m_s},amps={},omegas={},phases={}", j(amps_m_s), j(omegas_rad_s), j(phases_rad)),
+            Flow::PolyHarmonic { mean_m_s, amps_m_s, omegas_rad_s, phases_rad } => {
+                format!("poly:mean={mean_m_s},amps={},omegas={},phases={}", j(amps_m_s), j(omegas_rad_s), j(phases_rad))
+            }
             Flow::Table { t_s, v_m_s } => format!("table:t={},v={}", j(t_s), j(v_m_s)),
         }
     }
@@ -636,7 +656,15 @@ mod tests {
 
     #[test]
     fn parse_round_trips_and_rejects_bad_input() {
-        for text in ["still", "constant:v=5", "harmonic:mean=10,amp=1,omega=1.12,phase=0", "decaying:mean=10,amp=0.5,omega=1,phase=0,tau=20", "pulse:base=0,peak=8,start=1,width=0.5,period=2,count=3,rise=0.1", "poly:mean=5,amps=1;2,omegas=1;3,phases=0;0.5", "table:t=0;1;2,v=0;5;5"] {
+        for text in [
+            "still",
+            "constant:v=5",
+            "harmonic:mean=10,amp=1,omega=1.12,phase=0",
+            "decaying:mean=10,amp=0.5,omega=1,phase=0,tau=20",
+            "pulse:base=0,peak=8,start=1,width=0.5,period=2,count=3,rise=0.1",
+            "poly:mean=5,amps=1;2,omegas=1;3,phases=0;0.5",
+            "table:t=0;1;2,v=0;5;5",
+        ] {
             let f = Flow::parse(text).unwrap();
             assert_eq!(Flow::parse(&f.to_spec()).unwrap(), f, "{text}");
         }

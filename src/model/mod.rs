@@ -145,11 +145,19 @@ impl Params {
             }
         }
         if e.pivot_offset_m >= 0.5 * self.length_m {
-            return Err(ParamError::new("--effect pivot_offset", e.pivot_offset_m, format!("less than L/2 = {} m (the centre of mass must hang below the pivot)", 0.5 * self.length_m)));
+            return Err(ParamError::new(
+                "--effect pivot_offset",
+                e.pivot_offset_m,
+                format!("less than L/2 = {} m (the centre of mass must hang below the pivot)", 0.5 * self.length_m),
+            ));
         }
         let j = self.inertia_kgm2();
         if !(j > 0.0) {
-            return Err(ParamError::new("--effect added_inertia", e.added_inertia_kgm2, format!("more than −J = {} kg·m² (total inertia must stay positive)", -self.plate_inertia_kgm2())));
+            return Err(ParamError::new(
+                "--effect added_inertia",
+                e.added_inertia_kgm2,
+                format!("more than −J = {} kg·m² (total inertia must stay positive)", -self.plate_inertia_kgm2()),
+            ));
         }
         Ok(())
     }
@@ -168,7 +176,9 @@ impl Params {
 
     /// Small-angle period of the undamped pendulum (gravity, spring c and hinge stiffness), s.
     pub fn small_angle_period_s(&self) -> f64 {
-        let k = self.mass_kg * self.gravity_m_s2 * (0.5 * self.length_m - self.effects.pivot_offset_m) + self.spring_nm_per_rad + self.effects.hinge_stiffness_nm_per_rad;
+        let k = self.mass_kg * self.gravity_m_s2 * (0.5 * self.length_m - self.effects.pivot_offset_m)
+            + self.spring_nm_per_rad
+            + self.effects.hinge_stiffness_nm_per_rad;
         2.0 * std::f64::consts::PI * (self.inertia_kgm2() / k).sqrt()
     }
 }

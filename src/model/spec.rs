@@ -113,7 +113,9 @@ impl Spec {
         let name = self.name(key);
         match self.raw(key) {
             Some(v) => {
-                let x: f64 = v.parse().map_err(|_| ParamError::new(&name, format!("'{v}'"), format!("a number{}", if unit.is_empty() { String::new() } else { format!(" in {unit}") })))?;
+                let x: f64 = v.parse().map_err(|_| {
+                    ParamError::new(&name, format!("'{v}'"), format!("a number{}", if unit.is_empty() { String::new() } else { format!(" in {unit}") }))
+                })?;
                 check_range(&name, x, lo, true, hi, true, unit)
             }
             None => default.ok_or_else(|| ParamError::new(&name, "nothing", format!("a value (key '{key}' is required)"))),

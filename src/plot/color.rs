@@ -24,25 +24,13 @@ pub fn viridis(t: f64) -> (u8, u8, u8) {
     let i = (pos.floor() as usize).min(VIRIDIS.len() - 2);
     let f = pos - i as f64;
     let (a, b) = (VIRIDIS[i], VIRIDIS[i + 1]);
-    let mix = |x: u8, y: u8| {
-        (x as f64 + (y as f64 - x as f64) * f)
-            .round()
-            .clamp(0.0, 255.0) as u8
-    };
+    let mix = |x: u8, y: u8| (x as f64 + (y as f64 - x as f64) * f).round().clamp(0.0, 255.0) as u8;
     (mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
 /// Default colours for series, in order (the "tab10" palette: distinct, print-friendly).
-pub const PALETTE: [(u8, u8, u8); 8] = [
-    (31, 119, 180),
-    (214, 39, 40),
-    (44, 160, 44),
-    (255, 127, 14),
-    (148, 103, 189),
-    (140, 86, 75),
-    (227, 119, 194),
-    (127, 127, 127),
-];
+pub const PALETTE: [(u8, u8, u8); 8] =
+    [(31, 119, 180), (214, 39, 40), (44, 160, 44), (255, 127, 14), (148, 103, 189), (140, 86, 75), (227, 119, 194), (127, 127, 127)];
 
 #[cfg(test)]
 mod tests {

@@ -33,12 +33,7 @@ const FAR: f64 = 1e12;
 /// assert!(d.len() <= 1002);
 /// assert_eq!(d.first(), Some(&(0.0, 0.0)));
 /// ```
-pub fn decimate_min_max(
-    x: &[f64],
-    y: &[f64],
-    x_range: (f64, f64),
-    columns: usize,
-) -> Vec<(f64, f64)> {
+pub fn decimate_min_max(x: &[f64], y: &[f64], x_range: (f64, f64), columns: usize) -> Vec<(f64, f64)> {
     let pts: Vec<(f64, f64)> = finite_points(x, y).collect();
     let columns = columns.max(1);
     if pts.len() <= 2 * columns + 2 {
@@ -46,11 +41,7 @@ pub fn decimate_min_max(
     }
     let (mut lo, mut hi) = x_range;
     if !(lo.is_finite() && hi.is_finite() && hi > lo && (hi - lo).is_finite()) {
-        let (a, b) = pts
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                (a.min(p.0), b.max(p.0))
-            });
+        let (a, b) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
         lo = a;
         hi = b;
     }
@@ -69,22 +60,13 @@ fn column_of(t: f64, cols: f64) -> i64 {
 }
 
 /// Finite (x, y) pairs, in order; the longer slice is cut to the shorter.
-pub(crate) fn finite_points<'a>(
-    x: &'a [f64],
-    y: &'a [f64],
-) -> impl Iterator<Item = (f64, f64)> + 'a {
-    x.iter()
-        .zip(y.iter())
-        .map(|(&a, &b)| (a, b))
-        .filter(|(a, b)| a.is_finite() && b.is_finite())
+pub(crate) fn finite_points<'a>(x: &'a [f64], y: &'a [f64]) -> impl Iterator<Item = (f64, f64)> + 'a {
+    x.iter().zip(y.iter()).map(|(&a, &b)| (a, b)).filter(|(a, b)| a.is_finite() && b.is_finite())
 }
 
 /// Keeps the min-y and max-y point of each run of consecutive points that share a column, plus
 /// the first and last point overall.
-pub(crate) fn min_max_runs(
-    pts: &[(f64, f64)],
-    column: impl Fn((f64, f64)) -> i64,
-) -> Vec<(f64, f64)> {
+pub(crate) fn min_max_runs(pts: &[(f64, f64)], column: impl Fn((f64, f64)) -> i64) -> Vec<(f64, f64)> {
     let n = pts.len();
     if n <= 2 {
         return pts.to_vec();
@@ -232,12 +214,7 @@ pub(crate) fn split_sharp_turns(piece: &[(f64, f64)], pw: u32, ph: u32) -> Vec<V
     }
     let (sx, sy) = (pw as f64, ph as f64);
     // Pixel position as plotters computes it (floor for x; y grows downwards).
-    let px = |p: (f64, f64)| {
-        (
-            (p.0 * sx + 1e-3).floor() as i64,
-            (-(p.1 * sy) - 1e-3).ceil() as i64,
-        )
-    };
+    let px = |p: (f64, f64)| ((p.0 * sx + 1e-3).floor() as i64, (-(p.1 * sy) - 1e-3).ceil() as i64);
     let mut out = Vec::new();
     let mut cur = vec![piece[0]];
     // Last two distinct pixel positions on the current piece.
@@ -273,10 +250,7 @@ pub(crate) fn split_sharp_turns(piece: &[(f64, f64)], pw: u32, ph: u32) -> Vec<V
 pub(crate) fn dedup_cells(pts: &[(f64, f64)], cols: usize, rows: usize) -> Vec<(f64, f64)> {
     let (c, r) = (cols.max(1) as f64, rows.max(1) as f64);
     let mut seen = HashSet::new();
-    pts.iter()
-        .copied()
-        .filter(|p| seen.insert((column_of(p.0, c), column_of(p.1, r))))
-        .collect()
+    pts.iter().copied().filter(|p| seen.insert((column_of(p.0, c), column_of(p.1, r)))).collect()
 }
 
 #[cfg(test)]
@@ -300,11 +274,7 @@ mod tests {
             let col: Vec<f64> = (c * 10..c * 10 + 10).map(|i| y[i]).collect();
             let lo = col.iter().cloned().fold(f64::INFINITY, f64::min);
             let hi = col.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            let kept: Vec<f64> = d
-                .iter()
-                .filter(|p| p.0 >= (c * 10) as f64 && p.0 < (c * 10 + 10) as f64)
-                .map(|p| p.1)
-                .collect();
+            let kept: Vec<f64> = d.iter().filter(|p| p.0 >= (c * 10) as f64 && p.0 < (c * 10 + 10) as f64).map(|p| p.1).collect();
             assert!(kept.contains(&lo) && kept.contains(&hi), "column {c}");
         }
         // Order is preserved.
@@ -315,25 +285,16 @@ mod tests {
     fn decimation_drops_non_finite_and_keeps_short_input() {
         let x = [0.0, 1.0, f64::NAN, 3.0];
         let y = [1.0, f64::INFINITY, 2.0, 3.0];
-        assert_eq!(
-            decimate_min_max(&x, &y, (0.0, 3.0), 100),
-            vec![(0.0, 1.0), (3.0, 3.0)]
-        );
+        assert_eq!(decimate_min_max(&x, &y, (0.0, 3.0), 100), vec![(0.0, 1.0), (3.0, 3.0)]);
         assert!(decimate_min_max(&[], &[], (0.0, 1.0), 10).is_empty());
-        assert_eq!(
-            decimate_min_max(&[2.0], &[5.0], (f64::NAN, 1.0), 0),
-            vec![(2.0, 5.0)]
-        );
+        assert_eq!(decimate_min_max(&[2.0], &[5.0], (f64::NAN, 1.0), 0), vec![(2.0, 5.0)]);
     }
 
     #[test]
     fn decimation_bounds_long_series() {
         let n = 100_000;
         let x: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
-        let y: Vec<f64> = x
-            .iter()
-            .map(|t| (t * 7.0).sin() + 0.1 * (t * 1000.0).sin())
-            .collect();
+        let y: Vec<f64> = x.iter().map(|t| (t * 7.0).sin() + 0.1 * (t * 1000.0).sin()).collect();
         let d = decimate_min_max(&x, &y, (f64::NAN, f64::NAN), 800);
         assert!(d.len() <= 1602, "{}", d.len());
         let max = y.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
@@ -371,9 +332,7 @@ mod tests {
         assert_eq!(parts[0], vec![(0.0, 0.0), (0.1, 0.9)]);
         assert_eq!(parts[1], vec![(0.1, 0.9), (0.1, 0.1), (0.9, 0.2)]);
         // A gentle curve is left alone.
-        let smooth: Vec<(f64, f64)> = (0..50)
-            .map(|i| (i as f64 / 50.0, (i as f64 / 8.0).sin() / 2.0 + 0.5))
-            .collect();
+        let smooth: Vec<(f64, f64)> = (0..50).map(|i| (i as f64 / 50.0, (i as f64 / 8.0).sin() / 2.0 + 0.5)).collect();
         assert_eq!(split_sharp_turns(&smooth, 500, 300).len(), 1);
     }
 

@@ -12,12 +12,7 @@ use super::{HeatMap, PlotError};
 /// Cell edges around the given centres: midpoints between neighbours, half a step beyond the
 /// ends. Only finite centres take part; returns (original index, low edge, high edge).
 fn edges(centres: &[f64]) -> Vec<(usize, f64, f64)> {
-    let c: Vec<(usize, f64)> = centres
-        .iter()
-        .copied()
-        .enumerate()
-        .filter(|(_, v)| v.is_finite())
-        .collect();
+    let c: Vec<(usize, f64)> = centres.iter().copied().enumerate().filter(|(_, v)| v.is_finite()).collect();
     match c.len() {
         0 => vec![],
         1 => {
@@ -27,16 +22,8 @@ fn edges(centres: &[f64]) -> Vec<(usize, f64, f64)> {
         }
         n => (0..n)
             .map(|k| {
-                let lo = if k == 0 {
-                    c[0].1 - (c[1].1 - c[0].1) / 2.0
-                } else {
-                    (c[k - 1].1 + c[k].1) / 2.0
-                };
-                let hi = if k == n - 1 {
-                    c[n - 1].1 + (c[n - 1].1 - c[n - 2].1) / 2.0
-                } else {
-                    (c[k].1 + c[k + 1].1) / 2.0
-                };
+                let lo = if k == 0 { c[0].1 - (c[1].1 - c[0].1) / 2.0 } else { (c[k - 1].1 + c[k].1) / 2.0 };
+                let hi = if k == n - 1 { c[n - 1].1 + (c[n - 1].1 - c[n - 2].1) / 2.0 } else { (c[k].1 + c[k + 1].1) / 2.0 };
                 (c[k].0, lo.min(hi), lo.max(hi))
             })
             .filter(|(_, lo, hi)| lo.is_finite() && hi.is_finite())
@@ -50,13 +37,7 @@ fn edges(centres: &[f64]) -> Vec<(usize, f64, f64)> {
 /// A grid finer than the plot's pixels is first averaged down to about one cell per pixel, then
 /// horizontal runs of cells with the same colour level are merged into one rectangle, so a large
 /// smooth map stays cheap to draw (and small as SVG).
-fn cells(
-    xe: &[(usize, f64, f64)],
-    ye: &[(usize, f64, f64)],
-    level_at: impl Fn(usize, usize) -> i32,
-    pw: u32,
-    ph: u32,
-) -> Vec<(f64, f64, f64, f64, i32)> {
+fn cells(xe: &[(usize, f64, f64)], ye: &[(usize, f64, f64)], level_at: impl Fn(usize, usize) -> i32, pw: u32, ph: u32) -> Vec<(f64, f64, f64, f64, i32)> {
     let groups = |e: &[(usize, f64, f64)], px: u32| -> Vec<(f64, f64, Vec<usize>)> {
         let size = e.len().div_ceil(px.max(1) as usize).max(1);
         e.chunks(size)
@@ -83,11 +64,7 @@ fn cells(
                     }
                 }
             }
-            let q = if n > 0 {
-                ((sum as f64) / (n as f64)).round() as i32
-            } else {
-                -1
-            };
+            let q = if n > 0 { ((sum as f64) / (n as f64)).round() as i32 } else { -1 };
             run = match run {
                 Some((a, _, rq)) if rq == q => Some((a, *x1, q)),
                 Some((a, b, rq)) => {
@@ -105,32 +82,24 @@ fn cells(
 }
 
 fn edge_range(e: &[(usize, f64, f64)]) -> (f64, f64) {
-    let r = e
-        .iter()
-        .fold(None, |acc: Option<(f64, f64)>, &(_, lo, hi)| {
-            Some(match acc {
-                None => (lo, hi),
-                Some((a, b)) => (a.min(lo), b.max(hi)),
-            })
-        });
+    let r = e.iter().fold(None, |acc: Option<(f64, f64)>, &(_, lo, hi)| {
+        Some(match acc {
+            None => (lo, hi),
+            Some((a, b)) => (a.min(lo), b.max(hi)),
+        })
+    });
     match r {
         Some((a, b)) => widen(a, b, 0.0),
         None => (0.0, 1.0),
     }
 }
 
-pub(crate) fn draw<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    map: &HeatMap,
-) -> Result<(), PlotError> {
+pub(crate) fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, map: &HeatMap) -> Result<(), PlotError> {
     let (nx, ny) = (map.x.len(), map.y.len());
     match nx.checked_mul(ny) {
         Some(n) if n == map.z.len() => {}
         _ => {
-            return Err(PlotError(format!(
-                "heat map: z has {} values, expected x.len() × y.len() = {nx} × {ny}",
-                map.z.len()
-            )));
+            return Err(PlotError(format!("heat map: z has {} values, expected x.len() × y.len() = {nx} × {ny}", map.z.len())));
         }
     }
     area.fill(&WHITE)?;
@@ -139,55 +108,25 @@ pub(crate) fn draw<DB: DrawingBackend>(
     if w < 160 || h < 100 {
         return Ok(());
     }
-    let inner = if map.title.is_empty() {
-        area.clone()
-    } else {
-        area.titled(&label_text::<DB>(&map.title), text_style(fonts.title))?
-    };
+    let inner = if map.title.is_empty() { area.clone() } else { area.titled(&label_text::<DB>(&map.title), text_style(fonts.title))? };
 
     let xe = edges(map.x);
     let ye = edges(map.y);
     let z_at = |i: usize, j: usize| map.z[j * nx + i];
-    let zr = finite_min_max(
-        ye.iter()
-            .flat_map(|&(j, _, _)| xe.iter().map(move |&(i, _, _)| (i, j)))
-            .map(|(i, j)| z_at(i, j)),
-    );
+    let zr = finite_min_max(ye.iter().flat_map(|&(j, _, _)| xe.iter().map(move |&(i, _, _)| (i, j))).map(|(i, j)| z_at(i, j)));
     let zr = zr.map(|(a, b)| widen(a, b, 0.0)).unwrap_or((0.0, 1.0));
 
     let (iw, ih) = inner.dim_in_pixel();
-    let x = Axis::new(
-        edge_range(&xe),
-        &label_text::<DB>(&map.x_label),
-        (iw as usize / 100).clamp(2, 8),
-    );
-    let y = Axis::new(
-        edge_range(&ye),
-        &label_text::<DB>(&map.y_label),
-        (ih as usize / 60).clamp(2, 8),
-    );
-    let z = Axis::new(
-        zr,
-        &label_text::<DB>(&map.z_label),
-        (ih as usize / 60).clamp(2, 8),
-    );
+    let x = Axis::new(edge_range(&xe), &label_text::<DB>(&map.x_label), (iw as usize / 100).clamp(2, 8));
+    let y = Axis::new(edge_range(&ye), &label_text::<DB>(&map.y_label), (ih as usize / 60).clamp(2, 8));
+    let z = Axis::new(zr, &label_text::<DB>(&map.z_label), (ih as usize / 60).clamp(2, 8));
 
     let x_area = x_label_area(&fonts, !x.label.is_empty());
-    let y_area = y_label_area(
-        &fonts,
-        max_tick_width(area, &y, fonts.tick),
-        !y.label.is_empty(),
-    );
+    let y_area = y_label_area(&fonts, max_tick_width(area, &y, fonts.tick), !y.label.is_empty());
     let bar_px = (fonts.tick * 1.4).round() as u32;
-    let z_area = y_label_area(
-        &fonts,
-        max_tick_width(area, &z, fonts.tick),
-        !z.label.is_empty(),
-    );
+    let z_area = y_label_area(&fonts, max_tick_width(area, &z, fonts.tick), !z.label.is_empty());
     let bar_total = bar_px + z_area + 2 * fonts.margin;
-    let right_margin = fonts
-        .margin
-        .max(max_tick_width(area, &x, fonts.tick) / 2 + 4);
+    let right_margin = fonts.margin.max(max_tick_width(area, &x, fonts.tick) / 2 + 4);
     if iw < bar_total + y_area + right_margin + 60 || ih < x_area + 2 * fonts.margin + 30 {
         return Ok(());
     }
@@ -226,39 +165,17 @@ pub(crate) fn draw<DB: DrawingBackend>(
         mesh.draw()?;
     }
     let zspan = z.hi - z.lo;
-    let level = |v: f64| -> i32 {
-        if v.is_finite() {
-            (((z.scale(v) - z.lo) / zspan).clamp(0.0, 1.0) * 255.0).round() as i32
-        } else {
-            -1
-        }
-    };
+    let level = |v: f64| -> i32 { if v.is_finite() { (((z.scale(v) - z.lo) / zspan).clamp(0.0, 1.0) * 255.0).round() as i32 } else { -1 } };
     let (pw, ph) = cc.plotting_area().dim_in_pixel();
     let rects = cells(&xe, &ye, |i, j| level(z_at(i, j)), pw, ph);
     cc.draw_series(rects.iter().map(|&(x0, x1, y0, y1, q)| {
-        let c = if q < 0 {
-            MISSING
-        } else {
-            rgb(viridis(q as f64 / 255.0))
-        };
-        Rectangle::new(
-            [(x.scale(x0), y.scale(y0)), (x.scale(x1), y.scale(y1))],
-            c.filled(),
-        )
+        let c = if q < 0 { MISSING } else { rgb(viridis(q as f64 / 255.0)) };
+        Rectangle::new([(x.scale(x0), y.scale(y0)), (x.scale(x1), y.scale(y1))], c.filled())
     }))?;
     let plot = cc.plotting_area();
-    plot.draw(&PathElement::new(
-        vec![(x.lo, y.hi), (x.hi, y.hi), (x.hi, y.lo)],
-        FRAME.stroke_width(1),
-    ))?;
+    plot.draw(&PathElement::new(vec![(x.lo, y.hi), (x.hi, y.hi), (x.hi, y.lo)], FRAME.stroke_width(1)))?;
     if xe.is_empty() || ye.is_empty() {
-        plot.draw(&Text::new(
-            "no data",
-            (x.denorm(0.5), y.denorm(0.5)),
-            text_style(fonts.label)
-                .color(&MUTED)
-                .pos(Pos::new(HPos::Center, VPos::Center)),
-        ))?;
+        plot.draw(&Text::new("no data", (x.denorm(0.5), y.denorm(0.5)), text_style(fonts.label).color(&MUTED).pos(Pos::new(HPos::Center, VPos::Center))))?;
     }
     if let Some((mx, my)) = map.mark.filter(|(a, b)| a.is_finite() && b.is_finite()) {
         let (mx, my) = (x.scale(mx), y.scale(my));
@@ -309,15 +226,9 @@ pub(crate) fn draw<DB: DrawingBackend>(
     cb.draw_series((0..steps).map(|k| {
         let t0 = k as f64 / steps as f64;
         let t1 = (k + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, z.denorm(t0)), (1.0, z.denorm(t1))],
-            rgb(viridis((t0 + t1) / 2.0)).filled(),
-        )
+        Rectangle::new([(0.0, z.denorm(t0)), (1.0, z.denorm(t1))], rgb(viridis((t0 + t1) / 2.0)).filled())
     }))?;
-    cb.plotting_area().draw(&Rectangle::new(
-        [(0.0, z.lo), (1.0, z.hi)],
-        FRAME.stroke_width(1),
-    ))?;
+    cb.plotting_area().draw(&Rectangle::new([(0.0, z.lo), (1.0, z.hi)], FRAME.stroke_width(1)))?;
     Ok(())
 }
 
@@ -332,15 +243,7 @@ mod tests {
         // Row 0: 5 5 7 -1; row 1: all 9.
         let grid = [[5, 5, 7, -1], [9, 9, 9, 9]];
         let c = cells(&xe, &ye, |i, j| grid[j][i], 100, 100);
-        assert_eq!(
-            c,
-            vec![
-                (-0.5, 1.5, -0.5, 0.5, 5),
-                (1.5, 2.5, -0.5, 0.5, 7),
-                (2.5, 3.5, -0.5, 0.5, -1),
-                (-0.5, 3.5, 0.5, 1.5, 9)
-            ]
-        );
+        assert_eq!(c, vec![(-0.5, 1.5, -0.5, 0.5, 5), (1.5, 2.5, -0.5, 0.5, 7), (2.5, 3.5, -0.5, 0.5, -1), (-0.5, 3.5, 0.5, 1.5, 9)]);
         // Two pixels wide, one high: 2×2 blocks of cells are averaged (missing ones ignored).
         let c = cells(&xe, &ye, |i, j| grid[j][i], 2, 1);
         assert_eq!(c, vec![(-0.5, 1.5, -0.5, 1.5, 7), (1.5, 3.5, -0.5, 1.5, 8)]);
@@ -348,15 +251,9 @@ mod tests {
 
     #[test]
     fn edges_around_centres() {
-        assert_eq!(
-            edges(&[0.0, 1.0, 2.0]),
-            vec![(0, -0.5, 0.5), (1, 0.5, 1.5), (2, 1.5, 2.5)]
-        );
+        assert_eq!(edges(&[0.0, 1.0, 2.0]), vec![(0, -0.5, 0.5), (1, 0.5, 1.5), (2, 1.5, 2.5)]);
         assert_eq!(edges(&[0.0]), vec![(0, -0.5, 0.5)]);
-        assert_eq!(
-            edges(&[f64::NAN, 1.0, 3.0]),
-            vec![(1, 0.0, 2.0), (2, 2.0, 4.0)]
-        );
+        assert_eq!(edges(&[f64::NAN, 1.0, 3.0]), vec![(1, 0.0, 2.0), (2, 2.0, 4.0)]);
         assert!(edges(&[]).is_empty());
     }
 }

@@ -4,9 +4,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::decimate::{
-    clamp_far, clip_polyline, dedup_cells, finite_points, min_max_runs, split_sharp_turns,
-};
+use super::decimate::{clamp_far, clip_polyline, dedup_cells, finite_points, min_max_runs, split_sharp_turns};
 use super::scale::{Axis, X_PAD, Y_PAD, finite_min_max, union, usable_range, widen};
 use super::theme::*;
 use super::{LineChart, PlotError, PlotFrame, SeriesStyle};
@@ -23,56 +21,21 @@ pub(crate) struct Plan {
 }
 
 fn data_x_range(chart: &LineChart) -> Option<(f64, f64)> {
-    chart
-        .series
-        .iter()
-        .map(|s| finite_min_max(finite_points(s.x, s.y).map(|p| p.0)))
-        .fold(None, union)
+    chart.series.iter().map(|s| finite_min_max(finite_points(s.x, s.y).map(|p| p.0))).fold(None, union)
 }
 
 fn data_y_range(chart: &LineChart, xwin: (f64, f64)) -> Option<(f64, f64)> {
-    chart
-        .series
-        .iter()
-        .map(|s| {
-            finite_min_max(
-                finite_points(s.x, s.y)
-                    .filter(|p| p.0 >= xwin.0 && p.0 <= xwin.1)
-                    .map(|p| p.1),
-            )
-        })
-        .fold(None, union)
+    chart.series.iter().map(|s| finite_min_max(finite_points(s.x, s.y).filter(|p| p.0 >= xwin.0 && p.0 <= xwin.1).map(|p| p.1))).fold(None, union)
 }
 
-fn plan<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    chart: &LineChart,
-    shared_x: Option<(f64, f64)>,
-    show_x_desc: bool,
-) -> Plan {
+fn plan<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, chart: &LineChart, shared_x: Option<(f64, f64)>, show_x_desc: bool) -> Plan {
     let (w, h) = area.dim_in_pixel();
     let fonts = Fonts::for_size(w, h);
-    let xr = usable_range(chart.x_range).or(shared_x).unwrap_or_else(|| {
-        data_x_range(chart)
-            .map(|(a, b)| widen(a, b, X_PAD))
-            .unwrap_or((0.0, 1.0))
-    });
-    let yr = usable_range(chart.y_range).unwrap_or_else(|| {
-        data_y_range(chart, xr)
-            .map(|(a, b)| widen(a, b, Y_PAD))
-            .unwrap_or((0.0, 1.0))
-    });
+    let xr = usable_range(chart.x_range).or(shared_x).unwrap_or_else(|| data_x_range(chart).map(|(a, b)| widen(a, b, X_PAD)).unwrap_or((0.0, 1.0)));
+    let yr = usable_range(chart.y_range).unwrap_or_else(|| data_y_range(chart, xr).map(|(a, b)| widen(a, b, Y_PAD)).unwrap_or((0.0, 1.0)));
 
-    let y = Axis::new(
-        yr,
-        &label_text::<DB>(&chart.y_label),
-        (h as usize / 60).clamp(2, 8),
-    );
-    let y_area = y_label_area(
-        &fonts,
-        max_tick_width(area, &y, fonts.tick),
-        !y.label.is_empty(),
-    );
+    let y = Axis::new(yr, &label_text::<DB>(&chart.y_label), (h as usize / 60).clamp(2, 8));
+    let y_area = y_label_area(&fonts, max_tick_width(area, &y, fonts.tick), !y.label.is_empty());
     // Fewer x ticks if their labels are wide.
     let plot_w = w.saturating_sub(y_area + 3 * fonts.margin).max(1) as usize;
     let mut target = (plot_w / 90).clamp(2, 10);
@@ -88,69 +51,32 @@ fn plan<DB: DrawingBackend>(
     }
     let show_x_desc = show_x_desc && !x.label.is_empty();
     let x_area = x_label_area(&fonts, show_x_desc);
-    let right_margin = fonts
-        .margin
-        .max(max_tick_width(area, &x, fonts.tick) / 2 + 4);
-    Plan {
-        x,
-        y,
-        fonts,
-        x_area,
-        y_area,
-        right_margin,
-        show_x_desc,
-    }
+    let right_margin = fonts.margin.max(max_tick_width(area, &x, fonts.tick) / 2 + 4);
+    Plan { x, y, fonts, x_area, y_area, right_margin, show_x_desc }
 }
 
-pub(crate) fn draw_one<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    chart: &LineChart,
-) -> Result<PlotFrame, PlotError> {
+pub(crate) fn draw_one<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, chart: &LineChart) -> Result<PlotFrame, PlotError> {
     let p = plan(area, chart, None, true);
     render(area, chart, &p)
 }
 
-pub(crate) fn draw_stack<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    charts: &[LineChart],
-) -> Result<Vec<PlotFrame>, PlotError> {
+pub(crate) fn draw_stack<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, charts: &[LineChart]) -> Result<Vec<PlotFrame>, PlotError> {
     area.fill(&WHITE)?;
     if charts.is_empty() {
         return Ok(vec![]);
     }
     let n = charts.len();
     let areas = area.split_evenly((n, 1));
-    let shared = n > 1
-        && charts
-            .iter()
-            .all(|c| usable_range(c.x_range).is_none() && c.x_label == charts[0].x_label);
-    let shared_x = if shared {
-        charts
-            .iter()
-            .map(data_x_range)
-            .fold(None, union)
-            .map(|(a, b)| widen(a, b, X_PAD))
-    } else {
-        None
-    };
-    let mut plans: Vec<Plan> = charts
-        .iter()
-        .zip(&areas)
-        .enumerate()
-        .map(|(i, (c, a))| plan(a, c, shared_x, !shared || i == n - 1))
-        .collect();
+    let shared = n > 1 && charts.iter().all(|c| usable_range(c.x_range).is_none() && c.x_label == charts[0].x_label);
+    let shared_x = if shared { charts.iter().map(data_x_range).fold(None, union).map(|(a, b)| widen(a, b, X_PAD)) } else { None };
+    let mut plans: Vec<Plan> = charts.iter().zip(&areas).enumerate().map(|(i, (c, a))| plan(a, c, shared_x, !shared || i == n - 1)).collect();
     let y_area = plans.iter().map(|p| p.y_area).max().unwrap_or(0);
     let right = plans.iter().map(|p| p.right_margin).max().unwrap_or(0);
     for p in &mut plans {
         p.y_area = y_area;
         p.right_margin = right;
     }
-    charts
-        .iter()
-        .zip(&areas)
-        .zip(&plans)
-        .map(|((c, a), p)| render(a, c, p))
-        .collect()
+    charts.iter().zip(&areas).zip(&plans).map(|((c, a), p)| render(a, c, p)).collect()
 }
 
 /// What was drawn of one series, for the legend.
@@ -164,32 +90,15 @@ fn data_range(a: &Axis) -> (f64, f64) {
     (a.lo / a.factor, a.hi / a.factor)
 }
 
-fn render<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    chart: &LineChart,
-    plan: &Plan,
-) -> Result<PlotFrame, PlotError> {
+fn render<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, chart: &LineChart, plan: &Plan) -> Result<PlotFrame, PlotError> {
     area.fill(&WHITE)?;
     let (w, h) = area.dim_in_pixel();
     let (x, y, fonts) = (&plan.x, &plan.y, &plan.fonts);
-    let title_h = if chart.title.is_empty() {
-        0
-    } else {
-        (fonts.title * 1.6) as u32
-    };
-    if w < plan.y_area + plan.right_margin + fonts.margin + 20
-        || h < plan.x_area + title_h + 2 * fonts.margin + 20
-    {
+    let title_h = if chart.title.is_empty() { 0 } else { (fonts.title * 1.6) as u32 };
+    if w < plan.y_area + plan.right_margin + fonts.margin + 20 || h < plan.x_area + title_h + 2 * fonts.margin + 20 {
         // Too small for a chart; leave it blank rather than fail (an empty frame).
         let (px, py) = area.get_base_pixel();
-        return Ok(PlotFrame {
-            left: px,
-            top: py,
-            right: px,
-            bottom: py,
-            x_range: data_range(x),
-            y_range: data_range(y),
-        });
+        return Ok(PlotFrame { left: px, top: py, right: px, bottom: py, x_range: data_range(x), y_range: data_range(y) });
     }
 
     let mut builder = ChartBuilder::on(area);
@@ -236,39 +145,23 @@ fn render<DB: DrawingBackend>(
     // Everything drawn, in normalised coordinates, to find a free corner for the legend.
     let mut occupied: Vec<Vec<(f64, f64)>> = Vec::new();
     for s in &chart.series {
-        let pts: Vec<(f64, f64)> = finite_points(s.x, s.y)
-            .map(|(a, b)| clamp_far((x.norm(x.scale(a)), y.norm(y.scale(b)))))
-            .collect();
+        let pts: Vec<(f64, f64)> = finite_points(s.x, s.y).map(|(a, b)| clamp_far((x.norm(x.scale(a)), y.norm(y.scale(b))))).collect();
         if pts.is_empty() {
             continue; // nothing finite: left out
         }
         let mut any = false;
         match s.style {
-            SeriesStyle::Line {
-                color,
-                width,
-                dashed,
-            } => {
+            SeriesStyle::Line { color, width, dashed } => {
                 let width = width.clamp(1, 12);
                 let st = rgb(color).stroke_width(width);
                 for piece in clip_polyline(&pts) {
                     let cols = pw.max(1) as f64;
-                    let piece = min_max_runs(&piece, |p| {
-                        (p.0 * cols).floor().clamp(0.0, cols - 1.0) as i64
-                    });
+                    let piece = min_max_runs(&piece, |p| (p.0 * cols).floor().clamp(0.0, cols - 1.0) as i64);
                     any = true;
                     if piece.len() == 1 {
-                        cc.draw_series(std::iter::once(Circle::new(
-                            back(piece[0]),
-                            width + 1,
-                            rgb(color).filled(),
-                        )))?;
+                        cc.draw_series(std::iter::once(Circle::new(back(piece[0]), width + 1, rgb(color).filled())))?;
                     } else {
-                        let parts = if width > 1 {
-                            split_sharp_turns(&piece, pw, ph)
-                        } else {
-                            vec![piece.clone()]
-                        };
+                        let parts = if width > 1 { split_sharp_turns(&piece, pw, ph) } else { vec![piece.clone()] };
                         for part in parts {
                             let coords: Vec<(f64, f64)> = part.iter().map(|&p| back(p)).collect();
                             if dashed {
@@ -285,10 +178,7 @@ fn render<DB: DrawingBackend>(
             }
             SeriesStyle::Points { color, size } => {
                 let size = size.clamp(1, 30);
-                let inside: Vec<(f64, f64)> = pts
-                    .into_iter()
-                    .filter(|p| (0.0..=1.0).contains(&p.0) && (0.0..=1.0).contains(&p.1))
-                    .collect();
+                let inside: Vec<(f64, f64)> = pts.into_iter().filter(|p| (0.0..=1.0).contains(&p.0) && (0.0..=1.0).contains(&p.1)).collect();
                 let kept = dedup_cells(&inside, pw as usize, ph as usize);
                 if !kept.is_empty() {
                     any = true;
@@ -299,69 +189,33 @@ fn render<DB: DrawingBackend>(
             }
         }
         if any {
-            drawn.push(Drawn {
-                label: label_text::<DB>(&s.label),
-                style: s.style,
-            });
+            drawn.push(Drawn { label: label_text::<DB>(&s.label), style: s.style });
         }
     }
 
     if let Some(cx) = chart.cursor_x.filter(|v| v.is_finite()) {
         let cx = x.scale(cx);
         if cx >= x.lo && cx <= x.hi {
-            cc.draw_series(DashedLineSeries::new(
-                vec![(cx, y.lo), (cx, y.hi)],
-                6,
-                4,
-                RGBColor(70, 70, 70).stroke_width(1),
-            ))?;
+            cc.draw_series(DashedLineSeries::new(vec![(cx, y.lo), (cx, y.hi)], 6, 4, RGBColor(70, 70, 70).stroke_width(1)))?;
         }
     }
 
     let plot = cc.plotting_area();
     // Top and right edges; the axes drawn with the mesh are the other two.
-    plot.draw(&PathElement::new(
-        vec![(x.lo, y.hi), (x.hi, y.hi), (x.hi, y.lo)],
-        FRAME.stroke_width(1),
-    ))?;
+    plot.draw(&PathElement::new(vec![(x.lo, y.hi), (x.hi, y.hi), (x.hi, y.lo)], FRAME.stroke_width(1)))?;
     if drawn.is_empty() {
-        plot.draw(&Text::new(
-            "no data",
-            back((0.5, 0.5)),
-            text_style(fonts.label)
-                .color(&MUTED)
-                .pos(Pos::new(HPos::Center, VPos::Center)),
-        ))?;
+        plot.draw(&Text::new("no data", back((0.5, 0.5)), text_style(fonts.label).color(&MUTED).pos(Pos::new(HPos::Center, VPos::Center))))?;
     }
 
     let (left, top) = cc.backend_coord(&(x.lo, y.hi));
     let (right, bottom) = cc.backend_coord(&(x.hi, y.lo));
-    let frame = PlotFrame {
-        left,
-        top,
-        right,
-        bottom,
-        x_range: data_range(x),
-        y_range: data_range(y),
-    };
+    let frame = PlotFrame { left, top, right, bottom, x_range: data_range(x), y_range: data_range(y) };
 
     let labelled: Vec<&Drawn> = drawn.iter().filter(|d| !d.label.is_empty()).collect();
     if drawn.len() > 1 && !labelled.is_empty() {
         let lay = LegendLayout::new(area, &labelled, fonts);
-        let position = free_corner(
-            &occupied,
-            (lay.w + fonts.margin) as f64 / pw.max(1) as f64,
-            (lay.h + fonts.margin) as f64 / ph.max(1) as f64,
-            pw,
-            ph,
-        );
-        draw_legend(
-            &cc.plotting_area().strip_coord_spec(),
-            &labelled,
-            &lay,
-            position,
-            fonts,
-        )?;
+        let position = free_corner(&occupied, (lay.w + fonts.margin) as f64 / pw.max(1) as f64, (lay.h + fonts.margin) as f64 / ph.max(1) as f64, pw, ph);
+        draw_legend(&cc.plotting_area().strip_coord_spec(), &labelled, &lay, position, fonts)?;
     }
     Ok(frame)
 }
@@ -378,24 +232,11 @@ struct LegendLayout {
 const SAMPLE_W: u32 = 24;
 
 impl LegendLayout {
-    fn new<DB: DrawingBackend>(
-        area: &DrawingArea<DB, Shift>,
-        entries: &[&Drawn],
-        fonts: &Fonts,
-    ) -> Self {
-        let label_w = entries
-            .iter()
-            .map(|d| text_width(area, &d.label, fonts.tick))
-            .max()
-            .unwrap_or(0);
+    fn new<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, entries: &[&Drawn], fonts: &Fonts) -> Self {
+        let label_w = entries.iter().map(|d| text_width(area, &d.label, fonts.tick)).max().unwrap_or(0);
         let pad = (fonts.tick * 0.5).round().max(4.0) as u32;
         let row = (fonts.tick * 1.45).round() as u32;
-        LegendLayout {
-            w: pad + SAMPLE_W + pad + label_w + pad,
-            h: pad + row * entries.len() as u32 + pad / 2,
-            row,
-            pad,
-        }
+        LegendLayout { w: pad + SAMPLE_W + pad + label_w + pad, h: pad + row * entries.len() as u32 + pad / 2, row, pad }
     }
 }
 
@@ -419,50 +260,29 @@ fn draw_legend<DB: DrawingBackend>(
         Corner::UpperLeft | Corner::UpperRight => m,
         _ => ph as i32 - m - h,
     };
-    plot.draw(&Rectangle::new(
-        [(x0, y0), (x0 + w, y0 + h)],
-        WHITE.mix(0.88).filled(),
-    ))?;
-    plot.draw(&Rectangle::new(
-        [(x0, y0), (x0 + w, y0 + h)],
-        GRID.stroke_width(1),
-    ))?;
+    plot.draw(&Rectangle::new([(x0, y0), (x0 + w, y0 + h)], WHITE.mix(0.88).filled()))?;
+    plot.draw(&Rectangle::new([(x0, y0), (x0 + w, y0 + h)], GRID.stroke_width(1)))?;
     let pad = lay.pad as i32;
     for (i, d) in entries.iter().enumerate() {
         let cy = y0 + pad + i as i32 * lay.row as i32 + lay.row as i32 / 2;
         let sx = x0 + pad;
         match d.style {
-            SeriesStyle::Line {
-                color,
-                width,
-                dashed,
-            } => {
+            SeriesStyle::Line { color, width, dashed } => {
                 let st = rgb(color).stroke_width(width.clamp(1, 6));
                 if dashed {
                     for (a, b) in [(0, 7), (11, 18), (22, 24)] {
                         plot.draw(&PathElement::new(vec![(sx + a, cy), (sx + b, cy)], st))?;
                     }
                 } else {
-                    plot.draw(&PathElement::new(
-                        vec![(sx, cy), (sx + SAMPLE_W as i32, cy)],
-                        st,
-                    ))?;
+                    plot.draw(&PathElement::new(vec![(sx, cy), (sx + SAMPLE_W as i32, cy)], st))?;
                 }
             }
             SeriesStyle::Points { color, size } => {
                 let r = size.clamp(2, 6) as i32;
-                plot.draw(&Circle::new(
-                    (sx + SAMPLE_W as i32 / 2, cy),
-                    r,
-                    rgb(color).filled(),
-                ))?;
+                plot.draw(&Circle::new((sx + SAMPLE_W as i32 / 2, cy), r, rgb(color).filled()))?;
             }
         }
-        plot.draw(&Text::new(
-            d.label.clone(),
-            (sx + SAMPLE_W as i32 + pad, cy),
-            text_style(fonts.tick).pos(Pos::new(HPos::Left, VPos::Center)),
-        ))?;
+        plot.draw(&Text::new(d.label.clone(), (sx + SAMPLE_W as i32 + pad, cy), text_style(fonts.tick).pos(Pos::new(HPos::Left, VPos::Center))))?;
     }
     Ok(())
 }

@@ -51,11 +51,9 @@ use plotters::prelude::{DrawingArea, DrawingAreaErrorKind, DrawingBackend};
 
 pub use color::{PALETTE, viridis};
 pub use decimate::decimate_min_max;
-pub use scale::superscript;
 #[cfg(not(target_arch = "wasm32"))]
-pub use native::{
-    register_bundled_font, render_png_bytes, render_rgb, render_svg_string, save_png, save_svg,
-};
+pub use native::{register_bundled_font, render_png_bytes, render_rgb, render_svg_string, save_png, save_svg};
+pub use scale::superscript;
 
 /// One curve or point cloud of a [`LineChart`]. `x` and `y` are paired by index (the longer one
 /// is cut to the shorter); pairs with a non-finite value are skipped.
@@ -72,11 +70,7 @@ pub struct Series<'a> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SeriesStyle {
     /// A polyline through the points in order (`width` 1–12 px).
-    Line {
-        color: (u8, u8, u8),
-        width: u32,
-        dashed: bool,
-    },
+    Line { color: (u8, u8, u8), width: u32, dashed: bool },
     /// A filled circle per point (`size` = radius, 1–30 px).
     Points { color: (u8, u8, u8), size: u32 },
 }
@@ -84,11 +78,7 @@ pub enum SeriesStyle {
 impl SeriesStyle {
     /// A solid line of the `i`-th [`PALETTE`] colour.
     pub fn line(i: usize) -> SeriesStyle {
-        SeriesStyle::Line {
-            color: PALETTE[i % PALETTE.len()],
-            width: 2,
-            dashed: false,
-        }
+        SeriesStyle::Line { color: PALETTE[i % PALETTE.len()], width: 2, dashed: false }
     }
 }
 
@@ -206,10 +196,7 @@ impl FromFrames for Vec<PlotFrame> {
 /// Draws `chart` filling `area` (white background, title, axes with labels, light grid, the
 /// series, a legend when there is more than one series, the cursor line). Returns its
 /// [`PlotFrame`] (as a one-element `Vec`) or `()`, see [`FromFrames`].
-pub fn draw_line_chart<DB: DrawingBackend, R: FromFrames>(
-    area: &DrawingArea<DB, Shift>,
-    chart: &LineChart,
-) -> Result<R, PlotError> {
+pub fn draw_line_chart<DB: DrawingBackend, R: FromFrames>(area: &DrawingArea<DB, Shift>, chart: &LineChart) -> Result<R, PlotError> {
     ensure_font();
     line::draw_one(area, chart).map(|f| R::from_frames(vec![f]))
 }
@@ -218,10 +205,7 @@ pub fn draw_line_chart<DB: DrawingBackend, R: FromFrames>(
 /// (for figures like φ above φ̇ above power). Their plot areas are aligned; when all charts have
 /// the same x label and no fixed x range they share one x range, and only the bottom one
 /// repeats the x label. Returns one [`PlotFrame`] per chart, or `()`, see [`FromFrames`].
-pub fn draw_stack<DB: DrawingBackend, R: FromFrames>(
-    area: &DrawingArea<DB, Shift>,
-    charts: &[LineChart],
-) -> Result<R, PlotError> {
+pub fn draw_stack<DB: DrawingBackend, R: FromFrames>(area: &DrawingArea<DB, Shift>, charts: &[LineChart]) -> Result<R, PlotError> {
     ensure_font();
     line::draw_stack(area, charts).map(R::from_frames)
 }
@@ -229,10 +213,7 @@ pub fn draw_stack<DB: DrawingBackend, R: FromFrames>(
 /// Draws `map` filling `area`: the cells coloured on a [`viridis`] scale, a colour bar labelled
 /// with `z_label`, and a marker at `mark`. Fails only if `z.len() != x.len() × y.len()` or the
 /// backend fails.
-pub fn draw_heat_map<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    map: &HeatMap,
-) -> Result<(), PlotError> {
+pub fn draw_heat_map<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, map: &HeatMap) -> Result<(), PlotError> {
     ensure_font();
     heat::draw(area, map)
 }

@@ -31,14 +31,10 @@ const MAX_PIXELS: u64 = 64 << 20;
 
 fn check_size(width: u32, height: u32) -> Result<(), PlotError> {
     if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
-        return Err(PlotError(format!(
-            "image size {width}×{height} is not between 1×1 and {MAX_SIDE}×{MAX_SIDE}"
-        )));
+        return Err(PlotError(format!("image size {width}×{height} is not between 1×1 and {MAX_SIDE}×{MAX_SIDE}")));
     }
     if width as u64 * height as u64 > MAX_PIXELS {
-        return Err(PlotError(format!(
-            "image size {width}×{height} has more than {MAX_PIXELS} pixels"
-        )));
+        return Err(PlotError(format!("image size {width}×{height} has more than {MAX_PIXELS} pixels")));
     }
     Ok(())
 }
@@ -69,8 +65,7 @@ pub fn save_png(
     register_bundled_font();
     let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
     draw(&root)?;
-    root.present()
-        .map_err(|e| PlotError(format!("cannot write {}: {e}", path.display())))
+    root.present().map_err(|e| PlotError(format!("cannot write {}: {e}", path.display())))
 }
 
 /// Renders `draw` into a `width × height` SVG file at `path`.
@@ -81,8 +76,7 @@ pub fn save_svg(
     draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), PlotError>,
 ) -> Result<(), PlotError> {
     let svg = render_svg_string(width, height, draw)?;
-    std::fs::write(path, svg)
-        .map_err(|e| PlotError(format!("cannot write {}: {e}", path.display())))
+    std::fs::write(path, svg).map_err(|e| PlotError(format!("cannot write {}: {e}", path.display())))
 }
 
 /// Renders `draw` into an SVG document, returned as a string.
@@ -104,11 +98,7 @@ pub fn render_svg_string(
 
 /// Renders `draw` into a raw RGB buffer (`width × height × 3` bytes, row-major, top row
 /// first); handy for tests and for handing pixels to other code.
-pub fn render_rgb(
-    width: u32,
-    height: u32,
-    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), PlotError>,
-) -> Result<Vec<u8>, PlotError> {
+pub fn render_rgb(width: u32, height: u32, draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), PlotError>) -> Result<Vec<u8>, PlotError> {
     check_size(width, height)?;
     register_bundled_font();
     let mut buf = vec![255u8; width as usize * height as usize * 3];
@@ -130,14 +120,8 @@ pub fn render_png_bytes(
     draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), PlotError>,
 ) -> Result<Vec<u8>, PlotError> {
     static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let path = std::env::temp_dir().join(format!(
-        "pendulum-plot-{}-{}.png",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let result = save_png(&path, width, height, draw).and_then(|()| {
-        std::fs::read(&path).map_err(|e| PlotError(format!("cannot read back PNG: {e}")))
-    });
+    let path = std::env::temp_dir().join(format!("pendulum-plot-{}-{}.png", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed)));
+    let result = save_png(&path, width, height, draw).and_then(|()| std::fs::read(&path).map_err(|e| PlotError(format!("cannot read back PNG: {e}"))));
     let _ = std::fs::remove_file(&path);
     result
 }

@@ -58,21 +58,13 @@ pub(crate) fn widen(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
     let (lo, hi) = if span <= mag * 1e-9 || span == 0.0 {
         // Constant (to within rounding): centre on the value with a span of 20 % of it.
         let mid = lo + span / 2.0;
-        let half = if mid == 0.0 || mid.abs() < 1e-300 {
-            1.0
-        } else {
-            mid.abs() * 0.1
-        };
+        let half = if mid == 0.0 || mid.abs() < 1e-300 { 1.0 } else { mid.abs() * 0.1 };
         (mid - half, mid + half)
     } else {
         (lo - span * pad, hi + span * pad)
     };
     let (lo, hi) = (lo.clamp(-LIMIT, LIMIT), hi.clamp(-LIMIT, LIMIT));
-    if hi > lo && (hi - lo).is_finite() {
-        (lo, hi)
-    } else {
-        (0.0, 1.0)
-    }
+    if hi > lo && (hi - lo).is_finite() { (lo, hi) } else { (0.0, 1.0) }
 }
 
 /// One axis, ready to draw: its range in *display units* (data × `factor`), tick positions and
@@ -117,23 +109,11 @@ impl Axis {
         let decimals = decimals_for(step);
         let label = if exp != 0 {
             let unit = format!("×10{}", superscript(exp));
-            if label.is_empty() {
-                unit
-            } else {
-                format!("{label}  ({unit})")
-            }
+            if label.is_empty() { unit } else { format!("{label}  ({unit})") }
         } else {
             label.to_string()
         };
-        Axis {
-            lo: slo,
-            hi: shi,
-            factor,
-            ticks,
-            minor,
-            decimals,
-            label,
-        }
+        Axis { lo: slo, hi: shi, factor, ticks, minor, decimals, label }
     }
 
     /// A data value in display units.
@@ -192,20 +172,12 @@ impl Ranged for Ticked {
         // Same rounding as plotters' own f64 axes; far-away values are clamped (plotters clamps
         // to the plot rectangle afterwards anyway).
         let t = t.clamp(-1e6, 1e6);
-        let px = if len >= 0.0 {
-            (len * t + 1e-3).floor()
-        } else {
-            (len * t - 1e-3).ceil()
-        };
+        let px = if len >= 0.0 { (len * t + 1e-3).floor() } else { (len * t - 1e-3).ceil() };
         limit.0.saturating_add(px as i32)
     }
 
     fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
-        if hint.weight().allow_light_points() {
-            self.light.clone()
-        } else {
-            self.bold.clone()
-        }
+        if hint.weight().allow_light_points() { self.light.clone() } else { self.bold.clone() }
     }
 
     fn range(&self) -> Range<f64> {
@@ -216,12 +188,7 @@ impl Ranged for Ticked {
 impl Axis {
     /// The plotters coordinate for this axis, with its ticks (`minor`: draw the minor grid).
     pub fn coord(&self, minor: bool) -> Ticked {
-        Ticked {
-            lo: self.lo,
-            hi: self.hi,
-            bold: self.ticks.clone(),
-            light: if minor { self.minor.clone() } else { vec![] },
-        }
+        Ticked { lo: self.lo, hi: self.hi, bold: self.ticks.clone(), light: if minor { self.minor.clone() } else { vec![] } }
     }
 }
 
@@ -311,11 +278,7 @@ pub(crate) fn nice_ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
 /// Unlabelled grid positions between the ticks.
 fn minor_ticks(lo: f64, hi: f64, step: f64) -> Vec<f64> {
     let mantissa = step / 10f64.powf(step.log10().floor());
-    let div = if (mantissa - 2.0).abs() < 0.1 {
-        4.0
-    } else {
-        5.0
-    };
+    let div = if (mantissa - 2.0).abs() < 0.1 { 4.0 } else { 5.0 };
     let (ticks, _) = fixed_step_ticks(lo, hi, step / div);
     ticks
 }
@@ -330,12 +293,7 @@ fn fixed_step_ticks(lo: f64, hi: f64, step: f64) -> (Vec<f64>, f64) {
     if !(0.0..=1000.0).contains(&count) {
         return (vec![], step);
     }
-    (
-        (0..count as usize)
-            .map(|i| (first + i as f64) * step)
-            .collect(),
-        step,
-    )
+    ((0..count as usize).map(|i| (first + i as f64) * step).collect(), step)
 }
 
 /// Decimals needed to tell ticks `step` apart.
@@ -353,11 +311,7 @@ pub(crate) fn format_fixed(v: f64, decimals: usize) -> String {
         return String::new();
     }
     let s = format!("{v:.decimals$}");
-    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
-        s[1..].to_string()
-    } else {
-        s.replace('-', "−")
-    }
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') { s[1..].to_string() } else { s.replace('-', "−") }
 }
 
 /// `-6` → `⁻⁶`.
@@ -428,15 +382,8 @@ mod tests {
                 let (t, step) = nice_ticks(lo, lo + span, target);
                 worst = worst.min(t.len());
                 assert!(t.len() >= 2, "lo {lo} span {span} target {target}: {t:?}");
-                assert!(
-                    t.len() <= 2 * target + 2,
-                    "too many: lo {lo} span {span} target {target}: {t:?}"
-                );
-                assert!(
-                    t.iter()
-                        .all(|v| *v >= lo - step * 1e-6 && *v <= lo + span + step * 1e-6),
-                    "{t:?}"
-                );
+                assert!(t.len() <= 2 * target + 2, "too many: lo {lo} span {span} target {target}: {t:?}");
+                assert!(t.iter().all(|v| *v >= lo - step * 1e-6 && *v <= lo + span + step * 1e-6), "{t:?}");
                 assert!(t.windows(2).all(|w| w[1] > w[0]));
             }
         }

@@ -28,16 +28,8 @@ pub(crate) struct Fonts {
 
 impl Fonts {
     pub fn for_size(w: u32, h: u32) -> Fonts {
-        let base = (w as f64 / 56.0)
-            .min(h as f64 / 26.0)
-            .clamp(10.0, 22.0)
-            .round();
-        Fonts {
-            tick: base,
-            label: (base * 1.1).round(),
-            title: (base * 1.3).round(),
-            margin: (base * 0.8).round() as u32,
-        }
+        let base = (w as f64 / 56.0).min(h as f64 / 26.0).clamp(10.0, 22.0).round();
+        Fonts { tick: base, label: (base * 1.1).round(), title: (base * 1.3).round(), margin: (base * 0.8).round() as u32 }
     }
 }
 
@@ -47,50 +39,28 @@ pub(crate) fn text_style(size: f64) -> TextStyle<'static> {
 
 /// Width in pixels of `text` at `size` on `area`'s backend (a rough estimate if the backend
 /// cannot measure).
-pub(crate) fn text_width<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    text: &str,
-    size: f64,
-) -> u32 {
+pub(crate) fn text_width<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, text: &str, size: f64) -> u32 {
     if text.is_empty() {
         return 0;
     }
-    area.estimate_text_size(text, &text_style(size))
-        .map(|(w, _)| w)
-        .unwrap_or((text.chars().count() as f64 * size * 0.6) as u32)
+    area.estimate_text_size(text, &text_style(size)).map(|(w, _)| w).unwrap_or((text.chars().count() as f64 * size * 0.6) as u32)
 }
 
 /// Widest tick label of an axis.
-pub(crate) fn max_tick_width<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    axis: &Axis,
-    size: f64,
-) -> u32 {
-    axis.tick_labels()
-        .iter()
-        .map(|s| text_width(area, s, size))
-        .max()
-        .unwrap_or(0)
+pub(crate) fn max_tick_width<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, axis: &Axis, size: f64) -> u32 {
+    axis.tick_labels().iter().map(|s| text_width(area, s, size)).max().unwrap_or(0)
 }
 
 /// Height of a bottom label area: tick labels, and the axis description if any.
 pub(crate) fn x_label_area(fonts: &Fonts, with_desc: bool) -> u32 {
     let ticks = 2.0 * TICK as f64 + fonts.tick * 1.05;
-    let desc = if with_desc {
-        fonts.label * 1.05 + 8.0
-    } else {
-        0.0
-    };
+    let desc = if with_desc { fonts.label * 1.05 + 8.0 } else { 0.0 };
     (ticks + desc + 4.0).round() as u32
 }
 
 /// Width of a side label area for tick labels `tick_w` wide, plus the description if any.
 pub(crate) fn y_label_area(fonts: &Fonts, tick_w: u32, with_desc: bool) -> u32 {
-    let desc = if with_desc {
-        fonts.label * 1.05 + 10.0
-    } else {
-        0.0
-    };
+    let desc = if with_desc { fonts.label * 1.05 + 10.0 } else { 0.0 };
     (2 * TICK) as u32 + tick_w + desc.round() as u32 + 4
 }
 
@@ -107,11 +77,7 @@ pub(crate) fn rgb(c: (u8, u8, u8)) -> RGBColor {
 /// which reads the same. SVG viewers and the browser canvas shape text properly and get the
 /// text unchanged.
 pub(crate) fn label_text<DB: DrawingBackend>(s: &str) -> String {
-    if cfg!(not(target_arch = "wasm32")) && std::any::type_name::<DB>().contains("BitMapBackend") {
-        newton_to_leibniz(s)
-    } else {
-        s.to_string()
-    }
+    if cfg!(not(target_arch = "wasm32")) && std::any::type_name::<DB>().contains("BitMapBackend") { newton_to_leibniz(s) } else { s.to_string() }
 }
 
 fn newton_to_leibniz(s: &str) -> String {
