@@ -30,6 +30,8 @@ eval "$(bash scripts/setup.sh --web --print-env)"
 export CHROMEDRIVER WASM_BINDGEN_TEST_WEBDRIVER_JSON="$PWD/bindings/webdriver.json"
 export WASM_BINDGEN_TEST_TIMEOUT="${WASM_BINDGEN_TEST_TIMEOUT:-60}"
 
+run_phase "cargo fmt --check" cargo fmt --all -- --check
+run_phase "clippy -D warnings" cargo clippy --workspace --all-targets -- -D warnings
 run_phase "cargo test (native)" cargo test --workspace --no-fail-fast
 run_phase "wasm browser tests" cargo test -p pendulum-web --target wasm32-unknown-unknown --tests
 if run_phase "build web" bash scripts/build-web.sh; then

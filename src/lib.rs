@@ -13,6 +13,10 @@
 //!
 //! The crate knows nothing of the browser; the wasm bindings live in `bindings/`.
 
+// NaN-explicit range checks are written `!(x > 0.0)` on purpose: they reject NaN too, which
+// the `partial_cmp` form clippy suggests would hide.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
+
 pub mod data;
 pub mod diagnose;
 pub mod fit;

@@ -310,29 +310,6 @@ pub fn simulate_model(model: &Model, init: &Initial, opts: &SimOptions) -> Resul
     Ok(tr)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn samples_land_on_the_grid_including_both_ends() {
-        let opts = SimOptions { t_end_s: 1.0, dt_out_s: 0.25, ..SimOptions::default() };
-        let tr = simulate(&Params::default(), &Initial::default(), &opts).unwrap();
-        assert_eq!(tr.t_s, vec![0.0, 0.25, 0.5, 0.75, 1.0]);
-        assert!((tr.phi_rad[0] - 29.7f64.to_radians()).abs() < 1e-15);
-    }
-
-    #[test]
-    fn bad_options_are_errors_naming_the_flag() {
-        let e = simulate(&Params::default(), &Initial::default(), &SimOptions { t_end_s: -1.0, ..SimOptions::default() }).unwrap_err();
-        assert!(e.to_string().contains("--t-end"), "{e}");
-        let e = simulate(&Params::default(), &Initial::default(), &SimOptions { t_end_s: 1e5, dt_out_s: 1e-5, ..SimOptions::default() }).unwrap_err();
-        assert!(e.to_string().contains("--dt-out"), "{e}");
-        let e = simulate(&Params::default(), &Initial { phi_rad: f64::NAN, omega_rad_s: 0.0 }, &SimOptions::default()).unwrap_err();
-        assert!(e.to_string().contains("--phi0-deg"), "{e}");
-    }
-}
-
 /// φ as recorded (with angle offset) at the given recording-clock times, for a model started at
 /// recording time `t0_s` in state `init`. Times must be sorted and ≥ `t0_s`. This is the fitter's
 /// forward model: state `[φ, φ̇]` only, dense output evaluated at each time, no energy columns.
@@ -376,4 +353,27 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
         out.push(*out.last().unwrap_or(&(init.phi_rad + offset)));
     }
     Ok((out, extrema))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_land_on_the_grid_including_both_ends() {
+        let opts = SimOptions { t_end_s: 1.0, dt_out_s: 0.25, ..SimOptions::default() };
+        let tr = simulate(&Params::default(), &Initial::default(), &opts).unwrap();
+        assert_eq!(tr.t_s, vec![0.0, 0.25, 0.5, 0.75, 1.0]);
+        assert!((tr.phi_rad[0] - 29.7f64.to_radians()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_options_are_errors_naming_the_flag() {
+        let e = simulate(&Params::default(), &Initial::default(), &SimOptions { t_end_s: -1.0, ..SimOptions::default() }).unwrap_err();
+        assert!(e.to_string().contains("--t-end"), "{e}");
+        let e = simulate(&Params::default(), &Initial::default(), &SimOptions { t_end_s: 1e5, dt_out_s: 1e-5, ..SimOptions::default() }).unwrap_err();
+        assert!(e.to_string().contains("--dt-out"), "{e}");
+        let e = simulate(&Params::default(), &Initial { phi_rad: f64::NAN, omega_rad_s: 0.0 }, &SimOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("--phi0-deg"), "{e}");
+    }
 }

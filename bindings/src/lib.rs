@@ -195,6 +195,7 @@ struct SimSummary {
 /// The page's state: settings, the last good simulation, the measurement, the comparison and
 /// the sweep. A failed call leaves everything as it was.
 #[wasm_bindgen]
+#[derive(Default)]
 pub struct Session {
     settings: Settings,
     traj: Option<Trajectory>,
@@ -210,22 +211,6 @@ pub struct Session {
     mystery: Option<Mystery>,
 }
 
-impl Default for Session {
-    fn default() -> Self {
-        Session {
-            settings: Settings::default(),
-            traj: None,
-            phi_deg: vec![],
-            reference: None,
-            meas: None,
-            comparison: None,
-            sweep: None,
-            diagnosis: None,
-            overlay: vec![],
-            mystery: None,
-        }
-    }
-}
 
 fn degrees(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x.to_degrees()).collect()

@@ -137,9 +137,9 @@ pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
     // Start-up: residual over the first cycle against the rest.
     let t_cycle = data.t_s[0] + 2.0 * swings.get(1).map(|s| s.half_period_data_s).filter(|x| x.is_finite()).unwrap_or(0.5);
     let (mut s1, mut n1, mut s2, mut n2) = (0.0, 0usize, 0.0, 0usize);
-    for i in 0..data.t_s.len().min(model.len()) {
-        let r = (data.phi_rad[i] - model[i]).powi(2);
-        if data.t_s[i] <= t_cycle {
+    for ((&t, &d), &m) in data.t_s.iter().zip(&data.phi_rad).zip(model) {
+        let r = (d - m).powi(2);
+        if t <= t_cycle {
             s1 += r;
             n1 += 1;
         } else {

@@ -45,8 +45,10 @@ pub struct Piece {
 /// A flow profile V0(t) in m/s.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
+#[derive(Default)]
 pub enum Flow {
     /// No flow: still air (seed eq. 2).
+    #[default]
     Still,
     /// V0 = v.
     Constant {
@@ -115,11 +117,6 @@ pub enum Flow {
     },
 }
 
-impl Default for Flow {
-    fn default() -> Self {
-        Flow::Still
-    }
-}
 
 impl Flow {
     /// The seed's Fig. 8 flow: V0 = 10(1 + sin 1.12 t) m/s.
