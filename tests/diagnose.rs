@@ -3,6 +3,7 @@
 use pendulum::data::{ImportOptions, import_csv};
 use pendulum::diagnose::blind::{self, effect_for};
 use pendulum::diagnose::{DiagnoseOptions, MAX_TIED, diagnose};
+use pendulum::model::Effect;
 
 /// 36 synthetic records (four of each hidden effect and four with none) at a fixed seed: the
 /// verdict is right or the truth is in its tied set in ≥ 95 %; `none` gets `none` in ≥ 95 %;
@@ -37,11 +38,14 @@ fn blind_diagnosis_meets_its_accuracy_contract() {
 
 #[test]
 fn the_generator_cycles_through_none_and_all_effects() {
-    let names: Vec<&str> = (0..9).map(effect_for).collect();
-    assert_eq!(names[0], "none");
-    assert_eq!(names.len(), 9);
-    for e in pendulum::diagnose::PLATE_CANDIDATES {
-        assert!(names.contains(&e));
+    let cycle = Effect::ALL.len() + 1;
+    let effects: Vec<Option<Effect>> = (0..cycle).map(effect_for).collect();
+    assert_eq!(effects[0], None);
+    for e in pendulum::diagnose::candidates(false) {
+        assert!(effects.contains(&Some(e)));
+    }
+    for (i, e) in effects.iter().enumerate() {
+        assert_eq!(blind::generate(1, i).truth.effect, e.map_or("none", Effect::name));
     }
     // Same seed, same case.
     assert_eq!(blind::generate(5, 3).csv, blind::generate(5, 3).csv);
@@ -61,7 +65,7 @@ fn diagnosis_json_has_the_contract_fields() {
     assert!(v["paper"][1]["rms_deg"].is_number());
     assert!(v["gap"].is_object() && v["gap"]["summary"].is_string());
     let effects = v["effects"].as_array().unwrap();
-    assert_eq!(effects.len(), 8);
+    assert_eq!(effects.len(), Effect::ALL.len());
     for e in effects {
         assert!(e["effect"].is_string() && e["rms_deg"].is_number() && e["delta_bic"].is_number() && e["params"].is_array());
         assert!(e["forecast_rms_deg"].is_number(), "forecast computed");

@@ -11,13 +11,12 @@ use pendulum::plot::superscript;
 use serde::{Deserialize, Serialize};
 
 use pendulum::data::Measurement;
-use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, PLATE_CANDIDATES, blind, diagnose};
-use pendulum::fit::effect_unit_suffix;
-use pendulum::model::Params;
+use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, blind, diagnose};
+use pendulum::model::{Effect, Params};
 
-/// Line colour of each effect's improved fit, in [`PLATE_CANDIDATES`] order (the paper's model is
+/// Line colour of each effect's improved fit, in [`Effect::ALL`] order (the paper's model is
 /// drawn in [`BASELINE_COLOR`], the data in grey): distinct from each other and from those two.
-pub const EFFECT_COLORS: [(u8, u8, u8); 8] = [
+pub const EFFECT_COLORS: [(u8, u8, u8); Effect::ALL.len()] = [
     (255, 127, 14),  // viscous_damping: orange
     (44, 160, 44),   // coulomb_friction: green
     (214, 39, 40),   // hinge_stiffness: red
@@ -32,7 +31,7 @@ pub const BASELINE_COLOR: (u8, u8, u8) = (31, 119, 180);
 
 /// The colour of effect `name` (grey for an unknown name).
 pub fn effect_color(name: &str) -> (u8, u8, u8) {
-    PLATE_CANDIDATES.iter().position(|&c| c == name).map(|i| EFFECT_COLORS[i]).unwrap_or((100, 100, 100))
+    name.parse::<Effect>().map(|e| EFFECT_COLORS[e as usize]).unwrap_or((100, 100, 100))
 }
 
 /// `#rrggbb`.
@@ -41,18 +40,14 @@ pub fn hex(c: (u8, u8, u8)) -> String {
 }
 
 /// How an effect's parameter is shown: symbol, unit, and the factor from the core's SI value
-/// (rad → °, m → mm).
+/// (rad → °, m → mm), from the effect's descriptor (empty for an unknown name).
 pub fn display_unit(effect: &str) -> (&'static str, &'static str, f64) {
-    match effect {
-        "viscous_damping" => ("β", "N·m·s/rad", 1.0),
-        "coulomb_friction" => ("τ_f", "N·m", 1.0),
-        "hinge_stiffness" => ("k_h", "N·m/rad", 1.0),
-        "added_inertia" => ("ΔJ", "kg·m²", 1.0),
-        "angle_offset" => ("δ", "°", 180.0 / std::f64::consts::PI),
-        "time_scale" => ("s", "(clock ratio)", 1.0),
-        "pivot_offset" => ("d", "mm", 1e3),
-        "background_draft" => ("V_d", "m/s", 1.0),
-        _ => ("", "", 1.0),
+    match effect.parse::<Effect>() {
+        Ok(e) => {
+            let info = e.info();
+            (info.symbol, info.page_unit.0, info.page_unit.1)
+        }
+        Err(_) => ("", "", 1.0),
     }
 }
 
@@ -105,7 +100,7 @@ pub fn param_text(effect: &str, value: f64, sigma: Option<f64>) -> String {
 
 /// The core's parameter name of an effect (`hinge_stiffness_nm_per_rad`).
 fn key(effect: &str) -> String {
-    format!("{effect}_{}", effect_unit_suffix(effect))
+    effect.parse::<Effect>().map(Effect::param_name).unwrap_or_default()
 }
 
 /// One row of the ranked effects table.
@@ -409,7 +404,7 @@ mod tests {
         seen.push(BASELINE_COLOR);
         seen.sort();
         seen.dedup();
-        assert_eq!(seen.len(), 9, "every overlay has its own colour");
+        assert_eq!(seen.len(), Effect::ALL.len() + 1, "every overlay has its own colour");
     }
 
     #[test]
@@ -435,9 +430,9 @@ mod tests {
         let (json, view, charts) = run(&meas, &m.case.geometry, false, None).unwrap();
         assert!(json.contains("\"verdict\"") && json.contains("\"import\""));
         assert_eq!(view.verdict.effect, "angle_offset", "{}", view.verdict.summary);
-        assert_eq!(view.effects.len(), 8);
+        assert_eq!(view.effects.len(), Effect::ALL.len());
         assert!(view.effects.iter().all(|e| !e.param.is_empty() && e.color.starts_with('#')), "{:?}", view.effects);
-        assert_eq!(charts.effects.len(), 8);
+        assert_eq!(charts.effects.len(), Effect::ALL.len());
         assert_eq!(charts.t_s.len(), charts.data_deg.len());
         assert!(charts.effect("angle_offset").is_some_and(|v| v.len() == charts.t_s.len()));
         assert!(!charts.swing_t_s.is_empty() && charts.swing_t_s.len() == charts.amp_gap_deg.len());

@@ -211,7 +211,6 @@ pub struct Session {
     mystery: Option<Mystery>,
 }
 
-
 fn degrees(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x.to_degrees()).collect()
 }
@@ -525,7 +524,7 @@ pub fn diagnose_json(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t
 /// mode's guess list.
 #[wasm_bindgen]
 pub fn diagnosis_effects() -> Vec<String> {
-    pendulum::diagnose::PLATE_CANDIDATES.iter().map(|s| s.to_string()).collect()
+    pendulum::diagnose::candidates(false).iter().map(|e| e.to_string()).collect()
 }
 
 /// One row of a (b, c) sweep: the mean generator power [W] over [settle_s, t_end] for each `b` at

@@ -146,7 +146,7 @@ fn mystery_records_are_deterministic_for_a_seed() {
     assert!(string(&a, "csv").starts_with("t_s,phi_deg\n"));
     assert_eq!(string(&a, "name"), "mystery measurement", "the name gives nothing away");
     assert!(num(&a, "rows") > 100.0);
-    assert_eq!(diagnosis_effects().len(), 8);
+    assert_eq!(diagnosis_effects().len(), pendulum::model::Effect::ALL.len());
 }
 
 #[wasm_bindgen_test]

@@ -5,7 +5,9 @@
 //! that starts up to half a second after the release, and one hidden effect (or none) at a random
 //! but realistic magnitude. The record is written as CSV; the diagnoser gets only that CSV
 //! (through the importer) and the geometry (L, B, m, ρ). Effects cycle with the case index, so
-//! any 9 consecutive cases cover `none` and all eight effects.
+//! any `Effect::ALL.len() + 1` (9) consecutive cases cover `none` and every effect. Magnitudes
+//! come from each effect's descriptor ([`crate::model::EffectInfo::draw`]); the record runs ten
+//! small-angle periods from its first sample, which a magnitude may be expressed against.
 //!
 //! Seeded with ChaCha8: the same seed gives the same cases on every platform.
 
@@ -15,9 +17,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::{DiagnoseOptions, PLATE_CANDIDATES, diagnose};
+use super::{DiagnoseOptions, diagnose};
 use crate::data::{ImportOptions, import_csv};
-use crate::model::{Initial, Params, theoretical_added_inertia};
+use crate::model::{Effect, Initial, Params, Scale};
 use crate::sim::{SimOptions, simulate};
 
 /// The hidden truth of a case.
@@ -25,7 +27,7 @@ use crate::sim::{SimOptions, simulate};
 pub struct Truth {
     /// Effect name or `none`.
     pub effect: String,
-    /// Its value in SI (the unit of [`crate::fit::effect_unit_suffix`]); NaN for `none`.
+    /// Its value in SI (the unit of its descriptor's `si_suffix`); NaN for `none`.
     pub value: f64,
 }
 
@@ -59,10 +61,11 @@ pub struct Case {
     pub csv: String,
 }
 
-/// The effect of case `index`: `none` and the eight effects in turn.
-pub fn effect_for(index: usize) -> &'static str {
-    let k = index % (PLATE_CANDIDATES.len() + 1);
-    if k == 0 { "none" } else { PLATE_CANDIDATES[k - 1] }
+/// The effect of case `index`: `None` (no hidden effect) and every effect of [`Effect::ALL`] in
+/// turn.
+pub fn effect_for(index: usize) -> Option<Effect> {
+    let k = index % (Effect::ALL.len() + 1);
+    if k == 0 { None } else { Some(Effect::ALL[k - 1]) }
 }
 
 fn normal(rng: &mut ChaCha8Rng) -> f64 {
@@ -90,24 +93,19 @@ pub fn generate(seed: u64, index: usize) -> Case {
     let c = rng.gen_range(0.2..0.8);
     let geometry = Params { length_m: length, width_m: width, mass_kg: mass, density_kg_m3: 1.2, ..Params::default() };
     let mut p = Params { interaction_c: c, ..geometry.clone() };
-    let j = p.plate_inertia_kgm2();
-    let k = mass * p.gravity_m_s2 * length / 2.0;
     let effect = effect_for(index);
     let sign = if rng.r#gen::<bool>() { 1.0 } else { -1.0 };
+    // Ten small-angle periods from the first sample (the duration a magnitude may depend on).
+    let record_s = 10.0 * p.small_angle_period_s();
     let value = match effect {
-        "viscous_damping" => rng.gen_range(0.05..0.3) * j,
-        "coulomb_friction" => rng.gen_range(0.1f64..0.5).to_radians() * k / 2.0,
-        "hinge_stiffness" => rng.gen_range(0.03..0.12) * k,
-        "added_inertia" => rng.gen_range(0.5..1.5) * theoretical_added_inertia(1.2, width, length),
-        "angle_offset" => sign * rng.gen_range(0.5f64..3.0).to_radians(),
-        "time_scale" => 1.0 + sign * rng.gen_range(0.01..0.04),
-        "pivot_offset" => rng.gen_range(0.03..0.1) * length,
-        "background_draft" => rng.gen_range(0.3..1.0),
-        _ => f64::NAN,
+        Some(e) => {
+            let draw = e.info().draw;
+            let v = (draw.value)(rng.gen_range(draw.range.0..draw.range.1), sign, &Scale::of(&p), record_s);
+            *p.effects.field_mut(e) = v;
+            v
+        }
+        None => f64::NAN,
     };
-    if let Some(f) = p.effects.field_mut(effect) {
-        *f = value;
-    }
     let phi0_deg = rng.gen_range(20.0..40.0) * sign;
     let rate_hz = rng.gen_range(25.0f64..240.0).round();
     let noise_deg = rng.gen_range(0.05..0.3);
@@ -141,7 +139,7 @@ pub fn generate(seed: u64, index: usize) -> Case {
         index,
         truth_params: p,
         geometry,
-        truth: Truth { effect: effect.to_string(), value },
+        truth: Truth { effect: effect.map_or("none", Effect::name).to_string(), value },
         interaction_c: c,
         phi0_deg,
         rate_hz,
@@ -218,15 +216,14 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
             let v = &d.verdict;
             let truth = &case.truth.effect;
             let correct = &v.effect == truth || v.ambiguous_with.iter().any(|a| a == truth) || v.combined_with.as_deref() == Some(truth.as_str());
-            let param_error_pct = if truth == "none" {
-                None
-            } else {
-                let key = format!("{truth}_{}", crate::fit::effect_unit_suffix(truth));
+            let param_error_pct = truth.parse::<Effect>().ok().and_then(|effect| {
+                let key = effect.param_name();
+                let neutral = effect.info().neutral;
                 d.effects.iter().find(|e| &e.effect == truth).and_then(|e| e.params.iter().find(|p| p.name == key)).map(|p| {
-                    let (fitted, true_v) = if truth == "time_scale" { (p.value - 1.0, case.truth.value - 1.0) } else { (p.value, case.truth.value) };
+                    let (fitted, true_v) = (p.value - neutral, case.truth.value - neutral);
                     ((fitted - true_v) / true_v).abs() * 100.0
                 })
-            };
+            });
             CaseResult {
                 verdict: v.effect.clone(),
                 ambiguous_with: v.ambiguous_with.clone(),
@@ -272,7 +269,7 @@ impl BlindReport {
         use std::fmt::Write;
         let mut s = String::new();
         let mut cols: Vec<String> = vec!["none".into()];
-        cols.extend(PLATE_CANDIDATES.iter().map(|c| c.to_string()));
+        cols.extend(Effect::ALL.iter().map(|c| c.to_string()));
         for m in self.confusion.values() {
             for k in m.keys() {
                 if !cols.contains(k) {

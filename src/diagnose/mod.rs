@@ -28,7 +28,7 @@ use serde::Serialize;
 
 use crate::data::Measurement;
 use crate::fit::{Fit, FitError, Free, Prepared, Setup, fit, initial_state, prepare, swing_estimates};
-use crate::model::{Initial, Params, theoretical_added_inertia};
+use crate::model::{Effect, Initial, Params};
 
 pub use gap::{DampingEvidence, Gap};
 
@@ -41,12 +41,12 @@ pub const MAX_TIED: usize = 3;
 /// Fraction of the record used to fit before forecasting the rest.
 pub const FORECAST_FRACTION: f64 = 0.6;
 
-/// The candidate effects in plate mode.
-pub const PLATE_CANDIDATES: [&str; 8] =
-    ["viscous_damping", "coulomb_friction", "hinge_stiffness", "added_inertia", "angle_offset", "time_scale", "pivot_offset", "background_draft"];
-/// The candidate effects in lumped mode: inertia, clock and pivot position are absorbed into the
-/// fitted natural frequency there, so they cannot be told from it without the geometry.
-pub const LUMPED_CANDIDATES: [&str; 4] = ["viscous_damping", "coulomb_friction", "hinge_stiffness", "angle_offset"];
+/// The candidate effects: every effect in plate mode; in lumped mode those the descriptor table
+/// marks as lumped candidates (inertia, clock and pivot position are absorbed into the fitted
+/// natural frequency there, so they cannot be told from it without the geometry).
+pub fn candidates(lumped: bool) -> Vec<Effect> {
+    Effect::candidates(lumped)
+}
 
 /// How to diagnose.
 #[derive(Clone, Debug, Default, serde::Deserialize, Serialize)]
@@ -275,75 +275,34 @@ fn forecast(p: &Prepared, full: &Fit) -> Option<f64> {
     forecast_rms(p, &f.setup, h.t_s.len())
 }
 
-/// Is a fitted effect magnitude physically plausible for this plate? (yes/no, why)
-pub fn plausibility(effect: &str, value: f64, setup: &Setup, lumped: bool) -> (bool, String) {
-    let j = setup.plate_inertia();
-    let k = setup.gravity_stiffness();
-    let p = &setup.params;
-    let (_, lo, hi) = setup.scale_and_bounds(Free::Effect(leak(effect)));
+/// Is a fitted effect magnitude physically plausible for this plate? (yes/no, why) The typical
+/// range comes from the effect's descriptor ([`crate::model::EffectInfo::typical`]).
+pub fn plausibility(effect: Effect, value: f64, setup: &Setup, lumped: bool) -> (bool, String) {
+    let (_, lo, hi) = setup.scale_and_bounds(Free::Effect(effect));
     let at_bound = (value - lo).abs() < 1e-9 * (1.0 + lo.abs()) || (value - hi).abs() < 1e-9 * (1.0 + hi.abs());
     if at_bound {
         return (false, "the fit ran into its bound".into());
     }
-    match effect {
-        "viscous_damping" => {
-            let rate = value / j;
-            (value >= 0.0 && rate < 2.0, format!("damping rate β/J = {rate:.3} 1/s (plausible below 2 1/s for a pivot in air)"))
-        }
-        "coulomb_friction" => {
-            let dec = (2.0 * value / k).to_degrees();
-            (value >= 0.0 && dec < 3.0, format!("amplitude loss {dec:.3}° per half-swing from friction (plausible below 3°)"))
-        }
-        "hinge_stiffness" => {
-            let r = value / k;
-            // (+ 0.0 turns a −0.0 into 0.0, so a vanishing stiffness does not print as "-0.0 %")
-            (r.abs() < 0.3, format!("hinge stiffness {:.1} % of gravity's m·g·L/2 (plausible below 30 %)", (r * 100.0 * 10.0).round() / 10.0 + 0.0))
-        }
-        "added_inertia" => {
-            if lumped {
-                return (true, "no geometry: no theoretical value to compare".into());
-            }
-            let theory = theoretical_added_inertia(p.density_kg_m3, p.width_m, p.length_m);
-            let r = value / theory;
-            ((0.3..=3.0).contains(&r), format!("{r:.2} × the flat-plate value ρπB²L³/12 = {theory:.3e} kg·m² (plausible 0.3–3 ×)"))
-        }
-        "angle_offset" => {
-            let d = value.to_degrees();
-            (d.abs() < 5.0, format!("sensor zero off by {d:.2}° (plausible below 5°)"))
-        }
-        "time_scale" => {
-            let e = (value - 1.0) * 100.0;
-            (e.abs() < 5.0, format!("clock {e:+.2} % off (plausible within ±5 %, e.g. a mislabelled frame rate)"))
-        }
-        "pivot_offset" => {
-            let r = value / p.length_m;
-            ((0.0..0.2).contains(&r), format!("pivot {:.1} mm below the top edge, {:.1} % of L (plausible below 20 %)", value * 1e3, r * 100.0))
-        }
-        "background_draft" => (value.abs() < 2.0, format!("steady draft of {value:.2} m/s (plausible below 2 m/s indoors)")),
-        _ => (true, String::new()),
+    let typical = &effect.info().typical;
+    if typical.needs_geometry && lumped {
+        return (true, "no geometry: no theoretical value to compare".into());
     }
-}
-
-/// Effect names as `'static` (they come from the fixed lists above).
-fn leak(name: &str) -> &'static str {
-    PLATE_CANDIDATES.iter().chain(LUMPED_CANDIDATES.iter()).copied().find(|&n| n == name).unwrap_or("viscous_damping")
+    let scale = setup.scale();
+    let measure = (typical.measure)(value, &scale);
+    (typical.contains(measure), (typical.words)(value, measure, typical.range, &scale))
 }
 
 /// What would separate two effects.
-pub fn separating_measurement(a: &str, b: &str) -> String {
-    let pair = |x: &str, y: &str| (a == x && b == y) || (a == y && b == x);
-    if pair("added_inertia", "time_scale") {
-        "with C fitted, extra inertia is exactly a rescaling of time: check the camera's frame rate against a reference clock, or fix C from an independent measurement (another fluid or plate)".into()
-    } else if pair("hinge_stiffness", "time_scale") || pair("hinge_stiffness", "added_inertia") || pair("hinge_stiffness", "pivot_offset") {
-        "a hinge spring dilutes the amplitude dependence of the period: record a release from a larger angle (≥ 45°) and let it run long".into()
-    } else if pair("pivot_offset", "time_scale") || pair("pivot_offset", "added_inertia") {
-        "measure the pivot position on the plate, or check the clock against a reference".into()
-    } else if pair("viscous_damping", "coulomb_friction") {
-        "record the decay over a wider amplitude range (release higher, record until it stops): friction loses a constant amount per swing, viscous damping a constant fraction".into()
-    } else if pair("angle_offset", "background_draft") {
-        "record with the draft source (fan, door, air conditioning) switched off, or read the rest angle before release".into()
-    } else {
-        format!("a record over a wider amplitude range and a longer time, or an independent measurement of {a} or {b}")
+pub fn separating_measurement(a: Effect, b: Effect) -> String {
+    use Effect::*;
+    let (x, y) = if a <= b { (a, b) } else { (b, a) };
+    match (x, y) {
+        (AddedInertia, TimeScale) => "with C fitted, extra inertia is exactly a rescaling of time: check the camera's frame rate against a reference clock, or fix C from an independent measurement (another fluid or plate)".into(),
+        (HingeStiffness, TimeScale | AddedInertia | PivotOffset) => "a hinge spring dilutes the amplitude dependence of the period: record a release from a larger angle (≥ 45°) and let it run long".into(),
+        (TimeScale | AddedInertia, PivotOffset) => "measure the pivot position on the plate, or check the clock against a reference".into(),
+        (ViscousDamping, CoulombFriction) => "record the decay over a wider amplitude range (release higher, record until it stops): friction loses a constant amount per swing, viscous damping a constant fraction".into(),
+        (AngleOffset, BackgroundDraft) => "record with the draft source (fan, door, air conditioning) switched off, or read the rest angle before release".into(),
+        _ => format!("a record over a wider amplitude range and a longer time, or an independent measurement of {a} or {b}"),
     }
 }
 
@@ -425,13 +384,11 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     let damping = gap::damping_evidence(&data, &base.setup);
 
     // 3. Each effect.
-    let candidates: &[&'static str] = if lumped { &LUMPED_CANDIDATES } else { &PLATE_CANDIDATES };
-    let mut reports: Vec<(EffectReport, Fit)> = vec![];
-    let effect_fits = par_map(candidates, |&e| {
+    let candidates = candidates(lumped);
+    let mut reports: Vec<(EffectReport, Fit, Effect)> = vec![];
+    let effect_fits = par_map(&candidates, |&e| {
         let mut s = base.setup.clone();
-        if e == "time_scale" {
-            s.set(Free::Effect(e), 1.0);
-        }
+        s.set(Free::Effect(e), e.info().neutral);
         let mut fr = free.clone();
         fr.push(Free::Effect(e));
         fit(&data, &s, &fr).ok().map(|f| (e, fr.len(), f))
@@ -453,6 +410,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
                 converged: f.converged,
             },
             f,
+            e,
         ));
     }
     reports.sort_by(|a, b| a.0.delta_bic.total_cmp(&b.0.delta_bic));
@@ -464,22 +422,17 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     let mut pairs = vec![];
     let verdict = if let Some(&best) = claimable.first() {
         let best_bic = reports[best].0.delta_bic;
-        let tied: Vec<String> = claimable
-            .iter()
-            .skip(1)
-            .filter(|&&i| reports[i].0.delta_bic - best_bic <= TIE_DELTA_BIC)
-            .take(MAX_TIED - 1)
-            .map(|&i| reports[i].0.effect.clone())
-            .collect();
+        let tied: Vec<Effect> =
+            claimable.iter().skip(1).filter(|&&i| reports[i].0.delta_bic - best_bic <= TIE_DELTA_BIC).take(MAX_TIED - 1).map(|&i| reports[i].2).collect();
         let r = &reports[best].0;
         let mut v = Verdict {
             effect: r.effect.clone(),
             combined_with: None,
-            ambiguous_with: tied.clone(),
+            ambiguous_with: tied.iter().map(|t| t.to_string()).collect(),
             rms_deg: r.rms_deg,
             baseline_rms_deg: base_rms,
             shrink_pct: (1.0 - r.rms_deg / base_rms) * 100.0,
-            separate_by: tied.first().map(|t| separating_measurement(&r.effect, t)),
+            separate_by: tied.first().map(|&t| separating_measurement(reports[best].2, t)),
             summary: String::new(),
         };
         // Pairs, when the best single effect leaves the residual well above the noise.
@@ -488,12 +441,12 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             let top: Vec<usize> = (0..reports.len().min(4)).collect();
             for a in 0..top.len() {
                 for b in a + 1..top.len() {
-                    let (ea, eb) = (leak(&reports[top[a]].0.effect), leak(&reports[top[b]].0.effect));
+                    let (ea, eb) = (reports[top[a]].2, reports[top[b]].2);
                     let mut fr = free.clone();
                     fr.push(Free::Effect(ea));
                     fr.push(Free::Effect(eb));
                     let mut s = reports[top[a]].1.setup.clone();
-                    s.set(Free::Effect(eb), if eb == "time_scale" { 1.0 } else { 0.0 });
+                    s.set(Free::Effect(eb), eb.info().neutral);
                     let Ok(f) = fit(&data, &s, &fr) else { continue };
                     sims += f.evals;
                     let d_bic = bic(f.rss, n, fr.len(), n_eff) - base_bic;
@@ -547,8 +500,8 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     let mut base_forecast = None;
     if !opts.no_forecast {
         base_forecast = forecast(&data, &base);
-        let fc = par_map(&reports, |(_, f)| forecast(&data, f));
-        for ((r, _), f) in reports.iter_mut().zip(fc) {
+        let fc = par_map(&reports, |(_, f, _)| forecast(&data, f));
+        for ((r, _, _), f) in reports.iter_mut().zip(fc) {
             r.forecast_rms_deg = f;
         }
     }
@@ -560,13 +513,18 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         t_s: data.t_s.clone(),
         data_rad: data.phi_rad.clone(),
         baseline_rad: base.model_phi_rad.clone(),
-        effect_rad: reports.iter().map(|(r, f)| (r.effect.clone(), f.model_phi_rad.clone())).collect(),
+        effect_rad: reports.iter().map(|(r, f, _)| (r.effect.clone(), f.model_phi_rad.clone())).collect(),
     };
     // In lumped mode there is no C: report the drag factor's equivalent for the given plate.
     let (c, c_sigma) = if lumped { (f64::NAN, f64::NAN) } else { base.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN)) };
     let mut notes = data.notes.clone();
     if lumped {
-        notes.push("lumped mode: inertia, clock and pivot position are absorbed into the fitted natural frequency, so added_inertia, time_scale and pivot_offset are not tested".into());
+        let untested: Vec<&str> = Effect::ALL.into_iter().filter(|e| !e.info().lumped_candidate).map(Effect::name).collect();
+        let untested = match untested.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+            _ => untested.join(""),
+        };
+        notes.push(format!("lumped mode: inertia, clock and pivot position are absorbed into the fitted natural frequency, so {untested} are not tested"));
     }
     Ok(Diagnosis {
         baseline: Baseline {

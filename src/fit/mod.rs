@@ -20,7 +20,7 @@ pub mod swings;
 use serde::Serialize;
 
 use crate::data::Measurement;
-use crate::model::{Flow, Initial, Model, Params};
+use crate::model::{Effect, Flow, Initial, Model, Params, Scale};
 use crate::sim::{Extremum, sample_at};
 pub use swings::{HalfSwing, half_swings, mean_period_s, median, noise_rad};
 
@@ -54,8 +54,8 @@ pub enum Free {
     NaturalFreq,
     /// k, 1/rad (lumped mode).
     DragFactor,
-    /// An effect, by name (see [`crate::model::EFFECT_NAMES`]), in SI units.
-    Effect(&'static str),
+    /// An effect (see [`crate::model::Effect`]), in SI units.
+    Effect(Effect),
 }
 
 impl Free {
@@ -67,23 +67,8 @@ impl Free {
             Free::InteractionC => "C".into(),
             Free::NaturalFreq => "omega_n_rad_s".into(),
             Free::DragFactor => "drag_factor_per_rad".into(),
-            Free::Effect(e) => format!("{e}_{}", effect_unit_suffix(e)),
+            Free::Effect(e) => e.param_name(),
         }
-    }
-}
-
-/// SI unit suffix of an effect's parameter (for JSON keys).
-pub fn effect_unit_suffix(name: &str) -> &'static str {
-    match name {
-        "viscous_damping" => "nms_per_rad",
-        "coulomb_friction" => "nm",
-        "hinge_stiffness" => "nm_per_rad",
-        "added_inertia" => "kgm2",
-        "angle_offset" => "rad",
-        "time_scale" => "ratio",
-        "pivot_offset" => "m",
-        "background_draft" => "m_s",
-        _ => "si",
     }
 }
 
@@ -133,7 +118,12 @@ impl Setup {
 
     /// Gravity's small-angle stiffness m·g·L/2, N·m/rad.
     pub fn gravity_stiffness(&self) -> f64 {
-        self.params.mass_kg * self.params.gravity_m_s2 * self.params.length_m / 2.0
+        self.scale().gravity_stiffness_nm_per_rad
+    }
+
+    /// The plate's scales (J, m·g·L/2, L, …) effect magnitudes are measured against.
+    pub fn scale(&self) -> Scale {
+        Scale::of(&self.params)
     }
 
     /// Current value of an unknown.
@@ -145,7 +135,7 @@ impl Setup {
             Free::InteractionC => self.params.interaction_c,
             Free::NaturalFreq => self.lumped.map(|l| l.0).unwrap_or(f64::NAN),
             Free::DragFactor => self.lumped.map(|l| l.1).unwrap_or(f64::NAN),
-            Free::Effect(name) => e.si(name).unwrap_or(f64::NAN),
+            Free::Effect(effect) => e.si(effect),
         }
     }
 
@@ -168,36 +158,20 @@ impl Setup {
                 }
                 self.sync_lumped();
             }
-            Free::Effect(name) => {
-                if let Some(f) = e.field_mut(name) {
-                    *f = v;
-                }
-            }
+            Free::Effect(effect) => *e.field_mut(effect) = v,
         }
     }
 
-    /// A typical size of each unknown (for scaling) and its bounds, SI units.
+    /// A typical size of each unknown (for scaling) and its bounds, SI units (an effect's from
+    /// its descriptor, [`crate::model::EffectInfo::fit`]).
     pub fn scale_and_bounds(&self, f: Free) -> (f64, f64, f64) {
-        let j = self.plate_inertia();
-        let kg = self.gravity_stiffness();
-        let l = self.params.length_m;
         match f {
             Free::Phi0 => (0.1, -3.0, 3.0),
             Free::Omega0 => (1.0, -50.0, 50.0),
             Free::InteractionC => (0.1, -1.0, 50.0),
             Free::NaturalFreq => (1.0, 0.05, 500.0),
             Free::DragFactor => (0.1, 0.0, 1e3),
-            Free::Effect(name) => match name {
-                "viscous_damping" => (0.05 * j, 0.0, 50.0 * j),
-                "coulomb_friction" => (1e-3 * kg, 0.0, 0.5 * kg),
-                "hinge_stiffness" => (0.02 * kg, -0.5 * kg, 10.0 * kg),
-                "added_inertia" => (0.02 * j, -0.5 * j, 5.0 * j),
-                "angle_offset" => (0.01, -0.3, 0.3),
-                "time_scale" => (0.01, 0.8, 1.25),
-                "pivot_offset" => (0.01 * l, 0.0, 0.4 * l),
-                "background_draft" => (0.1, -20.0, 20.0),
-                _ => (1.0, f64::NEG_INFINITY, f64::INFINITY),
-            },
+            Free::Effect(effect) => (effect.info().fit)(&self.scale()),
         }
     }
 

@@ -1,6 +1,8 @@
 //! Unmodelled effects: physics the paper leaves out, as composable additions to any model.
 //!
-//! Each has a name used everywhere (CLI, JSON, the page, the diagnosis) and a physical unit:
+//! Each effect is an [`Effect`] (see [`super::effect`]: its name, units, ranges, fit bounds,
+//! generator magnitudes, typical range and page label live in one descriptor table there); its
+//! value is a field of [`Effects`], in SI units:
 //!
 //! | name                | adds                                                  | unit      |
 //! |---------------------|-------------------------------------------------------|-----------|
@@ -13,16 +15,24 @@
 //! | `pivot_offset`      | pivot a distance d below the plate's top edge         | m         |
 //! | `background_draft`  | a steady draft added to V0                            | m/s       |
 //!
-//! The first five change the dynamics; `angle_offset` and `time_scale` change only how the motion
-//! is recorded, and are applied when a trajectory is sampled.
+//! `angle_offset` and `time_scale` change only how the motion is recorded ([`Kind::Observation`])
+//! and are applied when a trajectory is sampled; the others change the dynamics.
 
 use serde::{Deserialize, Serialize};
 
+pub use super::effect::{CliUnit, Draw, Effect, EffectInfo, Kind, Scale, Typical, UnknownEffect};
 use super::spec::{ParamError, check_range};
 
-/// The names of all effects, in a fixed order.
-pub const EFFECT_NAMES: [&str; 8] =
-    ["viscous_damping", "coulomb_friction", "hinge_stiffness", "added_inertia", "angle_offset", "time_scale", "pivot_offset", "background_draft"];
+/// The names of all effects, in [`Effect::ALL`] order (derived from the descriptor table).
+pub const EFFECT_NAMES: [&str; Effect::ALL.len()] = {
+    let mut names = [""; Effect::ALL.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = Effect::ALL[i].name();
+        i += 1;
+    }
+    names
+};
 
 /// Added inertia of a flat plate moving normal to itself: ρπ(B/2)² per unit length, integrated
 /// over ξ² from 0 to L: ΔJ = ρπB²L³/12 [kg·m²].
@@ -68,50 +78,38 @@ impl Default for Effects {
 }
 
 impl Effects {
-    /// The field of effect `name`, in SI units (`angle_offset` in rad); `None` for an unknown name.
-    /// The one place that maps names to fields; no range check (fitters keep their own bounds).
-    pub fn field_mut(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "viscous_damping" => &mut self.viscous_damping_nms,
-            "coulomb_friction" => &mut self.coulomb_friction_nm,
-            "hinge_stiffness" => &mut self.hinge_stiffness_nm_per_rad,
-            "added_inertia" => &mut self.added_inertia_kgm2,
-            "angle_offset" => &mut self.angle_offset_rad,
-            "time_scale" => &mut self.time_scale,
-            "pivot_offset" => &mut self.pivot_offset_m,
-            "background_draft" => &mut self.background_draft_m_s,
-            _ => return None,
-        })
-    }
-
-    /// Value of effect `name` in SI units (`angle_offset` in rad).
-    pub fn si(&self, name: &str) -> Option<f64> {
-        let mut copy = *self;
-        copy.field_mut(name).map(|v| *v)
-    }
-
-    /// Value of effect `name` in its public unit (see the table above; `angle_offset` in degrees).
-    pub fn get(&self, name: &str) -> Option<f64> {
-        let v = self.si(name)?;
-        Some(if name == "angle_offset" { v.to_degrees() } else { v })
-    }
-
-    /// Set effect `name` to `value` in its public unit, checking the range.
-    pub fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
-        let p = format!("--effect {name}");
-        match name {
-            "viscous_damping" => self.viscous_damping_nms = check_range(&p, value, 0.0, true, 1e3, true, "N·m·s/rad")?,
-            "coulomb_friction" => self.coulomb_friction_nm = check_range(&p, value, 0.0, true, 1e3, true, "N·m")?,
-            "hinge_stiffness" => self.hinge_stiffness_nm_per_rad = check_range(&p, value, -1e4, true, 1e4, true, "N·m/rad")?,
-            "added_inertia" => self.added_inertia_kgm2 = check_range(&p, value, -1e3, true, 1e3, true, "kg·m²")?,
-            "angle_offset" => self.angle_offset_rad = check_range(&p, value, -90.0, true, 90.0, true, "deg")?.to_radians(),
-            "time_scale" => self.time_scale = check_range(&p, value, 0.5, true, 2.0, true, "")?,
-            "pivot_offset" => self.pivot_offset_m = check_range(&p, value, 0.0, true, 1e3, true, "m")?,
-            "background_draft" => self.background_draft_m_s = check_range(&p, value, -500.0, true, 500.0, true, "m/s")?,
-            other => {
-                return Err(ParamError::new("--effect", format!("unknown effect '{other}'"), format!("one of {}", EFFECT_NAMES.join(", "))));
-            }
+    /// The field of effect `e`, in SI units (`angle_offset` in rad).
+    /// The one place that maps effects to fields; no range check (fitters keep their own bounds).
+    pub fn field_mut(&mut self, e: Effect) -> &mut f64 {
+        match e {
+            Effect::ViscousDamping => &mut self.viscous_damping_nms,
+            Effect::CoulombFriction => &mut self.coulomb_friction_nm,
+            Effect::HingeStiffness => &mut self.hinge_stiffness_nm_per_rad,
+            Effect::AddedInertia => &mut self.added_inertia_kgm2,
+            Effect::AngleOffset => &mut self.angle_offset_rad,
+            Effect::TimeScale => &mut self.time_scale,
+            Effect::PivotOffset => &mut self.pivot_offset_m,
+            Effect::BackgroundDraft => &mut self.background_draft_m_s,
         }
+    }
+
+    /// Value of effect `e` in SI units.
+    pub fn si(&self, e: Effect) -> f64 {
+        let mut copy = *self;
+        *copy.field_mut(e)
+    }
+
+    /// Value of effect `e` in its CLI unit (see the table above; `angle_offset` in degrees).
+    pub fn get(&self, e: Effect) -> f64 {
+        e.info().cli.from_si(self.si(e))
+    }
+
+    /// Set effect `e` to `value` in its CLI unit, checking the CLI range.
+    pub fn set(&mut self, e: Effect, value: f64) -> Result<(), ParamError> {
+        let info = e.info();
+        let (lo, hi) = info.cli_range;
+        let v = check_range(&format!("--effect {}", info.name), value, lo, true, hi, true, info.cli_unit)?;
+        *self.field_mut(e) = info.cli.to_si(v);
         Ok(())
     }
 
@@ -119,22 +117,24 @@ impl Effects {
     /// for the given geometry.
     pub fn apply_spec(&mut self, text: &str, density_kg_m3: f64, width_m: f64, length_m: f64) -> Result<(), ParamError> {
         let Some((name, value)) = text.split_once('=') else {
-            return Err(ParamError::new("--effect", format!("'{text}'"), format!("name=value with name one of {}", EFFECT_NAMES.join(", "))));
+            return Err(ParamError::new("--effect", format!("'{text}'"), format!("name=value with name one of {}", Effect::names_list())));
         };
         let name = name.trim();
         let value = value.trim();
-        let v = if name == "added_inertia" && value.eq_ignore_ascii_case("theory") {
+        let effect: Effect =
+            name.parse().map_err(|_| ParamError::new("--effect", format!("unknown effect '{name}'"), format!("one of {}", Effect::names_list())))?;
+        let v = if effect == Effect::AddedInertia && value.eq_ignore_ascii_case("theory") {
             theoretical_added_inertia(density_kg_m3, width_m, length_m)
         } else {
             value.parse::<f64>().map_err(|_| ParamError::new(format!("--effect {name}"), format!("'{value}'"), "a number"))?
         };
-        self.set(name, v)
+        self.set(effect, v)
     }
 
     /// The active effects as `name=value` strings (CLI form).
     pub fn to_specs(&self) -> Vec<String> {
         let none = Effects::default();
-        EFFECT_NAMES.iter().filter(|n| self.get(n) != none.get(n)).map(|n| format!("{n}={}", self.get(n).unwrap_or(0.0))).collect()
+        Effect::ALL.into_iter().filter(|&e| self.get(e) != none.get(e)).map(|e| format!("{e}={}", self.get(e))).collect()
     }
 }
 

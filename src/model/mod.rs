@@ -21,6 +21,7 @@
 //! [`crate::integrate::OdeSystem`]).
 
 pub mod control;
+pub mod effect;
 pub mod effects;
 pub mod flow;
 pub mod fluid;
@@ -29,7 +30,7 @@ pub mod spec;
 use serde::{Deserialize, Serialize};
 
 pub use control::{Control, Signal};
-pub use effects::{EFFECT_NAMES, Effects, theoretical_added_inertia};
+pub use effects::{EFFECT_NAMES, Effect, EffectInfo, Effects, Kind, Scale, UnknownEffect, theoretical_added_inertia};
 pub use flow::{Flow, Piece, PulseShape};
 pub use spec::{ParamError, check_range};
 
@@ -139,10 +140,8 @@ impl Params {
         let e = &self.effects;
         // Re-check the effects through their own setter, which knows the ranges.
         let mut probe = Effects::default();
-        for name in EFFECT_NAMES {
-            if let Some(v) = e.get(name) {
-                probe.set(name, v)?;
-            }
+        for effect in Effect::ALL {
+            probe.set(effect, e.get(effect))?;
         }
         if e.pivot_offset_m >= 0.5 * self.length_m {
             return Err(ParamError::new(
