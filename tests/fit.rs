@@ -28,7 +28,7 @@ fn record(params: &Params, rate_hz: f64, t_end: f64, skip_s: f64, noise_deg: f64
             phi.push(tr.phi_rad[i] + noise_deg.to_radians() * gauss());
         }
     }
-    Measurement { t_s: t, phi_rad: phi, report: ImportReport::default() }
+    Measurement { t_s: t, phi_rad: phi, omega_rad_s: Vec::new(), report: ImportReport::default() }
 }
 
 #[test]
@@ -62,7 +62,7 @@ fn release_from_a_hold_is_detected() {
     let mut phi = vec![m.phi_rad[0]; 100];
     t.extend(m.t_s.iter().map(|x| x + 1.0));
     phi.extend(&m.phi_rad);
-    let held = Measurement { t_s: t, phi_rad: phi, report: ImportReport::default() };
+    let held = Measurement { t_s: t, phi_rad: phi, omega_rad_s: Vec::new(), report: ImportReport::default() };
     let p = prepare(&held, None).unwrap();
     assert!(p.released_from_hold);
     assert!((p.t_start_s - 1.0).abs() < 0.03, "{}", p.t_start_s);
@@ -89,9 +89,10 @@ fn lumped_mode_fits_natural_frequency_and_drag() {
 
 #[test]
 fn too_short_records_are_errors_not_panics() {
-    let m = Measurement { t_s: vec![0.0, 0.1, 0.2], phi_rad: vec![0.1, 0.0, -0.1], report: ImportReport::default() };
+    let m = Measurement { t_s: vec![0.0, 0.1, 0.2], phi_rad: vec![0.1, 0.0, -0.1], omega_rad_s: Vec::new(), report: ImportReport::default() };
     let e = compare(&m, &Params::default(), &CompareOptions::default()).unwrap_err();
     assert!(e.to_string().contains("at least 20"), "{e}");
-    let flat = Measurement { t_s: (0..100).map(|i| i as f64 * 0.01).collect(), phi_rad: vec![0.0; 100], report: ImportReport::default() };
+    let flat =
+        Measurement { t_s: (0..100).map(|i| i as f64 * 0.01).collect(), phi_rad: vec![0.0; 100], omega_rad_s: Vec::new(), report: ImportReport::default() };
     assert!(compare(&flat, &Params::default(), &CompareOptions::default()).is_err());
 }

@@ -109,14 +109,16 @@ fn err(bytes: &[u8]) -> (ImportError, String) {
 /// The invariants of every imported record.
 fn check_measurement(m: &Measurement) -> Result<(), String> {
     let r = &m.report;
-    if m.t_s.len() != m.phi_rad.len() || m.t_s.len() < 2 {
-        return Err(format!("{} times, {} angles", m.t_s.len(), m.phi_rad.len()));
+    // An angle record, or an angular-velocity-only record (phi_rad empty).
+    let values = if m.phi_rad.is_empty() { m.omega_rad_s.len() } else { m.phi_rad.len() };
+    if m.t_s.len() != values || m.t_s.len() < 2 {
+        return Err(format!("{} times, {} angles, {} angular velocities", m.t_s.len(), m.phi_rad.len(), m.omega_rad_s.len()));
     }
     if !m.t_s.windows(2).all(|w| w[1] > w[0]) {
         return Err("times not strictly increasing".into());
     }
-    if !m.t_s.iter().chain(&m.phi_rad).all(|v| v.is_finite()) {
-        let bad = m.t_s.iter().chain(&m.phi_rad).find(|v| !v.is_finite());
+    if !m.t_s.iter().chain(&m.phi_rad).chain(&m.omega_rad_s).all(|v| v.is_finite()) {
+        let bad = m.t_s.iter().chain(&m.phi_rad).chain(&m.omega_rad_s).find(|v| !v.is_finite());
         return Err(format!("a non-finite value ({bad:?}) was imported"));
     }
     if r.rows_read - r.rows_skipped != m.t_s.len() || r.skipped.len() > pendulum::data::MAX_SKIPPED_LISTED {
@@ -144,7 +146,7 @@ impl Rng {
 }
 
 fn measurement(t: Vec<f64>, phi: Vec<f64>) -> Measurement {
-    Measurement { t_s: t, phi_rad: phi, report: ImportReport::default() }
+    Measurement { t_s: t, phi_rad: phi, omega_rad_s: Vec::new(), report: ImportReport::default() }
 }
 
 /// The benchmark record: C = 0.4 from 29.7° at rest, 60 Hz, `t_end` s, 0.2° of noise.

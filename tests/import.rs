@@ -1,9 +1,10 @@
-//! The measurement importer against one fixture per export dialect, the two measured records in
-//! `data/realdata/`, and the error cases. Fixtures: `tests/fixtures/import/`.
+//! The measurement importer against one fixture per export dialect, the measured records in
+//! `data/realdata/`, three raw originals as their authors saved them, and the error cases.
+//! Fixtures: `tests/fixtures/import/` (the raw originals in `raw/`, provenance in `raw/SOURCES.md`).
 
 use std::path::PathBuf;
 
-use pendulum::data::{AngleUnit, ImportError, ImportOptions, Measurement, import_csv};
+use pendulum::data::{AngleUnit, ImportError, ImportOptions, Measurement, TimeUnit, import_csv};
 
 fn path(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
@@ -101,9 +102,35 @@ fn real_records_keep_their_attribution() {
 
 #[test]
 fn phyphox_gyroscope_is_angular_velocity() {
-    let (e, msg) = error("phyphox_gyroscope_comma.csv");
-    assert!(matches!(e, ImportError::AngularVelocityOnly { ref columns } if columns.len() == 4), "{e:?}");
-    assert!(msg.contains("angular velocity, not angle") && msg.contains("'Gyroscope x (rad/s)'"), "{msg}");
+    let m = import("phyphox_gyroscope_comma.csv");
+    assert!(m.phi_rad.is_empty(), "no angle is invented");
+    assert_eq!(m.omega_rad_s, [-3.401e-1, -3.301e-1, -3.201e-1], "the y axis varies most");
+    assert_eq!(m.report.omega_column.as_deref(), Some("Gyroscope y (rad/s)"));
+    // Only a magnitude: no signed axis to use.
+    let e = import_csv(b"\"Time (s)\",\"Absolute (rad/s)\"\n0,0.1\n0.01,0.2\n", &ImportOptions::default()).unwrap_err();
+    assert!(matches!(e, ImportError::AngularVelocityOnly { ref columns } if columns.len() == 1), "{e:?}");
+    assert!(e.to_string().contains("only as a magnitude") && e.to_string().contains("'Absolute (rad/s)'"), "{e}");
+}
+
+#[test]
+fn phyphox_gyroscope_swinging_phone_gives_omega_only() {
+    let m = import("phyphox_gyroscope_swing.csv");
+    assert_eq!(m.t_s.len(), 500);
+    assert!(m.phi_rad.is_empty());
+    assert_eq!(m.omega_rad_s.len(), 500);
+    let r = &m.report;
+    assert_eq!(r.omega_column.as_deref(), Some("Gyroscope z (rad/s)"), "z is the swing axis");
+    assert_eq!(r.angle_column, "");
+    assert_eq!(r.summary(), "500 rows, time from 'Time (s)', angular velocity from 'Gyroscope z (rad/s)' in rad/s (no angle), no rows skipped");
+    let note = r.notes.iter().find(|n| n.starts_with("angular velocity only")).expect("a note on the axis");
+    assert!(note.contains("the axis that oscillates most") && note.contains("'Absolute (rad/s)' not considered"), "{note}");
+    // The values are the z column's, in rad/s (first row 0.0123 s: −0.61·0.0483·… from the fixture).
+    let max = m.omega_rad_s.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    assert!((2.0..3.0).contains(&max), "peak |ω| = {max} rad/s");
+    // Another axis when asked.
+    let m = import_with("phyphox_gyroscope_swing.csv", &ImportOptions { angle_column: Some(1), ..Default::default() });
+    assert_eq!(m.phi_rad.len(), 500, "a chosen column is read as an angle, with a note");
+    assert!(m.report.notes.iter().any(|n| n.contains("does not look like a measured angle")));
 }
 
 #[test]
@@ -229,10 +256,85 @@ fn tracker_xy_track_with_pivot() {
 }
 
 #[test]
-fn tracker_xy_track_without_pivot() {
-    let (e, msg) = error("tracker6_xy_track.txt");
-    assert_eq!(e, ImportError::PivotNeeded { x: "x".into(), y: "y".into() });
-    assert!(msg.contains("columns 'x' and 'y'") && msg.contains("pivot_xy"), "{msg}");
+fn tracker_xy_track_without_pivot_fits_the_circle() {
+    // Five points of the fixture lie on a circle of radius 0.5 about (0, 0.5).
+    let m = import("tracker6_xy_track.txt");
+    let c = m.report.circle.expect("fitted");
+    assert!(c.centre.0.abs() < 2e-3 && (c.centre.1 - 0.5).abs() < 2e-3 && (c.radius - 0.5).abs() < 2e-3, "{c:?}");
+    let with = import_with("tracker6_xy_track.txt", &ImportOptions { pivot_xy: Some((0.0, 0.5)), ..Default::default() });
+    for (a, b) in m.phi_rad.iter().zip(&with.phi_rad) {
+        assert!((a - b).abs() < 5e-3, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn tracker_default_export_track_without_pivot() {
+    // Tracker's default export: t, x, y of the bob (m, y up), pivot (0.120, 0.950), L = 0.800 m,
+    // 25° decaying, 0.8 mm radial and 0.5 mm positional noise.
+    let m = import("tracker_xy_no_pivot.txt");
+    assert_eq!(m.t_s.len(), 240);
+    let r = &m.report;
+    let c = r.circle.expect("a fitted circle");
+    assert!((c.centre.0 - 0.120).abs() < 0.005 && (c.centre.1 - 0.950).abs() < 0.01, "{c:?}");
+    assert!((c.radius - 0.800).abs() < 0.01 && c.rms < 0.002 && !c.y_down, "{c:?}");
+    assert_eq!(r.pivot, Some(c.centre));
+    assert!(r.summary().contains("angle from track (x, y) about fitted pivot (0.1200, 0.94"), "{}", r.summary());
+    let note = r.notes.iter().find(|n| n.starts_with("no pivot given: found by fitting the circle")).expect("a note on the pivot");
+    assert!(note.contains("radius 0.79") && note.contains("scatter") && note.contains("RMS") && note.contains("--pivot X,Y"), "{note}");
+    // Same sign convention as with a given pivot: positive toward +x, zero straight down.
+    assert!((m.phi_rad[0] - 25f64.to_radians()).abs() < 0.01, "φ0 = {}", m.phi_rad[0].to_degrees());
+    // A given pivot wins.
+    let opts = ImportOptions { pivot_xy: Some((0.12, 0.95)), ..Default::default() };
+    let m = import_with("tracker_xy_no_pivot.txt", &opts);
+    assert_eq!((m.report.pivot, m.report.circle), (Some((0.12, 0.95)), None));
+    // Image coordinates (y down): the fitted pivot lies above the points, the angle keeps its sign.
+    let flipped: String = String::from_utf8(fixture("tracker_xy_no_pivot.txt"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split('\t').collect();
+            match f.as_slice() {
+                [t, x, y] => format!("{t}\t{x}\t{}\n", -y.parse::<f64>().unwrap()),
+                _ => format!("{l}\n"),
+            }
+        })
+        .collect();
+    let down = import_csv(flipped.as_bytes(), &ImportOptions::default()).unwrap();
+    assert!(down.report.circle.is_some_and(|c| c.y_down));
+    assert!(down.report.notes.iter().any(|n| n.contains("y axis points down")));
+    let up = import("tracker_xy_no_pivot.txt");
+    for (a, b) in up.phi_rad.iter().zip(&down.phi_rad) {
+        assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn tracker_empty_angle_beside_a_track_uses_the_track() {
+    let m = import("tracker_xy_empty_theta.txt");
+    assert_eq!(m.t_s.len(), 120);
+    assert!(m.report.notes.iter().any(|n| n == "angle column 'θ' is empty: the angle is taken from the (x, y) track 'x', 'y' instead"), "{:?}", m.report.notes);
+    assert!(m.report.circle.is_some_and(|c| (c.radius - 0.8).abs() < 1e-3));
+    assert!((m.phi_rad[0] - 25f64.to_radians()).abs() < 2e-3);
+    // A constant angle column likewise.
+    let mut s = String::from("t\tx\ty\tθ\n");
+    for i in 0..50 {
+        let p = 0.4 * (i as f64 * 0.2).cos();
+        s.push_str(&format!("{}\t{}\t{}\t0\n", i as f64 * 0.04, p.sin(), -p.cos()));
+    }
+    let m = import_csv(s.as_bytes(), &ImportOptions::default()).unwrap();
+    assert!(m.report.notes.iter().any(|n| n.starts_with("angle column 'θ' is constant")), "{:?}", m.report.notes);
+    assert!((m.phi_rad[0] - 0.4).abs() < 1e-9);
+}
+
+#[test]
+fn tracker_track_not_on_a_circle_is_refused() {
+    let (e, msg) = error("tracker_xy_not_circle.txt");
+    assert!(matches!(e, ImportError::PivotNeeded { ref x, ref y, .. } if x == "x" && y == "y"), "{e:?}");
+    assert!(msg.contains("columns 'x' and 'y'") && msg.contains("do not lie on a circle") && msg.contains("radius"), "{msg}");
+    assert!(msg.contains("pivot_xy (--pivot X,Y") && msg.contains("--angle-column"), "{msg}");
+    // With the pivot given it imports.
+    let m = import_with("tracker_xy_not_circle.txt", &ImportOptions { pivot_xy: Some((0.0, 1.0)), ..Default::default() });
+    assert_eq!(m.t_s.len(), 200);
 }
 
 // ---------------------------------------------------------------- Vernier, PASCO
@@ -406,18 +508,23 @@ fn time_columns_found_or_refused() {
     assert_eq!(m.t_s, [0.0, 0.5, 1.0]);
     assert!(m.report.notes.iter().any(|n| n.contains("using the first column 'column 1' because it increases")));
     assert_eq!(m.report.dialect, "comma-delimited, decimal point, no header");
-    // Named columns, none a time, first not increasing.
-    let e = import_csv(b"angle_rad,foo\n0.3,1\n0.2,2\n0.1,3\n", &ImportOptions::default()).unwrap_err();
+    // Named columns, none a time, but one rising by a steady step: that is the time.
+    let m = import_csv(b"angle_rad,foo\n0.3,1\n0.2,2\n0.1,3\n", &ImportOptions::default()).unwrap();
+    assert_eq!(m.t_s, [1.0, 2.0, 3.0]);
+    assert!(m.report.notes.iter().any(|n| n == "no column is marked as time; using 'foo' because it rises by a steady step (1)"), "{:?}", m.report.notes);
+    // None a time, none rising.
+    let e = import_csv(b"angle_rad,foo\n0.3,1\n0.2,3\n0.1,2\n", &ImportOptions::default()).unwrap_err();
     assert!(matches!(e, ImportError::NoTimeColumn { .. }));
     let msg = e.to_string();
     assert!(msg.contains("'angle_rad', 'foo'") && msg.contains("time_column"), "{msg}");
     // …unless the user says which.
     let opts = ImportOptions { time_column: Some(1), ..Default::default() };
-    let m = import_csv(b"angle_rad,foo\n0.3,1\n0.2,2\n0.1,3\n", &opts).unwrap();
-    assert_eq!(m.t_s, [1.0, 2.0, 3.0]);
+    let m = import_csv(b"angle_rad,foo\n0.3,1\n0.2,3\n0.1,4\n", &opts).unwrap();
+    assert_eq!(m.t_s, [1.0, 3.0, 4.0]);
     // No angle at all.
     let e = import_csv(b"t_s,voltage\n0,1\n1,2\n", &ImportOptions::default()).unwrap_err();
     assert!(e.to_string().contains("no angle column") && e.to_string().contains("'voltage'"), "{e}");
+    assert!(e.to_string().contains("--angle-column INDEX"), "{e}");
 }
 
 // ---------------------------------------------------------------- errors
@@ -491,7 +598,16 @@ fn error_non_numeric_cell() {
 
 #[test]
 fn never_panics_on_mutated_fixtures() {
-    let names = ["phyphox_comma.csv", "tracker6_multi.txt", "vernier_loggerpro.txt", "tracker_comma_decimal_comma.txt", "utf16le_bom.txt", "ragged.csv"];
+    let names = [
+        "phyphox_comma.csv",
+        "tracker6_multi.txt",
+        "vernier_loggerpro.txt",
+        "tracker_comma_decimal_comma.txt",
+        "utf16le_bom.txt",
+        "ragged.csv",
+        "tracker6_xy_track.txt",
+        "phyphox_gyroscope_comma.csv",
+    ];
     let mut seed = 0x9E37_79B9_7F4A_7C15u64;
     let mut next = || {
         seed ^= seed << 13;
@@ -521,9 +637,9 @@ fn never_panics_on_mutated_fixtures() {
             }
             let opts = ImportOptions { pivot_xy: Some((0.0, 0.0)), ..Default::default() };
             if let Ok(m) = import_csv(&b, &opts) {
-                assert_eq!(m.t_s.len(), m.phi_rad.len());
+                assert!(m.t_s.len() == m.phi_rad.len() || (m.phi_rad.is_empty() && m.t_s.len() == m.omega_rad_s.len()));
                 assert!(m.t_s.windows(2).all(|w| w[1] > w[0]));
-                assert!(m.t_s.iter().chain(&m.phi_rad).all(|v| v.is_finite()));
+                assert!(m.t_s.iter().chain(&m.phi_rad).chain(&m.omega_rad_s).all(|v| v.is_finite()));
             }
         }
     }
@@ -560,4 +676,179 @@ fn large_file_is_linear() {
     let m = import_csv(s.as_bytes(), &ImportOptions::default()).unwrap();
     assert_eq!(m.t_s.len(), 200_000);
     assert!(start.elapsed().as_secs() < 20, "took {:?}", start.elapsed());
+}
+
+// ---------------------------------------------------------------- integer time stamps
+
+#[test]
+fn integer_microseconds_without_header() {
+    // An encoder log: µs stamps stepping by about 5,000 (200 Hz, jittered), angle in degrees.
+    let m = import("integer_us_no_header.csv");
+    assert_eq!(m.t_s.len(), 1000);
+    let r = &m.report;
+    assert_eq!(r.time_unit, "µs");
+    close(m.t_s[1], 4996e-6);
+    assert!((m.t_s[999] - 4.996).abs() < 0.01, "{}", m.t_s[999]);
+    let note = r.notes.iter().find(|n| n.contains("whole numbers stepping by 5,000")).expect("a note on the unit");
+    assert!(note.contains("read as µs") && note.contains("200.0 Hz") && note.contains("--time-unit s|ms|us"), "{note}");
+    // The user's choice wins, as the page's would.
+    let m = import_with("integer_us_no_header.csv", &ImportOptions { time_unit: Some(TimeUnit::Ms), ..Default::default() });
+    assert_eq!(m.report.time_unit, "ms");
+    close(m.t_s[1], 4.996);
+    assert!(!m.report.notes.iter().any(|n| n.contains("whole numbers")));
+}
+
+#[test]
+fn integer_milliseconds_without_header() {
+    // Steps of 10: as µs that would be 100 kHz, so ms (100 Hz).
+    let m = import("integer_ms_no_header.csv");
+    assert_eq!((m.t_s.len(), m.report.time_unit.as_str()), (600, "ms"));
+    close(m.t_s[1], 0.01);
+    close(m.t_s[599], 5.99);
+    assert!(m.report.notes.iter().any(|n| n.contains("stepping by 10 (median): read as ms, i.e. 100.0 Hz")), "{:?}", m.report.notes);
+    let m = import_with("integer_ms_no_header.csv", &ImportOptions { time_unit: Some(TimeUnit::S), ..Default::default() });
+    close(m.t_s[1], 10.0);
+    // No unit makes a plausible sampling: the message says what to set.
+    let steps: String = (0..20).map(|i| format!("{},{}\n", i * 100_000_000u64, i % 3)).collect();
+    let e = import_csv(steps.as_bytes(), &ImportOptions::default()).unwrap_err();
+    assert!(matches!(e, ImportError::TimeUnitUnclear { step, .. } if step == 1e8), "{e:?}");
+    assert!(e.to_string().contains("--time-unit s|ms|us"), "{e}");
+}
+
+// ---------------------------------------------------------------- settings above the data
+
+#[test]
+fn settings_key_value_lines_give_the_time() {
+    let m = import("settings_key_value.txt");
+    assert_eq!(m.t_s.len(), 400);
+    close(m.t_s[1], 1.0 / 200.0);
+    close(m.t_s[399], 399.0 / 200.0);
+    close(m.phi_rad[0], deg(30.0));
+    let r = &m.report;
+    assert_eq!((r.time_rate_hz, r.angle_column.as_str(), r.angle_unit), (Some(200.0), "angle_deg", AngleUnit::Deg));
+    assert_eq!(r.summary(), "400 rows, time from the sample rate 200 Hz, angle from 'angle_deg' in degrees, no rows skipped");
+    assert!(r.notes.iter().any(|n| n == "no time column: t = row index / 200 Hz, from the settings' Sample rate = 200 Hz (line 2)"), "{:?}", r.notes);
+    assert!(r.notes.iter().any(|n| n == "400 rows at 200 Hz last 2 s, as the settings' Duration = 2 s"), "{:?}", r.notes);
+}
+
+// ---------------------------------------------------------------- headers missing or misleading
+
+#[test]
+fn misleading_header_x_y_dx_dy() {
+    // `x y dx dy` over time (s), angle (°) and two uncertainties.
+    let m = import("misleading_x_y_dx_dy.txt");
+    ends(&m, 300, (0.0, 11.96), (deg(50.0), m.phi_rad[299]));
+    let r = &m.report;
+    assert_eq!((r.time_column.as_str(), r.angle_column.as_str(), r.angle_unit, r.pivot), ("x", "y", AngleUnit::Deg, None));
+    assert!(r.notes.iter().any(|n| n.starts_with("the header names 'x' and 'y' like an (x, y) track, but 'x' rises by a steady step (0.04)")), "{:?}", r.notes);
+    let n = r.notes.iter().find(|n| n.starts_with("angle from 'y'")).expect("a note on the angle");
+    assert!(n.contains("'dx' small, positive and not oscillating: an uncertainty") && n.contains("'dy' small"), "{n}");
+    // Another reading when asked for.
+    let m = import_with("misleading_x_y_dx_dy.txt", &ImportOptions { angle_column: Some(3), ..Default::default() });
+    assert_eq!((m.report.time_column.as_str(), m.report.angle_column.as_str()), ("x", "dy"));
+}
+
+#[test]
+fn bare_columns_t_x_y_are_a_track() {
+    let m = import("bare_t_x_y.csv");
+    assert_eq!(m.t_s.len(), 300);
+    let r = &m.report;
+    assert_eq!((r.time_column.as_str(), r.angle_column.as_str()), ("column 1", "column 2, column 3"));
+    let c = r.circle.expect("fitted");
+    assert!(c.centre.0.abs() < 0.005 && c.centre.1.abs() < 0.005 && (c.radius - 0.65).abs() < 0.005, "{c:?}");
+    assert!(r.notes.iter().any(|n| n.starts_with("columns 'column 2' and 'column 3' are an (x, y) track")), "{:?}", r.notes);
+    assert!((m.phi_rad[0] - deg(30.0)).abs() < 0.01);
+}
+
+#[test]
+fn bare_columns_t_theta_r_take_the_angle_not_the_radius() {
+    let m = import("bare_t_theta_r.csv");
+    let r = &m.report;
+    assert_eq!((r.angle_column.as_str(), r.angle_unit, r.pivot), ("column 2", AngleUnit::Rad, None));
+    assert!(r.notes.iter().any(|n| n.contains("'column 3' hardly changes: a radius, not an angle")), "{:?}", r.notes);
+    close(m.phi_rad[0], "0.52360".parse().unwrap()); // as written in the file: 30° to 5 decimals
+    // Two oscillating columns and no track: the message lists both and names the options.
+    let mut s = String::new();
+    for i in 0..100 {
+        let t = i as f64 * 0.05;
+        s.push_str(&format!("{t},{},{}\n", (t * 3.0).sin(), (t * 7.0).cos() * 0.3));
+    }
+    let e = import_csv(s.as_bytes(), &ImportOptions::default()).unwrap_err();
+    assert!(matches!(e, ImportError::NoAngleColumn { ref candidates, .. } if candidates.len() == 2), "{e:?}");
+    let msg = e.to_string();
+    assert!(msg.contains("1 ('column 2'), 2 ('column 3')") && msg.contains("--angle-column INDEX") && msg.contains("--pivot X,Y"), "{msg}");
+}
+
+// ---------------------------------------------------------------- raw originals, as saved
+
+fn raw(name: &str) -> Measurement {
+    import(&format!("raw/{name}"))
+}
+
+fn converted(name: &str) -> Measurement {
+    let bytes = std::fs::read(path(&format!("data/realdata/{name}"))).unwrap();
+    import_csv(&bytes, &ImportOptions::default()).unwrap()
+}
+
+fn range(v: &[f64]) -> (f64, f64) {
+    v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)))
+}
+
+#[test]
+fn raw_yyzcr_tracker_units_in_header_and_uncertainties() {
+    let m = raw("yyzcr_pendulum_data_from_tracker.txt");
+    let r = &m.report;
+    assert_eq!((r.rows_read, r.rows_skipped, m.t_s.len()), (11_133, 0, 11_133));
+    assert_eq!((r.time_column.as_str(), r.angle_column.as_str(), r.angle_unit), ("t (seconds)", "θ (degrees)", AngleUnit::Deg));
+    let c = converted("tracker_string_86deg_371s.csv");
+    assert_eq!(c.t_s.len(), m.t_s.len());
+    let ((a, b), (ca, cb)) = (range(&m.phi_rad), range(&c.phi_rad));
+    assert!((a - ca).abs() < deg(1e-5) && (b - cb).abs() < deg(1e-5), "{:?} vs {:?}", (a, b), (ca, cb));
+    assert!((m.t_s[11_132] - c.t_s[11_132]).abs() < 1e-6);
+}
+
+#[test]
+fn raw_jlefebvre_x_y_header_over_time_angle_uncertainties() {
+    let m = raw("jlefebvre_q2_data.csv");
+    let r = &m.report;
+    assert_eq!((r.rows_read, r.rows_skipped, m.t_s.len()), (4502, 0, 4502));
+    assert_eq!((r.time_column.as_str(), r.angle_column.as_str(), r.angle_unit, r.pivot), ("X", "Y", AngleUnit::Rad, None));
+    assert!(r.notes.iter().any(|n| n.contains("but 'X' rises by a steady step")), "{:?}", r.notes);
+    let c = converted("tracker_heavy_bob_80deg_375s.csv");
+    assert_eq!(c.t_s.len(), m.t_s.len());
+    let ((a, b), (ca, cb)) = (range(&m.phi_rad), range(&c.phi_rad));
+    // The converted file has the angle in degrees to 5 decimals.
+    assert!((a - ca).abs() < deg(1e-5) && (b - cb).abs() < deg(1e-5), "{:?} vs {:?}", (a, b), (ca, cb));
+    assert!(m.t_s.iter().zip(&c.t_s).all(|(x, y)| (x - y).abs() < 1e-6));
+}
+
+#[test]
+fn raw_rotary_settings_header_and_one_angle_column() {
+    let m = raw("rotary_arm_pendulum_free_swing_data_03.txt");
+    let r = &m.report;
+    assert_eq!((r.rows_read, r.rows_skipped, m.t_s.len()), (5000, 0, 5000));
+    assert_eq!((r.time_rate_hz, r.angle_unit), (Some(1000.0), AngleUnit::Deg));
+    for (i, t) in m.t_s.iter().enumerate() {
+        assert_eq!(*t, i as f64 / 1000.0, "t = index / 1000 s");
+    }
+    close(m.phi_rad[0], deg(-45.27));
+    assert!(r.notes.iter().any(|n| n == "settings above the data: trigger_start_deg = 45, sample_rate = 1000, duration_sec = 5 (lines 1–2)"), "{:?}", r.notes);
+    assert!(r.notes.iter().any(|n| n == "5,000 rows at 1000 Hz last 5 s, as the settings' duration_sec = 5"), "{:?}", r.notes);
+    // The converted file: angle × 0.990 and the first 0.124 s dropped.
+    let c = converted("rotary_arm_encoder_1kHz_63deg.csv");
+    assert_eq!(c.t_s.len(), 5000 - 124);
+    for (k, (&t, &phi)) in c.t_s.iter().zip(&c.phi_rad).enumerate() {
+        assert!((m.t_s[k + 124] - 0.124 - t).abs() < 1e-9);
+        assert!((0.990 * m.phi_rad[k + 124] - phi).abs() < deg(6e-5), "row {k}: {} vs {}", 0.990 * m.phi_rad[k + 124], phi);
+    }
+}
+
+#[test]
+fn raw_originals_keep_their_attribution() {
+    let s = std::fs::read_to_string(path("tests/fixtures/import/raw/SOURCES.md")).unwrap();
+    for needle in
+        ["jensen-benard/rotary-inverted-pendulum", "JLefebvre55/PHY180-Pendulum", "YYZ-CR/PHY180", "MIT, (c) 2020 Jayden Lefebvre", "MIT, (c) 2024 YYZ"]
+    {
+        assert!(s.contains(needle), "{needle}");
+    }
 }

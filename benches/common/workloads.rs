@@ -55,7 +55,7 @@ pub fn record() -> Measurement {
     let tr = simulate(&truth, &Initial::default(), &opts).expect("record simulates");
     let mut s = 0x9e37_79b9_7f4a_7c15u64;
     let phi = tr.phi_rad.iter().map(|p| p + RECORD_NOISE_DEG.to_radians() * gauss(&mut s)).collect();
-    Measurement { t_s: tr.t_s, phi_rad: phi, report: ImportReport::default() }
+    Measurement { t_s: tr.t_s, phi_rad: phi, omega_rad_s: Vec::new(), report: ImportReport::default() }
 }
 
 /// The record as CSV (`t_s,phi_rad`, shortest round-trip decimal form).

@@ -72,6 +72,14 @@ struct DiagnoseArgs {
     /// Unit of the angle column when the header does not say: deg or rad.
     #[arg(long, value_name = "UNIT")]
     angle_unit: Option<String>,
+    /// Pivot of an (x, y) track, in the track's units (default: fitted to the circle the track
+    /// moves on).
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    pivot: Option<String>,
+    /// Unit of the time column, overriding the header and the guess for integer time stamps:
+    /// s, ms or us.
+    #[arg(long, value_name = "UNIT")]
+    time_unit: Option<String>,
     /// Skip the forecast fits (faster).
     #[arg(long)]
     no_forecast: bool,
@@ -420,17 +428,47 @@ fn sweep(a: &SweepArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-fn diagnose(a: &DiagnoseArgs) -> Result<(), CliError> {
-    use pendulum::data::{AngleUnit, ImportOptions, import_csv};
-    use pendulum::diagnose::{DiagnoseOptions, diagnose};
-    let bytes = std::fs::read(&a.file).map_err(|e| CliError::Input(format!("cannot read {}: {e}", a.file.display())))?;
-    let angle_unit = match a.angle_unit.as_deref() {
+/// The importer's options from the import flags (`--time-column`, `--angle-column`,
+/// `--angle-unit deg|rad`, `--pivot X,Y`, `--time-unit s|ms|us`): the page's import choices and
+/// the time unit.
+fn import_options(
+    time_column: Option<usize>,
+    angle_column: Option<usize>,
+    angle_unit: Option<&str>,
+    pivot: Option<&str>,
+    time_unit: Option<&str>,
+) -> Result<pendulum::data::ImportOptions, CliError> {
+    use pendulum::data::{AngleUnit, ImportOptions, TimeUnit};
+    let angle_unit = match angle_unit {
         None => None,
         Some("deg") | Some("degrees") => Some(AngleUnit::Deg),
         Some("rad") | Some("radians") => Some(AngleUnit::Rad),
         Some(o) => return Err(CliError::Input(format!("invalid --angle-unit: got '{o}', expected deg or rad"))),
     };
-    let opts = ImportOptions { time_column: a.time_column, angle_column: a.angle_column, angle_unit, ..ImportOptions::default() };
+    let pivot_xy = match pivot {
+        None => None,
+        Some(p) => {
+            let v: Vec<Option<f64>> = p.split(',').map(|s| s.trim().parse::<f64>().ok().filter(|v| v.is_finite())).collect();
+            match v.as_slice() {
+                [Some(x), Some(y)] => Some((*x, *y)),
+                _ => {
+                    return Err(CliError::Input(format!("invalid --pivot: got '{p}', expected X,Y (two finite numbers in the track's units, e.g. 0.12,0.95)")));
+                }
+            }
+        }
+    };
+    let time_unit = match time_unit {
+        None => None,
+        Some(u) => Some(TimeUnit::parse(u).ok_or_else(|| CliError::Input(format!("invalid --time-unit: got '{u}', expected s, ms or us")))?),
+    };
+    Ok(ImportOptions { time_column, angle_column, angle_unit, pivot_xy, time_unit, ..ImportOptions::default() })
+}
+
+fn diagnose(a: &DiagnoseArgs) -> Result<(), CliError> {
+    use pendulum::data::import_csv;
+    use pendulum::diagnose::{DiagnoseOptions, diagnose};
+    let bytes = std::fs::read(&a.file).map_err(|e| CliError::Input(format!("cannot read {}: {e}", a.file.display())))?;
+    let opts = import_options(a.time_column, a.angle_column, a.angle_unit.as_deref(), a.pivot.as_deref(), a.time_unit.as_deref())?;
     let m = import_csv(&bytes, &opts).map_err(|e| CliError::Input(format!("{}: {e}", a.file.display())))?;
     let d = Params::default();
     let params = Params {

@@ -77,6 +77,40 @@ pub(crate) fn unit_kind(unit: &str) -> UnitKind {
     }
 }
 
+/// An angular velocity unit: its factor to rad/s and its label (`rad/s` → 1, `°/s` or `deg/s` →
+/// π/180, `rpm` → 2π/60, `rev/s` → 2π). `None` for anything else (m/s², rad/s², …).
+pub(crate) fn angular_velocity_unit(unit: &str) -> Option<(f64, &'static str)> {
+    let u: String = unit.trim().to_lowercase().chars().filter(|c| !c.is_whitespace()).collect();
+    match u.as_str() {
+        "rad/s" | "rad/sec" | "rads^-1" | "rads⁻¹" | "rad·s⁻¹" => Some((1.0, "rad/s")),
+        "°/s" | "º/s" | "deg/s" | "deg/sec" | "degrees/s" | "°s^-1" | "°·s⁻¹" => Some((std::f64::consts::PI / 180.0, "°/s")),
+        "rpm" | "rev/min" => Some((2.0 * std::f64::consts::PI / 60.0, "rpm")),
+        "rev/s" | "rps" => Some((2.0 * std::f64::consts::PI, "rev/s")),
+        _ => None,
+    }
+}
+
+/// Name words of a magnitude (phyphox's `Absolute (rad/s)`): never a signed axis.
+const MAGNITUDE_WORDS: &[&str] = &["absolute", "absolut", "abs", "magnitude", "norm", "betrag", "total", "resultant", "módulo", "modulo", "norme"];
+/// Name words of an angular velocity given without a unit.
+const OMEGA_WORDS: &[&str] = &["ω", "omega", "gyro", "gyroscope", "rotation", "drehrate", "gyroskop"];
+
+/// For an angular-rate column: `Some(factor to rad/s, unit label, magnitude)` when it is an
+/// angular velocity (by unit, or by name with no unit: then `None` as the factor), `None` for
+/// other rates (accelerations, speeds, angular accelerations).
+pub(crate) fn angular_velocity(c: &Column) -> Option<(Option<(f64, &'static str)>, bool)> {
+    if c.kind != Kind::AngularRate {
+        return None;
+    }
+    let toks = tokens(&c.name);
+    let magnitude = toks.iter().any(|t| MAGNITUDE_WORDS.contains(&t.as_str()));
+    match c.unit.as_deref() {
+        Some(u) if unit_kind(u) != UnitKind::Unknown || u.contains('/') => angular_velocity_unit(u).map(|f| (Some(f), magnitude)),
+        _ if toks.iter().any(|t| OMEGA_WORDS.contains(&t.as_str())) => Some((None, magnitude)),
+        _ => None,
+    }
+}
+
 /// Lower-cased tokens: runs of alphanumeric characters (θ, φ, ω, µ count as letters).
 pub(crate) fn tokens(s: &str) -> Vec<String> {
     s.to_lowercase().split(|c: char| !c.is_alphanumeric()).filter(|t| !t.is_empty()).map(str::to_owned).collect()
@@ -244,6 +278,18 @@ mod tests {
         assert_eq!(kind("x"), Kind::X);
         assert_eq!(kind("y (m)"), Kind::Y);
         assert_eq!(kind("v_{x}"), Kind::Other);
+    }
+
+    #[test]
+    fn angular_velocities() {
+        let av = |name: &str| angular_velocity(&classify(name, None, &[]));
+        assert_eq!(av("Gyroscope x (rad/s)"), Some((Some((1.0, "rad/s")), false)));
+        assert_eq!(av("Absolute (rad/s)"), Some((Some((1.0, "rad/s")), true)));
+        assert!(av("Angular Velocity (°/s)").is_some_and(|(f, _)| f.is_some_and(|f| (f.0 - 1f64.to_radians()).abs() < 1e-15)));
+        assert_eq!(av("ω"), Some((None, false)));
+        assert_eq!(av("Acceleration x (m/s^2)"), None);
+        assert_eq!(av("α (rad/s²)"), None);
+        assert_eq!(av("Time (s)"), None);
     }
 
     #[test]

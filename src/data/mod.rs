@@ -19,7 +19,13 @@
 //! 4. **Where the data starts**: the first line whose tokens are at least half numbers (`NaN`, `inf`
 //!    count) and which is followed by another such line (or ends the file). Everything above is
 //!    header: Tracker's `#multi:` and track-name lines, Logger Pro's title lines, phyphox's quoted
-//!    names. Below it every non-blank line is a row.
+//!    names. Below it every non-blank line is a row. A line of values under a line of keys, with as
+//!    many fields as keys and over data of another width, is a settings header, not the first row.
+//!
+//!    **Settings** above the data: a line of keys over a line of values
+//!    (`trigger_start_deg, sample_rate, duration_sec` / `45, 1000, 5`) or `key: value` /
+//!    `key = value` lines (`Sample rate: 200 Hz`, `dt = 4 ms`). A sampling rate (Hz) or interval (s)
+//!    among them gives the time of a record with no time column; a duration is checked against it.
 //! 5. **Delimiter** (hand-written: the `csv` crate splits but does not sniff): over the first 200 data
 //!    lines, the first of tab, semicolon, comma, whitespace runs that gives a consistent field count
 //!    of at least two which also matches the column-name line; else the first consistent one. Quotes
@@ -42,9 +48,15 @@
 //!   `time_us`, `phi_deg`, `angle_rad`, `t_s_nominal`). Time units: s, ms, µs/us, ns, min. The unit
 //!   decides before the name does, because phyphox translates names.
 //! - **Time**: [`ImportOptions::time_column`], else the first column with a time unit or named
-//!   t/time (and a few translations); a time without unit is taken as seconds, with a note. If none is
-//!   marked but the first column increases, it is used and a note says so. Otherwise
+//!   t/time (and a few translations). A single data column under a stated sampling rate: t = row
+//!   index / rate (s). If none is marked but the first column increases, it is used; else a column
+//!   rising by a steady step; else a stated rate; a note says which. Otherwise
 //!   [`ImportError::NoTimeColumn`]: no sampling rate is ever invented.
+//! - **Time unit**: [`ImportOptions::time_unit`], else the header's, else for whole-number stamps
+//!   stepping by at least 1 the unit among s, ms, µs that makes the sampling plausible for a pendulum
+//!   (1 Hz–10 kHz, a record of 0.5 s to a day), the rate nearest 100 Hz of several (steps of
+//!   thousands and more: µs; of about 1–100: ms), with a note; none plausible (ten rows or more):
+//!   [`ImportError::TimeUnitUnclear`]. Otherwise seconds, with a note.
 //! - **Time order**: times must increase strictly. A row whose time is not after the last accepted
 //!   one (duplicate, or backwards) is skipped and counted; more than max(2, 1 %) such rows means the
 //!   file is not one run ([`ImportError::TimeNotIncreasing`]). Absolute time (a record starting at
@@ -62,10 +74,24 @@
 //!   in that unit (convert counts to degrees first: counts × 360 / counts per revolution).
 //! - **(x, y) track**: with [`ImportOptions::pivot_xy`] = (px, py) and columns named `x` and `y` (the
 //!   first such pair; Tracker), φ = atan2(x − px, −(y − py)): zero hanging straight down, positive
-//!   toward +x, with the y axis pointing up (Tracker's default). Without a pivot:
+//!   toward +x, with the y axis pointing up (Tracker's default). Used when no angle column is named,
+//!   or when the named one is empty or constant (a note says so). Without a pivot, the pivot is the
+//!   centre of the circle fitted to the track ([`fit_circle`]: Kåsa, then Gauss–Newton on the
+//!   distances), reported in [`ImportReport::circle`] and the notes (radius, RMS scatter of distance −
+//!   radius); points above that centre mean the y axis points down, and φ = atan2(x − px, y − py).
+//!   A track off a circle (scatter over 5 % of the radius) or too short an arc to place the pivot:
 //!   [`ImportError::PivotNeeded`].
-//! - **Angular velocity only** (phyphox gyroscope files): [`ImportError::AngularVelocityOnly`]; it is
-//!   not integrated (the start angle is unknown and the integral drifts).
+//! - **Angular velocity only** (phyphox gyroscope files): `phi_rad` is left empty (not integrated:
+//!   the start angle is unknown and the integral drifts) and [`Measurement::omega_rad_s`] holds the
+//!   axis that oscillates most (largest variance about its mean, in rad/s); magnitudes (`Absolute`)
+//!   and, beside signed axes, never-negative columns are left out; the notes say which and why. Only
+//!   a magnitude: [`ImportError::AngularVelocityOnly`].
+//! - **No names, or names that mislead** (`x y dx dy` or `X,Y,X',Y'` whose "x" rises by a steady
+//!   step; bare columns): decided from the content where unambiguous — a column rising by a steady
+//!   step is the time; two columns whose points stay at one distance from a point are a track; one
+//!   column swinging through zero is the angle, beside a radius (hardly changes) or uncertainties
+//!   (small, positive, not oscillating). The notes say what was decided and which option overrides
+//!   it; when the content does not decide, [`ImportError::NoAngleColumn`] lists the candidates.
 //! - **Bad cells**: an empty, `NaN`, `N/A` or infinite cell in the time or angle column skips the row
 //!   (counted, the first 20 listed with line numbers); so does a row too short to hold them, and a
 //!   row that is all text. A cell that cannot be read as a number in a numeric row is an error
@@ -79,9 +105,14 @@
 //! - `1,204 rows, time from 'Time (s)', angle from 'θ' in degrees, 3 rows skipped (3 NaN)`
 //! - `6 rows, time from 't_ms' in ms, angle from 'angle_rad' in radians, 1 row skipped (1 duplicate time)`
 //! - `5 rows, time from 't', angle from track (x, y) about pivot (0, 0.5) in radians, no rows skipped`
+//! - `240 rows, time from 't', angle from track (x, y) about fitted pivot (0.1200, 0.9467) in radians, no rows skipped`
+//! - `5,000 rows, time from the sample rate 1000 Hz, angle from 'column 1' in degrees, no rows skipped`
+//! - `500 rows, time from 'Time (s)', angular velocity from 'Gyroscope z (rad/s)' in rad/s (no angle), no rows skipped`
 
 mod columns;
+mod content;
 mod decode;
+mod meta;
 mod sniff;
 
 use std::borrow::Cow;
@@ -90,6 +121,7 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use columns::{Column, Kind};
+pub use content::{CircleFit, fit_circle};
 use sniff::{Cell, Delim, LineKind};
 
 /// How many skipped rows are listed individually in [`ImportReport::skipped`].
@@ -106,15 +138,19 @@ pub struct ImportOptions {
     /// Unit of the angle column, overriding the header; `None` = from the header (see module doc).
     pub angle_unit: Option<AngleUnit>,
     /// Pivot position of an (x, y) track, in the track's units. φ = atan2(x − px, −(y − py)),
-    /// zero straight down, positive toward +x, y axis up.
+    /// zero straight down, positive toward +x, y axis up. `None` = found by fitting the circle
+    /// the track moves on.
     pub pivot_xy: Option<(f64, f64)>,
+    /// Unit of the time column, overriding the header and the integer-step rule; `None` =
+    /// automatic (see module doc).
+    pub time_unit: Option<TimeUnit>,
     /// Larger input is refused with [`ImportError::TooLarge`]. Default 64 MiB.
     pub max_bytes: usize,
 }
 
 impl Default for ImportOptions {
     fn default() -> Self {
-        ImportOptions { time_column: None, angle_column: None, angle_unit: None, pivot_xy: None, max_bytes: 64 * 1024 * 1024 }
+        ImportOptions { time_column: None, angle_column: None, angle_unit: None, pivot_xy: None, time_unit: None, max_bytes: 64 * 1024 * 1024 }
     }
 }
 
@@ -142,19 +178,64 @@ impl AngleUnit {
     }
 }
 
-/// An imported record.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// Unit of a time column ([`ImportOptions::time_unit`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TimeUnit {
+    /// Seconds.
+    S,
+    /// Milliseconds.
+    Ms,
+    /// Microseconds.
+    Us,
+}
+
+impl TimeUnit {
+    /// Seconds per unit.
+    pub fn factor(self) -> f64 {
+        match self {
+            TimeUnit::S => 1.0,
+            TimeUnit::Ms => 1e-3,
+            TimeUnit::Us => 1e-6,
+        }
+    }
+    /// "s", "ms" or "µs", as in [`ImportReport::time_unit`].
+    pub fn label(self) -> &'static str {
+        match self {
+            TimeUnit::S => "s",
+            TimeUnit::Ms => "ms",
+            TimeUnit::Us => "µs",
+        }
+    }
+    /// Reads "s", "ms", "us" or "µs" (the CLI's `--time-unit`).
+    pub fn parse(s: &str) -> Option<TimeUnit> {
+        match s.trim() {
+            "s" | "sec" => Some(TimeUnit::S),
+            "ms" => Some(TimeUnit::Ms),
+            "us" | "µs" | "μs" => Some(TimeUnit::Us),
+            _ => None,
+        }
+    }
+}
+
+/// An imported record: an angle record (`phi_rad` filled, `omega_rad_s` empty) or an
+/// angular-velocity-only record (`phi_rad` empty, `omega_rad_s` filled).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Measurement {
     /// Time in seconds, strictly increasing, as recorded (not shifted to start at zero).
     pub t_s: Vec<f64>,
-    /// Angle from the downward vertical, radians.
+    /// Angle from the downward vertical, radians; empty for an angular-velocity-only record.
     pub phi_rad: Vec<f64>,
+    /// Angular velocity, rad/s, for an angular-velocity-only record (a phone's gyroscope axis);
+    /// empty for an angle record.
+    #[serde(default)]
+    pub omega_rad_s: Vec<f64>,
     pub report: ImportReport,
 }
 
 /// What the importer did. All strings taken from the file (`columns`, column names, reasons) are
 /// plain text as read: display them as text, never as markup.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct ImportReport {
     /// Data rows met (non-blank lines below the header), imported or not.
     pub rows_read: usize,
@@ -170,17 +251,25 @@ pub struct ImportReport {
     pub columns: Vec<String>,
     /// Unit of each column as found in the header ("" where none).
     pub column_units: Vec<String>,
+    /// The time column's name; "" when the time comes from a sample rate ([`time_rate_hz`](Self::time_rate_hz)).
     pub time_column: String,
-    /// The angle column's name; for an (x, y) track "x, y" (the two names).
+    /// The angle column's name; for an (x, y) track "x, y" (the two names); "" for an
+    /// angular-velocity-only record.
     pub angle_column: String,
+    /// The angular velocity column of an angular-velocity-only record.
+    pub omega_column: Option<String>,
+    /// Sample rate, Hz, when the time was taken from a rate stated above the data (t = row index / rate).
+    pub time_rate_hz: Option<f64>,
     /// The unit the angle column was read in (radians for a track).
     pub angle_unit: AngleUnit,
     /// "s", "ms", "µs", "ns" or "min".
     pub time_unit: String,
     /// Angle-column candidates, best first, when there was more than one (the first was taken).
     pub candidates: Vec<usize>,
-    /// The pivot used when the angle came from an (x, y) track.
+    /// The pivot used when the angle came from an (x, y) track, in the track's units.
     pub pivot: Option<(f64, f64)>,
+    /// The circle fitted to the track when the pivot was not given.
+    pub circle: Option<CircleFit>,
     /// Everything decided that the user may want to check.
     pub notes: Vec<String>,
 }
@@ -212,13 +301,22 @@ impl ImportReport {
     /// `1,204 rows, time from 'Time (s)', angle from 'θ' in degrees, 3 rows skipped (3 NaN)`.
     /// The row count is [`rows_read`](Self::rows_read), skipped ones included.
     pub fn summary(&self) -> String {
-        let mut s = format!("{}, time from '{}'", plural(self.rows_read, "row", "rows"), self.time_column);
+        let mut s = match self.time_rate_hz {
+            Some(hz) => format!("{}, time from the sample rate {} Hz", plural(self.rows_read, "row", "rows"), num(hz)),
+            None => format!("{}, time from '{}'", plural(self.rows_read, "row", "rows"), self.time_column),
+        };
         if self.time_unit != "s" {
             s.push_str(&format!(" in {}", self.time_unit));
         }
-        match self.pivot {
-            Some((px, py)) => s.push_str(&format!(", angle from track ({}) about pivot ({}, {}) in radians", self.angle_column, num(px), num(py))),
-            None => s.push_str(&format!(", angle from '{}' in {}", self.angle_column, self.angle_unit.name())),
+        match (&self.omega_column, self.pivot, &self.circle) {
+            (Some(w), _, _) => s.push_str(&format!(", angular velocity from '{w}' in rad/s (no angle)")),
+            (None, Some((px, py)), Some(_)) => {
+                s.push_str(&format!(", angle from track ({}) about fitted pivot ({}, {}) in radians", self.angle_column, content::sig(px), content::sig(py)))
+            }
+            (None, Some((px, py)), None) => {
+                s.push_str(&format!(", angle from track ({}) about pivot ({}, {}) in radians", self.angle_column, num(px), num(py)))
+            }
+            (None, None, _) => s.push_str(&format!(", angle from '{}' in {}", self.angle_column, self.angle_unit.name())),
         }
         if self.rows_skipped == 0 {
             s.push_str(", no rows skipped");
@@ -233,21 +331,78 @@ impl ImportReport {
 /// Why a file could not be imported. Every message says what and where (1-based line, column name).
 #[derive(Clone, Debug, PartialEq)]
 pub enum ImportError {
-    TooLarge { bytes: usize, max: usize },
-    NotText { line: usize, detail: String },
+    TooLarge {
+        bytes: usize,
+        max: usize,
+    },
+    NotText {
+        line: usize,
+        detail: String,
+    },
     Empty,
-    NoData { header_lines: usize, last_line: usize },
-    TooFewRows { rows: usize, rows_read: usize, line: usize, first_skip: Option<(usize, String)> },
-    ColumnOutOfRange { option: &'static str, index: usize, columns: usize },
-    SameColumn { index: usize, name: String },
-    NoTimeColumn { columns: Vec<String> },
-    NoAngleColumn { columns: Vec<String> },
-    AngularVelocityOnly { columns: Vec<String> },
-    PivotNeeded { x: String, y: String },
-    CountsNeedUnit { column: String },
-    AmbiguousDecimalComma { line: usize, fields: usize, names: usize },
-    NotANumber { line: usize, column: String, text: String },
-    TimeNotIncreasing { line: usize, column: String, t: f64, prev_line: usize, prev_t: f64, out_of_order: usize },
+    NoData {
+        header_lines: usize,
+        last_line: usize,
+    },
+    TooFewRows {
+        rows: usize,
+        rows_read: usize,
+        line: usize,
+        first_skip: Option<(usize, String)>,
+    },
+    ColumnOutOfRange {
+        option: &'static str,
+        index: usize,
+        columns: usize,
+    },
+    SameColumn {
+        index: usize,
+        name: String,
+    },
+    NoTimeColumn {
+        columns: Vec<String>,
+    },
+    /// No angle column; `candidates`: the columns the content could not decide between.
+    NoAngleColumn {
+        columns: Vec<String>,
+        candidates: Vec<usize>,
+    },
+    /// Angular velocity given only as a magnitude (no signed axis).
+    AngularVelocityOnly {
+        columns: Vec<String>,
+    },
+    /// An (x, y) track whose pivot could not be found from it (`why`).
+    PivotNeeded {
+        x: String,
+        y: String,
+        why: String,
+    },
+    /// Whole-number time stamps without a unit that no unit makes a plausible sampling.
+    TimeUnitUnclear {
+        column: String,
+        step: f64,
+    },
+    CountsNeedUnit {
+        column: String,
+    },
+    AmbiguousDecimalComma {
+        line: usize,
+        fields: usize,
+        names: usize,
+    },
+    NotANumber {
+        line: usize,
+        column: String,
+        text: String,
+    },
+    TimeNotIncreasing {
+        line: usize,
+        column: String,
+        t: f64,
+        prev_line: usize,
+        prev_t: f64,
+        out_of_order: usize,
+    },
 }
 
 fn quoted_list(names: &[String]) -> String {
@@ -291,22 +446,35 @@ impl fmt::Display for ImportError {
             SameColumn { index, name } => write!(f, "column {index} ('{name}') cannot be both the time and the angle"),
             NoTimeColumn { columns } => write!(
                 f,
-                "no time column: none of {} is named or unit-marked as time, and the first column does not increase; choose one with time_column (no sampling rate is assumed)",
+                "no time column: none of {} is named or unit-marked as time, and no column rises by a steady step; choose one with time_column (--time-column INDEX); a sampling rate is used only when the file states one above the data (e.g. 'sample_rate: 1000')",
                 quoted_list(columns)
             ),
-            NoAngleColumn { columns } => write!(
-                f,
-                "no angle column: none of {} is named as an angle (θ, φ, angle) or has an angle unit (rad, deg, °); choose one with angle_column",
-                quoted_list(columns)
-            ),
+            NoAngleColumn { columns, candidates } => {
+                write!(f, "no angle column: none of {} is named as an angle (θ, φ, angle) or has an angle unit (rad, deg, °)", quoted_list(columns))?;
+                if candidates.is_empty() {
+                    write!(f, "; choose one with angle_column (--angle-column INDEX)")
+                } else {
+                    let c: Vec<String> = candidates.iter().take(12).map(|&j| format!("{j} ('{}')", columns.get(j).map_or("?", String::as_str))).collect();
+                    write!(
+                        f,
+                        ", and the content does not decide it; candidates (0-based index): {}; choose one with angle_column (--angle-column INDEX), or, if two of them are an (x, y) track, give the pivot with pivot_xy (--pivot X,Y)",
+                        c.join(", ")
+                    )
+                }
+            }
             AngularVelocityOnly { columns } => write!(
                 f,
-                "the file holds angular velocity, not angle ({}); it is not integrated here: export an angle (e.g. video tracking), or integrate it yourself",
+                "the file holds angular velocity only as a magnitude ({}), with no signed axis, and no angle: export the gyroscope's x, y and z axes, or an angle (e.g. video tracking)",
                 quoted_list(columns)
             ),
-            PivotNeeded { x, y } => write!(
+            PivotNeeded { x, y, why } => write!(
                 f,
-                "columns '{x}' and '{y}' are a position track, not an angle: give the pivot position (pivot_xy, in the track's units) to turn it into an angle"
+                "columns '{x}' and '{y}' are a position track, not an angle, and the pivot cannot be found from the track ({why}): give the pivot position with pivot_xy (--pivot X,Y, in the track's units), or choose an angle column with angle_column (--angle-column INDEX)"
+            ),
+            TimeUnitUnclear { column, step } => write!(
+                f,
+                "column '{column}' holds whole-number time stamps without a unit, stepping by {}: as s, ms or µs none gives a pendulum's sampling (1 Hz to 10 kHz over at least 0.5 s); set time_unit (--time-unit s|ms|us)",
+                num(*step)
             ),
             CountsNeedUnit { column } => write!(
                 f,
@@ -355,9 +523,27 @@ fn locate(text: &str) -> Result<Layout<'_>, ImportError> {
         match sniff::classify_line(line) {
             LineKind::Blank => {}
             LineKind::Numeric => {
-                if let Some(p) = pending {
-                    found = Some(p);
-                    break;
+                if let Some(p @ (pl, _, pline)) = pending {
+                    // A line of values under a line of keys, above data of another width, is a
+                    // settings header (`sample_rate` / `1000`), not the first row.
+                    let settings = preamble.last().is_some_and(|&(kl, keys): &(usize, &str)| {
+                        kl + 1 == pl && {
+                            let below: Vec<usize> = text
+                                .get(offset..)
+                                .unwrap_or("")
+                                .split('\n')
+                                .filter(|l| sniff::classify_line(l) == LineKind::Numeric)
+                                .take(5)
+                                .map(meta::rough_width)
+                                .collect();
+                            meta::is_values_line(keys, pline, &below)
+                        }
+                    });
+                    if !settings {
+                        found = Some(p);
+                        break;
+                    }
+                    preamble.push((pl, pline));
                 }
                 pending = Some((i + 1, offset, line));
             }
@@ -415,13 +601,6 @@ fn read_header(preamble: &[(usize, &str)], delim: Delim) -> Header {
     Header { names: last_fields, units: None, short: None, used: 1 }
 }
 
-/// Which columns feed the angle.
-#[derive(Clone, Copy, Debug)]
-enum Source {
-    Angle(usize),
-    Track { x: usize, y: usize, px: f64, py: f64 },
-}
-
 /// One data row's fields, with the decimal-comma pairing undone.
 struct Row<'r> {
     fields: &'r [&'r str],
@@ -467,6 +646,74 @@ impl Skips {
     }
 }
 
+/// Which columns feed the record.
+#[derive(Clone, Copy, Debug)]
+enum Source {
+    Angle(usize),
+    /// An (x, y) track; `pivot: None` = fitted.
+    Track {
+        x: usize,
+        y: usize,
+        pivot: Option<(f64, f64)>,
+    },
+    /// Angular velocity only: the column and its factor to rad/s.
+    Omega {
+        col: usize,
+        factor: f64,
+    },
+}
+
+impl Source {
+    fn columns(self) -> Vec<usize> {
+        match self {
+            Source::Angle(a) | Source::Omega { col: a, .. } => vec![a],
+            Source::Track { x, y, .. } => vec![x, y],
+        }
+    }
+}
+
+/// Where the time comes from.
+#[derive(Clone, Debug)]
+enum TimeSource {
+    Column(usize),
+    /// t = row index / rate, the rate stated above the data.
+    Rate(meta::Rate),
+}
+
+/// The first [`content::PROFILE_ROWS`] data rows, column by column (NaN where a cell is missing
+/// or not a number), for the decisions made from the content.
+fn profile_rows(body: &[u8], delim: Delim, paired: bool, dec_comma: bool, ncols: usize) -> Vec<Vec<f64>> {
+    let mut out = vec![Vec::new(); ncols];
+    let mut rdr = sniff::reader(body, delim);
+    let mut rec = csv::StringRecord::new();
+    let mut rows = 0usize;
+    while rows < content::PROFILE_ROWS {
+        match rdr.read_record(&mut rec) {
+            Ok(true) => {}
+            _ => break,
+        }
+        let mut fields: Vec<&str> = rec.iter().collect();
+        if delim == Delim::Whitespace {
+            fields.retain(|f| !f.is_empty());
+        }
+        while fields.last().is_some_and(|f| f.trim().is_empty()) {
+            fields.pop();
+        }
+        if fields.is_empty() {
+            continue;
+        }
+        let row = Row { fields: &fields, paired };
+        for (j, col) in out.iter_mut().enumerate() {
+            col.push(match row.get(j).map(|s| sniff::parse_cell(&s, dec_comma)) {
+                Some(Cell::Value(v)) => v,
+                _ => f64::NAN,
+            });
+        }
+        rows += 1;
+    }
+    out
+}
+
 /// Imports a record. See the module documentation for every rule applied.
 pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, ImportError> {
     if bytes.len() > opts.max_bytes {
@@ -476,8 +723,14 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
     let mut notes = decoded.notes.clone();
     let text = decoded.text.as_str();
     let layout = locate(text)?;
-    let (delim, width) = sniff::choose_delimiter(&layout.sample, layout.preamble.last().map(|p| p.1));
-    let header = read_header(&layout.preamble, delim);
+    // Settings above the data; a settings line right above the data is not a line of names.
+    let meta = meta::Meta::parse(&layout.preamble);
+    let names_line = layout.preamble.last().filter(|(ln, _)| !meta.lines.contains(ln));
+    let (delim, width) = sniff::choose_delimiter(&layout.sample, names_line.map(|p| p.1));
+    let header = if names_line.is_some() { read_header(&layout.preamble, delim) } else { read_header(&[], delim) };
+    if !meta.entries.is_empty() {
+        notes.push(format!("settings above the data: {}", meta.describe()));
+    }
     let mut names = header.names.clone();
     if names.iter().any(|n| n.starts_with('\'')) {
         notes.push("Excel text marker ' removed from column names".to_owned());
@@ -542,40 +795,149 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
         }
     }
 
+    // The content: a bounded profile of every column.
+    let body_str = text.get(layout.data_offset..).unwrap_or("");
+    let body: Cow<'_, str> =
+        if delim == Delim::Whitespace && body_str.contains('\t') { Cow::Owned(body_str.replace('\t', " ")) } else { Cow::Borrowed(body_str) };
+    let body_bytes = body.as_bytes();
+    let profile = profile_rows(body_bytes, delim, paired, dec_comma, ncols.min(content::PROFILE_COLS));
+    let stats: Vec<content::Stats> = profile.iter().map(|c| content::stats(c)).collect();
+    let steady = |j: usize| stats.get(j).and_then(|s| s.steady_step);
+    let rate = meta.sample_rate();
+    let first_increasing = {
+        let mut last = f64::NEG_INFINITY;
+        let mut n = 0usize;
+        let mut ok = true;
+        for r in &sample_rows {
+            let refs: Vec<&str> = r.iter().map(String::as_str).collect();
+            let row = Row { fields: &refs, paired };
+            if let Some(Cell::Value(v)) = row.get(0).map(|s| sniff::parse_cell(&s, dec_comma)) {
+                ok &= v > last;
+                last = v;
+                n += 1;
+            }
+        }
+        ok && n >= 2
+    };
+    // The time, avoiding the columns in `exclude` (those of the angle).
+    let pick_time = |exclude: &[usize], notes: &mut Vec<String>| -> Result<TimeSource, ImportError> {
+        if let Some(t) = opts.time_column {
+            return Ok(TimeSource::Column(t));
+        }
+        if let Some(t) = cols.iter().position(|c| matches!(c.kind, Kind::Time(_))).filter(|t| !exclude.contains(t)) {
+            return Ok(TimeSource::Column(t));
+        }
+        if let Some(r) = rate.as_ref().filter(|_| data_width <= 1) {
+            return Ok(TimeSource::Rate(r.clone()));
+        }
+        if first_increasing && !exclude.contains(&0) && ncols > 1 {
+            notes.push(format!("no column is marked as time; using the first column '{}' because it increases", name_of(0)));
+            return Ok(TimeSource::Column(0));
+        }
+        if let Some((t, step)) = (0..ncols).filter(|j| !exclude.contains(j)).find_map(|j| steady(j).map(|s| (j, s))) {
+            notes.push(format!("no column is marked as time; using '{}' because it rises by a steady step ({})", name_of(t), num(step)));
+            return Ok(TimeSource::Column(t));
+        }
+        if let Some(r) = &rate {
+            return Ok(TimeSource::Rate(r.clone()));
+        }
+        Err(ImportError::NoTimeColumn { columns: col_names.clone() })
+    };
+    // Columns the content may assign: not marked as something else by their name or unit.
+    let unmarked = |j: usize| cols.get(j).is_some_and(|c| matches!(c.kind, Kind::Other | Kind::X | Kind::Y));
+    let by_content = |cands: &[usize], notes: &mut Vec<String>| -> Result<Source, ImportError> {
+        match content::decide(cands, &stats, &profile, &name_of, notes) {
+            content::Decision::Angle(a) => Ok(Source::Angle(a)),
+            content::Decision::Track { x, y } => Ok(Source::Track { x, y, pivot: opts.pivot_xy }),
+            content::Decision::Unclear(candidates) => Err(ImportError::NoAngleColumn { columns: col_names.clone(), candidates }),
+        }
+    };
+
     // Angle source.
     let first_of = |k: &Kind| cols.iter().position(|c| &c.kind == k);
-    let mut candidates = Vec::new();
+    let xy = match (first_of(&Kind::X), first_of(&Kind::Y)) {
+        (Some(x), Some(y)) => Some((x, y)),
+        _ => None,
+    };
+    let rank = |c: &Column| match c.kind {
+        Kind::Angle { unit: Some(_), named: true } => Some(0),
+        Kind::Angle { unit: None, named: true } => Some(1),
+        Kind::Angle { .. } => Some(2),
+        Kind::Counts => Some(3),
+        _ => None,
+    };
+    let mut ranked: Vec<(u8, usize)> =
+        cols.iter().enumerate().filter(|(j, _)| Some(*j) != opts.time_column).filter_map(|(j, c)| rank(c).map(|r| (r, j))).collect();
+    ranked.sort_unstable();
+    let mut candidates: Vec<usize> = ranked.iter().map(|&(_, j)| j).collect();
+    // An angle column with no values, or one value throughout (within the profile).
+    let dead = |j: usize| {
+        stats
+            .get(j)
+            .map(|s| {
+                if s.n == 0 {
+                    "empty"
+                } else if s.live() {
+                    ""
+                } else {
+                    "constant"
+                }
+            })
+            .filter(|s| !s.is_empty())
+    };
+    let mut early_time: Option<TimeSource> = None;
     let source = if let Some(a) = opts.angle_column {
         if opts.pivot_xy.is_some() {
             notes.push("pivot_xy ignored: angle_column was given".to_owned());
         }
         Source::Angle(a)
-    } else if let (Some((px, py)), Some(x), Some(y)) = (opts.pivot_xy, first_of(&Kind::X), first_of(&Kind::Y)) {
-        Source::Track { x, y, px, py }
-    } else {
-        let rank = |c: &Column| match c.kind {
-            Kind::Angle { unit: Some(_), named: true } => Some(0),
-            Kind::Angle { unit: None, named: true } => Some(1),
-            Kind::Angle { .. } => Some(2),
-            Kind::Counts => Some(3),
-            _ => None,
-        };
-        let mut ranked: Vec<(u8, usize)> =
-            cols.iter().enumerate().filter(|(j, _)| Some(*j) != opts.time_column).filter_map(|(j, c)| rank(c).map(|r| (r, j))).collect();
-        ranked.sort_unstable();
-        candidates = ranked.iter().map(|&(_, j)| j).collect();
+    } else if let (Some(p), Some((x, y))) = (opts.pivot_xy, xy) {
+        Source::Track { x, y, pivot: Some(p) }
+    } else if let Some((x, y, t, step)) = xy.and_then(|(x, y)| steady(x).map(|s| (x, y, x, s)).or_else(|| steady(y).map(|s| (x, y, y, s)))) {
+        // Misleading names: one of "x" and "y" is a time.
+        notes.push(format!(
+            "the header names '{}' and '{}' like an (x, y) track, but '{}' rises by a steady step ({}): read as the time, the other columns decided from their content; set time_column, angle_column (--time-column, --angle-column) or give the pivot (--pivot X,Y) to override",
+            name_of(x),
+            name_of(y),
+            name_of(t),
+            num(step)
+        ));
+        let time = opts.time_column.unwrap_or(t);
+        early_time = Some(TimeSource::Column(time));
+        let cands: Vec<usize> = (0..ncols).filter(|&j| j != time && unmarked(j)).collect();
+        candidates.clear();
+        by_content(&cands, &mut notes)?
+    } else if let Some(&a) = candidates.first().filter(|&&a| xy.is_none() || dead(a).is_none()) {
+        Source::Angle(a)
+    } else if let Some((x, y)) = xy {
         if let Some(&a) = candidates.first() {
-            Source::Angle(a)
-        } else if let (Some(x), Some(y)) = (first_of(&Kind::X), first_of(&Kind::Y)) {
-            return Err(ImportError::PivotNeeded { x: name_of(x), y: name_of(y) });
-        } else if cols.iter().any(|c| c.kind == Kind::AngularRate) {
-            let rates = cols.iter().filter(|c| c.kind == Kind::AngularRate).map(|c| c.name.clone()).collect();
-            return Err(ImportError::AngularVelocityOnly { columns: rates });
-        } else if names.is_empty() && ncols == 2 && opts.time_column.is_none_or(|t| t == 0) {
-            notes.push("no column names; column 2 taken as the angle".to_owned());
-            Source::Angle(1)
-        } else {
-            return Err(ImportError::NoAngleColumn { columns: col_names });
+            notes.push(format!(
+                "angle column '{}' is {}: the angle is taken from the (x, y) track '{}', '{}' instead",
+                name_of(a),
+                dead(a).unwrap_or("unusable"),
+                name_of(x),
+                name_of(y)
+            ));
+        }
+        candidates.clear();
+        Source::Track { x, y, pivot: None }
+    } else if let Some(src) = omega_source(&cols, &stats, opts, &mut notes)? {
+        src
+    } else {
+        // No names, or names that say nothing: the content decides.
+        let time = pick_time(&[], &mut notes)?;
+        let tcol = match time {
+            TimeSource::Column(t) => Some(t),
+            TimeSource::Rate(_) => None,
+        };
+        early_time = Some(time);
+        let cands: Vec<usize> = (0..ncols).filter(|&j| Some(j) != tcol && unmarked(j)).collect();
+        match cands.as_slice() {
+            [c] if names.is_empty() => {
+                notes.push(format!("no column names; {} taken as the angle", name_of(*c)));
+                Source::Angle(*c)
+            }
+            _ => by_content(&cands, &mut notes)?,
         }
     };
     if opts.pivot_xy.is_some() && matches!(source, Source::Angle(_)) && opts.angle_column.is_none() {
@@ -585,57 +947,72 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
         candidates.clear();
     }
 
-    // Time column.
-    let angle_cols: Vec<usize> = match source {
-        Source::Angle(a) => vec![a],
-        Source::Track { x, y, .. } => vec![x, y],
-    };
-    let time = match opts.time_column {
+    // Time.
+    let angle_cols = source.columns();
+    let time_src = match early_time {
         Some(t) => t,
-        None => match cols.iter().position(|c| matches!(c.kind, Kind::Time(_))) {
-            Some(t) if !angle_cols.contains(&t) => t,
-            _ => {
-                let increasing = {
-                    let mut last = f64::NEG_INFINITY;
-                    let mut n = 0usize;
-                    let mut ok = true;
-                    for r in &sample_rows {
-                        let refs: Vec<&str> = r.iter().map(String::as_str).collect();
-                        let row = Row { fields: &refs, paired };
-                        if let Some(Cell::Value(v)) = row.get(0).map(|s| sniff::parse_cell(&s, dec_comma)) {
-                            ok &= v > last;
-                            last = v;
-                            n += 1;
-                        }
-                    }
-                    ok && n >= 2
-                };
-                if increasing && !angle_cols.contains(&0) {
-                    notes.push(format!("no column is marked as time; using the first column '{}' because it increases", name_of(0)));
-                    0
-                } else {
-                    return Err(ImportError::NoTimeColumn { columns: col_names });
-                }
-            }
-        },
+        None => pick_time(&angle_cols, &mut notes)?,
     };
-    if angle_cols.contains(&time) {
-        return Err(ImportError::SameColumn { index: time, name: name_of(time) });
+    let tcol = match &time_src {
+        TimeSource::Column(t) => Some(*t),
+        TimeSource::Rate(_) => None,
+    };
+    if let Some(t) = tcol
+        && angle_cols.contains(&t)
+    {
+        return Err(ImportError::SameColumn { index: t, name: name_of(t) });
     }
-    let time_col = cols.get(time);
-    let (t_scale, t_unit) = match time_col.map(|c| &c.kind) {
-        Some(Kind::Time(Some((f, u)))) => (*f, *u),
-        _ => {
-            notes.push(format!("no time unit for '{}'; seconds assumed", name_of(time)));
+    let time_name = tcol.map(name_of).unwrap_or_default();
+    let (t_scale, t_unit) = match &time_src {
+        TimeSource::Rate(r) => {
+            notes.push(format!("no time column: t = row index / {} Hz, from the settings' {} (line {})", num(r.hz), r.said, r.line));
+            if opts.time_unit.is_some() {
+                notes.push("time_unit ignored: the time comes from the sample rate".to_owned());
+            }
             (1.0, "s")
         }
+        TimeSource::Column(t) => {
+            if let Some(r) = &rate {
+                notes.push(format!("the settings' {} (line {}) is not used: the time comes from column '{}'", r.said, r.line, time_name));
+            }
+            let header_unit = match cols.get(*t).map(|c| &c.kind) {
+                Some(Kind::Time(Some((f, u)))) => Some((*f, *u)),
+                _ => None,
+            };
+            match (opts.time_unit, header_unit) {
+                (Some(u), h) => {
+                    if let Some((_, hu)) = h.filter(|(_, hu)| *hu != u.label()) {
+                        notes.push(format!("time unit set to {} by the caller; the header says {hu}", u.label()));
+                    }
+                    (u.factor(), u.label())
+                }
+                (None, Some(h)) => h,
+                (None, None) => match stats.get(*t).and_then(content::integer_time_unit) {
+                    Some(Ok(g)) if g.unit != TimeUnit::S => {
+                        notes.push(format!(
+                            "'{}' has no unit and holds whole numbers stepping by {} (median): read as {}, i.e. {} Hz over {} s (a pendulum is sampled at 1 Hz–10 kHz); set time_unit (--time-unit s|ms|us) to override",
+                            time_name,
+                            thousands(g.step as usize),
+                            g.unit.label(),
+                            content::sig(g.rate_hz),
+                            content::sig(g.duration_s)
+                        ));
+                        (g.unit.factor(), g.unit.label())
+                    }
+                    Some(Err(step)) => return Err(ImportError::TimeUnitUnclear { column: time_name, step }),
+                    _ => {
+                        notes.push(format!("no time unit for '{time_name}'; seconds assumed"));
+                        (1.0, "s")
+                    }
+                },
+            }
+        }
     };
-    let time_name = name_of(time);
 
     // Angle unit (before reading, except for the value-range rule).
     let mut unit_from_values = false;
     let angle_unit = match source {
-        Source::Track { .. } => AngleUnit::Rad,
+        Source::Track { .. } | Source::Omega { .. } => AngleUnit::Rad,
         Source::Angle(a) => {
             let c = cols.get(a);
             let header_unit = match c.map(|c| &c.kind) {
@@ -674,19 +1051,14 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
     }
 
     // Read all rows.
-    let body_str = text.get(layout.data_offset..).unwrap_or("");
-    let body: Cow<'_, str> =
-        if delim == Delim::Whitespace && body_str.contains('\t') { Cow::Owned(body_str.replace('\t', " ")) } else { Cow::Borrowed(body_str) };
-    let body_bytes = body.as_bytes();
     let mut rdr = sniff::reader(body_bytes, delim);
     let mut rec = csv::StringRecord::new();
     let mut skips = Skips::default();
     let mut rows_read = 0usize;
-    let (mut t_s, mut raw) = (Vec::new(), Vec::new());
+    let (mut t_s, mut raw, mut raw_y) = (Vec::new(), Vec::new(), Vec::new());
     let mut last: Option<(f64, usize)> = None;
     let mut first_disorder: Option<(usize, f64, usize, f64)> = None;
     let mut disorder = 0usize;
-    let mut above_pivot = 0usize;
     let mut max_step: Option<(f64, usize)> = None;
     loop {
         match rdr.read_record(&mut rec) {
@@ -718,8 +1090,8 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
         }
         let row = Row { fields: &fields, paired };
         let needed: [Option<usize>; 3] = match source {
-            Source::Angle(a) => [Some(time), Some(a), None],
-            Source::Track { x, y, .. } => [Some(time), Some(x), Some(y)],
+            Source::Angle(a) | Source::Omega { col: a, .. } => [tcol, Some(a), None],
+            Source::Track { x, y, .. } => [tcol, Some(x), Some(y)],
         };
         let mut vals = [0.0f64; 3];
         let mut skip: Option<(&str, String)> = None;
@@ -745,7 +1117,10 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
             continue;
         }
         let [tv, a, b] = vals;
-        let t = tv * t_scale;
+        let t = match &time_src {
+            TimeSource::Rate(r) => (rows_read - 1) as f64 / r.hz,
+            TimeSource::Column(_) => tv * t_scale,
+        };
         if !t.is_finite() {
             // A finite number of minutes can still overflow when turned into seconds.
             skips.add(line, "infinite value", format!("time {} {t_unit} in column '{time_name}' is too large to express in seconds", num(tv)));
@@ -768,15 +1143,10 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
         }
         last = Some((t, line));
         t_s.push(t);
-        raw.push(match source {
-            Source::Angle(_) => a,
-            Source::Track { px, py, .. } => {
-                if -(b - py) < 0.0 {
-                    above_pivot += 1;
-                }
-                (a - px).atan2(-(b - py))
-            }
-        });
+        raw.push(a);
+        if let Source::Track { .. } = source {
+            raw_y.push(b);
+        }
     }
 
     if disorder > (rows_read / 100).max(2) {
@@ -795,7 +1165,7 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
         let max = raw.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let name = match source {
             Source::Angle(a) => name_of(a),
-            Source::Track { .. } => String::new(),
+            _ => String::new(),
         };
         if max > 3.3 {
             notes.push(format!("'{name}' has no unit; values reach {}, beyond π, so read as degrees; set angle_unit to override", num(max)));
@@ -807,26 +1177,65 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
     } else {
         angle_unit
     };
-    let phi_rad: Vec<f64> = match source {
-        Source::Angle(_) => raw.iter().map(|&v| angle_unit.to_rad(v)).collect(),
-        Source::Track { .. } => raw,
-    };
 
-    // Notes.
-    if let Source::Track { x, y, px, py } = source {
-        notes.push(format!(
-            "angle computed from the (x, y) track '{}', '{}' about pivot ({}, {}): φ = atan2(x − px, −(y − py)), positive toward +x, y axis up",
-            name_of(x),
-            name_of(y),
-            num(px),
-            num(py)
-        ));
-        if above_pivot * 2 > t_s.len() {
-            notes.push("most points lie above the pivot: if the y axis points down (image coordinates), negate y; the angle is otherwise off by π".to_owned());
+    // The record, and notes on how it was made.
+    let mut pivot = None;
+    let mut circle = None;
+    let (phi_rad, omega_rad_s): (Vec<f64>, Vec<f64>) = match source {
+        Source::Angle(_) => (raw.iter().map(|&v| angle_unit.to_rad(v)).collect(), Vec::new()),
+        Source::Omega { factor, .. } => (Vec::new(), raw.iter().map(|&v| v * factor).collect()),
+        Source::Track { x, y, pivot: Some((px, py)) } => {
+            pivot = Some((px, py));
+            notes.push(format!(
+                "angle computed from the (x, y) track '{}', '{}' about pivot ({}, {}): φ = atan2(x − px, −(y − py)), positive toward +x, y axis up",
+                name_of(x),
+                name_of(y),
+                num(px),
+                num(py)
+            ));
+            let above = raw_y.iter().filter(|&&b| b > py).count();
+            if above * 2 > t_s.len() {
+                notes.push(
+                    "most points lie above the pivot: if the y axis points down (image coordinates), negate y; the angle is otherwise off by π".to_owned(),
+                );
+            }
+            (raw.iter().zip(&raw_y).map(|(&a, &b)| (a - px).atan2(-(b - py))).collect(), Vec::new())
         }
-        if opts.angle_unit.is_some() {
-            notes.push("angle_unit ignored for an (x, y) track".to_owned());
+        Source::Track { x, y, pivot: None } => {
+            let fail = |why: String| ImportError::PivotNeeded { x: name_of(x), y: name_of(y), why };
+            let f = content::fit_circle(&raw, &raw_y).map_err(fail)?;
+            f.judge().map_err(fail)?;
+            let (px, py) = f.centre;
+            pivot = Some(f.centre);
+            circle = Some(f);
+            let (formula, sign) = if f.y_down {
+                ("φ = atan2(x − px, y − py): the points lie below the pivot only if the y axis points down (image coordinates)", 1.0)
+            } else {
+                ("φ = atan2(x − px, −(y − py)), y axis up", -1.0)
+            };
+            notes.push(format!(
+                "no pivot given: found by fitting the circle the track '{}', '{}' moves on (Kåsa, then Gauss–Newton on the distances): pivot ({}, {}) ± {}, radius {} with scatter {} RMS ({} % of the radius) over {} points spanning {:.1}°; {formula}, positive toward +x; give pivot_xy (--pivot X,Y) to override",
+                name_of(x),
+                name_of(y),
+                content::sig(px),
+                content::sig(py),
+                content::sig(f.centre_se),
+                content::sig(f.radius),
+                content::sig(f.rms),
+                content::sig(100.0 * f.rms / f.radius),
+                f.points,
+                f.span_deg
+            ));
+            (raw.iter().zip(&raw_y).map(|(&a, &b)| (a - px).atan2(sign * (b - py))).collect(), Vec::new())
         }
+    };
+    if matches!(source, Source::Track { .. }) && opts.angle_unit.is_some() {
+        notes.push("angle_unit ignored for an (x, y) track".to_owned());
+    }
+    if let (TimeSource::Rate(r), Some((d, said))) = (&time_src, meta.duration_s()) {
+        let span = rows_read as f64 / r.hz;
+        let verdict = if (span - d).abs() <= 0.01 * d + 1.5 / r.hz { "as the settings' " } else { "but the settings say " };
+        notes.push(format!("{} at {} Hz last {} s, {verdict}{said}", plural(rows_read, "row", "rows"), num(r.hz), num(span), said = said));
     }
     if let Some(&t0) = t_s.first()
         && t0 != 0.0
@@ -852,8 +1261,8 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
             ));
         }
     }
-    let skipped_above = layout.preamble.len().saturating_sub(header.used);
-    if let Some(&(ln, first)) = layout.preamble.first()
+    let skipped_above = layout.preamble.iter().rev().skip(header.used).filter(|(ln, _)| !meta.lines.contains(ln)).count();
+    if let Some(&(ln, first)) = layout.preamble.iter().find(|(ln, _)| !meta.lines.contains(ln))
         && skipped_above > 0
     {
         notes.push(format!("{} above the column names skipped, first: line {ln} '{}'", plural(skipped_above, "line", "lines"), excerpt(first, 40)));
@@ -882,17 +1291,92 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
         column_units: cols.iter().map(|c| c.unit.clone().unwrap_or_default()).collect(),
         columns: col_names,
         time_column: time_name,
-        angle_column: angle_cols.iter().map(|&j| name_of(j)).collect::<Vec<_>>().join(", "),
+        angle_column: match source {
+            Source::Omega { .. } => String::new(),
+            _ => angle_cols.iter().map(|&j| name_of(j)).collect::<Vec<_>>().join(", "),
+        },
+        omega_column: match source {
+            Source::Omega { col, .. } => Some(name_of(col)),
+            _ => None,
+        },
+        time_rate_hz: match &time_src {
+            TimeSource::Rate(r) => Some(r.hz),
+            TimeSource::Column(_) => None,
+        },
         angle_unit,
         time_unit: t_unit.to_owned(),
         candidates,
-        pivot: match source {
-            Source::Track { px, py, .. } => Some((px, py)),
-            Source::Angle(_) => None,
-        },
+        pivot,
+        circle,
         notes,
     };
-    Ok(Measurement { t_s, phi_rad, report })
+    Ok(Measurement { t_s, phi_rad, omega_rad_s, report })
+}
+
+/// An angular-velocity-only record (phyphox's gyroscope): the axis that oscillates most (largest
+/// variance about its mean, in rad/s), magnitudes (`Absolute`) and never-negative columns beside
+/// signed ones left out. `Ok(None)` when there is no angular velocity column;
+/// [`ImportError::AngularVelocityOnly`] when there is only a magnitude.
+fn omega_source(cols: &[Column], stats: &[content::Stats], opts: &ImportOptions, notes: &mut Vec<String>) -> Result<Option<Source>, ImportError> {
+    type Rate = (usize, Option<(f64, &'static str)>, bool);
+    let rates: Vec<Rate> = cols
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| Some(*j) != opts.time_column)
+        .filter_map(|(j, c)| columns::angular_velocity(c).map(|(f, m)| (j, f, m)))
+        .collect();
+    if rates.is_empty() {
+        return Ok(None);
+    }
+    let name = |j: usize| cols.get(j).map_or_else(String::new, |c| c.name.clone());
+    let magnitudes: Vec<usize> = rates.iter().filter(|r| r.2).map(|r| r.0).collect();
+    let axes: Vec<(usize, Option<(f64, &'static str)>)> = rates.iter().filter(|r| !r.2).map(|r| (r.0, r.1)).collect();
+    if axes.is_empty() {
+        return Err(ImportError::AngularVelocityOnly { columns: magnitudes.iter().map(|&j| name(j)).collect() });
+    }
+    let signed = |j: usize| stats.get(j).is_some_and(|s| s.min < 0.0 && s.max > 0.0);
+    let any_signed = axes.iter().any(|a| signed(a.0));
+    let mut unsigned = Vec::new();
+    let mut scored: Vec<(usize, f64, f64, &'static str)> = Vec::new();
+    for &(j, unit) in &axes {
+        if any_signed && !signed(j) {
+            unsigned.push(j);
+            continue;
+        }
+        let (factor, label) = match (unit, opts.angle_unit) {
+            (Some(u), _) => u,
+            (None, Some(AngleUnit::Deg)) => (std::f64::consts::PI / 180.0, "°/s"),
+            (None, Some(AngleUnit::Rad)) => (1.0, "rad/s"),
+            (None, None) if cols.get(j).is_some_and(|c| c.name.contains('ω')) => (std::f64::consts::PI / 180.0, "°/s"),
+            (None, None) => (1.0, "rad/s"),
+        };
+        let var = stats.get(j).map_or(0.0, |s| (s.sd * factor).powi(2));
+        scored.push((j, factor, if var.is_finite() { var } else { 0.0 }, label));
+    }
+    let Some(&(col, factor, var, label)) = scored.iter().max_by(|a, b| a.2.total_cmp(&b.2)) else {
+        return Ok(None);
+    };
+    let others: Vec<String> = scored.iter().filter(|s| s.0 != col).map(|s| format!("'{}' {}", name(s.0), content::sig(s.2))).collect();
+    let mut n = format!(
+        "angular velocity only, no angle: '{}' (read in {label}) used, the axis that oscillates most: variance about its mean {} (rad/s)²",
+        name(col),
+        content::sig(var)
+    );
+    if !others.is_empty() {
+        n.push_str(&format!(" against {}", others.join(", ")));
+    }
+    if !magnitudes.is_empty() {
+        n.push_str(&format!(
+            "; {} not considered (a magnitude, never negative)",
+            magnitudes.iter().map(|&j| format!("'{}'", name(j))).collect::<Vec<_>>().join(", ")
+        ));
+    }
+    if !unsigned.is_empty() {
+        n.push_str(&format!("; {} not considered (never changes sign)", unsigned.iter().map(|&j| format!("'{}'", name(j))).collect::<Vec<_>>().join(", ")));
+    }
+    n.push_str("; the angle is left empty (not integrated: the start angle is unknown and an integral drifts); set angle_column (--angle-column) to choose another axis");
+    notes.push(n);
+    Ok(Some(Source::Omega { col, factor }))
 }
 
 #[cfg(test)]
@@ -927,7 +1411,24 @@ mod tests {
         let m = imp("trigger_start_deg, sample_rate, duration_sec\n90, 1000, 5\nt_s,angle_deg\n0,-90.36\n0.001,-90.64\n");
         assert_eq!(m.t_s, [0.0, 0.001]);
         assert_eq!(m.report.columns, ["t_s", "angle_deg"]);
-        assert!(m.report.notes.iter().any(|n| n.starts_with("2 lines above the column names skipped, first: line 1")));
+        assert!(
+            m.report.notes.iter().any(|n| n == "settings above the data: trigger_start_deg = 90, sample_rate = 1000, duration_sec = 5 (lines 1–2)"),
+            "{:?}",
+            m.report.notes
+        );
+        assert!(m.report.notes.iter().any(|n| n.starts_with("the settings' sample_rate = 1000 (line 2) is not used: the time comes from column 't_s'")));
+        assert_eq!(m.report.time_rate_hz, None);
+        // The same settings over one bare angle column: the time is index / rate.
+        let m = imp("trigger_start_deg, sample_rate, duration_sec\n90, 1000, 0.003\n-90.36\n-90.64\n-90.9\n");
+        assert_eq!(m.t_s, [0.0, 0.001, 0.002]);
+        assert_eq!(m.report.time_rate_hz, Some(1000.0));
+        assert_eq!(m.report.summary(), "3 rows, time from the sample rate 1000 Hz, angle from 'column 1' in degrees, no rows skipped");
+        assert!(m.report.notes.iter().any(|n| n == "3 rows at 1000 Hz last 0.003 s, as the settings' duration_sec = 0.003"), "{:?}", m.report.notes);
+        // A time-unit override on the header's unit, said in a note.
+        let opts = ImportOptions { time_unit: Some(TimeUnit::Ms), ..Default::default() };
+        let m = import_csv(b"t_s,angle_deg\n0,1\n10,2\n", &opts).unwrap();
+        assert_eq!(m.t_s, [0.0, 0.01]);
+        assert!(m.report.notes.iter().any(|n| n == "time unit set to ms by the caller; the header says s"));
         // Logger Pro with title lines above names / short names / units.
         let m = imp("Vernier Format 2\nRun.cmbl 3/4/2021 10:15:02 .\nLatest\nTime\tAngle\nt\tθ\ns\trad\n0\t0.1\n0.05\t0.09\n");
         assert_eq!(m.report.columns, ["Time", "Angle"]);
@@ -985,11 +1486,14 @@ mod tests {
                 b.extend_from_slice(pieces.get((seed >> 33) as usize % pieces.len()).copied().unwrap_or(b""));
             }
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
-            for opts in
-                [ImportOptions::default(), ImportOptions { time_column: Some(1), angle_column: Some(0), pivot_xy: Some((1.0, 1.0)), ..Default::default() }]
-            {
+            for opts in [
+                ImportOptions::default(),
+                ImportOptions { time_column: Some(1), angle_column: Some(0), pivot_xy: Some((1.0, 1.0)), ..Default::default() },
+                ImportOptions { time_unit: Some(TimeUnit::Us), ..Default::default() },
+            ] {
                 if let Ok(m) = import_csv(&b, &opts) {
                     assert!(m.t_s.len() >= 2 && m.t_s.windows(2).all(|w| w[1] > w[0]));
+                    assert!(m.phi_rad.len() == m.t_s.len() || (m.phi_rad.is_empty() && m.omega_rad_s.len() == m.t_s.len()));
                 }
             }
         }
