@@ -852,3 +852,34 @@ fn raw_originals_keep_their_attribution() {
         assert!(s.contains(needle), "{needle}");
     }
 }
+
+// ---------------------------------------------------------------- the CLI's import flags
+
+#[cfg(not(target_arch = "wasm32"))]
+#[test]
+fn cli_import_flags_pivot_and_time_unit() {
+    let run = |args: &[&str]| std::process::Command::new(env!("CARGO_BIN_EXE_pendulum")).args(args).current_dir(path("")).output().unwrap();
+    let first_line = |o: &std::process::Output| String::from_utf8_lossy(&o.stdout).lines().next().unwrap_or("").to_owned();
+    let f = "tests/fixtures/import/tracker_xy_no_pivot.txt";
+    let o = run(&["diagnose", f, "--lumped", "--no-forecast"]);
+    assert!(first_line(&o).contains("about fitted pivot (0.1200, 0.94"), "{}", first_line(&o));
+    let o = run(&["diagnose", f, "--lumped", "--no-forecast", "--pivot", "0.12,0.95"]);
+    assert!(first_line(&o).contains("about pivot (0.12, 0.95)"), "{}", first_line(&o));
+    let o = run(&["diagnose", f, "--lumped", "--no-forecast", "--pivot", "-0.5,x"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("invalid --pivot: got '-0.5,x', expected X,Y"), "{}", String::from_utf8_lossy(&o.stderr));
+    // Times in ms that the file does not mark (not whole numbers, so seconds would be assumed).
+    let mut s = String::from("t,angle_deg\n");
+    for i in 0..600 {
+        let t = i as f64 * 10.5e-3;
+        s.push_str(&format!("{},{}\n", i as f64 * 10.5, 30.0 * (-t / 20.0).exp() * (std::f64::consts::TAU * t / 1.5).cos()));
+    }
+    let tmp = std::env::temp_dir().join(format!("pendulum-import-ms-{}.csv", std::process::id()));
+    std::fs::write(&tmp, s).unwrap();
+    let o = run(&["diagnose", tmp.to_str().unwrap(), "--lumped", "--no-forecast", "--time-unit", "ms"]);
+    let _ = std::fs::remove_file(&tmp);
+    assert!(first_line(&o).contains("600 rows, time from 't' in ms"), "{} {}", first_line(&o), String::from_utf8_lossy(&o.stderr));
+    let o = run(&["diagnose", f, "--lumped", "--time-unit", "h"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected s, ms or us"));
+}
