@@ -4,8 +4,10 @@
 //! ΔE_mech = W_fluid − E_harvested − E_dissipated holds to the integration tolerance and can be
 //! checked on any run ([`Trajectory::energy_balance_error_j`]).
 //!
-//! Observation effects (`angle_offset`, `time_scale`) are applied here: output times are those of
-//! the recording clock (t_rec = s·t), output angles those the sensor reads (φ + δ).
+//! Observation effects (`angle_offset`, `time_scale`, `zero_drift`) are applied here: output times
+//! are those of the recording clock (t_rec = s·t), output angles those the sensor reads
+//! (φ + δ + ε·(t_rec − t_start), with t_start the run's start: 0 in [`simulate`], `t0_s` in
+//! [`sample_at`]). Angular velocity and energies stay those of the true motion.
 
 use serde::Serialize;
 
@@ -80,7 +82,7 @@ pub struct ModeChange {
 pub struct Trajectory {
     /// Time on the recording clock, s.
     pub t_s: Vec<f64>,
-    /// Recorded angle φ (+ angle offset), rad.
+    /// Recorded angle φ (+ angle offset + zero drift), rad.
     pub phi_rad: Vec<f64>,
     /// Angular velocity φ̇ (per recorded second), rad/s.
     pub omega_rad_s: Vec<f64>,
@@ -235,7 +237,7 @@ pub fn simulate_model(model: &Model, init: &Initial, opts: &SimOptions) -> Resul
     opts.validate()?;
     validate_initial(init)?;
     let fx = &model.params.effects;
-    let (scale, offset) = (fx.time_scale, fx.angle_offset_rad);
+    let (scale, offset, drift) = (fx.time_scale, fx.angle_offset_rad, fx.zero_drift_rad_s);
     let n = (opts.t_end_s / opts.dt_out_s).floor() as usize + 1;
     let mut tr = Trajectory {
         t_s: Vec::with_capacity(n),
@@ -275,7 +277,7 @@ pub fn simulate_model(model: &Model, init: &Initial, opts: &SimOptions) -> Resul
                         (y[1], 0.0)
                     };
                     tr.t_s.push(t_rec);
-                    tr.phi_rad.push(y[0] + offset);
+                    tr.phi_rad.push(y[0] + offset + drift * t_rec);
                     tr.omega_rad_s.push(omega / scale);
                     tr.v0_m_s.push(model.params.flow.v0(t) + model.params.effects.background_draft_m_s);
                     tr.power_w.push(power);
@@ -289,7 +291,7 @@ pub fn simulate_model(model: &Model, init: &Initial, opts: &SimOptions) -> Resul
             Report::Switch { k, t, y, from, to } => {
                 let t_rec = t * scale;
                 if k == 0 && from.motion == Motion::Free {
-                    tr.extrema.push(Extremum { t_s: t_rec, phi_rad: y[0] + offset });
+                    tr.extrema.push(Extremum { t_s: t_rec, phi_rad: y[0] + offset + drift * t_rec });
                 }
                 let what = match (from.motion, to.motion) {
                     (Motion::Free, Motion::Stuck) => Some("stick"),
@@ -310,21 +312,25 @@ pub fn simulate_model(model: &Model, init: &Initial, opts: &SimOptions) -> Resul
     Ok(tr)
 }
 
-/// φ as recorded (with angle offset) at the given recording-clock times, for a model started at
+/// φ as recorded (with angle offset and zero drift ε·(t − `t0_s`)) at the given recording-clock times, for a model started at
 /// recording time `t0_s` in state `init`. Times must be sorted and ≥ `t0_s`. This is the fitter's
 /// forward model: state `[φ, φ̇]` only, dense output evaluated at each time, no energy columns.
 /// Also returns the extrema (recording clock) for period and amplitude statistics.
 pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol: f64, max_steps: u64) -> Result<(Vec<f64>, Vec<Extremum>), SimError> {
     validate_initial(init)?;
     let fx = &model.params.effects;
-    let (scale, offset) = (fx.time_scale, fx.angle_offset_rad);
+    let (scale, offset, drift) = (fx.time_scale, fx.angle_offset_rad, fx.zero_drift_rad_s);
     let mut out = Vec::with_capacity(times_s.len());
     let mut extrema = Vec::new();
     let Some(&t_last) = times_s.last() else { return Ok((out, extrema)) };
     if times_s[0] < t0_s || !t_last.is_finite() {
         return Err(SimError::Param(ParamError::new("sample times", times_s[0], format!("sorted finite times ≥ the start time {t0_s} s"))));
     }
-    let iopts = Options { rtol, atol: rtol * 1e-2, max_steps, h_max: 0.05, ..Options::default() };
+    // In still air nothing in the forcing needs resolving: the step is limited only by a tenth
+    // of the small-angle period (so no swing, and no sign change of φ̇, fits inside one step).
+    let period = model.params.small_angle_period_s();
+    let h_max = if model.params.flow.is_still() && period.is_finite() && period > 0.0 { (0.1 * period).clamp(0.005, 0.5) } else { 0.05 };
+    let iopts = Options { rtol, atol: rtol * 1e-2, max_steps, h_max, ..Options::default() };
     let t_end = (t_last - t0_s) / scale;
     let mut next = 0usize;
     integrate::integrate(model, 0.0, [init.phi_rad, init.omega_rad_s], t_end, &iopts, |r| {
@@ -336,13 +342,13 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
                     if t > t1 * (1.0 + 1e-14) + 1e-14 {
                         break;
                     }
-                    out.push(d.eval_component(t.min(t1), 0) + offset);
+                    out.push(d.eval_component(t.min(t1), 0) + offset + drift * (times_s[next] - t0_s));
                     next += 1;
                 }
             }
             Report::Switch { k, t, y, from, .. } => {
                 if k == 0 && from.motion == Motion::Free {
-                    extrema.push(Extremum { t_s: t0_s + t * scale, phi_rad: y[0] + offset });
+                    extrema.push(Extremum { t_s: t0_s + t * scale, phi_rad: y[0] + offset + drift * t * scale });
                 }
             }
         }
@@ -350,7 +356,9 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
     })?;
     // The last time can fall a rounding error past the final segment.
     while out.len() < times_s.len() {
-        out.push(*out.last().unwrap_or(&(init.phi_rad + offset)));
+        let t = times_s[out.len()] - t0_s;
+        let last = out.last().map(|&p| p - drift * (times_s[out.len() - 1] - t0_s)).unwrap_or(init.phi_rad + offset);
+        out.push(last + drift * t);
     }
     Ok((out, extrema))
 }

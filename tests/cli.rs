@@ -461,6 +461,7 @@ fn effect_value(name: &str) -> &'static str {
         "time_scale" => "1.01",
         "pivot_offset" => "0.01",
         "background_draft" => "0.5",
+        "zero_drift" => "0.5",
         other => panic!("a new effect '{other}': give it a test value here"),
     }
 }
@@ -489,6 +490,12 @@ fn effects_are_visible_in_the_output() {
     // The sensor's zero shifts every recorded angle, the first one included.
     let csv = simulate(&["--effect", "angle_offset=2", "--t-end", "1", "--dt-out", "0.1"]);
     assert!(close(csv.col("phi_rad")[0], 31.7f64.to_radians(), 1e-12));
+    // A drifting zero (deg/s on the CLI) adds ε·t to the recorded angle and nothing else.
+    let base = simulate(&["--t-end", "1", "--dt-out", "0.1"]);
+    let csv = simulate(&["--effect", "zero_drift=0.5", "--t-end", "1", "--dt-out", "0.1"]);
+    for ((p, q), t) in csv.col("phi_rad").iter().zip(base.col("phi_rad")).zip(csv.col("t_s")) {
+        assert!(close(p - q, 0.5f64.to_radians() * t, 1e-12), "t = {t}: {p} − {q}");
+    }
     // A fast recording clock stretches the recorded period; the rows stay on the recording grid.
     let t = first_period(&["--rtol", "1e-10", "--effect", "time_scale=1.01"]);
     assert!(close(t, 1.01 * t0, 1e-6), "time_scale 1.01: {t} vs {}", 1.01 * t0);

@@ -44,8 +44,8 @@ fn the_generator_cycles_through_none_and_all_effects() {
     for e in pendulum::diagnose::candidates(false) {
         assert!(effects.contains(&Some(e)));
     }
-    for (i, e) in effects.iter().enumerate() {
-        assert_eq!(blind::generate(1, i).truth.effect, e.map_or("none", Effect::name));
+    for i in 0..cycle {
+        assert_eq!(blind::generate(1, i).truth.effect, effects[i].map_or("none", Effect::name));
     }
     // Same seed, same case.
     assert_eq!(blind::generate(5, 3).csv, blind::generate(5, 3).csv);

@@ -96,3 +96,48 @@ fn too_short_records_are_errors_not_panics() {
         Measurement { t_s: (0..100).map(|i| i as f64 * 0.01).collect(), phi_rad: vec![0.0; 100], omega_rad_s: Vec::new(), report: ImportReport::default() };
     assert!(compare(&flat, &Params::default(), &CompareOptions::default()).is_err());
 }
+
+/// A lab recording as it is often made: hanging at rest until 1.3 s, lifted by hand to the
+/// release angle until 3.4 s, held, and let go at 3.57 s. The model must start at the release,
+/// never during the lift or the hold, and say what it found.
+#[test]
+fn release_after_rest_lift_and_hold_is_found() {
+    let truth = Params { interaction_c: 0.5, ..Params::default() };
+    let m = record(&truth, 100.0, 8.0, 0.0, 0.05);
+    let phi_rel = m.phi_rad[0];
+    let (mut t, mut phi) = (vec![], vec![]);
+    for i in 0..357 {
+        let ti = i as f64 * 0.01;
+        // Rest, then a smooth lift (half a cosine) from 1.3 s to 3.4 s, then a hold.
+        let f = if ti < 1.3 {
+            0.0
+        } else if ti < 3.4 {
+            0.5 * (1.0 - (std::f64::consts::PI * (ti - 1.3) / 2.1).cos())
+        } else {
+            1.0
+        };
+        t.push(ti);
+        phi.push(f * phi_rel + 0.0005 * ((i * 7919 % 13) as f64 - 6.0) / 6.0);
+    }
+    t.extend(m.t_s.iter().map(|x| x + 3.57));
+    phi.extend(&m.phi_rad);
+    let rec = Measurement { t_s: t, phi_rad: phi, omega_rad_s: Vec::new(), report: ImportReport::default() };
+    let p = prepare(&rec, None).unwrap();
+    assert!((p.t_start_s - 3.57).abs() < 0.03, "model starts at {}: {:?}", p.t_start_s, p.notes);
+    let why = p.notes.join(" ");
+    assert!(why.contains("released at t = 3.5") && why.contains("at rest") && why.contains("by hand") && why.contains("held"), "{why}");
+    let cmp = compare(&rec, &Params::default(), &CompareOptions::default()).unwrap();
+    assert!((cmp.best_c - 0.5).abs() < 0.02, "{}", cmp.best_c);
+}
+
+/// A record that starts mid-swing (the camera started late) keeps its first samples: a free
+/// approach to the first turning point is not a lift.
+#[test]
+fn a_record_that_starts_mid_swing_keeps_its_start() {
+    let truth = Params { interaction_c: 0.5, ..Params::default() };
+    for skip in [0.1, 0.3, 0.45, 0.7] {
+        let m = record(&truth, 60.0, 8.0, skip, 0.05);
+        let p = prepare(&m, None).unwrap();
+        assert_eq!(p.t_start_s, m.t_s[0], "skip {skip}: {:?}", p.notes);
+    }
+}

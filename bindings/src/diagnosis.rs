@@ -25,6 +25,7 @@ pub const EFFECT_COLORS: [(u8, u8, u8); Effect::ALL.len()] = [
     (227, 119, 194), // time_scale: pink
     (23, 190, 207),  // pivot_offset: cyan
     (188, 189, 34),  // background_draft: olive
+    (128, 0, 64),    // zero_drift: maroon
 ];
 /// The paper's model (C fitted).
 pub const BASELINE_COLOR: (u8, u8, u8) = (31, 119, 180);
@@ -92,7 +93,7 @@ pub fn param_text(effect: &str, value: f64, sigma: Option<f64>) -> String {
     let (sym, unit, f) = display_unit(effect);
     let unit = match unit {
         "" => String::new(),
-        "°" => unit.to_string(),
+        "°" | "°/s" => unit.to_string(),
         u => format!(" {u}"),
     };
     format!("{sym} = {}{unit}", value_pm(value * f, sigma.map(|s| s * f)))
@@ -399,6 +400,7 @@ mod tests {
         assert_eq!(value_pm(f64::NAN, Some(1.0)), "–");
         assert_eq!(param_text("angle_offset", 0.01, Some(0.001)), "δ = 0.573 ± 0.057°");
         assert_eq!(param_text("pivot_offset", 0.0525, None), "d = 52.50 mm");
+        assert_eq!(param_text("zero_drift", 0.001, None), "ε = 0.05730°/s");
         assert_eq!(hex(effect_color("added_inertia")), "#9467bd");
         let mut seen = EFFECT_COLORS.to_vec();
         seen.push(BASELINE_COLOR);

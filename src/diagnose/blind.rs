@@ -5,9 +5,10 @@
 //! that starts up to half a second after the release, and one hidden effect (or none) at a random
 //! but realistic magnitude. The record is written as CSV; the diagnoser gets only that CSV
 //! (through the importer) and the geometry (L, B, m, ρ). Effects cycle with the case index, so
-//! any `Effect::ALL.len() + 1` (9) consecutive cases cover `none` and every effect. Magnitudes
+//! any `Effect::ALL.len() + 1` (10) consecutive cases cover `none` and every effect. Magnitudes
 //! come from each effect's descriptor ([`crate::model::EffectInfo::draw`]); the record runs ten
-//! small-angle periods from its first sample, which a magnitude may be expressed against.
+//! small-angle periods from its first sample, which `zero_drift`'s magnitude (a total drift of
+//! 1–5° over the record) is expressed against.
 //!
 //! Seeded with ChaCha8: the same seed gives the same cases on every platform.
 
@@ -95,7 +96,8 @@ pub fn generate(seed: u64, index: usize) -> Case {
     let mut p = Params { interaction_c: c, ..geometry.clone() };
     let effect = effect_for(index);
     let sign = if rng.r#gen::<bool>() { 1.0 } else { -1.0 };
-    // Ten small-angle periods from the first sample (the duration a magnitude may depend on).
+    // Ten small-angle periods from the first sample (no effect in the table changes the period
+    // of the one whose magnitude depends on the duration, zero_drift).
     let record_s = 10.0 * p.small_angle_period_s();
     let value = match effect {
         Some(e) => {

@@ -22,12 +22,16 @@
 
 pub mod blind;
 pub mod gap;
+pub mod loss;
 pub mod plots;
+pub mod realism;
 
 use serde::Serialize;
 
 use crate::data::Measurement;
-use crate::fit::{Fit, FitError, Free, Prepared, Setup, fit, initial_state, prepare, swing_estimates};
+use crate::fit::lm::LmOptions;
+use crate::fit::robust::{LockedFit, PhaseCheck, SwingStart, fit_locked, phase_check, swing_start};
+use crate::fit::{Fit, FitError, Free, Prepared, Setup, fit_seeded, fit_with, initial_state, median, prepare, swing_estimates};
 use crate::model::{Effect, Initial, Params};
 
 pub use gap::{DampingEvidence, Gap};
@@ -93,6 +97,14 @@ pub struct Baseline {
     pub params: Vec<Param>,
     /// Forecast RMS on the last 40 % after fitting the first 60 %, degrees.
     pub forecast_rms_deg: Option<f64>,
+    /// True when the fit passed its phase check (only then is it a baseline).
+    pub converged: bool,
+    /// The phase check over the whole record.
+    pub phase: PhaseCheck,
+    /// The natural frequency measured from the swings before any fit, rad/s.
+    pub omega_n_start_rad_s: f64,
+    /// End times of the growing fit windows, s.
+    pub windows_s: Vec<f64>,
 }
 
 /// The paper's model at one of its C values.
@@ -118,10 +130,18 @@ pub struct EffectReport {
     pub params: Vec<Param>,
     /// Forecast RMS on the last 40 %, degrees.
     pub forecast_rms_deg: Option<f64>,
-    /// Whether the fitted magnitude is physically plausible for this geometry.
+    /// Whether the fitted magnitude lies in its typical range (documented per effect in
+    /// [`crate::model::EffectInfo`]); outside it the verdict is flagged, not vetoed.
     pub plausible: bool,
-    /// Why (or why not), in words.
+    /// The magnitude against its typical range, in words.
     pub plausibility: String,
+    /// False when the magnitude is physically impossible (see [`impossible`]): only then is it
+    /// disqualified.
+    pub possible: bool,
+    /// Why it is impossible.
+    pub impossible_because: Option<String>,
+    /// True when the fit passed the phase check over the whole record.
+    pub phase_locked: bool,
     /// True when the optimiser converged.
     pub converged: bool,
 }
@@ -143,6 +163,12 @@ pub struct Verdict {
     pub shrink_pct: f64,
     /// What measurement would tell the tied effects apart.
     pub separate_by: Option<String>,
+    /// For a damping verdict: the loss it adds to, e.g. "the paper's quadratic drag (62 % …)".
+    pub on_top_of: Option<String>,
+    /// `high`, `reduced` (see `flags`), or `none` when there is no baseline.
+    pub confidence: &'static str,
+    /// What lowers the confidence, in words.
+    pub flags: Vec<String>,
     /// The verdict in words.
     pub summary: String,
 }
@@ -158,6 +184,10 @@ pub struct Diagnosis {
     pub gap: Gap,
     /// Damping-law evidence.
     pub damping: DampingEvidence,
+    /// Each loss term per half-swing, fitted against regressed (absent without a baseline).
+    pub loss: Option<loss::LossBudget>,
+    /// The pendulum at rest after its last swing, if it stops within the record.
+    pub rest: Option<loss::RestAtEnd>,
     /// Every candidate effect, best first.
     pub effects: Vec<EffectReport>,
     /// Pairs tried (when no single effect closed the gap).
@@ -271,7 +301,7 @@ fn forecast_rms(p: &Prepared, setup: &Setup, k: usize) -> Option<f64> {
 /// Fit on the head of the record starting from `full`'s solution; forecast the rest.
 fn forecast(p: &Prepared, full: &Fit) -> Option<f64> {
     let h = head(p, FORECAST_FRACTION);
-    let f = fit(&h, &full.setup, &full.free).ok()?;
+    let f = fit_with(&h, &full.setup, &full.free, &FIT_OPTIONS).ok()?;
     forecast_rms(p, &f.setup, h.t_s.len())
 }
 
@@ -302,6 +332,7 @@ pub fn separating_measurement(a: Effect, b: Effect) -> String {
         (TimeScale | AddedInertia, PivotOffset) => "measure the pivot position on the plate, or check the clock against a reference".into(),
         (ViscousDamping, CoulombFriction) => "record the decay over a wider amplitude range (release higher, record until it stops): friction loses a constant amount per swing, viscous damping a constant fraction".into(),
         (AngleOffset, BackgroundDraft) => "record with the draft source (fan, door, air conditioning) switched off, or read the rest angle before release".into(),
+        (AngleOffset, ZeroDrift) => "a longer record (the drift grows with time, an offset does not)".into(),
         _ => format!("a record over a wider amplitude range and a longer time, or an independent measurement of {a} or {b}"),
     }
 }
@@ -311,18 +342,20 @@ pub fn separating_measurement(a: Effect, b: Effect) -> String {
 pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<Diagnosis, FitError> {
     let data = prepare(m, opts.t_start_s)?;
     let init = initial_state(&data);
-    let (period, k_est, _, _) = swing_estimates(&data);
-    if !period.is_finite() {
-        return Err(FitError("the record shows no complete swing: nothing to diagnose".into()));
-    }
+    let (_, k_est, _, _) = swing_estimates(&data);
+    let Some(start) = swing_start(&data) else {
+        return Err(FitError("the record shows no complete swing above the noise: nothing to diagnose".into()));
+    };
+    let period = start.first_period_s;
     let mut sims = 0usize;
     let lumped = opts.lumped;
 
-    // 1. Baseline (multi-start on C in plate mode).
+    // 1. Baseline: start values from the swings (ω_n from half-periods against amplitude, the
+    // drag from the decay of 1/A), then windows that grow while the phase stays locked
+    // (fit::robust); multi-start on C in plate mode.
     let base_setup = |c: f64, init: Initial| -> Setup {
         if lumped {
-            let wn = std::f64::consts::TAU / period;
-            Setup::lumped(wn, k_est, init, data.t_start_s)
+            Setup::lumped(start.omega_n_rad_s, k_est, init, data.t_start_s)
         } else {
             let mut s = Setup::plate(params, init, data.t_start_s);
             s.params.interaction_c = c;
@@ -330,39 +363,41 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         }
     };
     let free = base_free(lumped);
-    let mut baseline: Option<Fit> = None;
-    let mut last_err = None;
     let c_est = {
         let p = params;
         (4.0 * p.mass_kg * k_est / (3.0 * p.width_m * p.density_kg_m3 * p.length_m.powi(2)) - 1.0).clamp(-0.9, 5.0)
     };
     let starts: Vec<f64> = if lumped { vec![0.0] } else { vec![c_est, 0.5] };
-    // Progressive: fit the first 30 % (a few cycles, where a wrong phase cannot hide), then the
-    // whole record from there. This avoids the local minima of long oscillatory records.
-    let first = head(&data, 0.3);
+    let mut baseline: Option<LockedFit> = None;
+    let mut last_err = None;
     for c in starts {
-        let start = match fit(&first, &base_setup(c, init), &free) {
+        match fit_locked(&data, &base_setup(c, init), &free, period, &FIT_OPTIONS) {
             Ok(f) => {
                 sims += f.evals;
-                f.setup
-            }
-            Err(_) => base_setup(c, init),
-        };
-        match fit(&data, &start, &free) {
-            Ok(f) => {
-                sims += f.evals;
-                if baseline.as_ref().is_none_or(|b| f.rss < b.rss) {
+                let better = match &baseline {
+                    None => true,
+                    Some(b) => (f.check.passed && !b.check.passed) || (f.check.passed == b.check.passed && f.fit.rss < b.fit.rss),
+                };
+                if better {
                     baseline = Some(f);
                 }
             }
             Err(e) => last_err = Some(e),
         }
     }
-    let base =
+    let locked =
         baseline.ok_or_else(|| FitError(format!("the paper's model could not be fitted to this record: {}", last_err.map(|e| e.0).unwrap_or_default())))?;
+    if !locked.check.passed {
+        return Ok(failed_baseline(&data, &locked, lumped, &start, sims));
+    }
+    let base = locked.fit.clone();
+    if std::env::var_os("PENDULUM_TRACE").is_some() {
+        eprintln!("baseline: {} evals over windows {:?}", locked.evals, locked.windows_s);
+    }
     let n = base.n;
     let n_eff = effective_n(&base.residual_rad);
     let base_bic = bic(base.rss, n, free.len(), n_eff);
+    let release_rad = (data.phi_rad[0] - median(&data.phi_rad)).abs().max(base.setup.init.phi_rad.abs());
 
     // The paper's two C values (plate geometry as given).
     let mut paper = vec![];
@@ -373,17 +408,18 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         }
         let mut s = Setup::plate(params, base.setup.init, data.t_start_s);
         s.params.interaction_c = c;
-        if let Ok(f) = fit(&data, &s, &[Free::Phi0, Free::Omega0]) {
+        if let Ok(f) = fit_with(&data, &s, &[Free::Phi0, Free::Omega0], &FIT_OPTIONS) {
             sims += f.evals;
             paper.push(PaperFit { c, rms_deg: f.rms_rad.to_degrees() });
         }
     }
 
-    // 2. Gap map and damping evidence.
+    // 2. Gap map, damping evidence, a rest at the end.
     let gap = gap::gap_map(&data, &base.model_phi_rad);
     let damping = gap::damping_evidence(&data, &base.setup);
+    let rest = loss::rest_at_end(&data, &base.setup, period);
 
-    // 3. Each effect.
+    // 3. Each effect, refitted from the locked baseline.
     let candidates = candidates(lumped);
     let mut reports: Vec<(EffectReport, Fit, Effect)> = vec![];
     let effect_fits = par_map(&candidates, |&e| {
@@ -391,40 +427,32 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         s.set(Free::Effect(e), e.info().neutral);
         let mut fr = free.clone();
         fr.push(Free::Effect(e));
-        fit(&data, &s, &fr).ok().map(|f| (e, fr.len(), f))
+        fit_seeded(&data, &s, &fr, &FIT_OPTIONS, Some(&base)).ok().map(|f| (e, fr.len(), f))
     });
     for (e, p, f) in effect_fits.into_iter().flatten() {
         sims += f.evals;
-        let v = f.value(Free::Effect(e)).map(|x| x.0).unwrap_or(f64::NAN);
-        let (plausible, why) = plausibility(e, v, &f.setup, lumped);
+        if std::env::var_os("PENDULUM_TRACE").is_some() {
+            eprintln!("effect {e}: {} evals, converged {}", f.evals, f.converged);
+        }
         let d_bic = bic(f.rss, n, p, n_eff) - base_bic;
-        reports.push((
-            EffectReport {
-                effect: e.to_string(),
-                rms_deg: f.rms_rad.to_degrees(),
-                delta_bic: d_bic,
-                params: params_of(&f),
-                forecast_rms_deg: None,
-                plausible,
-                plausibility: why,
-                converged: f.converged,
-            },
-            f,
-            e,
-        ));
+        let report = effect_report(e.to_string(), &[e], &f, d_bic, &data, period, lumped, release_rad);
+        reports.push((report, f, e));
     }
     reports.sort_by(|a, b| a.0.delta_bic.total_cmp(&b.0.delta_bic));
 
-    // 4. Verdict.
+    // 4. Verdict: the best claimable effect (ΔBIC ≤ −10, physically possible, phase locked);
+    // a magnitude outside its typical range is flagged and lowers the confidence, never vetoes.
     let base_rms = base.rms_rad.to_degrees();
     let noise_deg = data.noise_rad.to_degrees();
-    let claimable: Vec<usize> = (0..reports.len()).filter(|&i| reports[i].0.delta_bic <= CLAIM_DELTA_BIC && reports[i].0.plausible).collect();
+    let claims: Vec<usize> = (0..reports.len()).filter(|&i| claimable(&reports[i].0)).collect();
     let mut pairs = vec![];
-    let verdict = if let Some(&best) = claimable.first() {
+    let mut verdict_fit: Option<Fit> = None;
+    let mut verdict = if let Some(&best) = claims.first() {
         let best_bic = reports[best].0.delta_bic;
         let tied: Vec<Effect> =
-            claimable.iter().skip(1).filter(|&&i| reports[i].0.delta_bic - best_bic <= TIE_DELTA_BIC).take(MAX_TIED - 1).map(|&i| reports[i].2).collect();
+            claims.iter().skip(1).filter(|&&i| reports[i].0.delta_bic - best_bic <= TIE_DELTA_BIC).take(MAX_TIED - 1).map(|&i| reports[i].2).collect();
         let r = &reports[best].0;
+        verdict_fit = Some(reports[best].1.clone());
         let mut v = Verdict {
             effect: r.effect.clone(),
             combined_with: None,
@@ -433,53 +461,55 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             baseline_rms_deg: base_rms,
             shrink_pct: (1.0 - r.rms_deg / base_rms) * 100.0,
             separate_by: tied.first().map(|&t| separating_measurement(reports[best].2, t)),
+            on_top_of: None,
+            confidence: "high",
+            flags: vec![],
             summary: String::new(),
         };
-        // Pairs, when the best single effect leaves the residual well above the noise.
+        // Pairs, when the best single effect leaves the residual well above the noise: the
+        // three best possible effects, two at a time.
         let resid_ratio = reports[best].1.rms_rad / data.noise_rad.max(1e-12);
         if resid_ratio > 1.5 {
-            let top: Vec<usize> = (0..reports.len().min(4)).collect();
+            let top: Vec<usize> = (0..reports.len()).filter(|&i| reports[i].0.possible && reports[i].0.delta_bic < 0.0).take(3).collect();
+            let mut jobs = vec![];
             for a in 0..top.len() {
                 for b in a + 1..top.len() {
-                    let (ea, eb) = (reports[top[a]].2, reports[top[b]].2);
-                    let mut fr = free.clone();
-                    fr.push(Free::Effect(ea));
-                    fr.push(Free::Effect(eb));
-                    let mut s = reports[top[a]].1.setup.clone();
-                    s.set(Free::Effect(eb), eb.info().neutral);
-                    let Ok(f) = fit(&data, &s, &fr) else { continue };
-                    sims += f.evals;
-                    let d_bic = bic(f.rss, n, fr.len(), n_eff) - base_bic;
-                    let pa = plausibility(ea, f.value(Free::Effect(ea)).map(|x| x.0).unwrap_or(f64::NAN), &f.setup, lumped);
-                    let pb = plausibility(eb, f.value(Free::Effect(eb)).map(|x| x.0).unwrap_or(f64::NAN), &f.setup, lumped);
-                    pairs.push(EffectReport {
-                        effect: format!("{ea}+{eb}"),
-                        rms_deg: f.rms_rad.to_degrees(),
-                        delta_bic: d_bic,
-                        params: params_of(&f),
-                        forecast_rms_deg: None,
-                        plausible: pa.0 && pb.0,
-                        plausibility: format!("{}; {}", pa.1, pb.1),
-                        converged: f.converged,
-                    });
+                    jobs.push((top[a], top[b]));
                 }
             }
-            pairs.sort_by(|a, b| a.delta_bic.total_cmp(&b.delta_bic));
-            if let Some(p) = pairs.first().filter(|p| p.plausible && p.delta_bic < best_bic + CLAIM_DELTA_BIC) {
+            let pair_fits = par_map(&jobs, |&(ia, ib)| {
+                let (ea, eb) = (reports[ia].2, reports[ib].2);
+                let mut fr = free.clone();
+                fr.push(Free::Effect(ea));
+                fr.push(Free::Effect(eb));
+                let mut s = reports[ia].1.setup.clone();
+                s.set(Free::Effect(eb), eb.info().neutral);
+                fit_seeded(&data, &s, &fr, &LmOptions { max_iter: 20, ..FIT_OPTIONS }, Some(&reports[ia].1)).ok().map(|f| (ea, eb, fr.len(), f))
+            });
+            let mut pair_fit_of = vec![];
+            for (ea, eb, p, f) in pair_fits.into_iter().flatten() {
+                sims += f.evals;
+                if std::env::var_os("PENDULUM_TRACE").is_some() {
+                    eprintln!("pair {ea}+{eb}: {} evals, converged {}", f.evals, f.converged);
+                }
+                let d_bic = bic(f.rss, n, p, n_eff) - base_bic;
+                pairs.push(effect_report(format!("{ea}+{eb}"), &[ea, eb], &f, d_bic, &data, period, lumped, release_rad));
+                pair_fit_of.push(f);
+            }
+            let mut order: Vec<usize> = (0..pairs.len()).collect();
+            order.sort_by(|&a, &b| pairs[a].delta_bic.total_cmp(&pairs[b].delta_bic));
+            pairs = order.iter().map(|&i| pairs[i].clone()).collect();
+            let pair_fit_of: Vec<Fit> = order.iter().map(|&i| pair_fit_of[i].clone()).collect();
+            if let Some(p) = pairs.first().filter(|p| claimable(p) && p.delta_bic < best_bic + CLAIM_DELTA_BIC) {
                 let (a, b) = p.effect.split_once('+').unwrap_or((&p.effect, ""));
-                let (main, other) = if a == v.effect {
-                    (a, b)
-                } else if b == v.effect {
-                    (b, a)
-                } else {
-                    (a, b)
-                };
+                let (main, other) = if b == v.effect { (b, a) } else { (a, b) };
                 v.effect = main.to_string();
                 v.combined_with = Some(other.to_string());
                 v.ambiguous_with.clear();
                 v.separate_by = None;
                 v.rms_deg = p.rms_deg;
                 v.shrink_pct = (1.0 - p.rms_deg / base_rms) * 100.0;
+                verdict_fit = pair_fit_of.first().cloned();
             }
         }
         v
@@ -492,6 +522,9 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             baseline_rms_deg: base_rms,
             shrink_pct: 0.0,
             separate_by: None,
+            on_top_of: None,
+            confidence: "high",
+            flags: vec![],
             summary: String::new(),
         }
     };
@@ -506,7 +539,20 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         }
     }
 
-    let mut verdict = verdict;
+    // The damping law: the loss budget of the verdict's model (the baseline's for `none` or an
+    // effect that does not touch the damping), term by term against the regression.
+    let damping_verdict = [verdict.effect.as_str(), verdict.combined_with.as_deref().unwrap_or("")]
+        .iter()
+        .any(|e| matches!(e.parse::<Effect>(), Ok(Effect::CoulombFriction | Effect::ViscousDamping)));
+    let budget_fit = if damping_verdict { verdict_fit.as_ref().unwrap_or(&base) } else { &base };
+    let label = if damping_verdict { verdict.effect.clone() } else { "baseline".to_string() };
+    let loss = loss::loss_budget(&label, &budget_fit.setup, &damping, loss::reference_amplitude(&data));
+    if damping_verdict {
+        if let Some(q) = loss.terms.iter().find(|t| t.term == "quadratic_drag").filter(|t| t.share_pct >= 10.0) {
+            verdict.on_top_of = Some(format!("the paper's quadratic drag ({:.0} % of the loss per half-swing at {:.0}°)", q.share_pct, loss.amplitude_deg));
+        }
+    }
+    verdict_flags(&mut verdict, &reports, &pairs, &loss, rest.as_ref(), base_forecast, noise_deg);
     verdict.summary = verdict_words(&verdict, &reports.iter().map(|r| r.0.clone()).collect::<Vec<_>>(), noise_deg);
 
     let curves = Curves {
@@ -519,12 +565,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     let (c, c_sigma) = if lumped { (f64::NAN, f64::NAN) } else { base.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN)) };
     let mut notes = data.notes.clone();
     if lumped {
-        let untested: Vec<&str> = Effect::ALL.into_iter().filter(|e| !e.info().lumped_candidate).map(Effect::name).collect();
-        let untested = match untested.split_last() {
-            Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
-            _ => untested.join(""),
-        };
-        notes.push(format!("lumped mode: inertia, clock and pivot position are absorbed into the fitted natural frequency, so {untested} are not tested"));
+        notes.push(lumped_note());
     }
     Ok(Diagnosis {
         baseline: Baseline {
@@ -535,10 +576,16 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             mode: if lumped { "lumped" } else { "plate" },
             params: params_of(&base),
             forecast_rms_deg: base_forecast,
+            converged: true,
+            phase: locked.check.clone(),
+            omega_n_start_rad_s: start.omega_n_rad_s,
+            windows_s: locked.windows_s.clone(),
         },
         paper,
         gap,
         damping,
+        loss: Some(loss),
+        rest,
         effects: reports.into_iter().map(|r| r.0).collect(),
         pairs,
         verdict,
@@ -551,6 +598,194 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         curves,
     })
 }
+
+/// Optimiser settings of every fit in a diagnosis: the relative cost change of 1e-7 that stops
+/// it moves a BIC by n_eff·1e-7, far below any threshold used.
+pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 40, ftol: 1e-7, xtol: 1e-8, fd_step: 1e-5, broyden: false };
+
+fn lumped_note() -> String {
+    let untested: Vec<&str> = Effect::ALL.into_iter().filter(|e| !e.info().lumped_candidate).map(Effect::name).collect();
+    let untested = match untested.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => untested.join(""),
+    };
+    format!("lumped mode: inertia, clock and pivot position are absorbed into the fitted natural frequency, so {untested} are not tested")
+}
+
+/// Can this fit be claimed as a verdict: better by ΔBIC ≤ −10, physically possible, its phase
+/// locked to the data.
+fn claimable(r: &EffectReport) -> bool {
+    r.delta_bic <= CLAIM_DELTA_BIC && r.possible && r.phase_locked
+}
+
+/// Why a fitted magnitude is physically impossible (not merely unusual), if it is: at a bound of
+/// the fit (so not determined by the data), friction that would have held the pendulum at its
+/// release angle, a fluid that removes inertia, a hinge that cancels gravity's restoring torque.
+pub fn impossible(e: Effect, value: f64, sigma: f64, setup: &Setup, release_rad: f64) -> Option<String> {
+    let (_, lo, hi) = setup.scale_and_bounds(Free::Effect(e));
+    if (value - lo).abs() < 1e-9 * (1.0 + lo.abs()) || (value - hi).abs() < 1e-9 * (1.0 + hi.abs()) {
+        return Some("the fit ran into its bound: the data do not determine it".into());
+    }
+    let kg = setup.gravity_stiffness();
+    match e {
+        Effect::CoulombFriction => {
+            let hold = kg * release_rad.sin().abs();
+            (value >= hold).then(|| {
+                format!("a friction torque of {value:.3e} N·m would have held the pendulum at its release angle (gravity's torque there is {hold:.3e} N·m)")
+            })
+        }
+        Effect::ViscousDamping => (value < 0.0).then(|| "negative damping would feed energy into the swing".into()),
+        Effect::AddedInertia => (value + 2.0 * sigma < 0.0 || setup.plate_inertia() + value <= 0.0)
+            .then(|| format!("added inertia {value:.3e} kg·m² is negative beyond its uncertainty: a fluid can only add inertia")),
+        Effect::HingeStiffness => (kg + value <= 0.0)
+            .then(|| format!("a hinge stiffness of {value:.3e} N·m/rad cancels gravity's restoring {kg:.3e} N·m/rad: there would be no swing")),
+        _ => None,
+    }
+}
+
+/// The report of one fit with effects `effects` added.
+#[allow(clippy::too_many_arguments)]
+fn effect_report(name: String, effects: &[Effect], f: &Fit, delta_bic: f64, data: &Prepared, period: f64, lumped: bool, release_rad: f64) -> EffectReport {
+    let mut typical = true;
+    let mut words = vec![];
+    let mut why_not = vec![];
+    for &e in effects {
+        let (v, sg) = f.value(Free::Effect(e)).unwrap_or((f64::NAN, f64::NAN));
+        if let Some(w) = impossible(e, v, sg, &f.setup, release_rad) {
+            why_not.push(format!("{e}: {w}"));
+        }
+        let (ok, w) = plausibility(e, v, &f.setup, lumped);
+        typical &= ok;
+        words.push(if ok { w } else { format!("outside the typical range: {w}") });
+    }
+    let check = phase_check(data, &f.model_phi_rad, period);
+    EffectReport {
+        effect: name,
+        rms_deg: f.rms_rad.to_degrees(),
+        delta_bic,
+        params: params_of(f),
+        forecast_rms_deg: None,
+        plausible: typical,
+        plausibility: words.join("; "),
+        possible: why_not.is_empty(),
+        impossible_because: if why_not.is_empty() { None } else { Some(why_not.join("; ")) },
+        phase_locked: check.passed,
+        converged: f.converged,
+    }
+}
+
+/// What lowers the confidence in a verdict: a magnitude outside its typical range, a tie, a
+/// forecast worse than the baseline's, a loss budget the decrement regression does not confirm,
+/// a residual far above the noise, a rest off centre read as an offset.
+fn verdict_flags(
+    v: &mut Verdict,
+    effects: &[(EffectReport, Fit, Effect)],
+    pairs: &[EffectReport],
+    loss: &loss::LossBudget,
+    rest: Option<&loss::RestAtEnd>,
+    base_forecast: Option<f64>,
+    noise_deg: f64,
+) {
+    if v.effect == "none" {
+        return;
+    }
+    let name = match &v.combined_with {
+        Some(o) => [format!("{}+{o}", v.effect), format!("{o}+{}", v.effect)],
+        None => [v.effect.clone(), v.effect.clone()],
+    };
+    let report = effects.iter().map(|r| &r.0).chain(pairs).find(|r| name.contains(&r.effect));
+    if let Some(r) = report {
+        if !r.plausible {
+            v.flags.push(r.plausibility.clone());
+        }
+        if let (Some(fc), Some(bf)) = (r.forecast_rms_deg, base_forecast) {
+            if fc > bf {
+                v.flags.push(format!("its forecast of the last 40 % ({fc:.3}°) is worse than the baseline's ({bf:.3}°)"));
+            }
+        }
+    }
+    if !v.ambiguous_with.is_empty() {
+        v.flags.push(format!("tied with {}", v.ambiguous_with.join(", ")));
+    }
+    if loss.model != "baseline" && !loss.agrees {
+        v.flags.push("the decrement regression does not confirm the fitted loss budget term by term".into());
+    }
+    if v.rms_deg > 3.0 * noise_deg {
+        v.flags.push(format!("the residual stays at {:.1} × the noise: something else is at work too", v.rms_deg / noise_deg.max(1e-12)));
+    }
+    if let Some(r) = rest.filter(|r| r.off_centre) {
+        if v.effect == "angle_offset" && v.combined_with.is_none() {
+            v.flags.push(format!("the pendulum comes to rest {:+.2}° off centre, which dry friction explains and an offset alone does not", r.offset_deg));
+        }
+    }
+    if !v.flags.is_empty() {
+        v.confidence = "reduced";
+    }
+}
+
+/// The report when the baseline could not be locked to the record's phase: what failed and
+/// where; no effect is compared against it.
+fn failed_baseline(data: &Prepared, locked: &LockedFit, lumped: bool, start: &SwingStart, sims: usize) -> Diagnosis {
+    let base = &locked.fit;
+    let damping = gap::damping_evidence(data, &base.setup);
+    let gap = gap::gap_map(data, &base.model_phi_rad);
+    let base_rms = base.rms_rad.to_degrees();
+    let summary = format!(
+        "no diagnosis: the {} model could not be locked to this record ({}); nothing is compared against it. Set a later start (--t-start) past a disturbed beginning, or check the time column and its unit",
+        if lumped { "lumped" } else { "paper's" },
+        locked.check.summary
+    );
+    let mut notes = data.notes.clone();
+    if lumped {
+        notes.push(lumped_note());
+    }
+    let (c, c_sigma) = if lumped { (f64::NAN, f64::NAN) } else { base.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN)) };
+    Diagnosis {
+        baseline: Baseline {
+            c,
+            c_sigma,
+            rms_deg: base_rms,
+            bic: f64::NAN,
+            mode: if lumped { "lumped" } else { "plate" },
+            params: params_of(base),
+            forecast_rms_deg: None,
+            converged: false,
+            phase: locked.check.clone(),
+            omega_n_start_rad_s: start.omega_n_rad_s,
+            windows_s: locked.windows_s.clone(),
+        },
+        paper: vec![],
+        gap,
+        damping,
+        loss: None,
+        rest: None,
+        effects: vec![],
+        pairs: vec![],
+        verdict: Verdict {
+            effect: NO_BASELINE.into(),
+            combined_with: None,
+            ambiguous_with: vec![],
+            rms_deg: f64::NAN,
+            baseline_rms_deg: base_rms,
+            shrink_pct: f64::NAN,
+            separate_by: None,
+            on_top_of: None,
+            confidence: "none",
+            flags: vec![locked.check.summary.clone()],
+            summary,
+        },
+        noise_deg: data.noise_rad.to_degrees(),
+        n: base.n,
+        n_eff: f64::NAN,
+        t_start_s: data.t_start_s,
+        notes,
+        simulations: sims + locked.evals,
+        curves: Curves { t_s: data.t_s.clone(), data_rad: data.phi_rad.clone(), baseline_rad: base.model_phi_rad.clone(), effect_rad: vec![] },
+    }
+}
+
+/// `verdict.effect` when the baseline failed its phase check.
+pub const NO_BASELINE: &str = "no_baseline";
 
 fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64) -> String {
     if v.effect == "none" {
@@ -576,6 +811,9 @@ fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64) -> Strin
         Some(o) => format!("{} together with {} explain the gap", v.effect, o),
         None => format!("{} explains the gap", v.effect),
     };
+    if let Some(base) = &v.on_top_of {
+        s = format!("{s}, on top of {base}");
+    }
     s.push_str(&format!(": RMS {:.3}° → {:.3}° ({:.0} % smaller; noise {:.3}°)", v.baseline_rms_deg, v.rms_deg, v.shrink_pct, noise_deg));
     if !v.ambiguous_with.is_empty() {
         s.push_str(&format!("; the data cannot tell it from {} (within ΔBIC {TIE_DELTA_BIC})", v.ambiguous_with.join(", ")));
@@ -608,8 +846,26 @@ impl Diagnosis {
         for p in self.paper.iter().filter(|p| p.rms_deg.is_finite()) {
             let _ = writeln!(s, "Paper's model with C = {}: RMS {:.3}°", p.c, p.rms_deg);
         }
+        let _ = writeln!(
+            s,
+            "Baseline check: {} (ω_n from the swings {:.4} rad/s; windows to {} s)",
+            b.phase.summary,
+            b.omega_n_start_rad_s,
+            b.windows_s.iter().map(|w| format!("{w:.1}")).collect::<Vec<_>>().join(", ")
+        );
+        if !b.converged {
+            let _ = writeln!(s, "\nVerdict: {}", self.verdict.summary);
+            let _ = writeln!(s, "Damping-law evidence (from the data alone): {}", self.damping.summary);
+            return s;
+        }
         let _ = writeln!(s, "\nWhere the gap lies: {}", self.gap.summary);
         let _ = writeln!(s, "Damping-law evidence: {}", self.damping.summary);
+        if let Some(l) = &self.loss {
+            let _ = writeln!(s, "Loss budget: {}", l.summary);
+        }
+        if let Some(r) = &self.rest {
+            let _ = writeln!(s, "At the end: {}", r.summary);
+        }
         let _ = writeln!(s, "\n{:<20} {:>9} {:>9} {:>10}  {:<40} plausible", "effect", "RMS [°]", "ΔBIC", "forecast°", "parameter");
         for e in self.effects.iter().chain(&self.pairs) {
             let par = e
@@ -628,11 +884,25 @@ impl Diagnosis {
                 e.delta_bic,
                 fc,
                 par,
-                if e.plausible { "yes" } else { "no" },
-                e.plausibility
+                if !e.possible {
+                    "IMPOSSIBLE"
+                } else if !e.phase_locked {
+                    "phase lost"
+                } else if e.plausible {
+                    "typical"
+                } else {
+                    "unusual"
+                },
+                e.impossible_because.as_deref().unwrap_or(&e.plausibility)
             );
         }
         let _ = writeln!(s, "\nVerdict: {}", self.verdict.summary);
+        if self.verdict.effect != NO_BASELINE {
+            let _ = writeln!(s, "Confidence: {}", self.verdict.confidence);
+            for f in &self.verdict.flags {
+                let _ = writeln!(s, "  flag: {f}");
+            }
+        }
         if let Some(sep) = &self.verdict.separate_by {
             let _ = writeln!(s, "To separate them: {sep}");
         }

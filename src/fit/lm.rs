@@ -18,11 +18,16 @@ pub struct LmOptions {
     pub xtol: f64,
     /// Forward-difference step in scaled units.
     pub fd_step: f64,
+    /// Update the Jacobian by Broyden's rank-one formula after an accepted step instead of
+    /// recomputing it by differences (p simulations saved per iteration); a fresh difference
+    /// Jacobian is taken whenever a Broyden one stops making progress, before convergence is
+    /// declared, and at the solution for the covariance.
+    pub broyden: bool,
 }
 
 impl Default for LmOptions {
     fn default() -> Self {
-        LmOptions { max_iter: 40, ftol: 1e-9, xtol: 1e-8, fd_step: 1e-6 }
+        LmOptions { max_iter: 40, ftol: 1e-9, xtol: 1e-8, fd_step: 1e-6, broyden: false }
     }
 }
 
@@ -37,6 +42,8 @@ pub struct LmResult {
     pub cost: f64,
     /// (JᵀJ)⁻¹ at the solution (scaled units), row-major; `None` when singular.
     pub jtj_inv: Option<Vec<f64>>,
+    /// The Jacobian at the solution (scaled units), n × p row-major.
+    pub jacobian: Vec<f64>,
     /// Iterations taken.
     pub iterations: usize,
     /// Residual evaluations.
@@ -98,9 +105,47 @@ pub fn spd_inverse(a: &[f64], p: usize) -> Option<Vec<f64>> {
     Some(inv)
 }
 
+/// The residual function of a fit: `None` where the model cannot be evaluated.
+pub type Residuals<'a> = dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync + 'a;
+
+/// Forward-difference evaluations for the unknowns `ks` (backward at an upper bound): the step
+/// and the residuals, per unknown. Natively the evaluations are shared between two threads
+/// (each is a whole simulation, and the machines this runs on have two cores); on wasm32 they
+/// run in turn.
+fn difference_columns(f: &Residuals<'_>, x: &[f64], hi: &[f64], ks: &[usize], fd_step: f64) -> Vec<Option<(f64, Vec<f64>)>> {
+    let one = |k: usize| {
+        let mut xk = x.to_vec();
+        let h = if x[k] + fd_step <= hi[k] { fd_step } else { -fd_step };
+        xk[k] += h;
+        f(&xk).map(|r| (h, r))
+    };
+    #[cfg(not(target_arch = "wasm32"))]
+    if ks.len() > 1 && std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) > 1 {
+        let mid = ks.len().div_ceil(2);
+        let (a, b) = ks.split_at(mid);
+        return std::thread::scope(|sc| {
+            let h = sc.spawn(|| b.iter().map(|&k| one(k)).collect::<Vec<_>>());
+            let mut out: Vec<_> = a.iter().map(|&k| one(k)).collect();
+            match h.join() {
+                Ok(rest) => out.extend(rest),
+                Err(_) => out.extend(b.iter().map(|&k| one(k))),
+            }
+            out
+        });
+    }
+    ks.iter().map(|&k| one(k)).collect()
+}
+
 /// Minimise ½‖f(x)‖² within [lo, hi] from `x0`. `f` returns `None` where the model cannot be
 /// evaluated (a failed simulation): such a trial step is rejected like an uphill one.
-pub fn minimize(f: &mut dyn FnMut(&[f64]) -> Option<Vec<f64>>, x0: &[f64], lo: &[f64], hi: &[f64], opts: &LmOptions) -> Result<LmResult, String> {
+pub fn minimize(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], opts: &LmOptions) -> Result<LmResult, String> {
+    minimize_seeded(f, x0, lo, hi, opts, None)
+}
+
+/// [`minimize`] with some columns of the first Jacobian given (scaled units, one `Some(column)`
+/// of n values per known unknown): a fit that extends a converged one by a new unknown knows
+/// the old columns at its start point and need only difference the new one.
+pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], opts: &LmOptions, seed: Option<&[Option<Vec<f64>>]>) -> Result<LmResult, String> {
     let p = x0.len();
     let clamp = |x: &mut [f64]| {
         for i in 0..x.len() {
@@ -121,20 +166,40 @@ pub fn minimize(f: &mut dyn FnMut(&[f64]) -> Option<Vec<f64>>, x0: &[f64], lo: &
     let mut iterations = 0;
     let mut jac = vec![0.0; n * p];
     let mut fresh_jac = false;
-    while iterations < opts.max_iter {
-        iterations += 1;
-        // Jacobian of the residuals by forward differences (backward at an upper bound).
-        for k in 0..p {
-            let mut xk = x.clone();
-            let h = if x[k] + opts.fd_step <= hi[k] { opts.fd_step } else { -opts.fd_step };
-            xk[k] += h;
-            evals += 1;
-            let rk = f(&xk).ok_or_else(|| format!("the model cannot be evaluated near the current values (unknown {k})"))?;
-            for i in 0..n {
-                jac[i * p + k] = (rk[i] - r[i]) / h;
+    // Columns of the first Jacobian that the caller already knows (scaled units).
+    let mut known: Vec<bool> = vec![false; p];
+    if let Some(cols) = seed {
+        for (k, col) in cols.iter().enumerate().take(p) {
+            if let Some(col) = col.as_ref().filter(|c| c.len() == n) {
+                for i in 0..n {
+                    jac[i * p + k] = col[i];
+                }
+                known[k] = true;
             }
         }
-        fresh_jac = true;
+    }
+    let mut have_jac = false;
+    while iterations < opts.max_iter {
+        iterations += 1;
+        if !have_jac {
+            // Jacobian of the residuals by forward differences (backward at an upper bound).
+            let ks: Vec<usize> = (0..p).filter(|&k| !known[k]).collect();
+            evals += ks.len();
+            for (k, col) in ks.iter().zip(difference_columns(f, &x, hi, &ks, opts.fd_step)) {
+                let (h, rk) = col.ok_or_else(|| format!("the model cannot be evaluated near the current values (unknown {k})"))?;
+                for i in 0..n {
+                    jac[i * p + k] = (rk[i] - r[i]) / h;
+                }
+            }
+            // Seeded columns hold only for the first Jacobian.
+            if known.iter().any(|&k| k) {
+                known.iter_mut().for_each(|k| *k = false);
+                fresh_jac = false;
+            } else {
+                fresh_jac = true;
+            }
+            have_jac = true;
+        }
         let mut jtj = vec![0.0; p * p];
         let mut g = vec![0.0; p];
         for i in 0..n {
@@ -153,6 +218,7 @@ pub fn minimize(f: &mut dyn FnMut(&[f64]) -> Option<Vec<f64>>, x0: &[f64], lo: &
         }
         // Inner loop: raise λ until a step lowers the cost.
         let mut improved = false;
+        let mut small = false;
         for _ in 0..12 {
             let mut a = jtj.clone();
             for d in 0..p {
@@ -171,38 +237,55 @@ pub fn minimize(f: &mut dyn FnMut(&[f64]) -> Option<Vec<f64>>, x0: &[f64], lo: &
                 let cn = cost(&rn);
                 if cn < c {
                     let rel = (c - cn) / c.max(1e-300);
+                    if opts.broyden {
+                        // J ← J + (Δr − J·s)·sᵀ / (sᵀs), s the step taken.
+                        let s: Vec<f64> = xn.iter().zip(&x).map(|(a, b)| a - b).collect();
+                        let ss: f64 = s.iter().map(|v| v * v).sum();
+                        if ss > 0.0 {
+                            for i in 0..n {
+                                let row = &mut jac[i * p..(i + 1) * p];
+                                let js: f64 = row.iter().zip(&s).map(|(j, s)| j * s).sum();
+                                let u = (rn[i] - r[i] - js) / ss;
+                                row.iter_mut().zip(&s).for_each(|(j, s)| *j += u * s);
+                            }
+                        }
+                    } else {
+                        have_jac = false;
+                    }
                     x = xn;
                     r = rn;
                     c = cn;
                     lambda = (lambda / 3.0).max(1e-12);
                     improved = true;
                     fresh_jac = false;
-                    if rel < opts.ftol || step_norm < opts.xtol * (1.0 + x.iter().map(|v| v * v).sum::<f64>().sqrt()) {
-                        converged = true;
-                    }
+                    small = rel < opts.ftol || step_norm < opts.xtol * (1.0 + x.iter().map(|v| v * v).sum::<f64>().sqrt());
                     break;
                 }
             }
             if step_norm < opts.xtol {
                 // The step is negligible and still does not help: at a minimum.
-                converged = true;
+                small = true;
                 break;
             }
             lambda *= 4.0;
         }
-        if converged || !improved {
+        if small || !improved {
+            // With an updated (not differenced) Jacobian a stall may be the Jacobian's fault:
+            // take a fresh one and go on before declaring convergence.
+            if opts.broyden && !fresh_jac && have_jac {
+                have_jac = false;
+                continue;
+            }
             converged = true;
             break;
         }
     }
     // Covariance at the solution: recompute the Jacobian if the last accepted step moved x.
     if !fresh_jac {
-        for k in 0..p {
-            let mut xk = x.clone();
-            let h = if x[k] + opts.fd_step <= hi[k] { opts.fd_step } else { -opts.fd_step };
-            xk[k] += h;
-            evals += 1;
-            if let Some(rk) = f(&xk) {
+        let ks: Vec<usize> = (0..p).collect();
+        evals += p;
+        for (k, col) in ks.iter().zip(difference_columns(f, &x, hi, &ks, opts.fd_step)) {
+            if let Some((h, rk)) = col {
                 for i in 0..n {
                     jac[i * p + k] = (rk[i] - r[i]) / h;
                 }
@@ -218,7 +301,7 @@ pub fn minimize(f: &mut dyn FnMut(&[f64]) -> Option<Vec<f64>>, x0: &[f64], lo: &
             }
         }
     }
-    Ok(LmResult { x, r, cost: c, jtj_inv: spd_inverse(&jtj, p), iterations, evals, converged })
+    Ok(LmResult { x, r, cost: c, jtj_inv: spd_inverse(&jtj, p), jacobian: jac, iterations, evals, converged })
 }
 
 #[cfg(test)]
@@ -230,8 +313,8 @@ mod tests {
         // y = 2·e^(−0.7 t) exactly: the fit must return the truth.
         let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
         let y: Vec<f64> = t.iter().map(|t| 2.0 * (-0.7 * t).exp()).collect();
-        let mut f = |x: &[f64]| Some(t.iter().zip(&y).map(|(t, y)| y - x[0] * (-x[1] * t).exp()).collect());
-        let r = minimize(&mut f, &[1.0, 0.2], &[0.0, 0.0], &[10.0, 10.0], &LmOptions::default()).unwrap();
+        let f = |x: &[f64]| Some(t.iter().zip(&y).map(|(t, y)| y - x[0] * (-x[1] * t).exp()).collect());
+        let r = minimize(&f, &[1.0, 0.2], &[0.0, 0.0], &[10.0, 10.0], &LmOptions::default()).unwrap();
         assert!((r.x[0] - 2.0).abs() < 1e-6 && (r.x[1] - 0.7).abs() < 1e-6, "{:?}", r.x);
         assert!(r.converged && r.jtj_inv.is_some());
     }
@@ -239,10 +322,10 @@ mod tests {
     #[test]
     fn respects_bounds_and_failed_evaluations() {
         // Minimum at x = −1 but the bound is 0; evaluations fail for x > 5.
-        let mut f = |x: &[f64]| if x[0] > 5.0 { None } else { Some(vec![x[0] + 1.0, 0.5 * (x[0] + 1.0)]) };
-        let r = minimize(&mut f, &[3.0], &[0.0], &[10.0], &LmOptions::default()).unwrap();
+        let f = |x: &[f64]| if x[0] > 5.0 { None } else { Some(vec![x[0] + 1.0, 0.5 * (x[0] + 1.0)]) };
+        let r = minimize(&f, &[3.0], &[0.0], &[10.0], &LmOptions::default()).unwrap();
         assert!(r.x[0].abs() < 1e-9, "{:?}", r.x);
-        assert!(minimize(&mut f, &[7.0], &[6.0], &[10.0], &LmOptions::default()).is_err());
+        assert!(minimize(&f, &[7.0], &[6.0], &[10.0], &LmOptions::default()).is_err());
     }
 
     #[test]

@@ -15,6 +15,7 @@
 //!   (β/J, τ_f/(m·g·L/2), …), which the diagnosis reports.
 
 pub mod lm;
+pub mod robust;
 pub mod swings;
 
 use serde::Serialize;
@@ -26,15 +27,16 @@ pub use swings::{HalfSwing, half_swings, mean_period_s, median, noise_rad};
 
 /// Tolerance of every simulation inside a fit (the solver error, ~1e-10 rad, is far below any
 /// measurement noise; the difference step of the Jacobian moves φ by ~1e-7 rad).
-pub const FIT_RTOL: f64 = 1e-9;
+pub const FIT_RTOL: f64 = 1e-8;
 /// Records longer than this are subsampled evenly for fitting (speed; the fit quality is set by
 /// the number of cycles, not the sample rate).
 pub const MAX_FIT_POINTS: usize = 1500;
 
 /// Angles beyond this are not a pendulum record (≈ 160 turns), rad.
 pub const MAX_ANGLE_RAD: f64 = 1e3;
-/// Only this much of a long record is fitted (every evaluation integrates the whole span), s.
-pub const MAX_FIT_SPAN_S: f64 = 150.0;
+/// A subsampled record keeps at least this many samples per period (peaks and crossings stay
+/// resolved however long the record).
+pub const SAMPLES_PER_PERIOD: usize = 24;
 
 /// Virtual plate of the lumped model: mass, kg.
 const LUMPED_MASS_KG: f64 = 1.0;
@@ -224,35 +226,21 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
         }
         start = t.partition_point(|&x| x < ts);
         notes.push(format!("model starts at t = {:.4} s (set by hand)", t[start]));
-    } else {
-        // A hold: the first samples stay within a band; the release is the last sample before φ
-        // leaves it for good.
-        let band = (6.0 * sigma).max(0.2f64.to_radians());
-        let hold = phi[0];
-        let mut i = 0;
-        while i < n && (phi[i] - hold).abs() <= band {
-            i += 1;
-        }
-        let hold_duration = if i > 0 && i < n { t[i - 1] - t[0] } else { 0.0 };
-        if i >= 10 && hold_duration >= 0.2 && i < n {
-            start = i - 1;
-            released_from_hold = true;
-            notes.push(format!("held still until t = {:.3} s: the model starts at the release", t[start]));
+    } else if let Some(r) = find_release(&t[..n], &phi[..n], sigma) {
+        start = r.index;
+        released_from_hold = r.index > 0;
+        if let Some(why) = r.why {
+            notes.push(why);
         }
     }
-    let total = n;
-    let n = if t[n - 1] - t[start] > MAX_FIT_SPAN_S { t.partition_point(|&x| x <= t[start] + MAX_FIT_SPAN_S).clamp(start + 1, total) } else { n };
-    if n < total {
-        notes.push(format!(
-            "the record runs {:.0} s from the start: only the first {MAX_FIT_SPAN_S} s are fitted (set a later start time to fit another part)",
-            t[total - 1] - t[start]
-        ));
-    }
+    // The swing count sets how densely a long record must be kept (≥ 24 samples a period).
     let rest = n - start;
     if rest < 20 {
         return Err(FitError(format!("only {rest} samples after the start at t = {:.3} s; a fit needs at least 20", t[start])));
     }
-    let stride = rest.div_ceil(MAX_FIT_POINTS);
+    let crossings = count_crossings(&phi[start..n], sigma);
+    let keep = MAX_FIT_POINTS.max(crossings / 2 * SAMPLES_PER_PERIOD);
+    let stride = rest.div_ceil(keep).max(1);
     let idx: Vec<usize> = (start..n).step_by(stride).collect();
     if stride > 1 {
         notes.push(format!("{rest} samples subsampled every {stride} for fitting ({} used)", idx.len()));
@@ -264,6 +252,116 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
         t_start_s: t[start],
         released_from_hold,
         notes,
+    })
+}
+
+/// Where the free swing starts, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Release {
+    /// Index of the release sample.
+    pub index: usize,
+    /// The reason in words, when the record does not simply start with the swing.
+    pub why: Option<String>,
+}
+
+/// Sign changes of φ about its median, with a hysteresis band of 6σ (at least 0.2°).
+fn count_crossings(phi: &[f64], sigma: f64) -> usize {
+    let c = median(phi);
+    let band = (6.0 * sigma).max(0.2f64.to_radians());
+    let (mut state, mut count) = (0i8, 0usize);
+    for &x in phi {
+        let s = if x - c > band {
+            1
+        } else if x - c < -band {
+            -1
+        } else {
+            0
+        };
+        if s != 0 && s != state {
+            if state != 0 {
+                count += 1;
+            }
+            state = s;
+        }
+    }
+    count
+}
+
+/// Find the release in a record that may start with the pendulum hanging at rest, being lifted
+/// by hand, held, and let go.
+///
+/// The release is the turning point of largest |φ − centre| before the first full swing through
+/// the centre, taken at the end of any hold there (the last sample within a band of 6σ, at
+/// least 0.2°, of that angle). Everything before it is the hand's doing, and is cut when it
+/// lasts longer than a free swing could take to reach that turning point (0.6 of the first
+/// half-period): a record that starts mid-swing keeps its first samples. The centre is the
+/// median of the record after the release candidate. `None` when no swing crosses the centre.
+pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
+    let n = t.len().min(phi.len());
+    if n < 3 {
+        return None;
+    }
+    let band = (6.0 * sigma).max(0.2f64.to_radians());
+    let c0 = median(&phi[..n]);
+    let amax = phi[..n].iter().map(|x| (x - c0).abs()).fold(0.0, f64::max);
+    if amax <= 2.0 * band {
+        return None;
+    }
+    // The first large excursion, and the first crossing to the other side after it.
+    let i1 = (0..n).find(|&i| (phi[i] - c0).abs() >= 0.5 * amax)?;
+    let side = (phi[i1] - c0).signum();
+    let i2 = (i1..n).find(|&i| (phi[i] - c0) * side < -band)?;
+    // The turning point before the crossing: largest excursion on this side, end of its hold.
+    let (mut ip, mut ap) = (i1, 0.0);
+    for i in 0..i2 {
+        let a = (phi[i] - c0) * side;
+        if a > ap {
+            ap = a;
+            ip = i;
+        }
+    }
+    let mut r = ip;
+    while r + 1 < i2 && (phi[r + 1] - c0) * side >= ap - band {
+        r += 1;
+    }
+    if r == 0 {
+        return Some(Release { index: 0, why: None });
+    }
+    // First half-period after the release: crossing i2 to the next crossing back.
+    let i3 = (i2..n).find(|&i| (phi[i] - c0) * side > band).unwrap_or(n - 1);
+    let half = (t[i3] - t[i2]).max(t[i2] - t[r]);
+    // A free pendulum dwells within `band` of a turning point φ_r for about
+    // 2·√(2·band/(ω²·|sin φ_r|)); a hand holds it far longer. A free approach to the turning point
+    // takes at most a quarter period; a lift by hand takes far longer. Only a hold or a lift is
+    // cut: a fast lead-in (a record that starts mid-swing, a driven first swing) stays in the
+    // record for the model to explain or fail on.
+    let w = std::f64::consts::PI / half.max(1e-9);
+    let free_dwell = 2.0 * (2.0 * band / (w * w * (phi[r] - c0).sin().abs().max(0.05))).sqrt();
+    let held_long = t[r] - t[ip] > 3.0 * free_dwell && r - ip >= 5;
+    let lifted = t[r] - t[0] > 1.5 * half;
+    if !held_long && !lifted {
+        return Some(Release { index: 0, why: None });
+    }
+    // Describe what came before.
+    let rest = (0..r).take_while(|&i| (phi[i] - phi[0]).abs() <= band).count();
+    let mut parts = vec![];
+    if rest >= 10 && rest + 1 < ip {
+        parts.push(format!("at rest near {:.1}° until t = {:.2} s", phi[0].to_degrees(), t[rest.saturating_sub(1)]));
+    }
+    if ip > rest + 1 {
+        parts.push(format!("moved by hand from {:.1}° to {:.1}° until t = {:.2} s", phi[rest.min(r)].to_degrees(), phi[ip].to_degrees(), t[ip]));
+    }
+    if r > ip {
+        parts.push(format!("held at {:.1}° for {:.2} s", phi[r].to_degrees(), t[r] - t[ip]));
+    }
+    let what = if parts.is_empty() { "a lead-in that is not a free swing".to_string() } else { parts.join(", then ") };
+    Some(Release {
+        index: r,
+        why: Some(format!(
+            "released at t = {:.3} s (φ = {:.1}°, the turning point before the first swing through the centre); before that the record shows {what}: the model starts at the release",
+            t[r],
+            phi[r].to_degrees()
+        )),
     })
 }
 
@@ -341,6 +439,10 @@ pub struct Fit {
     pub evals: usize,
     /// True when the optimiser converged.
     pub converged: bool,
+    /// The Jacobian of the residuals at the solution, in the optimiser's scaled units
+    /// (n × unknowns, row-major), for fits that extend this one.
+    #[serde(skip)]
+    pub jacobian: Vec<f64>,
 }
 
 impl Fit {
@@ -358,6 +460,18 @@ impl Fit {
 
 /// Fit the unknowns `free` of `setup` to the prepared record.
 pub fn fit(data: &Prepared, setup: &Setup, free: &[Free]) -> Result<Fit, FitError> {
+    fit_with(data, setup, free, &lm::LmOptions::default())
+}
+
+/// [`fit`] with explicit optimiser settings.
+pub fn fit_with(data: &Prepared, setup: &Setup, free: &[Free], opts: &lm::LmOptions) -> Result<Fit, FitError> {
+    fit_seeded(data, setup, free, opts, None)
+}
+
+/// [`fit_with`] extending a converged fit `from` of the same data: `setup` must be `from`'s
+/// solution with the new unknowns at their neutral values, so that `from`'s Jacobian columns
+/// hold at the start and only the new unknowns' columns are differenced.
+pub fn fit_seeded(data: &Prepared, setup: &Setup, free: &[Free], opts: &lm::LmOptions, from: Option<&Fit>) -> Result<Fit, FitError> {
     let scales: Vec<(f64, f64, f64)> = free.iter().map(|&f| setup.scale_and_bounds(f)).collect();
     let x0: Vec<f64> = free.iter().zip(&scales).map(|(&f, s)| setup.get(f) / s.0).collect();
     let lo: Vec<f64> = scales.iter().map(|s| s.1 / s.0).collect();
@@ -369,12 +483,24 @@ pub fn fit(data: &Prepared, setup: &Setup, free: &[Free]) -> Result<Fit, FitErro
         }
         s
     };
-    let mut f = |x: &[f64]| -> Option<Vec<f64>> {
+    let f = |x: &[f64]| -> Option<Vec<f64>> {
         let s = build(x);
         let (m, _) = s.predict(&data.t_s).ok()?;
         Some(data.phi_rad.iter().zip(&m).map(|(d, m)| d - m).collect())
     };
-    let res = lm::minimize(&mut f, &x0, &lo, &hi, &lm::LmOptions::default()).map_err(|e| FitError(format!("fit failed: {e}")))?;
+    // Known columns of the first Jacobian (same data, same unknown, same scale).
+    let seed: Option<Vec<Option<Vec<f64>>>> = from.filter(|g| g.n == data.t_s.len() && g.jacobian.len() == g.n * g.free.len()).map(|g| {
+        let q = g.free.len();
+        free.iter()
+            .zip(&scales)
+            .map(|(fr, sc)| {
+                let k = g.free.iter().position(|h| h == fr)?;
+                let (gs, _, _) = g.setup.scale_and_bounds(*fr);
+                (gs == sc.0).then(|| (0..g.n).map(|i| g.jacobian[i * q + k]).collect())
+            })
+            .collect()
+    });
+    let res = lm::minimize_seeded(&f, &x0, &lo, &hi, opts, seed.as_deref()).map_err(|e| FitError(format!("fit failed: {e}")))?;
     let best = build(&res.x);
     let (model_phi, extrema) = best.predict(&data.t_s)?;
     let n = data.t_s.len();
@@ -398,6 +524,7 @@ pub fn fit(data: &Prepared, setup: &Setup, free: &[Free]) -> Result<Fit, FitErro
         extrema,
         evals: res.evals,
         converged: res.converged,
+        jacobian: res.jacobian,
     })
 }
 

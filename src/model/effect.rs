@@ -44,6 +44,8 @@ pub enum Effect {
     PivotOffset,
     /// Steady draft added to V0.
     BackgroundDraft,
+    /// The sensor's zero drifting: recorded φ = φ + ε·(t − t_start).
+    ZeroDrift,
 }
 
 /// Whether an effect changes the motion or only how it is recorded.
@@ -190,7 +192,7 @@ pub struct EffectInfo {
 const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
 
 /// The descriptor table, in [`Effect::ALL`] order.
-const TABLE: [EffectInfo; 8] = [
+const TABLE: [EffectInfo; 9] = [
     EffectInfo {
         effect: Effect::ViscousDamping,
         name: "viscous_damping",
@@ -390,11 +392,37 @@ const TABLE: [EffectInfo; 8] = [
         page_unit: ("m/s", 1.0),
         description: "a steady draft added to V0",
     },
+    EffectInfo {
+        effect: Effect::ZeroDrift,
+        name: "zero_drift",
+        symbol: "ε",
+        si_suffix: "rad_s",
+        si_unit: "rad/s",
+        cli_unit: "deg/s",
+        cli: CliUnit::Degrees,
+        cli_range: (-10.0, 10.0),
+        neutral: 0.0,
+        kind: Kind::Observation,
+        fit: |_| (1e-4, -0.05, 0.05),
+        // A total drift of 1–5° over the record.
+        draw: Draw { range: (1.0, 5.0), value: |u, sign, _, record_s| sign * u.to_radians() / record_s },
+        typical: Typical {
+            // deg/s.
+            measure: |v, _| v.to_degrees(),
+            range: (-0.05, 0.05),
+            needs_geometry: false,
+            words: |_, d, r, _| format!("sensor zero drifting by {d:+.4}°/s, {:+.2}° per minute (plausible below {}°/s)", d * 60.0, r.1),
+        },
+        lumped_candidate: true,
+        label: "sensor zero drift ε",
+        page_unit: ("°/s", DEG_PER_RAD),
+        description: "the sensor's zero drifting: recorded φ = φ + ε·(t − t_start)",
+    },
 ];
 
 impl Effect {
     /// All effects, in a fixed order (the CLI's, the JSON's and the page's).
-    pub const ALL: [Effect; 8] = [
+    pub const ALL: [Effect; 9] = [
         Effect::ViscousDamping,
         Effect::CoulombFriction,
         Effect::HingeStiffness,
@@ -403,6 +431,7 @@ impl Effect {
         Effect::TimeScale,
         Effect::PivotOffset,
         Effect::BackgroundDraft,
+        Effect::ZeroDrift,
     ];
 
     /// Its row of the descriptor table.
@@ -473,9 +502,9 @@ mod tests {
             assert!(lo <= e.info().cli.from_si(e.info().neutral) && e.info().cli.from_si(e.info().neutral) <= hi);
         }
         let err = "magic".parse::<Effect>().unwrap_err().to_string();
-        assert!(err.contains("unknown effect 'magic'") && err.contains("background_draft") && err.contains("viscous_damping"), "{err}");
-        assert_eq!(Effect::ViscousDamping.param_name(), "viscous_damping_nms_per_rad");
+        assert!(err.contains("unknown effect 'magic'") && err.contains("zero_drift") && err.contains("viscous_damping"), "{err}");
+        assert_eq!(Effect::ZeroDrift.param_name(), "zero_drift_rad_s");
         assert_eq!(Effect::candidates(false).len(), Effect::ALL.len());
-        assert_eq!(Effect::candidates(true), [Effect::ViscousDamping, Effect::CoulombFriction, Effect::HingeStiffness, Effect::AngleOffset]);
+        assert_eq!(Effect::candidates(true), [Effect::ViscousDamping, Effect::CoulombFriction, Effect::HingeStiffness, Effect::AngleOffset, Effect::ZeroDrift]);
     }
 }

@@ -14,9 +14,12 @@
 //! | `time_scale`        | clock / frame-rate error: recorded t = s·t            | 1         |
 //! | `pivot_offset`      | pivot a distance d below the plate's top edge         | m         |
 //! | `background_draft`  | a steady draft added to V0                            | m/s       |
+//! | `zero_drift`        | the sensor's zero drifting: recorded φ = φ + ε·(t − t_start) | deg/s (CLI), rad/s inside |
 //!
-//! `angle_offset` and `time_scale` change only how the motion is recorded ([`Kind::Observation`])
-//! and are applied when a trajectory is sampled; the others change the dynamics.
+//! `angle_offset`, `time_scale` and `zero_drift` change only how the motion is recorded
+//! ([`Kind::Observation`]) and are applied when a trajectory is sampled; the others change the
+//! dynamics. t_start is the model's start on the recording clock (t = 0 of a simulation, the fit's
+//! start time in [`crate::sim::sample_at`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -60,6 +63,8 @@ pub struct Effects {
     pub pivot_offset_m: f64,
     /// Steady extra flow, m/s.
     pub background_draft_m_s: f64,
+    /// ε, rad/s (recorded φ gains ε·(t − t_start)).
+    pub zero_drift_rad_s: f64,
 }
 
 impl Default for Effects {
@@ -73,12 +78,13 @@ impl Default for Effects {
             time_scale: 1.0,
             pivot_offset_m: 0.0,
             background_draft_m_s: 0.0,
+            zero_drift_rad_s: 0.0,
         }
     }
 }
 
 impl Effects {
-    /// The field of effect `e`, in SI units (`angle_offset` in rad).
+    /// The field of effect `e`, in SI units (`angle_offset` in rad, `zero_drift` in rad/s).
     /// The one place that maps effects to fields; no range check (fitters keep their own bounds).
     pub fn field_mut(&mut self, e: Effect) -> &mut f64 {
         match e {
@@ -90,6 +96,7 @@ impl Effects {
             Effect::TimeScale => &mut self.time_scale,
             Effect::PivotOffset => &mut self.pivot_offset_m,
             Effect::BackgroundDraft => &mut self.background_draft_m_s,
+            Effect::ZeroDrift => &mut self.zero_drift_rad_s,
         }
     }
 
@@ -99,7 +106,8 @@ impl Effects {
         *copy.field_mut(e)
     }
 
-    /// Value of effect `e` in its CLI unit (see the table above; `angle_offset` in degrees).
+    /// Value of effect `e` in its CLI unit (see the table above; `angle_offset` in degrees,
+    /// `zero_drift` in deg/s).
     pub fn get(&self, e: Effect) -> f64 {
         e.info().cli.from_si(self.si(e))
     }
@@ -164,5 +172,22 @@ mod tests {
         assert!(e.apply_spec("magic=1", 1.2, 0.1, 0.4).unwrap_err().to_string().contains("unknown effect 'magic'"));
         assert!(e.apply_spec("time_scale=7", 1.2, 0.1, 0.4).unwrap_err().to_string().contains("time_scale"));
         assert!(e.apply_spec("viscous_damping", 1.2, 0.1, 0.4).is_err());
+    }
+
+    #[test]
+    fn zero_drift_parses_in_deg_per_s_and_is_kept_in_rad_per_s() {
+        let mut e = Effects::default();
+        e.apply_spec("zero_drift=0.5", 1.2, 0.1, 0.4185).unwrap();
+        assert_eq!(e.zero_drift_rad_s, 0.5f64.to_radians());
+        assert_eq!(e.si(Effect::ZeroDrift), 0.5f64.to_radians());
+        assert!((e.get(Effect::ZeroDrift) - 0.5).abs() < 1e-15);
+        e.set(Effect::ZeroDrift, -10.0).unwrap();
+        assert!((e.zero_drift_rad_s + 10f64.to_radians()).abs() < 1e-15);
+        assert_eq!(e.to_specs().len(), 1);
+        assert!(e.to_specs()[0].starts_with("zero_drift=-10"), "{:?}", e.to_specs());
+        let err = e.apply_spec("zero_drift=11", 1.2, 0.1, 0.4).unwrap_err().to_string();
+        assert!(err.contains("--effect zero_drift") && err.contains("[-10, 10] deg/s"), "{err}");
+        assert_eq!("zero_drift".parse::<Effect>(), Ok(Effect::ZeroDrift));
+        assert_eq!(EFFECT_NAMES[8], "zero_drift");
     }
 }

@@ -117,7 +117,6 @@ pub enum Flow {
     },
 }
 
-
 impl Flow {
     /// The seed's Fig. 8 flow: V0 = 10(1 + sin 1.12 t) m/s.
     pub fn paper_fig8() -> Flow {

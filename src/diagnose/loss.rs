@@ -1,0 +1,215 @@
+//! The damping law the data demand: each loss term's share of the amplitude lost per half-swing,
+//! from a fitted model and from the decrement regression, side by side; and a pendulum that comes
+//! to rest off its centre, read as evidence of dry friction.
+//!
+//! Per half-swing at amplitude A (small-damping, small-angle forms; the regression in
+//! [`super::gap::damping_evidence`] reads its coefficients the same way, so the two agree when
+//! the model is right):
+//! - quadratic drag, φ̈ ∋ −k·φ̇|φ̇|: ΔA = (4/3)·k·A² (the paper's drag; in plate mode
+//!   k = 3ρB L²(1 + C)/(4m), in lumped mode k is fitted directly);
+//! - Coulomb friction τ_f: ΔA = 2τ_f/K with K = m·g·L/2 (the work τ_f·2A against the energy ½KA²);
+//! - viscous damping β: ΔA = π·β·A/(2Jω).
+
+use serde::Serialize;
+
+use super::gap::DampingEvidence;
+use crate::fit::{Prepared, Setup, half_swings, median};
+
+/// One loss term.
+#[derive(Clone, Debug, Serialize)]
+pub struct LossTerm {
+    /// `quadratic_drag`, `coulomb_friction` or `viscous_damping`.
+    pub term: &'static str,
+    /// Loss per half-swing at the reference amplitude predicted by the fitted model, degrees.
+    pub model_deg: f64,
+    /// The same from the decrement regression, degrees (NaN when it could not be regressed).
+    pub regression_deg: f64,
+    /// Standard error of `regression_deg`, degrees.
+    pub regression_sigma_deg: f64,
+    /// The model's share of the total loss at the reference amplitude, percent.
+    pub share_pct: f64,
+    /// The model's coefficient in SI.
+    pub si_value: f64,
+    /// Its unit (`1/rad` for the drag factor k, `N·m`, `N·m·s/rad`).
+    pub si_unit: &'static str,
+    /// True when model and regression agree (within 2σ of the regression plus 25 % or 0.05°).
+    pub agrees: bool,
+}
+
+/// Loss per half-swing, term by term.
+#[derive(Clone, Debug, Serialize)]
+pub struct LossBudget {
+    /// The fit whose terms are shown (`baseline` or an effect name).
+    pub model: String,
+    /// The reference amplitude: the median amplitude of the decrements regressed, degrees.
+    pub amplitude_deg: f64,
+    /// The terms, largest model share first.
+    pub terms: Vec<LossTerm>,
+    /// The term with the largest model share.
+    pub dominant: &'static str,
+    /// True when every term agrees with the regression.
+    pub agrees: bool,
+    /// The budget in words.
+    pub summary: String,
+}
+
+/// The drag factor k (1/rad) of a fitted setup: fitted directly in lumped mode; from C and the
+/// geometry in plate mode.
+pub fn drag_factor(setup: &Setup) -> f64 {
+    if let Some((_, k)) = setup.lumped {
+        return k;
+    }
+    let p = &setup.params;
+    3.0 * p.density_kg_m3 * p.width_m * p.length_m.powi(2) * (1.0 + p.interaction_c) / (4.0 * p.mass_kg)
+}
+
+/// The reference amplitude of a record: the median of its half peak-to-peak swings above the
+/// noise (the amplitudes the decrement regression works on), rad.
+pub fn reference_amplitude(data: &Prepared) -> f64 {
+    let centre = median(&data.phi_rad);
+    let band = (3.0 * data.noise_rad).max(1e-4);
+    let sw = half_swings(&data.t_s, &data.phi_rad, centre, band);
+    let amps: Vec<f64> = sw.windows(2).map(|w| 0.5 * (w[0].peak_rad - w[1].peak_rad).abs()).filter(|a| *a > 3.0 * band).collect();
+    if amps.is_empty() { sw.first().map(|s| s.peak_rad.abs()).unwrap_or(0.0) } else { median(&amps) }
+}
+
+/// The loss budget of `setup` (a fitted model, labelled `model`) against the regression `ev`, at
+/// the amplitude `amp` (rad, see [`reference_amplitude`]).
+pub fn loss_budget(model: &str, setup: &Setup, ev: &DampingEvidence, amp: f64) -> LossBudget {
+    let k = drag_factor(setup);
+    let kg = setup.gravity_stiffness() + setup.params.effects.hinge_stiffness_nm_per_rad + setup.params.spring_nm_per_rad;
+    let j = setup.params.inertia_kgm2();
+    let omega = (kg / j).sqrt();
+    let tau = setup.params.effects.coulomb_friction_nm;
+    let beta = setup.params.effects.viscous_damping_nms;
+    let model_rad = [4.0 / 3.0 * k * amp * amp, 2.0 * tau / kg, std::f64::consts::PI * beta * amp / (2.0 * j * omega)];
+    let reg = [ev.coef[2] * amp * amp, ev.coef[0], ev.coef[1] * amp];
+    let reg_sigma = [ev.sigma[2] * amp * amp, ev.sigma[0], ev.sigma[1] * amp];
+    let names = ["quadratic_drag", "coulomb_friction", "viscous_damping"];
+    let units = ["1/rad", "N·m", "N·m·s/rad"];
+    let si = [k, tau, beta];
+    let total: f64 = model_rad.iter().sum();
+    let mut terms: Vec<LossTerm> = (0..3)
+        .map(|i| {
+            let (m, r, s) = (model_rad[i].to_degrees(), reg[i].to_degrees(), reg_sigma[i].to_degrees());
+            let agrees = !r.is_finite() || (m - r).abs() <= 2.0 * s + (0.25 * m.abs().max(r.abs())).max(0.05);
+            LossTerm {
+                term: names[i],
+                model_deg: m,
+                regression_deg: r,
+                regression_sigma_deg: s,
+                share_pct: if total > 0.0 { 100.0 * model_rad[i] / total } else { f64::NAN },
+                si_value: si[i],
+                si_unit: units[i],
+                agrees,
+            }
+        })
+        .collect();
+    terms.sort_by(|a, b| b.model_deg.total_cmp(&a.model_deg));
+    let dominant = terms[0].term;
+    let agrees = terms.iter().all(|t| t.agrees);
+    let words: Vec<String> = terms
+        .iter()
+        .filter(|t| t.model_deg > 0.0)
+        .map(|t| {
+            let reg =
+                if t.regression_deg.is_finite() { format!(", regression {:.3}° ± {:.3}°", t.regression_deg, t.regression_sigma_deg) } else { String::new() };
+            format!("{} {:.3}° ({:.0} %; {:.3e} {}{reg})", t.term.replace('_', " "), t.model_deg, t.share_pct, t.si_value, t.si_unit)
+        })
+        .collect();
+    let disagree: Vec<&str> = terms.iter().filter(|t| !t.agrees).map(|t| t.term).collect();
+    let mut summary = format!(
+        "loss per half-swing at {:.1}° ({model}): {}; {} dominates",
+        amp.to_degrees(),
+        if words.is_empty() { "none".to_string() } else { words.join(", ") },
+        dominant.replace('_', " ")
+    );
+    if !ev.coef[0].is_finite() {
+        summary.push_str("; too few swings for the regression to check it");
+    } else if disagree.is_empty() {
+        summary.push_str("; the decrement regression agrees term by term");
+    } else {
+        summary.push_str(&format!("; the decrement regression disagrees on {}", disagree.join(", ").replace('_', " ")));
+    }
+    LossBudget { model: model.to_string(), amplitude_deg: amp.to_degrees(), terms, dominant, agrees, summary }
+}
+
+/// A pendulum at rest after its last swing.
+#[derive(Clone, Debug, Serialize)]
+pub struct RestAtEnd {
+    /// Data time from which it stays still, s.
+    pub from_t_s: f64,
+    /// How long it rests, s.
+    pub duration_s: f64,
+    /// Rest angle relative to the centre of the last swings, degrees.
+    pub offset_deg: f64,
+    /// Standard error of that centre, degrees.
+    pub offset_sigma_deg: f64,
+    /// Smallest friction torque that holds the pendulum there, τ ≥ K·|sin(offset)|, N·m.
+    pub min_friction_nm: f64,
+    /// True when the offset is significant (a dry-friction sign).
+    pub off_centre: bool,
+    /// In words.
+    pub summary: String,
+}
+
+/// The rest segment at the end of the record, if the pendulum stops for at least half a period
+/// (and 10 samples) within a band of 6σ (at least 0.2°). `period_s` is the data's period.
+pub fn rest_at_end(data: &Prepared, setup: &Setup, period_s: f64) -> Option<RestAtEnd> {
+    let n = data.t_s.len();
+    if n < 30 || !period_s.is_finite() {
+        return None;
+    }
+    let band = (6.0 * data.noise_rad).max(0.2f64.to_radians());
+    let last = median(&data.phi_rad[n.saturating_sub(10)..]);
+    let mut i = n;
+    while i > 0 && (data.phi_rad[i - 1] - last).abs() <= band {
+        i -= 1;
+    }
+    let duration = data.t_s[n - 1] - data.t_s[i.min(n - 1)];
+    if n - i < 10 || duration < 0.5 * period_s || i < 20 {
+        return None;
+    }
+    // The centre of the last few swings before the rest.
+    let sband = (3.0 * data.noise_rad).max(1e-4);
+    let c_all = median(&data.phi_rad[..i]);
+    let sw = half_swings(&data.t_s[..i], &data.phi_rad[..i], c_all, sband);
+    let peaks: Vec<f64> = sw.iter().rev().take(6).map(|s| s.peak_rad + c_all).collect();
+    if peaks.len() < 2 {
+        return None;
+    }
+    // Midpoints of consecutive extrema (offset-free centres).
+    let mids: Vec<f64> = peaks.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let centre = mids.iter().sum::<f64>() / mids.len() as f64;
+    let se = if mids.len() > 1 {
+        (mids.iter().map(|m| (m - centre).powi(2)).sum::<f64>() / (mids.len() - 1) as f64 / mids.len() as f64).sqrt()
+    } else {
+        data.noise_rad
+    };
+    let offset = last - centre;
+    let sigma = se.max(data.noise_rad / ((n - i) as f64).sqrt());
+    let off_centre = offset.abs() > 3.0 * sigma && offset.abs() > 0.1f64.to_radians();
+    let kg = setup.gravity_stiffness();
+    let min_friction_nm = kg * offset.sin().abs();
+    let summary = if off_centre {
+        format!(
+            "comes to rest at t = {:.2} s {:+.2}° off the centre of its last swings (± {:.2}°) and stays there {:.1} s: dry friction holds it (τ_f ≥ {:.2e} N·m) — evidence for friction, not an offset of the sensor",
+            data.t_s[i],
+            offset.to_degrees(),
+            sigma.to_degrees(),
+            duration,
+            min_friction_nm
+        )
+    } else {
+        format!("comes to rest at t = {:.2} s at the centre of its last swings ({:+.2}° ± {:.2}°)", data.t_s[i], offset.to_degrees(), sigma.to_degrees())
+    };
+    Some(RestAtEnd {
+        from_t_s: data.t_s[i],
+        duration_s: duration,
+        offset_deg: offset.to_degrees(),
+        offset_sigma_deg: sigma.to_degrees(),
+        min_friction_nm,
+        off_centre,
+        summary,
+    })
+}

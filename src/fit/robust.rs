@@ -1,0 +1,240 @@
+//! A fit that cannot lose the swing: start values measured from the swings, a window that grows
+//! only while the model's phase stays locked to the data, and a phase check over the whole record.
+//!
+//! Why not fit the whole record at once: the residual of an oscillation is a periodic function
+//! of the period, so single shooting over N cycles from a period that is off by more than
+//! ~1/(2N) falls into a local minimum a whole cycle away (seen on 170-cycle Tracker records:
+//! RMS 40° on swings of 80°). Multiple shooting (a start state per segment) removes that too,
+//! but needs a sparse solver over 2 × segments unknowns; the growing window needs none and
+//! costs about 1.7 × one fit of the whole record (the windows grow geometrically), and each
+//! window starts from a solution whose period error is ~1/window, which keeps the next,
+//! 2.5 × longer window inside the basin of the right minimum.
+//!
+//! Start values: the natural frequency from every half-period against its amplitude, through
+//! the exact pendulum period T(A) = 4K(sin(A/2))/ω_n (so an 80° release, 13 % slower than a small
+//! swing, does not bias it); the drag factor from the decay of 1/A.
+//!
+//! The check ([`phase_check`]): every centre crossing of the data, matched in order with the
+//! model's, must lie within a tenth of a period of it, over every half-swing whose amplitude is
+//! well above the noise. A fit that fails it is not a baseline.
+
+use serde::Serialize;
+
+use super::{Fit, FitError, Free, Prepared, Setup, fit_with, half_swings, lm::LmOptions, median};
+
+/// Largest crossing-time error accepted by the phase check, in periods.
+pub const MAX_PHASE_ERROR_PERIODS: f64 = 0.1;
+/// The first window, in (estimated) periods.
+pub const FIRST_WINDOW_PERIODS: f64 = 2.0;
+/// Each window is this many times the last.
+pub const WINDOW_GROWTH: f64 = 2.5;
+
+/// Complete elliptic integral of the first kind K(k), by the arithmetic–geometric mean.
+pub fn elliptic_k(k: f64) -> f64 {
+    let (mut a, mut b) = (1.0f64, (1.0 - k * k).max(0.0).sqrt());
+    for _ in 0..30 {
+        let (an, bn) = (0.5 * (a + b), (a * b).sqrt());
+        a = an;
+        b = bn;
+        if (a - b).abs() < 1e-15 * a {
+            break;
+        }
+    }
+    std::f64::consts::FRAC_PI_2 / a
+}
+
+/// Period of an undamped pendulum of small-angle frequency `omega_n` at amplitude `amp_rad`, s.
+pub fn pendulum_period_s(omega_n: f64, amp_rad: f64) -> f64 {
+    4.0 * elliptic_k((0.5 * amp_rad).sin()) / omega_n
+}
+
+/// What the swings say before any fit.
+#[derive(Clone, Debug, Serialize)]
+pub struct SwingStart {
+    /// Small-angle natural frequency, rad/s (median over half-swings of 2K(sin(A/2))/H).
+    pub omega_n_rad_s: f64,
+    /// Its scatter (median absolute deviation), rad/s.
+    pub omega_n_scatter: f64,
+    /// Period at the first amplitude, s.
+    pub first_period_s: f64,
+    /// Half-swings used.
+    pub half_swings: usize,
+}
+
+/// ω_n from half-periods against amplitude. `None` when no complete half-swing stands above the
+/// noise.
+pub fn swing_start(data: &Prepared) -> Option<SwingStart> {
+    let centre = median(&data.phi_rad);
+    let band = (3.0 * data.noise_rad).max(1e-4);
+    let sw = half_swings(&data.t_s, &data.phi_rad, centre, band);
+    let mut w: Vec<f64> = vec![];
+    let mut first_amp = f64::NAN;
+    for s in &sw {
+        let a = s.peak_rad.abs();
+        if first_amp.is_nan() && a > 5.0 * band {
+            first_amp = a;
+        }
+        if s.duration_s.is_finite() && s.duration_s > 0.0 && a > 5.0 * band && a < 3.0 {
+            w.push(2.0 * elliptic_k((0.5 * a).sin()) / s.duration_s);
+        }
+    }
+    if w.is_empty() {
+        return None;
+    }
+    let m = median(&w);
+    let dev: Vec<f64> = w.iter().map(|x| (x - m).abs()).collect();
+    Some(SwingStart { omega_n_rad_s: m, omega_n_scatter: median(&dev), first_period_s: pendulum_period_s(m, first_amp), half_swings: w.len() })
+}
+
+/// The phase check of a model against the data.
+#[derive(Clone, Debug, Serialize)]
+pub struct PhaseCheck {
+    /// True when every checked crossing is within [`MAX_PHASE_ERROR_PERIODS`].
+    pub passed: bool,
+    /// The largest crossing-time error, periods.
+    pub max_error_periods: f64,
+    /// Where it occurred (data time), s.
+    pub at_t_s: f64,
+    /// Crossings compared.
+    pub crossings_checked: usize,
+    /// Data crossings without a model partner (the model stopped or ran ahead), among those
+    /// checked.
+    pub unmatched: usize,
+    /// The check in words.
+    pub summary: String,
+}
+
+/// Compare centre crossings of data and model (matched in order) over the half-swings whose
+/// data amplitude exceeds 5 × the noise band. `period_s` scales the errors.
+pub fn phase_check(data: &Prepared, model: &[f64], period_s: f64) -> PhaseCheck {
+    let band = (3.0 * data.noise_rad).max(1e-4);
+    let d = half_swings(&data.t_s, &data.phi_rad, median(&data.phi_rad), band);
+    let m = half_swings(&data.t_s, model, median(model), band);
+    // Crossing times (the start of every half-swing after the first), with the amplitude of the
+    // half-swing they start.
+    let dc: Vec<(f64, f64)> = d.iter().filter(|s| s.t_start_s.is_finite()).map(|s| (s.t_start_s, s.peak_rad.abs())).collect();
+    let mc: Vec<f64> = m.iter().filter(|s| s.t_start_s.is_finite()).map(|s| s.t_start_s).collect();
+    let (mut worst, mut at, mut checked, mut unmatched) = (0.0f64, f64::NAN, 0usize, 0usize);
+    for (i, &(t, a)) in dc.iter().enumerate() {
+        if a < 5.0 * band {
+            continue;
+        }
+        checked += 1;
+        match mc.get(i) {
+            Some(&tm) => {
+                let e = ((t - tm) / period_s).abs();
+                if e > worst {
+                    worst = e;
+                    at = t;
+                }
+            }
+            None => {
+                unmatched += 1;
+                if at.is_nan() || worst < 1.0 {
+                    worst = worst.max(1.0);
+                    at = t;
+                }
+            }
+        }
+    }
+    let passed = checked > 0 && worst <= MAX_PHASE_ERROR_PERIODS && unmatched == 0;
+    let summary = if checked == 0 {
+        "no centre crossing stands above the noise: the phase cannot be checked".to_string()
+    } else if passed {
+        format!("phase locked: {checked} crossings, the largest off by {:.3} of a period (limit {MAX_PHASE_ERROR_PERIODS})", worst)
+    } else if unmatched > 0 {
+        format!("phase lost: {unmatched} of {checked} data crossings have no model crossing (the model stops or runs ahead), first trouble at t = {at:.2} s")
+    } else {
+        format!("phase lost: a crossing at t = {at:.2} s is off by {worst:.2} of a period (limit {MAX_PHASE_ERROR_PERIODS}); {checked} crossings checked")
+    };
+    PhaseCheck { passed, max_error_periods: worst, at_t_s: at, crossings_checked: checked, unmatched, summary }
+}
+
+/// The data up to time `t_end_s` (at least 20 samples).
+pub fn window(p: &Prepared, t_end_s: f64) -> Prepared {
+    let k = p.t_s.partition_point(|&t| t <= t_end_s).max(20).min(p.t_s.len());
+    Prepared { t_s: p.t_s[..k].to_vec(), phi_rad: p.phi_rad[..k].to_vec(), ..p.clone() }
+}
+
+/// A fit of the whole record by growing windows, with its phase check.
+#[derive(Clone, Debug)]
+pub struct LockedFit {
+    /// The fit over the whole record.
+    pub fit: Fit,
+    /// Its phase check over the whole record.
+    pub check: PhaseCheck,
+    /// Windows fitted (end times, s).
+    pub windows_s: Vec<f64>,
+    /// Simulations run in all windows.
+    pub evals: usize,
+}
+
+/// Fit `free` of `start` to the whole of `data` through windows that start at
+/// [`FIRST_WINDOW_PERIODS`] periods and grow by [`WINDOW_GROWTH`]; a window whose fit loses the
+/// phase is refitted once from the last locked solution with half the growth. `period_s` is the
+/// expected period (from [`swing_start`]).
+pub fn fit_locked(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, opts: &LmOptions) -> Result<LockedFit, FitError> {
+    let t0 = data.t_s[0];
+    let t_last = *data.t_s.last().unwrap_or(&t0);
+    let mut setup = start.clone();
+    let mut span = FIRST_WINDOW_PERIODS * period_s;
+    let mut windows = vec![];
+    let mut evals = 0usize;
+    loop {
+        let full = t0 + span >= t_last;
+        let w = if full { data.clone() } else { window(data, t0 + span) };
+        // An intermediate window only has to lock the phase for the next: a loose stop will do.
+        let wopts = if full { *opts } else { LmOptions { ftol: opts.ftol.max(1e-4), ..*opts } };
+        let mut f = fit_with(&w, &setup, free, &wopts)?;
+        evals += f.evals;
+        let mut check = phase_check(&w, &f.model_phi_rad, period_s);
+        if !check.passed && !windows.is_empty() {
+            // Grow more slowly from the last locked solution.
+            let last = *windows.last().unwrap_or(&t0);
+            let shorter = window(data, last + 0.5 * (t0 + span - last));
+            if let Ok(g) = fit_with(&shorter, &setup, free, &wopts) {
+                evals += g.evals;
+                if phase_check(&shorter, &g.model_phi_rad, period_s).passed {
+                    setup = g.setup.clone();
+                    windows.push(*shorter.t_s.last().unwrap_or(&t0));
+                    f = fit_with(&w, &setup, free, &wopts)?;
+                    evals += f.evals;
+                    check = phase_check(&w, &f.model_phi_rad, period_s);
+                }
+            }
+        }
+        windows.push(*w.t_s.last().unwrap_or(&t0));
+        if full || !check.passed {
+            if !full {
+                // Report the check over the whole record from the last solution.
+                let (model, _) = f.setup.predict(&data.t_s)?;
+                check = phase_check(data, &model, period_s);
+                // The last solution over the whole record, not refitted (a fit cannot recover a
+                // lost phase; it is returned so the report can show where it went wrong).
+                let f_all = fit_with(data, &f.setup, free, &LmOptions { max_iter: 0, ..*opts })?;
+                evals += f_all.evals;
+                return Ok(LockedFit { fit: f_all, check, windows_s: windows, evals });
+            }
+            return Ok(LockedFit { fit: f, check, windows_s: windows, evals });
+        }
+        setup = f.setup;
+        span *= WINDOW_GROWTH;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn elliptic_period_matches_the_series() {
+        // T/T0 = 1 + A²/16 + 11A⁴/3072 + … ; at 10° the series to A⁴ is exact to 1e-8.
+        let a = 10f64.to_radians();
+        let ratio = pendulum_period_s(1.0, a) / std::f64::consts::TAU;
+        let series = 1.0 + a * a / 16.0 + 11.0 * a.powi(4) / 3072.0;
+        assert!((ratio - series).abs() < 1e-7, "{ratio} vs {series}");
+        // At 90°: T/T0 = 1.18034 (tabulated).
+        let r90 = pendulum_period_s(1.0, std::f64::consts::FRAC_PI_2) / std::f64::consts::TAU;
+        assert!((r90 - 1.18034).abs() < 1e-5, "{r90}");
+    }
+}
