@@ -5,16 +5,18 @@ use pendulum::diagnose::blind::{self, effect_for};
 use pendulum::diagnose::{DiagnoseOptions, MAX_TIED, diagnose};
 use pendulum::model::Effect;
 
-/// 36 synthetic records (four of each hidden effect and four with none) at a fixed seed: the
+/// 40 synthetic records (four of each of the nine hidden effects and four with none) at a fixed
+/// seed: the
 /// verdict is right or the truth is in its tied set in ≥ 95 %; `none` gets `none` in ≥ 95 %;
 /// the hidden parameter comes back within 30 % in ≥ 95 %; no tied set is larger than three.
 #[test]
 fn blind_diagnosis_meets_its_accuracy_contract() {
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
-    let report = blind::run(20261213, 36, &now, |_, _| {});
+    let count = 4 * (Effect::ALL.len() + 1);
+    let report = blind::run(20261213, count, &now, |_, _| {});
     eprintln!("{}", report.to_text());
-    assert_eq!(report.results.len(), 36);
+    assert_eq!(report.results.len(), 40);
     assert!(report.results.iter().all(|r| r.error.is_none()), "a diagnosis failed");
     assert!(report.accuracy >= 0.95, "accuracy {}", report.accuracy);
     assert!(report.none_accuracy >= 0.95, "none accuracy {}", report.none_accuracy);
@@ -44,8 +46,8 @@ fn the_generator_cycles_through_none_and_all_effects() {
     for e in pendulum::diagnose::candidates(false) {
         assert!(effects.contains(&Some(e)));
     }
-    for i in 0..cycle {
-        assert_eq!(blind::generate(1, i).truth.effect, effects[i].map_or("none", Effect::name));
+    for (i, e) in effects.iter().enumerate() {
+        assert_eq!(blind::generate(1, i).truth.effect, e.map_or("none", Effect::name));
     }
     // Same seed, same case.
     assert_eq!(blind::generate(5, 3).csv, blind::generate(5, 3).csv);
@@ -100,4 +102,23 @@ fn added_inertia_and_time_scale_are_reported_as_tied() {
     let set: Vec<&str> = std::iter::once(v.effect.as_str()).chain(v.ambiguous_with.iter().map(|s| s.as_str())).collect();
     assert!(set.contains(&"added_inertia") && set.contains(&"time_scale"), "{set:?}");
     assert!(v.separate_by.is_some());
+}
+
+/// A drifting sensor zero: the blind generator's zero_drift case is diagnosed as such, its rate
+/// comes back, and the gap map sees the centre trend.
+#[test]
+fn a_drifting_zero_is_diagnosed_as_zero_drift() {
+    let index = (0..).find(|&i| effect_for(i) == Some(Effect::ZeroDrift)).unwrap();
+    let case = blind::generate(20261213, index);
+    assert_eq!(case.truth.effect, "zero_drift");
+    let m = import_csv(case.csv.as_bytes(), &ImportOptions::default()).unwrap();
+    let d = diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).unwrap();
+    let text = d.to_text();
+    eprintln!("{text}");
+    assert_eq!(d.verdict.effect, "zero_drift", "{text}");
+    let fitted = d.effects.iter().find(|e| e.effect == "zero_drift").and_then(|e| e.params.iter().find(|p| p.name == "zero_drift_rad_s")).unwrap();
+    assert!((fitted.value / case.truth.value - 1.0).abs() < 0.3, "{} vs {}", fitted.value, case.truth.value);
+    let trend_true = case.truth.value.to_degrees() * 60.0;
+    assert!(d.gap.offset_trend_deg_per_min.signum() == trend_true.signum(), "{} vs {trend_true} °/min", d.gap.offset_trend_deg_per_min);
+    assert!(d.gap.summary.contains("drifting"), "{}", d.gap.summary);
 }

@@ -1,8 +1,8 @@
 //! Physics tests with known answers: conservation laws, analytic limits, the paper's periods.
 //! Each would fail if the equations or the integrator were wrong.
 
-use pendulum::model::{Effects, Flow, FluidTorque, Initial, Params, PulseShape, theoretical_added_inertia};
-use pendulum::sim::{SimOptions, Trajectory, simulate};
+use pendulum::model::{Effects, Flow, FluidTorque, Initial, Model, Params, PulseShape, theoretical_added_inertia};
+use pendulum::sim::{SimOptions, Trajectory, sample_at, simulate};
 
 fn run(p: &Params, init: Initial, t_end: f64, dt: f64, rtol: f64) -> Trajectory {
     simulate(p, &init, &SimOptions { t_end_s: t_end, dt_out_s: dt, rtol, ..SimOptions::default() }).expect("simulation runs")
@@ -172,6 +172,36 @@ fn time_scale_and_angle_offset_change_only_the_recording() {
     let (t0, t1) = (base.first_period_s().unwrap(), tr.first_period_s().unwrap());
     assert!((t1 / t0 - 1.05).abs() < 1e-9, "{t1} / {t0}");
     assert!((tr.extrema[1].phi_rad - base.extrema[1].phi_rad - 0.02).abs() < 1e-9);
+}
+
+/// A drifting sensor zero adds exactly ε·(t − t_start) to the recorded angle and nothing else: the
+/// motion (ω, energies, the extrema's times) is that of the plain model. t_start is t = 0 of a
+/// simulation and the start time `t0_s` of the fitter's forward model.
+#[test]
+fn zero_drift_shifts_the_recorded_angle_by_rate_times_time_only() {
+    let p = Params::default();
+    let base = run(&p, Initial::default(), 3.0, 0.01, 1e-11);
+    let mut q = p.clone();
+    q.effects.zero_drift_rad_s = 0.004;
+    let tr = run(&q, Initial::default(), 3.0, 0.01, 1e-11);
+    assert_eq!(tr.t_s, base.t_s);
+    for i in 0..tr.t_s.len() {
+        assert!((tr.phi_rad[i] - base.phi_rad[i] - 0.004 * tr.t_s[i]).abs() < 1e-15, "t = {}", tr.t_s[i]);
+    }
+    assert_eq!(tr.omega_rad_s, base.omega_rad_s, "dynamics unchanged");
+    assert_eq!(tr.mech_energy_j, base.mech_energy_j);
+    assert_eq!(tr.extrema.len(), base.extrema.len());
+    for (a, b) in tr.extrema.iter().zip(&base.extrema) {
+        assert_eq!(a.t_s, b.t_s);
+        assert!((a.phi_rad - b.phi_rad - 0.004 * a.t_s).abs() < 1e-15);
+    }
+    // The fitter's forward model: the drift counts from its start time t0.
+    let (t0, times) = (5.0, [5.0, 5.5, 6.25, 7.0]);
+    let (plain, _) = sample_at(&Model::new(p).unwrap(), &Initial::default(), t0, &times, 1e-10, 100_000).unwrap();
+    let (drift, _) = sample_at(&Model::new(q).unwrap(), &Initial::default(), t0, &times, 1e-10, 100_000).unwrap();
+    for ((d, b), t) in drift.iter().zip(&plain).zip(times) {
+        assert!((d - b - 0.004 * (t - t0)).abs() < 1e-15, "t = {t}");
+    }
 }
 
 /// Added inertia lengthens the small-angle period by √(1 + ΔJ/J); the pivot offset follows the

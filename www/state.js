@@ -51,7 +51,8 @@ const SWITCHED = [
 ];
 const controlFields = (kind) => (CONTROL_FIELDS[kind] === 'switched' ? SWITCHED : CONTROL_FIELDS[kind] ?? []);
 
-/** Unmodelled effects (pendulum::model::EFFECT_NAMES): label, unit, range, neutral value. */
+/** Unmodelled effects, in pendulum::model::Effect::ALL order: label, CLI unit, CLI range, step, neutral value
+ * (the labels, units and ranges of the descriptor table in src/model/effect.rs). */
 export const EFFECTS = [
   ['viscous_damping', 'viscous damping β', 'N·m·s/rad', 0, 1000, 0.0001, 0],
   ['coulomb_friction', 'pivot friction τ_f', 'N·m', 0, 1000, 0.0001, 0],
@@ -61,6 +62,7 @@ export const EFFECTS = [
   ['time_scale', 'clock scale s', '0.5…2', 0.5, 2, 0.001, 1],
   ['pivot_offset', 'pivot below top edge d', 'm', 0, 1000, 0.001, 0],
   ['background_draft', 'background draft', 'm/s', -500, 500, 0.01, 0],
+  ['zero_drift', 'sensor zero drift ε', 'deg/s', -10, 10, 0.001, 0],
 ];
 
 /** One labelled input (number, text for lists, or select for a list of choices). */

@@ -156,7 +156,7 @@ struct ModelArgs {
     /// Control law: constant | omega[:b_on=,b_off=,area_on=,area_off=] | phi_omega[:…] | omega_vn[:…] | perforated:area_off=0.5[,signal=omega]. b in N·m·s/rad, areas as fractions of B.
     #[arg(long, default_value = "constant", value_name = "SPEC")]
     control: String,
-    /// Unmodelled effect NAME=VALUE, repeatable: viscous_damping (N·m·s/rad), coulomb_friction (N·m), hinge_stiffness (N·m/rad), added_inertia (kg·m², or `theory` for ρπB²L³/12), angle_offset (deg), time_scale (recorded/true clock), pivot_offset (m), background_draft (m/s).
+    /// Unmodelled effect NAME=VALUE, repeatable: viscous_damping (N·m·s/rad), coulomb_friction (N·m), hinge_stiffness (N·m/rad), added_inertia (kg·m², or `theory` for ρπB²L³/12), angle_offset (deg), time_scale (recorded/true clock), pivot_offset (m), background_draft (m/s), zero_drift (deg/s: the sensor's zero drifting, recorded φ + ε·t).
     #[arg(long = "effect", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     effects: Vec<String>,
     /// Fluid-torque form.

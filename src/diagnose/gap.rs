@@ -1,5 +1,6 @@
 //! Where the gap lies: per half-swing comparison of data and model, its decomposition into
-//! period, decay, offset and start-up parts, and the damping-law evidence of the data.
+//! period, decay, offset (and its trend: a drifting sensor zero) and start-up parts, and the
+//! damping-law evidence of the data.
 
 use serde::Serialize;
 
@@ -48,6 +49,11 @@ pub struct Gap {
     pub offset_deg: f64,
     /// Standard error of `offset_deg`.
     pub offset_sigma_deg: f64,
+    /// Trend of the centre difference data − model over time, degrees per minute (a drifting
+    /// sensor zero, `zero_drift`, makes it grow linearly); NaN with fewer than four pairs.
+    pub offset_trend_deg_per_min: f64,
+    /// Standard error of `offset_trend_deg_per_min`.
+    pub offset_trend_sigma_deg_per_min: f64,
     /// RMS residual over the first full cycle, degrees.
     pub startup_rms_deg: f64,
     /// RMS residual after the first cycle, degrees.
@@ -134,6 +140,14 @@ pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
     let offs: Vec<f64> =
         swings.windows(2).map(|w| 0.5 * (w[0].centre_data_deg + w[1].centre_data_deg) - 0.5 * (w[0].centre_model_deg + w[1].centre_model_deg)).collect();
     let (offset_deg, offset_sigma_deg) = mean_and_se(&offs);
+    // Its trend: a line through the pair centres against the pairs' mean time.
+    let offs_t: Vec<f64> = swings.windows(2).map(|w| 0.5 * (w[0].t_s + w[1].t_s)).collect();
+    let (offset_trend_deg_per_min, offset_trend_sigma_deg_per_min) = if offs.len() >= 4 {
+        let (_, b, _, sb) = line_fit(&offs_t, &offs);
+        (b * 60.0, sb * 60.0)
+    } else {
+        (f64::NAN, f64::INFINITY)
+    };
     // Start-up: residual over the first cycle against the rest.
     let t_cycle = data.t_s[0] + 2.0 * swings.get(1).map(|s| s.half_period_data_s).filter(|x| x.is_finite()).unwrap_or(0.5);
     let (mut s1, mut n1, mut s2, mut n2) = (0.0, 0usize, 0.0, 0usize);
@@ -170,6 +184,11 @@ pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
     if offset_deg.is_finite() && offset_deg.abs() > 2.0 * offset_sigma_deg && offset_deg.abs() > 0.5 * band.to_degrees() {
         words.push(format!("oscillation centre offset by {offset_deg:+.3}°"));
     }
+    if offset_trend_deg_per_min.is_finite() && offset_trend_deg_per_min.abs() > 3.0 * offset_trend_sigma_deg_per_min {
+        words.push(format!(
+            "oscillation centre drifting by {offset_trend_deg_per_min:+.3}° per minute (± {offset_trend_sigma_deg_per_min:.3}): a sensor zero that moves over the record"
+        ));
+    }
     if startup_rms_deg.is_finite() && later_rms_deg.is_finite() && startup_rms_deg > 2.0 * later_rms_deg && startup_rms_deg > 3.0 * data.noise_rad.to_degrees()
     {
         words.push(format!("start-up misfit: first-cycle RMS {startup_rms_deg:.3}° against {later_rms_deg:.3}° later"));
@@ -184,6 +203,8 @@ pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
         decay_mismatch_sigma: decay_sigma,
         offset_deg,
         offset_sigma_deg,
+        offset_trend_deg_per_min,
+        offset_trend_sigma_deg_per_min,
         startup_rms_deg,
         later_rms_deg,
         summary: words.join("; "),

@@ -44,7 +44,7 @@ async function watchProgress(page) {
   return () => page.evaluate(() => globalThis.__progressShown);
 }
 
-test('diagnosis of a hidden-effect record: the verdict names the truth, 8 ranked effects, overlays toggle, export', async () => {
+test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked effects, overlays toggle, export', async () => {
   const { page, log } = await openApp(browser, server.url);
   try {
     const csp = await page.$eval('meta[http-equiv=Content-Security-Policy]', (m) => m.content);
@@ -72,14 +72,14 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 8 ranked
     assert.equal(rows.length, 8, JSON.stringify(rows));
     assert.equal(rows[0].effect, TRUTH.effect, 'ranked first');
     assert.match(rows[0].cells[2], /^V_d = 0\.3\d+ ± 0\.0\d+ m\/s$/, `parameter with uncertainty and unit: ${rows[0].cells[2]}`);
-    assert.deepEqual(rows.map((r) => r.checked), [true, false, false, false, false, false, false, false], 'the verdict’s effect overlaid at first');
+    assert.deepEqual(rows.map((r) => r.checked), [true, false, false, false, false, false, false, false, false], 'the verdict’s effect overlaid at first');
     for (const r of rows) {
       assert.match(r.cells[3], /^\d+\.\d{3}$/, `RMS of ${r.effect}`);
       assert.match(r.cells[4], /^−?\d+\.\d$/, `ΔBIC of ${r.effect}`);
       assert.match(r.cells[5], /^(\d+\.\d{3}|–)$/, `forecast of ${r.effect}`);
       assert.match(r.cells[6], /^(yes|no)./, `plausible of ${r.effect}`);
     }
-    assert.equal(new Set(rows.map((r) => r.effect)).size, 8);
+    assert.equal(new Set(rows.map((r) => r.effect)).size, 9);
 
     const fit1 = await canvasStats(page, 'figure[data-chart=diag-fit] canvas.chart');
     const res1 = await canvasStats(page, 'figure[data-chart=diag-residual] canvas.chart');
@@ -109,7 +109,7 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 8 ranked
     assert.equal(d.suggestedFilename(), 'pendulum-diagnosis.json');
     const json = JSON.parse(await readFile(await d.path(), 'utf8'));
     assert.equal(json.diagnosis.verdict.effect, TRUTH.effect);
-    assert.equal(json.diagnosis.effects.length, 8);
+    assert.equal(json.diagnosis.effects.length, 9);
     assert.ok(json.diagnosis.baseline.rms_deg > json.diagnosis.verdict.rms_deg);
     assert.equal(json.measurement, 'blind_seed7_case8.csv');
     assert.ok(json.settings.includes('L=0.50789'), json.settings);
@@ -134,7 +134,7 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 8 ranked
   }
 });
 
-test('lumped mode on a measured string pendulum: four candidate effects, the verdict in words', async () => {
+test('lumped mode on a measured string pendulum: five candidate effects, the verdict in words', async () => {
   const { page, log } = await openApp(browser, server.url);
   try {
     await importFile(page, join(ROOT, 'data', 'realdata', 'opencv_simple_L065.csv'));
@@ -143,7 +143,7 @@ test('lumped mode on a measured string pendulum: four candidate effects, the ver
     await page.click('#diagnose-run');
     assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
     const rows = await rowsOf(page);
-    assert.deepEqual(rows.map((r) => r.effect).sort(), ['angle_offset', 'coulomb_friction', 'hinge_stiffness', 'viscous_damping']);
+    assert.deepEqual(rows.map((r) => r.effect).sort(), ['angle_offset', 'coulomb_friction', 'hinge_stiffness', 'viscous_damping', 'zero_drift']);
     assert.match(await text(page, '#diagnose-baseline'), /lumped .* ω_n = 3\.84\d+ ± /);
     assert.match(await text(page, '#diagnose-verdict'), /^Verdict: angle_offset/);
     assert.match(await text(page, '#diagnose-notes'), /lumped mode/);
@@ -171,7 +171,7 @@ test('mystery measurement: generate, guess, reveal the diagnosis and the truth',
     assert.equal(await page.isDisabled('#diagnose-run'), true, 'no peeking before the guess');
     assert.equal(await page.isDisabled('#mystery-reveal'), true, 'reveal needs a guess');
     const guesses = await page.$$eval('#mystery-guess option', (os) => os.map((o) => o.value));
-    assert.deepEqual(guesses, ['', 'none', 'viscous_damping', 'coulomb_friction', 'hinge_stiffness', 'added_inertia', 'angle_offset', 'time_scale', 'pivot_offset', 'background_draft']);
+    assert.deepEqual(guesses, ['', 'none', 'viscous_damping', 'coulomb_friction', 'hinge_stiffness', 'added_inertia', 'angle_offset', 'time_scale', 'pivot_offset', 'background_draft', 'zero_drift']);
     await page.selectOption('#mystery-guess', 'hinge_stiffness');
     await page.click('#mystery-reveal');
     assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));

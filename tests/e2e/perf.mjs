@@ -8,7 +8,7 @@
 // - compare of a 10-cycle 60 Hz record (tests/fixtures/e2e/c04_60hz_10cycles.csv) against
 //   C = 0.25, C = 0.5 and the best fit: time inside the worker, and import → table on screen;
 // - full diagnosis of the same record (pendulum::diagnose with forecasts: baseline, the paper's two
-//   C, gap map, eight effects refitted, forecasts): time inside the worker, and click → verdict on
+//   C, gap map, nine effects refitted, forecasts): time inside the worker, and click → verdict on
 //   screen;
 // - simulate + draw times as the page reports them, and the wasm size.
 import { mkdir, readFile, writeFile } from 'node:fs/promises';
@@ -120,7 +120,7 @@ if (out.compare.worker_ms) {
   lines.push(`| compare | ${out.compare.error} | | | | |`);
 }
 if (out.diagnose.worker_ms) {
-  lines.push(row('diagnose the same record: baseline, C = 0.25 / 0.5, gap map, 8 effects, forecasts (in the worker)', out.diagnose.worker_ms, '< 1000'));
+  lines.push(row('diagnose the same record: baseline, C = 0.25 / 0.5, gap map, 9 effects, forecasts (in the worker)', out.diagnose.worker_ms, '< 1000'));
   lines.push(row('click “Diagnose” → verdict and table on screen', out.diagnose.click_to_verdict_ms));
 } else {
   lines.push(`| diagnose | ${out.diagnose.error} | | | | |`);
