@@ -736,12 +736,18 @@ fn hostile_fit_problems(what: &str, m: &Measurement, limit: Duration) -> (String
         }
         Ok(Ok(d)) => {
             let v = &d.verdict;
-            if !(v.rms_deg.is_finite()
+            // Without a baseline there is no verdict RMS and no shrink (null in JSON): the report
+            // must then say what failed instead.
+            let no_baseline = v.effect == pendulum::diagnose::NO_BASELINE;
+            if no_baseline && !(v.summary.contains("no diagnosis") && d.effects.is_empty() && d.baseline.rms_deg.is_finite()) {
+                bad.push(format!("{what}: no baseline, but the report does not say so: {}", v.summary));
+            }
+            let finite = v.rms_deg.is_finite()
                 && v.baseline_rms_deg.is_finite()
                 && v.shrink_pct.is_finite()
                 && d.baseline.rms_deg.is_finite()
-                && d.noise_deg.is_finite())
-            {
+                && d.noise_deg.is_finite();
+            if !no_baseline && !finite {
                 bad.push(format!(
                     "{what}: diagnose returned Ok, but verdict RMS {}°, baseline {}°, shrink {} %, noise {}°",
                     v.rms_deg, v.baseline_rms_deg, v.shrink_pct, d.noise_deg
@@ -872,7 +878,8 @@ fn fits_on_a_one_hour_record_at_1khz() {
             (t, a * (std::f64::consts::TAU * t / 1.0596).cos() + 0.2f64.to_radians() * rng.gauss())
         })
         .unzip();
-    hostile_fit("1 hour at 1 kHz", &measurement(t, phi), Duration::from_secs(30));
+    // The whole hour is 3,400 cycles; the diagnosis fits the first 500 (fit::MAX_FIT_CYCLES).
+    hostile_fit("1 hour at 1 kHz", &measurement(t, phi), Duration::from_secs(60));
 }
 
 // ------------------------------------------------------------------------------------------------

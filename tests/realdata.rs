@@ -1,74 +1,129 @@
-//! The measured records in data/realdata: what the diagnosis must find on each.
+//! The measured records in data/realdata (MIT-licensed, see data/realdata/SOURCES.md): what the
+//! diagnosis must find on each, as their provenance notes describe them. All are diagnosed in
+//! lumped mode (none is the paper's plate).
 
-use pendulum::data::{ImportOptions, import_csv};
-use pendulum::fit::robust::{fit_locked, swing_start};
-use pendulum::fit::{Free, Setup, initial_state, lm::LmOptions, prepare, swing_estimates};
+use pendulum::data::{ImportOptions, Measurement, import_csv};
+use pendulum::diagnose::{DiagnoseOptions, Diagnosis, NO_BASELINE, diagnose};
+use pendulum::model::Params;
 
-fn load(name: &str) -> pendulum::data::Measurement {
+fn load(name: &str) -> Measurement {
     let path = format!("{}/data/realdata/{name}", env!("CARGO_MANIFEST_DIR"));
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     import_csv(&bytes, &ImportOptions::default()).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-#[test]
-fn proto_locked_baseline() {
-    for name in [
-        "opencv_simple_L065.csv",
-        "rotary_arm_encoder_1kHz_63deg.csv",
-        "rotary_arm_encoder_1kHz_90deg.csv",
-        "tracker_heavy_bob_80deg_375s.csv",
-        "tracker_string_86deg_371s.csv",
-    ] {
-        let t0 = std::time::Instant::now();
-        let m = load(name);
-        let p = prepare(&m, None).unwrap();
-        let ss = swing_start(&p).unwrap();
-        let (_, k, _, _) = swing_estimates(&p);
-        let s = Setup::lumped(ss.omega_n_rad_s, k, initial_state(&p), p.t_start_s);
-        let free = [Free::Phi0, Free::Omega0, Free::NaturalFreq, Free::DragFactor];
-        let lf = fit_locked(&p, &s, &free, ss.first_period_s, &LmOptions { ftol: 1e-7, ..LmOptions::default() }).unwrap();
-        eprintln!(
-            "{name}: n {} start {:.3} wn0 {:.4} → {:?} rms {:.3}° noise {:.3}° evals {} windows {:?} {} [{:?}] notes {:?}",
-            p.t_s.len(),
-            p.t_start_s,
-            ss.omega_n_rad_s,
-            lf.fit.values,
-            lf.fit.rms_rad.to_degrees(),
-            p.noise_rad.to_degrees(),
-            lf.evals,
-            lf.windows_s,
-            lf.check.summary,
-            t0.elapsed(),
-            p.notes
-        );
-    }
+fn lumped(name: &str) -> Diagnosis {
+    let m = load(name);
+    let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
+    let d = diagnose(&m, &Params::default(), &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
+    eprintln!("==== {name}\n{}", d.to_text());
+    d
 }
 
+/// The baseline is locked: phase check passed over the whole record, every crossing within a
+/// tenth of a period.
+fn assert_locked(name: &str, d: &Diagnosis) {
+    let b = &d.baseline;
+    assert!(b.converged && b.phase.passed, "{name}: {}", b.phase.summary);
+    assert!(b.phase.max_error_periods < 0.1, "{name}: {}", b.phase.summary);
+    assert!(b.phase.crossings_checked >= 10, "{name}: {}", b.phase.summary);
+}
+
+fn names(d: &Diagnosis) -> Vec<String> {
+    let v = &d.verdict;
+    std::iter::once(v.effect.clone()).chain(v.combined_with.clone()).collect()
+}
+
+/// A rotary-encoder arm hand-released from about 63°: the amplitude falls by a near-constant
+/// step and it stops off zero. Dry friction is the verdict, at 2–2.5° per half-swing, on top of
+/// a little quadratic drag, and the fitted loss agrees with the decrement regression.
 #[test]
-#[ignore]
-fn proto_predict_cost() {
-    let m = load("tracker_string_86deg_371s.csv");
-    let p = prepare(&m, None).unwrap();
-    let ss = swing_start(&p).unwrap();
-    let s = Setup::lumped(ss.omega_n_rad_s, 0.0028, initial_state(&p), p.t_start_s);
-    for _ in 0..2 {
-        let t0 = std::time::Instant::now();
-        for _ in 0..20 {
-            s.predict(&p.t_s).unwrap();
-        }
-        eprintln!("predict {} pts: {:?} per sim", p.t_s.len(), t0.elapsed() / 20);
+fn encoder_63deg_is_dry_friction_of_two_degrees_per_half_swing() {
+    let name = "rotary_arm_encoder_1kHz_63deg.csv";
+    let d = lumped(name);
+    assert_locked(name, &d);
+    assert_eq!(d.verdict.effect, "coulomb_friction", "{}", d.verdict.summary);
+    let loss = d.loss.as_ref().expect("a loss budget");
+    let friction = loss.terms.iter().find(|t| t.term == "coulomb_friction").unwrap();
+    assert!((2.0..=2.5).contains(&friction.model_deg), "{} ° per half-swing", friction.model_deg);
+    assert_eq!(loss.dominant, "coulomb_friction");
+    assert!(friction.agrees, "{}", loss.summary);
+    assert!(d.verdict.on_top_of.as_deref().unwrap_or("").contains("quadratic drag"), "{:?}", d.verdict.on_top_of);
+    assert!(d.verdict.shrink_pct > 80.0, "{}", d.verdict.summary);
+}
+
+/// Tracker, heavy bob released at 80°, 375 s, 174 cycles: the baseline locks, its RMS is a few
+/// times the noise, and quadratic drag dominates the loss.
+#[test]
+fn tracker_heavy_bob_375s_locks_and_quadratic_drag_dominates() {
+    let name = "tracker_heavy_bob_80deg_375s.csv";
+    let d = lumped(name);
+    assert_locked(name, &d);
+    assert!(d.baseline.rms_deg < 6.0 * d.noise_deg, "{} vs noise {}", d.baseline.rms_deg, d.noise_deg);
+    assert!(d.verdict.rms_deg < 2.0 * d.noise_deg, "{}", d.verdict.summary);
+    assert_eq!(d.loss.as_ref().unwrap().dominant, "quadratic_drag", "{}", d.loss.as_ref().unwrap().summary);
+    // The whole record is fitted (no 150 s cap).
+    assert!(d.curves.t_s.last().copied().unwrap_or(0.0) > 370.0);
+}
+
+/// Tracker's autotracker, string pendulum released at 86°, 371 s, 326 cycles: the baseline locks,
+/// quadratic drag dominates, and the centre drifting by about −1.6° over the record is found.
+#[test]
+fn tracker_string_371s_locks_and_its_drifting_centre_is_found() {
+    let name = "tracker_string_86deg_371s.csv";
+    let d = lumped(name);
+    assert_locked(name, &d);
+    assert!(d.baseline.rms_deg < 10.0 * d.noise_deg, "{} vs noise {}", d.baseline.rms_deg, d.noise_deg);
+    assert_eq!(d.loss.as_ref().unwrap().dominant, "quadratic_drag", "{}", d.loss.as_ref().unwrap().summary);
+    assert!(names(&d).iter().any(|n| n == "zero_drift"), "{}", d.verdict.summary);
+    let drift = d.pairs.iter().chain(&d.effects).flat_map(|e| &e.params).find(|p| p.name == "zero_drift_rad_s").unwrap();
+    let total_deg = drift.value.to_degrees() * 371.0;
+    assert!((-3.0..=-1.0).contains(&total_deg), "drift over the record {total_deg}°");
+}
+
+/// OpenCV track of a string pendulum: locked, and the offset of the tracked pivot is found.
+#[test]
+fn opencv_string_pendulum_keeps_its_offset_verdict() {
+    let name = "opencv_simple_L065.csv";
+    let d = lumped(name);
+    assert_locked(name, &d);
+    assert!(names(&d).iter().any(|n| n == "angle_offset"), "{}", d.verdict.summary);
+    assert_eq!(d.loss.as_ref().unwrap().dominant, "quadratic_drag");
+}
+
+/// The 90° rotary arm's first swing is driven by its coupled rotary base (it climbs from −90° to
+/// −136°): the library cannot explain it, and the report says so rather than claiming an effect.
+#[test]
+fn rotary_arm_90deg_first_swing_is_honestly_unexplained() {
+    let name = "rotary_arm_encoder_1kHz_90deg.csv";
+    let d = lumped(name);
+    assert_ne!(d.verdict.effect, NO_BASELINE);
+    assert_eq!(d.verdict.effect, "none", "{}", d.verdict.summary);
+    assert!(d.verdict.summary.contains("not in the effect library"), "{}", d.verdict.summary);
+    // The driven start is kept (not mistaken for a hand lift).
+    assert!(d.t_start_s < 0.01, "{}", d.t_start_s);
+}
+
+/// A record the model cannot follow (the pendulum's length changes half-way: period 1.0 s, then
+/// 1.4 s): the baseline fails its phase check, and no effect is compared against it.
+#[test]
+fn a_record_the_model_cannot_follow_gets_no_baseline_and_says_where() {
+    let (mut t, mut phi) = (vec![], vec![]);
+    let mut phase = 0.0;
+    for i in 0..3000 {
+        let ti = i as f64 / 100.0;
+        let period = if ti < 15.0 { 1.0 } else { 1.4 };
+        phase += std::f64::consts::TAU / period / 100.0;
+        t.push(ti);
+        phi.push(0.4 * (-0.02 * ti).exp() * phase.cos());
     }
-    let few: Vec<f64> = p.t_s.iter().step_by(20).copied().collect();
-    let t0 = std::time::Instant::now();
-    for _ in 0..20 {
-        s.predict(&few).unwrap();
-    }
-    eprintln!("predict {} pts: {:?} per sim", few.len(), t0.elapsed() / 20);
-    let mut sf = s.clone();
-    sf.params.effects.coulomb_friction_nm = 2.5e-4;
-    let t0 = std::time::Instant::now();
-    for _ in 0..20 {
-        sf.predict(&p.t_s).unwrap();
-    }
-    eprintln!("with friction: {:?} per sim", t0.elapsed() / 20);
+    let m = Measurement { t_s: t, phi_rad: phi, ..Measurement::default() };
+    let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
+    let d = diagnose(&m, &Params::default(), &opts).unwrap();
+    assert_eq!(d.verdict.effect, NO_BASELINE, "{}", d.verdict.summary);
+    assert!(!d.baseline.converged && !d.baseline.phase.passed);
+    assert!(d.effects.is_empty() && d.pairs.is_empty(), "nothing compared against a failed baseline");
+    assert!(d.baseline.phase.at_t_s > 14.0, "{}", d.baseline.phase.summary);
+    assert!(d.verdict.summary.contains("phase lost"), "{}", d.verdict.summary);
+    assert!(d.to_text().contains("no diagnosis"), "{}", d.to_text());
 }

@@ -233,18 +233,7 @@ pub struct DampingEvidence {
 
 /// Regress decrements on amplitude.
 pub fn damping_evidence(data: &Prepared, setup: &Setup) -> DampingEvidence {
-    let centre = median(&data.phi_rad);
-    let band = (3.0 * data.noise_rad).max(1e-4);
-    let sw = half_swings(&data.t_s, &data.phi_rad, centre, band);
-    // Half the peak-to-peak swing between consecutive extrema: free of any offset of the centre
-    // (which would make the one-sided amplitudes alternate).
-    let peaks: Vec<f64> = sw.iter().map(|s| s.peak_rad + centre).collect();
-    let amps: Vec<f64> = peaks.windows(2).map(|w| 0.5 * (w[0] - w[1]).abs()).filter(|a| *a > 3.0 * band).collect();
-    let (mut xs, mut ys) = (vec![], vec![]);
-    for w in amps.windows(2) {
-        xs.push(0.5 * (w[0] + w[1]));
-        ys.push(w[0] - w[1]);
-    }
+    let (xs, ys) = decrements(data);
     let p = &setup.params;
     let k_model = (1.0 + p.interaction_c) * p.width_m * p.density_kg_m3 * 3.0 * p.length_m.powi(2) / (4.0 * p.mass_kg);
     let a2_baseline = 4.0 / 3.0 * k_model;
@@ -274,6 +263,43 @@ pub fn damping_evidence(data: &Prepared, setup: &Setup) -> DampingEvidence {
         format!("{law}; {}; the fitted C predicts a₂ = {a2_baseline:.3}", parts.join(", "))
     };
     DampingEvidence { coef, sigma, n, a2_baseline, coulomb_nm, viscous_nms, summary }
+}
+
+/// The decrements of a record: per pair of consecutive amplitudes (half the peak-to-peak swing
+/// between consecutive extrema, free of any offset of the centre, which would make one-sided
+/// amplitudes alternate; only those above the noise) their mean Ā and their difference ΔA, rad.
+pub fn decrements(data: &Prepared) -> (Vec<f64>, Vec<f64>) {
+    let centre = median(&data.phi_rad);
+    let band = (3.0 * data.noise_rad).max(1e-4);
+    let sw = half_swings(&data.t_s, &data.phi_rad, centre, band);
+    let peaks: Vec<f64> = sw.iter().map(|s| s.peak_rad + centre).collect();
+    let amps: Vec<f64> = peaks.windows(2).map(|w| 0.5 * (w[0] - w[1]).abs()).filter(|a| *a > 3.0 * band).collect();
+    amps.windows(2).map(|w| (0.5 * (w[0] + w[1]), w[0] - w[1])).unzip()
+}
+
+/// Least-squares fit of y on the basis functions `basis` (each x ↦ value): coefficients and
+/// standard errors; `None` when singular or fewer points than unknowns + 1.
+pub fn basis_fit(x: &[f64], y: &[f64], basis: &[fn(f64) -> f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+    let q = basis.len();
+    if x.len() <= q {
+        return None;
+    }
+    let mut a = vec![0.0; q * q];
+    let mut b = vec![0.0; q];
+    for (&xi, &yi) in x.iter().zip(y) {
+        let r: Vec<f64> = basis.iter().map(|f| f(xi)).collect();
+        for i in 0..q {
+            b[i] += r[i] * yi;
+            for j in 0..q {
+                a[i * q + j] += r[i] * r[j];
+            }
+        }
+    }
+    let c = crate::fit::lm::cholesky_solve(&a, &b, q)?;
+    let rss: f64 = x.iter().zip(y).map(|(&xi, &yi)| (yi - basis.iter().zip(&c).map(|(f, c)| c * f(xi)).sum::<f64>()).powi(2)).sum();
+    let s2 = rss / (x.len() - q) as f64;
+    let inv = crate::fit::lm::spd_inverse(&a, q)?;
+    Some((c, (0..q).map(|i| (s2 * inv[i * q + i]).max(0.0).sqrt()).collect()))
 }
 
 /// Least-squares quadratic y = c₀ + c₁x + c₂x² with standard errors.

@@ -12,7 +12,7 @@
 
 use serde::Serialize;
 
-use super::gap::DampingEvidence;
+use super::gap::{DampingEvidence, basis_fit};
 use crate::fit::{Prepared, Setup, half_swings, median};
 
 /// One loss term.
@@ -75,7 +75,8 @@ pub fn reference_amplitude(data: &Prepared) -> f64 {
 
 /// The loss budget of `setup` (a fitted model, labelled `model`) against the regression `ev`, at
 /// the amplitude `amp` (rad, see [`reference_amplitude`]).
-pub fn loss_budget(model: &str, setup: &Setup, ev: &DampingEvidence, amp: f64) -> LossBudget {
+pub fn loss_budget(model: &str, setup: &Setup, ev: &DampingEvidence, amp: f64, decrements: (&[f64], &[f64])) -> LossBudget {
+    let (xs, ys) = decrements;
     let k = drag_factor(setup);
     let kg = setup.gravity_stiffness() + setup.params.effects.hinge_stiffness_nm_per_rad + setup.params.spring_nm_per_rad;
     let j = setup.params.inertia_kgm2();
@@ -83,8 +84,19 @@ pub fn loss_budget(model: &str, setup: &Setup, ev: &DampingEvidence, amp: f64) -
     let tau = setup.params.effects.coulomb_friction_nm;
     let beta = setup.params.effects.viscous_damping_nms;
     let model_rad = [4.0 / 3.0 * k * amp * amp, 2.0 * tau / kg, std::f64::consts::PI * beta * amp / (2.0 * j * omega)];
-    let reg = [ev.coef[2] * amp * amp, ev.coef[0], ev.coef[1] * amp];
-    let reg_sigma = [ev.sigma[2] * amp * amp, ev.sigma[0], ev.sigma[1] * amp];
+    // The regression with the model's own terms (a three-term regression over a narrow range
+    // of amplitudes trades its terms against each other; the model's terms are what it claims).
+    let basis: [fn(f64) -> f64; 3] = [|a| a * a, |_| 1.0, |a| a];
+    let present: Vec<usize> = (0..3).filter(|&i| i == 0 || model_rad[i] > 0.0).collect();
+    let (mut reg, mut reg_sigma) = ([f64::NAN; 3], [f64::NAN; 3]);
+    let chosen: Vec<fn(f64) -> f64> = present.iter().map(|&i| basis[i]).collect();
+    if let Some((c, sg)) = basis_fit(xs, ys, &chosen) {
+        for (j, &i) in present.iter().enumerate() {
+            reg[i] = c[j] * basis[i](amp);
+            reg_sigma[i] = sg[j] * basis[i](amp);
+        }
+    }
+    let _ = ev;
     let names = ["quadratic_drag", "coulomb_friction", "viscous_damping"];
     let units = ["1/rad", "N·m", "N·m·s/rad"];
     let si = [k, tau, beta];
@@ -92,7 +104,7 @@ pub fn loss_budget(model: &str, setup: &Setup, ev: &DampingEvidence, amp: f64) -
     let mut terms: Vec<LossTerm> = (0..3)
         .map(|i| {
             let (m, r, s) = (model_rad[i].to_degrees(), reg[i].to_degrees(), reg_sigma[i].to_degrees());
-            let agrees = !r.is_finite() || (m - r).abs() <= 2.0 * s + (0.25 * m.abs().max(r.abs())).max(0.05);
+            let agrees = if r.is_finite() { (m - r).abs() <= 2.0 * s + (0.25 * m.abs().max(r.abs())).max(0.05) } else { m.abs() < 0.05 };
             LossTerm {
                 term: names[i],
                 model_deg: m,
@@ -124,7 +136,7 @@ pub fn loss_budget(model: &str, setup: &Setup, ev: &DampingEvidence, amp: f64) -
         if words.is_empty() { "none".to_string() } else { words.join(", ") },
         dominant.replace('_', " ")
     );
-    if !ev.coef[0].is_finite() {
+    if terms.iter().all(|t| !t.regression_deg.is_finite()) {
         summary.push_str("; too few swings for the regression to check it");
     } else if disagree.is_empty() {
         summary.push_str("; the decrement regression agrees term by term");

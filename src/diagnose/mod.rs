@@ -101,6 +101,11 @@ pub struct Baseline {
     pub converged: bool,
     /// The phase check over the whole record.
     pub phase: PhaseCheck,
+    /// Plate mode, when the paper's model cannot hold the phase with the geometry's period: the
+    /// phase check of the reference fit with the clock free, which shows that the record can be
+    /// followed (the baseline is then the best the paper's model can do, and its phase drift is
+    /// part of the gap). `None` when the baseline holds the phase itself.
+    pub reference_phase: Option<PhaseCheck>,
     /// The natural frequency measured from the swings before any fit, rad/s.
     pub omega_n_start_rad_s: f64,
     /// End times of the growing fit windows, s.
@@ -385,9 +390,36 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             Err(e) => last_err = Some(e),
         }
     }
-    let locked =
+    let mut locked =
         baseline.ok_or_else(|| FitError(format!("the paper's model could not be fitted to this record: {}", last_err.map(|e| e.0).unwrap_or_default())))?;
-    if !locked.check.passed {
+    // In plate mode the period is the geometry's: a model whose period is off cannot hold the
+    // phase of a long record, and that is the gap to diagnose, not a failed fit. Whether the
+    // record can be followed at all is checked with the clock free (a reference fit); if that
+    // locks, the baseline is the paper's model refitted from the reference's phase-locked state
+    // (the best it can do), and its own phase drift is reported as part of the gap.
+    let mut reference: Option<PhaseCheck> = None;
+    if !locked.check.passed && !lumped {
+        let mut rfree = free.clone();
+        rfree.push(Free::Effect(Effect::TimeScale));
+        let mut rs = base_setup(c_est, init);
+        rs.set(Free::Effect(Effect::TimeScale), 1.0);
+        if let Ok(r) = fit_locked(&data, &rs, &rfree, period, &FIT_OPTIONS) {
+            sims += r.evals;
+            if r.check.passed {
+                let mut bs = r.fit.setup.clone();
+                bs.set(Free::Effect(Effect::TimeScale), 1.0);
+                if let Ok(f) = fit_with(&data, &bs, &free, &FIT_OPTIONS) {
+                    sims += f.evals;
+                    if f.rss < locked.fit.rss {
+                        locked.check = phase_check(&data, &f.model_phi_rad, period);
+                        locked.fit = f;
+                    }
+                }
+                reference = Some(r.check);
+            }
+        }
+    }
+    if !locked.check.passed && reference.is_none() {
         return Ok(failed_baseline(&data, &locked, lumped, &start, sims));
     }
     let base = locked.fit.clone();
@@ -427,7 +459,19 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         s.set(Free::Effect(e), e.info().neutral);
         let mut fr = free.clone();
         fr.push(Free::Effect(e));
-        fit_seeded(&data, &s, &fr, &FIT_OPTIONS, Some(&base)).ok().map(|f| (e, fr.len(), f))
+        let f = fit_seeded(&data, &s, &fr, &FIT_OPTIONS, Some(&base)).ok()?;
+        // From a baseline that cannot hold the phase, an effect that fixes the period may need
+        // the growing windows too.
+        if !locked.check.passed
+            && !phase_check(&data, &f.model_phi_rad, period).passed
+            && let Ok(g) = fit_locked(&data, &s, &fr, period, &FIT_OPTIONS)
+        {
+            let evals = f.evals + g.evals;
+            let mut g = if g.fit.rss < f.rss { g.fit } else { f };
+            g.evals = evals;
+            return Some((e, fr.len(), g));
+        }
+        Some((e, fr.len(), f))
     });
     for (e, p, f) in effect_fits.into_iter().flatten() {
         sims += f.evals;
@@ -546,11 +590,10 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         .any(|e| matches!(e.parse::<Effect>(), Ok(Effect::CoulombFriction | Effect::ViscousDamping)));
     let budget_fit = if damping_verdict { verdict_fit.as_ref().unwrap_or(&base) } else { &base };
     let label = if damping_verdict { verdict.effect.clone() } else { "baseline".to_string() };
-    let loss = loss::loss_budget(&label, &budget_fit.setup, &damping, loss::reference_amplitude(&data));
-    if damping_verdict {
-        if let Some(q) = loss.terms.iter().find(|t| t.term == "quadratic_drag").filter(|t| t.share_pct >= 10.0) {
-            verdict.on_top_of = Some(format!("the paper's quadratic drag ({:.0} % of the loss per half-swing at {:.0}°)", q.share_pct, loss.amplitude_deg));
-        }
+    let (dec_x, dec_y) = gap::decrements(&data);
+    let loss = loss::loss_budget(&label, &budget_fit.setup, &damping, loss::reference_amplitude(&data), (&dec_x, &dec_y));
+    if damping_verdict && let Some(q) = loss.terms.iter().find(|t| t.term == "quadratic_drag").filter(|t| t.share_pct >= 10.0) {
+        verdict.on_top_of = Some(format!("the paper's quadratic drag ({:.0} % of the loss per half-swing at {:.0}°)", q.share_pct, loss.amplitude_deg));
     }
     verdict_flags(&mut verdict, &reports, &pairs, &loss, rest.as_ref(), base_forecast, noise_deg);
     verdict.summary = verdict_words(&verdict, &reports.iter().map(|r| r.0.clone()).collect::<Vec<_>>(), noise_deg);
@@ -578,6 +621,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             forecast_rms_deg: base_forecast,
             converged: true,
             phase: locked.check.clone(),
+            reference_phase: reference.clone(),
             omega_n_start_rad_s: start.omega_n_rad_s,
             windows_s: locked.windows_s.clone(),
         },
@@ -698,10 +742,10 @@ fn verdict_flags(
         if !r.plausible {
             v.flags.push(r.plausibility.clone());
         }
-        if let (Some(fc), Some(bf)) = (r.forecast_rms_deg, base_forecast) {
-            if fc > bf {
-                v.flags.push(format!("its forecast of the last 40 % ({fc:.3}°) is worse than the baseline's ({bf:.3}°)"));
-            }
+        if let (Some(fc), Some(bf)) = (r.forecast_rms_deg, base_forecast)
+            && fc > bf
+        {
+            v.flags.push(format!("its forecast of the last 40 % ({fc:.3}°) is worse than the baseline's ({bf:.3}°)"));
         }
     }
     if !v.ambiguous_with.is_empty() {
@@ -713,10 +757,11 @@ fn verdict_flags(
     if v.rms_deg > 3.0 * noise_deg {
         v.flags.push(format!("the residual stays at {:.1} × the noise: something else is at work too", v.rms_deg / noise_deg.max(1e-12)));
     }
-    if let Some(r) = rest.filter(|r| r.off_centre) {
-        if v.effect == "angle_offset" && v.combined_with.is_none() {
-            v.flags.push(format!("the pendulum comes to rest {:+.2}° off centre, which dry friction explains and an offset alone does not", r.offset_deg));
-        }
+    if let Some(r) = rest.filter(|r| r.off_centre)
+        && v.effect == "angle_offset"
+        && v.combined_with.is_none()
+    {
+        v.flags.push(format!("the pendulum comes to rest {:+.2}° off centre, which dry friction explains and an offset alone does not", r.offset_deg));
     }
     if !v.flags.is_empty() {
         v.confidence = "reduced";
@@ -751,6 +796,7 @@ fn failed_baseline(data: &Prepared, locked: &LockedFit, lumped: bool, start: &Sw
             forecast_rms_deg: None,
             converged: false,
             phase: locked.check.clone(),
+            reference_phase: None,
             omega_n_start_rad_s: start.omega_n_rad_s,
             windows_s: locked.windows_s.clone(),
         },
@@ -849,7 +895,13 @@ impl Diagnosis {
         let _ = writeln!(
             s,
             "Baseline check: {} (ω_n from the swings {:.4} rad/s; windows to {} s)",
-            b.phase.summary,
+            match &b.reference_phase {
+                Some(r) => format!(
+                    "the paper's model cannot hold the phase with its own period ({}); with the clock free it does ({}), so the record can be followed and the period is part of the gap",
+                    b.phase.summary, r.summary
+                ),
+                None => b.phase.summary.clone(),
+            },
             b.omega_n_start_rad_s,
             b.windows_s.iter().map(|w| format!("{w:.1}")).collect::<Vec<_>>().join(", ")
         );

@@ -38,7 +38,7 @@ pub fn jittered_times(rng: &mut ChaCha8Rng, t0_s: f64, count: usize, rate_hz: f6
 }
 
 /// Keep each frame with probability 1 − `fraction` (dropped frames leave gaps in the times).
-pub fn drop_frames(rng: &mut ChaCha8Rng, keep: &mut Vec<bool>, fraction: f64) {
+pub fn drop_frames(rng: &mut ChaCha8Rng, keep: &mut [bool], fraction: f64) {
     for k in keep.iter_mut() {
         if rng.gen_range(0.0..1.0) < fraction {
             *k = false;

@@ -34,6 +34,9 @@ pub const MAX_FIT_POINTS: usize = 1500;
 
 /// Angles beyond this are not a pendulum record (≈ 160 turns), rad.
 pub const MAX_ANGLE_RAD: f64 = 1e3;
+/// At most this many cycles are fitted (a record of more is cut there, with a note), so that a
+/// diagnosis of an hour at 1 Hz takes seconds, not minutes.
+pub const MAX_FIT_CYCLES: usize = 500;
 /// A subsampled record keeps at least this many samples per period (peaks and crossings stay
 /// resolved however long the record).
 pub const SAMPLES_PER_PERIOD: usize = 24;
@@ -238,8 +241,21 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
     if rest < 20 {
         return Err(FitError(format!("only {rest} samples after the start at t = {:.3} s; a fit needs at least 20", t[start])));
     }
-    let crossings = count_crossings(&phi[start..n], sigma);
-    let keep = MAX_FIT_POINTS.max(crossings / 2 * SAMPLES_PER_PERIOD);
+    let cross = crossings(&phi[start..n], sigma);
+    // Every evaluation integrates the whole fitted span: beyond MAX_FIT_CYCLES the rest of the
+    // record adds time, not information about the effects in the library.
+    let (n, rest) = match cross.get(2 * MAX_FIT_CYCLES) {
+        Some(&k) => {
+            notes.push(format!(
+                "the record holds {} cycles: the first {MAX_FIT_CYCLES} (to t = {:.1} s) are fitted (set a later start time to fit another part)",
+                cross.len() / 2,
+                t[start + k]
+            ));
+            (start + k, k)
+        }
+        None => (n, rest),
+    };
+    let keep = MAX_FIT_POINTS.max(cross.len().min(2 * MAX_FIT_CYCLES) / 2 * SAMPLES_PER_PERIOD);
     let stride = rest.div_ceil(keep).max(1);
     let idx: Vec<usize> = (start..n).step_by(stride).collect();
     if stride > 1 {
@@ -264,12 +280,13 @@ pub struct Release {
     pub why: Option<String>,
 }
 
-/// Sign changes of φ about its median, with a hysteresis band of 6σ (at least 0.2°).
-fn count_crossings(phi: &[f64], sigma: f64) -> usize {
+/// Indices of the sign changes of φ about its median, with a hysteresis band of 6σ (at least
+/// 0.2°).
+fn crossings(phi: &[f64], sigma: f64) -> Vec<usize> {
     let c = median(phi);
     let band = (6.0 * sigma).max(0.2f64.to_radians());
-    let (mut state, mut count) = (0i8, 0usize);
-    for &x in phi {
+    let (mut state, mut at) = (0i8, vec![]);
+    for (i, &x) in phi.iter().enumerate() {
         let s = if x - c > band {
             1
         } else if x - c < -band {
@@ -279,12 +296,12 @@ fn count_crossings(phi: &[f64], sigma: f64) -> usize {
         };
         if s != 0 && s != state {
             if state != 0 {
-                count += 1;
+                at.push(i);
             }
             state = s;
         }
     }
-    count
+    at
 }
 
 /// Find the release in a record that may start with the pendulum hanging at rest, being lifted
@@ -313,8 +330,8 @@ pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
     let i2 = (i1..n).find(|&i| (phi[i] - c0) * side < -band)?;
     // The turning point before the crossing: largest excursion on this side, end of its hold.
     let (mut ip, mut ap) = (i1, 0.0);
-    for i in 0..i2 {
-        let a = (phi[i] - c0) * side;
+    for (i, &x) in phi[..i2].iter().enumerate() {
+        let a = (x - c0) * side;
         if a > ap {
             ap = a;
             ip = i;
