@@ -7,15 +7,16 @@ cd "$(dirname "$0")/.."
 eval "$(bash scripts/setup.sh --web --print-env)"
 
 TARGET_DIR="${CARGO_TARGET_DIR:-$PWD/target}"
-WASM_IN="$TARGET_DIR/wasm32-unknown-unknown/release/pendulum_web.wasm"
+# Profile `wasm` (Cargo.toml): release with opt-level "z" and fat LTO, for size (gzipped < 300 KB).
+WASM_IN="$TARGET_DIR/wasm32-unknown-unknown/wasm/pendulum_web.wasm"
 OUT=www/pkg
 BG="$OUT/pendulum_web_bg.wasm"
 
 kib() { awk -v b="$1" 'BEGIN { printf "%.1f KiB", b / 1024 }'; }
 sizes() { echo "$(kib "$(stat -c %s "$1")") raw, $(kib "$(gzip -9c "$1" | wc -c)") gzipped"; }
 
-echo "[build-web] cargo build -p pendulum-web --target wasm32-unknown-unknown --release"
-cargo build -p pendulum-web --target wasm32-unknown-unknown --release
+echo "[build-web] cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm"
+cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm
 
 echo "[build-web] wasm-bindgen --target web --out-dir $OUT"
 rm -rf "$OUT"
@@ -28,6 +29,11 @@ wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sig
   "$BG" -o "$BG.opt"
 mv "$BG.opt" "$BG"
 echo "[build-web] $BG: after wasm-bindgen $before; after wasm-opt -Oz $(sizes "$BG")"
+gz="$(gzip -9c "$BG" | wc -c)"
+if [ "$gz" -ge 300000 ]; then
+  echo "[build-web] error: the wasm is $gz bytes gzipped, over the page's budget of 300 KB (300000 bytes)" >&2
+  exit 1
+fi
 
 node scripts/csp.mjs --check index.html
 node scripts/make-single-html.mjs index.html dist/pendulum.html

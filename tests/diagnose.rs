@@ -122,3 +122,67 @@ fn a_drifting_zero_is_diagnosed_as_zero_drift() {
     assert!(d.gap.offset_trend_deg_per_min.signum() == trend_true.signum(), "{} vs {trend_true} °/min", d.gap.offset_trend_deg_per_min);
     assert!(d.gap.summary.contains("drifting"), "{}", d.gap.summary);
 }
+
+/// The realistic series (long records, releases to 90°, video with jitter and dropped frames or a
+/// 1 kHz encoder, real-rig dry friction on top of quadratic drag, a hand that lifts and holds
+/// first): ≥ 95 % right, and a verdict that is wrong without a tie stays rare (≤ 5 %).
+#[test]
+fn realistic_blind_series_meets_its_contract() {
+    let start = std::time::Instant::now();
+    let now = move || start.elapsed().as_secs_f64() * 1e3;
+    let report = blind::run_styled(1, 40, blind::Style::Realistic, &now, |_, _| {});
+    eprintln!("{}", report.to_text());
+    assert!(report.results.iter().all(|r| r.error.is_none()), "a diagnosis failed");
+    assert!(report.accuracy >= 0.95, "accuracy {}", report.accuracy);
+    assert!(report.wrong_untied <= 0.05, "wrong without a tie {}", report.wrong_untied);
+    assert!(report.none_accuracy >= 0.75, "none accuracy {}", report.none_accuracy);
+    // The series really is what it claims: some records long, some released high, some with a
+    // lead-in by hand (the diagnosis found a release after it).
+    let long = report.results.iter().filter(|r| r.case.csv.lines().count() > 2000).count();
+    let high = report.results.iter().filter(|r| r.case.phi0_deg.abs() > 60.0).count();
+    assert!(long >= 10 && high >= 10, "{long} long, {high} released above 60°");
+}
+
+/// A pendulum simulated for an hour with 400 cycles (period 9 s, a 20 m pendulum's), light drag:
+/// the baseline locks over the whole record and the fitted natural frequency is the true one.
+#[test]
+fn an_hour_of_400_cycles_gets_a_locked_baseline() {
+    use pendulum::model::{Initial, Params};
+    use pendulum::sim::{SimOptions, simulate};
+    let length = 3.0 * 9.81 * (9.0 / std::f64::consts::TAU).powi(2) / 2.0; // plate with T0 = 9 s
+    let p = Params { length_m: length, width_m: 0.1, mass_kg: 20.0, density_kg_m3: 0.001, interaction_c: 0.5, ..Params::default() };
+    let tr = simulate(&p, &Initial { phi_rad: 0.5, omega_rad_s: 0.0 }, &SimOptions { t_end_s: 3600.0, dt_out_s: 0.5, rtol: 1e-11, ..SimOptions::default() })
+        .unwrap();
+    let mut phi = tr.phi_rad.clone();
+    blind::add_noise(&mut phi, 0.2f64.to_radians(), 3);
+    let m = pendulum::data::Measurement { t_s: tr.t_s.clone(), phi_rad: phi, ..Default::default() };
+    let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
+    let d = diagnose(&m, &Params::default(), &opts).unwrap();
+    assert!(d.baseline.converged && d.baseline.phase.passed, "{}", d.baseline.phase.summary);
+    assert!(d.baseline.phase.crossings_checked >= 600, "{}", d.baseline.phase.summary);
+    let wn = d.baseline.params.iter().find(|q| q.name == "omega_n_rad_s").unwrap().value;
+    assert!((wn / (std::f64::consts::TAU / 9.0) - 1.0).abs() < 1e-3, "ω_n {wn}");
+    assert!(d.baseline.rms_deg < 0.3, "{}", d.baseline.rms_deg);
+}
+
+/// A release from 170° (the period there is 2.4 × the small-angle one): the swing analysis reads
+/// the natural frequency through the elliptic period, and the baseline locks.
+#[test]
+fn a_release_from_170_degrees_gets_a_locked_baseline() {
+    use pendulum::model::{Initial, Params};
+    use pendulum::sim::{SimOptions, simulate};
+    let p = Params { interaction_c: 0.5, ..Params::default() };
+    let tr = simulate(
+        &p,
+        &Initial { phi_rad: 170f64.to_radians(), omega_rad_s: 0.0 },
+        &SimOptions { t_end_s: 40.0, dt_out_s: 1.0 / 60.0, rtol: 1e-11, ..SimOptions::default() },
+    )
+    .unwrap();
+    let mut phi = tr.phi_rad.clone();
+    blind::add_noise(&mut phi, 0.2f64.to_radians(), 4);
+    let m = pendulum::data::Measurement { t_s: tr.t_s.clone(), phi_rad: phi, ..Default::default() };
+    let d = diagnose(&m, &p, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).unwrap();
+    assert!(d.baseline.converged && d.baseline.phase.passed, "{}", d.baseline.phase.summary);
+    assert!((d.baseline.c - 0.5).abs() < 0.05, "C {}", d.baseline.c);
+    assert_eq!(d.verdict.effect, "none", "{}", d.verdict.summary);
+}

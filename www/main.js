@@ -225,6 +225,7 @@ let importSeq = 0;
 async function readFile(file) {
   const bytes = new Uint8Array(await file.arrayBuffer());
   $('angle-unit').value = 'auto';
+  $('time-unit').value = 'auto';
   importBytes(bytes, file.name, {});
 }
 
@@ -244,9 +245,9 @@ function importBytes(bytes, name, choice, mystery = false) {
     // Offer the input that fixes it.
     $('pivot-choices').hidden = e.kind !== 'pivot_needed' && choice.pivot_x == null;
     if (e.kind === 'pivot_needed') $('pivot-x').focus();
-    if (e.kind === 'counts_need_unit') {
+    if (e.kind === 'counts_need_unit' || e.kind === 'time_unit_unclear') {
       $('import-choices').hidden = false;
-      $('angle-unit').focus();
+      $(e.kind === 'counts_need_unit' ? 'angle-unit' : 'time-unit').focus();
     }
     return false;
   }
@@ -261,12 +262,22 @@ function importBytes(bytes, name, choice, mystery = false) {
   fillColumns(report);
   status(`Imported ${name}: ${report.rows.toLocaleString('en')} rows.`);
   document.documentElement.dataset.rows = String(report.rows);
+  document.documentElement.dataset.tLast = String(report.t_last_s);
   session.clear_comparison();
   comparisonJson = null;
   $('export-json').disabled = true;
   $('compare-table').tBodies[0].replaceChildren();
   $('compare-notes').textContent = '';
   plots.redraw(['compare', 'residual']);
+  // Angular velocity only (a gyroscope): imported, but there is no angle to compare or diagnose yet.
+  measured.omegaOnly = Boolean(report.omega_only);
+  setText('import-limit', report.omega_only ? `Imported, but not compared or diagnosed: ${report.omega_only}.` : '');
+  updateDiagnoseButton();
+  if (measured.omegaOnly) {
+    status(`Imported ${name}: ${report.rows.toLocaleString('en')} rows of angular velocity only; comparing and diagnosing need an angle (not supported yet).`, 'error');
+    document.documentElement.dataset.compare = 'unsupported';
+    return true;
+  }
   document.documentElement.dataset.compare = 'running';
   runCompare();
   return true;
@@ -297,6 +308,7 @@ function reimport(extra) {
 $('time-col').addEventListener('change', (e) => reimport({ time_column: Number(e.target.value) }));
 $('angle-col').addEventListener('change', (e) => reimport({ angle_column: Number(e.target.value) }));
 $('angle-unit').addEventListener('change', (e) => reimport({ angle_unit: e.target.value }));
+$('time-unit').addEventListener('change', (e) => reimport({ time_unit: e.target.value }));
 $('pivot-apply').addEventListener('click', () => {
   const x = $('pivot-x').valueAsNumber, y = $('pivot-y').valueAsNumber;
   if (!Number.isFinite(x) || !Number.isFinite(y)) return status('Pivot: give both x and y (numbers, in the track’s units).', 'error');
@@ -324,7 +336,7 @@ function scheduleCompare() {
 
 let compareSeq = 0;
 async function runCompare() {
-  if (!measured) return;
+  if (!measured || measured.omegaOnly) return;
   await workReady;
   const seq = ++compareSeq;
   const tStart = $('auto-align').checked ? null : $('t-start').valueAsNumber;
@@ -383,13 +395,15 @@ let diagnosisQuery = null;
 let diagSeq = 0;
 const mystery = { open: false, revealed: false };
 const DIAG_CHARTS = ['diag-fit', 'diag-residual', 'diag-gap'];
+const DIAG_TEXTS = ['diagnose-error', 'diagnose-confidence', 'diagnose-separate', 'diagnose-stale', 'diagnose-baseline', 'diagnose-check',
+  'diagnose-release', 'diagnose-gap', 'diagnose-damping', 'diagnose-rest', 'diagnose-pairs', 'diagnose-elapsed', 'loss-summary'];
 const EFFECTS = diagnosis_effects();
 $('mystery-guess').append(...EFFECTS.map((e) => new Option(e, e)));
 
 function setText(id, text) { $(id).textContent = text ?? ''; }
 
 function updateDiagnoseButton() {
-  $('diagnose-run').disabled = !measured || (mystery.open && !mystery.revealed);
+  $('diagnose-run').disabled = !measured || measured.omegaOnly || (mystery.open && !mystery.revealed);
 }
 
 function clearDiagnosis() {
@@ -397,9 +411,12 @@ function clearDiagnosis() {
   session.clear_diagnosis();
   diagnosisJson = null;
   diagnosisQuery = null;
-  for (const id of ['diagnose-error', 'diagnose-separate', 'diagnose-stale', 'diagnose-baseline', 'diagnose-gap', 'diagnose-damping', 'diagnose-pairs', 'diagnose-elapsed']) setText(id, '');
+  for (const id of DIAG_TEXTS) setText(id, '');
   $('diagnose-verdict').hidden = true;
+  $('diagnose-verdict').classList.remove('no-baseline');
   $('diagnose-table').tBodies[0].replaceChildren();
+  $('loss-table').tBodies[0].replaceChildren();
+  $('diagnose-loss').hidden = true;
   $('diagnose-notes').replaceChildren();
   $('export-diagnosis').disabled = true;
   $('diagnose-progress').hidden = true;
@@ -461,60 +478,90 @@ async function runDiagnosis() {
   }
 }
 
-const fmt = (x, d) => (x == null || !Number.isFinite(x) ? '–' : x.toFixed(d).replace('-', '−'));
+/** A table row of plain-text cells (the first a row header). */
+function textRow(cells) {
+  const tr = document.createElement('tr');
+  for (const [i, v] of cells.entries()) {
+    const c = document.createElement(i ? 'td' : 'th');
+    if (!i) c.scope = 'row';
+    c.textContent = v;
+    tr.append(c);
+  }
+  return tr;
+}
 
+function effectRow(e, on) {
+  const tr = document.createElement('tr');
+  tr.dataset.effect = e.effect;
+  tr.dataset.status = e.status;
+  tr.classList.add(e.status.replace(' ', '-'));
+  const cell = (text, cls) => {
+    const td = document.createElement('td');
+    if (cls) td.className = cls;
+    td.textContent = text;
+    tr.append(td);
+    return td;
+  };
+  const toggle = cell('', 'toggle');
+  const box = document.createElement('input');
+  box.type = 'checkbox';
+  box.checked = on.has(e.effect);
+  box.dataset.effect = e.effect;
+  box.setAttribute('aria-label', `overlay the fit with ${e.effect}`);
+  const swatch = document.createElement('span');
+  swatch.className = 'swatch';
+  swatch.style.backgroundColor = e.color; // CSSOM, not a style attribute: allowed by the CSP
+  toggle.append(box, swatch);
+  const name = document.createElement('th');
+  name.scope = 'row';
+  name.textContent = e.effect + (e.converged ? '' : ' (fit did not converge)');
+  tr.append(name);
+  cell(e.param, 'param');
+  cell(e.rms);
+  cell(e.delta_bic);
+  cell(e.forecast);
+  const why = cell(e.status, 'why');
+  const small = document.createElement('small');
+  small.textContent = e.why;
+  why.append(small);
+  return tr;
+}
+
+/** Places the view's text (bindings/src/diagnosis.rs formats every number). */
 function showDiagnosis(v, ms) {
   $('diagnose-results').hidden = false;
-  $('diagnose-verdict').hidden = false;
-  setText('diagnose-verdict', `Verdict: ${v.verdict.summary}`);
+  const verdict = $('diagnose-verdict');
+  verdict.hidden = false;
+  verdict.classList.toggle('no-baseline', v.no_baseline);
+  setText('diagnose-verdict', v.verdict_text);
+  setText('diagnose-confidence', v.confidence_text);
+  $('diagnose-confidence').dataset.level = v.verdict.confidence;
   setText('diagnose-separate', v.verdict.separate_by ? `To separate them: ${v.verdict.separate_by}.` : '');
   setText('diagnose-baseline', v.baseline);
-  setText('diagnose-gap', `Where the gap lies: ${v.gap_summary}`);
-  setText('diagnose-damping', `Damping-law evidence: ${v.damping_summary}`);
+  setText('diagnose-check', v.baseline_check);
+  setText('diagnose-release', v.release);
+  setText('diagnose-gap', v.no_baseline ? '' : `Where the gap lies: ${v.gap_summary}`);
+  setText('diagnose-damping', `Damping-law evidence${v.no_baseline ? ' (from the data alone)' : ''}: ${v.damping_summary}`);
+  setText('diagnose-rest', v.rest);
   setText('diagnose-stale', '');
-  const on = new Set(session.overlay());
-  const rows = v.effects.map((e) => {
-    const tr = document.createElement('tr');
-    tr.dataset.effect = e.effect;
-    if (!e.plausible) tr.classList.add('implausible');
-    const cell = (text, cls) => {
-      const td = document.createElement('td');
-      if (cls) td.className = cls;
-      td.textContent = text;
-      tr.append(td);
-      return td;
-    };
-    const toggle = cell('', 'toggle');
-    const box = document.createElement('input');
-    box.type = 'checkbox';
-    box.checked = on.has(e.effect);
-    box.dataset.effect = e.effect;
-    box.setAttribute('aria-label', `overlay the fit with ${e.effect}`);
-    const swatch = document.createElement('span');
-    swatch.className = 'swatch';
-    swatch.style.backgroundColor = e.color; // CSSOM, not a style attribute: allowed by the CSP
-    toggle.append(box, swatch);
-    const name = document.createElement('th');
-    name.scope = 'row';
-    name.textContent = e.effect + (e.converged ? '' : ' (fit did not converge)');
-    tr.append(name);
-    cell(e.param, 'param');
-    cell(fmt(e.rms_deg, 3));
-    cell(fmt(e.delta_bic, 1));
-    cell(fmt(e.forecast_rms_deg, 3));
-    const why = cell(e.plausible ? 'yes' : 'no', 'why');
-    const small = document.createElement('small');
-    small.textContent = e.plausibility;
-    why.append(small);
+  $('diagnose-loss').hidden = !v.loss;
+  $('loss-table').caption.textContent = v.loss?.caption ?? '';
+  $('loss-table').tBodies[0].replaceChildren(...(v.loss?.rows ?? []).map((r) => {
+    const tr = textRow([r.term, r.model, r.regression, r.share, r.si, r.agrees]);
+    tr.dataset.term = r.key;
+    tr.classList.toggle('dominant', r.key === v.loss.dominant);
     return tr;
-  });
-  $('diagnose-table').tBodies[0].replaceChildren(...rows);
-  setText('diagnose-pairs', v.pairs.length
-    ? `Pairs tried (no single effect closed the gap): ${v.pairs.map((p) => `${p.effect} RMS ${fmt(p.rms_deg, 3)}°, ΔBIC ${fmt(p.delta_bic, 1)}${p.plausible ? '' : ' (not plausible)'}`).join('; ')}.` : '');
+  }));
+  setText('loss-summary', v.loss ? `Loss budget: ${v.loss.summary}.` : '');
+  // No baseline: no effects were refitted; the message above says why (no empty table).
+  $('diagnose-effects').hidden = v.no_baseline;
+  const on = new Set(session.overlay());
+  $('diagnose-table').tBodies[0].replaceChildren(...v.effects.map((e) => effectRow(e, on)));
+  setText('diagnose-pairs', v.pairs_text);
   $('diagnose-notes').replaceChildren(...v.notes.map((n) => { const li = document.createElement('li'); li.textContent = n; return li; }));
   $('export-diagnosis').disabled = false;
   plots.redraw(DIAG_CHARTS);
-  status(`Diagnosed in ${ms.toFixed(0)} ms (${work.mode}): ${v.verdict.effect}.`);
+  status(`Diagnosed in ${ms.toFixed(0)} ms (${work.mode}): ${v.no_baseline ? 'no diagnosis (the baseline lost the phase)' : v.verdict.effect}.`);
 }
 
 $('diagnose-table').addEventListener('change', (e) => {

@@ -207,6 +207,9 @@ fn build<'a>(which: &str, d: &Data<'a>, o: &'a Owned) -> Result<Vec<LineChart<'a
         }
         "compare" | "residual" => {
             let Some((m, phi_deg)) = d.meas else { return Ok(no_data("no measurement: drop a CSV file on the page")) };
+            if phi_deg.is_empty() {
+                return Ok(no_data("angular velocity only: no angle to compare (not supported yet)"));
+            }
             let tx = time_range(&m.t_s);
             let curves: &[Curve] = d.comparison.map(|c| &c.curves[..]).unwrap_or(&[]);
             if which == "compare" {

@@ -11,7 +11,8 @@ use pendulum::plot::superscript;
 use serde::{Deserialize, Serialize};
 
 use pendulum::data::Measurement;
-use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, blind, diagnose};
+use pendulum::diagnose::loss::LossBudget;
+use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, NO_BASELINE, blind, diagnose};
 use pendulum::model::{Effect, Params};
 
 /// Line colour of each effect's improved fit, in [`Effect::ALL`] order (the paper's model is
@@ -52,9 +53,27 @@ pub fn display_unit(effect: &str) -> (&'static str, &'static str, f64) {
     }
 }
 
-/// Minus sign instead of hyphen.
+/// Minus sign instead of hyphen (for formatted numbers).
 fn minus(s: String) -> String {
     s.replace('-', "−")
+}
+
+/// Minus sign instead of the hyphen of a negative number inside a sentence (`-0.12°`, `(-3`),
+/// hyphens between words (`half-swing`) kept.
+pub fn minus_numbers(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    let mut prev: Option<char> = None;
+    let mut it = s.chars().peekable();
+    while let Some(c) = it.next() {
+        let number_follows = it.peek().is_some_and(|n| n.is_ascii_digit() || *n == '.');
+        if c == '-' && number_follows && !prev.is_some_and(|p| p.is_alphanumeric() || p == '_') {
+            out.push('−');
+        } else {
+            out.push(c);
+        }
+        prev = Some(c);
+    }
+    out
 }
 
 /// `v ± s` with the value rounded to the uncertainty's second significant digit; a common
@@ -104,7 +123,7 @@ fn key(effect: &str) -> String {
     effect.parse::<Effect>().map(Effect::param_name).unwrap_or_default()
 }
 
-/// One row of the ranked effects table.
+/// One row of the ranked effects table (every number formatted).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EffectRow {
     pub effect: String,
@@ -112,28 +131,117 @@ pub struct EffectRow {
     pub color: String,
     /// The effect's parameter(s) ± uncertainty with unit.
     pub param: String,
-    pub rms_deg: f64,
-    pub delta_bic: f64,
-    pub forecast_rms_deg: Option<f64>,
-    pub plausible: bool,
-    pub plausibility: String,
+    /// RMS residual, `0.123`.
+    pub rms: String,
+    /// ΔBIC against the baseline, `−12.3`.
+    pub delta_bic: String,
+    /// Forecast RMS of the last 40 %, `0.123` or `–`.
+    pub forecast: String,
+    /// `typical`, `unusual` (outside its typical range: flagged, not vetoed), `impossible`
+    /// (physically impossible, disqualified) or `phase lost` (the refit did not hold the phase).
+    pub status: String,
+    /// Why, in words (the impossibility, or the plausibility reasoning).
+    pub why: String,
     pub converged: bool,
+}
+
+/// `x` with `d` decimals and a minus sign, `–` when absent or not finite.
+pub fn fixed(x: Option<f64>, d: usize) -> String {
+    match x {
+        Some(x) if x.is_finite() => minus(format!("{x:.d$}")),
+        _ => "–".into(),
+    }
+}
+
+/// Typical / unusual / impossible / phase lost, as the CLI's report says it.
+fn status(e: &EffectReport) -> (&'static str, String) {
+    if !e.possible {
+        ("impossible", e.impossible_because.clone().unwrap_or_else(|| e.plausibility.clone()))
+    } else if !e.phase_locked {
+        ("phase lost", format!("the refitted model does not hold the record's phase; {}", e.plausibility))
+    } else if e.plausible {
+        ("typical", e.plausibility.clone())
+    } else {
+        ("unusual", e.plausibility.clone())
+    }
 }
 
 fn row(e: &EffectReport) -> EffectRow {
     let names: Vec<&str> = e.effect.split('+').collect();
     let param =
         names.iter().filter_map(|n| e.params.iter().find(|p| p.name == key(n)).map(|p| param_text(n, p.value, Some(p.sigma)))).collect::<Vec<_>>().join("; ");
+    let (status, why) = status(e);
     EffectRow {
         effect: e.effect.clone(),
         color: if names.len() == 1 { hex(effect_color(&e.effect)) } else { String::new() },
         param,
-        rms_deg: e.rms_deg,
-        delta_bic: e.delta_bic,
-        forecast_rms_deg: e.forecast_rms_deg,
-        plausible: e.plausible,
-        plausibility: e.plausibility.clone(),
+        rms: fixed(Some(e.rms_deg), 3),
+        delta_bic: fixed(Some(e.delta_bic), 1),
+        forecast: fixed(e.forecast_rms_deg, 3),
+        status: status.into(),
+        why: minus_numbers(&why),
         converged: e.converged,
+    }
+}
+
+/// One row of the loss budget (loss per half-swing at the reference amplitude).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LossRow {
+    /// The term's core name (`coulomb_friction`).
+    pub key: String,
+    /// In words (`coulomb friction`).
+    pub term: String,
+    /// The fitted model's loss, `0.123`.
+    pub model: String,
+    /// The decrement regression's, `0.120 ± 0.004` (`–` when it could not be regressed).
+    pub regression: String,
+    /// The model's share of the total loss, `84`.
+    pub share: String,
+    /// The model's coefficient with its SI unit, `τ_f = 2.345·10⁻⁴ N·m`.
+    pub si: String,
+    /// `yes` or `no`.
+    pub agrees: String,
+}
+
+/// The loss budget as a table.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LossView {
+    /// "Loss per half-swing at A = 12.3° (fit: baseline); dominant: coulomb friction".
+    pub caption: String,
+    pub dominant: String,
+    pub rows: Vec<LossRow>,
+    /// The core's sentence.
+    pub summary: String,
+}
+
+fn loss_view(l: &LossBudget) -> LossView {
+    let words = |t: &str| t.replace('_', " ");
+    let rows = l
+        .terms
+        .iter()
+        .map(|t| {
+            let sym = match t.term {
+                "quadratic_drag" => "k",
+                "coulomb_friction" => "τ_f",
+                "viscous_damping" => "β",
+                _ => "",
+            };
+            LossRow {
+                key: t.term.to_string(),
+                term: words(t.term),
+                model: fixed(Some(t.model_deg), 3),
+                regression: if t.regression_deg.is_finite() { value_pm(t.regression_deg, Some(t.regression_sigma_deg)) } else { "–".into() },
+                share: fixed(Some(t.share_pct), 0),
+                si: format!("{sym} = {} {}", value_pm(t.si_value, None), t.si_unit),
+                agrees: if t.agrees { "yes" } else { "no" }.into(),
+            }
+        })
+        .collect();
+    LossView {
+        caption: format!("Loss per half-swing at A = {:.1}° (fit: {}); dominant: {}", l.amplitude_deg, words(&l.model), words(l.dominant)),
+        dominant: l.dominant.to_string(),
+        rows,
+        summary: minus_numbers(&l.summary.clone()),
     }
 }
 
@@ -145,6 +253,11 @@ pub struct VerdictView {
     pub ambiguous_with: Vec<String>,
     pub summary: String,
     pub separate_by: Option<String>,
+    pub on_top_of: Option<String>,
+    /// `high`, `reduced` or `none`.
+    pub confidence: String,
+    /// What lowers the confidence.
+    pub flags: Vec<String>,
     pub rms_deg: f64,
     pub baseline_rms_deg: f64,
     pub shrink_pct: f64,
@@ -162,20 +275,42 @@ impl VerdictView {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct DiagnosisView {
     pub verdict: VerdictView,
+    /// The verdict line: "Verdict: coulomb_friction explains the gap, on top of …: RMS …", or
+    /// "No diagnosis: …" when the baseline failed its phase check.
+    pub verdict_text: String,
+    /// The baseline failed its phase check: no effects, no verdict, only this message.
+    pub no_baseline: bool,
+    /// "Confidence: reduced: …" (empty without a baseline).
+    pub confidence_text: String,
     /// "Baseline (paper's model, C fitted): C = … , RMS …°" and the paper's two C values.
     pub baseline: String,
+    /// "Baseline check: phase locked: …" (with the clock-free reference when the paper's model
+    /// cannot hold the phase with its own period).
+    pub baseline_check: String,
+    /// Where the model starts: the release found (and why), or the first sample.
+    pub release: String,
     pub gap_summary: String,
     pub damping_summary: String,
+    pub loss: Option<LossView>,
+    /// "At the end: …" when the pendulum comes to rest.
+    pub rest: Option<String>,
+    /// The notes other than the release.
     pub notes: Vec<String>,
     /// Best first (by ΔBIC), as the core ranks them.
     pub effects: Vec<EffectRow>,
     /// Pairs tried, if any.
     pub pairs: Vec<EffectRow>,
+    /// The pairs in one sentence (empty when none were tried).
+    pub pairs_text: String,
     pub noise_deg: f64,
     pub n: usize,
     pub t_start_s: f64,
     /// `plate` or `lumped`.
     pub mode: String,
+}
+
+fn is_release_note(n: &str) -> bool {
+    n.starts_with("released at t =") || n.starts_with("model starts at t =")
 }
 
 /// The panel's view of a diagnosis.
@@ -196,7 +331,53 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
         baseline.push_str(&format!("; with C = {}: RMS {:.3}°", p.c, p.rms_deg));
     }
     baseline.push_str(&format!(" (noise ≈ {:.3}°, {} samples from t = {:.3} s)", d.noise_deg, d.n, d.t_start_s));
+    let baseline_check = match &b.reference_phase {
+        Some(r) => format!(
+            "Baseline check: the paper's model cannot hold the phase with its own period ({}); with the clock free it does ({}), so the record can be followed and the period is part of the gap.",
+            b.phase.summary, r.summary
+        ),
+        None if b.converged => format!("Baseline check: {}.", b.phase.summary),
+        None => format!("Baseline check failed: {}.", b.phase.summary),
+    };
+    let release = d.notes.iter().find(|n| is_release_note(n)).map(|n| format!("Release: {n}.")).unwrap_or_else(|| {
+        format!("Release: the model starts at the first sample (t = {:.3} s); no hold or lead-in before the release was found.", d.t_start_s)
+    });
     let v = &d.verdict;
+    let no_baseline = v.effect == NO_BASELINE;
+    let mut summary = v.summary.clone();
+    if let Some(o) = v.on_top_of.as_deref().filter(|o| !summary.contains(*o)) {
+        summary.push_str(&format!(" (on top of {o})"));
+    }
+    let verdict_text = if no_baseline {
+        let s = summary.strip_prefix("no diagnosis").map(|r| format!("No diagnosis{r}")).unwrap_or(summary);
+        format!("{s}.")
+    } else {
+        format!("Verdict: {summary}")
+    };
+    let confidence_text = match (no_baseline, v.flags.is_empty()) {
+        (true, _) => String::new(),
+        (false, true) => format!("Confidence: {}.", v.confidence),
+        (false, false) => format!("Confidence: {}: {}.", v.confidence, v.flags.join("; ")),
+    };
+    let pairs_text = if d.pairs.is_empty() {
+        String::new()
+    } else {
+        let p: Vec<String> = d
+            .pairs
+            .iter()
+            .map(|p| {
+                let (st, _) = status(p);
+                format!(
+                    "{} RMS {}°, ΔBIC {}{}",
+                    p.effect,
+                    fixed(Some(p.rms_deg), 3),
+                    fixed(Some(p.delta_bic), 1),
+                    if st == "typical" { String::new() } else { format!(" ({st})") }
+                )
+            })
+            .collect();
+        format!("Pairs tried (no single effect closed the gap): {}.", p.join("; "))
+    };
     DiagnosisView {
         verdict: VerdictView {
             effect: v.effect.clone(),
@@ -204,16 +385,27 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
             ambiguous_with: v.ambiguous_with.clone(),
             summary: v.summary.clone(),
             separate_by: v.separate_by.clone(),
+            on_top_of: v.on_top_of.clone(),
+            confidence: v.confidence.to_string(),
+            flags: v.flags.clone(),
             rms_deg: v.rms_deg,
             baseline_rms_deg: v.baseline_rms_deg,
             shrink_pct: v.shrink_pct,
         },
+        verdict_text: minus_numbers(&verdict_text),
+        no_baseline,
+        confidence_text: minus_numbers(&confidence_text),
         baseline,
+        baseline_check: minus_numbers(&baseline_check),
+        release: minus_numbers(&release),
         gap_summary: d.gap.summary.clone(),
         damping_summary: d.damping.summary.clone(),
-        notes: d.notes.clone(),
+        loss: d.loss.as_ref().map(loss_view),
+        rest: d.rest.as_ref().map(|r| minus_numbers(&format!("At the end: {}.", r.summary))),
+        notes: d.notes.iter().filter(|n| !is_release_note(n)).cloned().collect(),
         effects: d.effects.iter().map(row).collect(),
         pairs: d.pairs.iter().map(row).collect(),
+        pairs_text: minus_numbers(&pairs_text),
         noise_deg: d.noise_deg,
         n: d.n,
         t_start_s: d.t_start_s,
@@ -402,6 +594,8 @@ mod tests {
         assert_eq!(param_text("pivot_offset", 0.0525, None), "d = 52.50 mm");
         assert_eq!(param_text("zero_drift", 0.001, None), "ε = 0.05730°/s");
         assert_eq!(hex(effect_color("added_inertia")), "#9467bd");
+        assert_eq!(minus_numbers("off by -0.12° at a half-swing (-3 s), x-2"), "off by −0.12° at a half-swing (−3 s), x-2");
+        assert_eq!((fixed(Some(-1.26), 1), fixed(None, 3), fixed(Some(f64::NAN), 2)), ("−1.3".to_string(), "–".to_string(), "–".to_string()));
         let mut seen = EFFECT_COLORS.to_vec();
         seen.push(BASELINE_COLOR);
         seen.sort();

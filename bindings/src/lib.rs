@@ -21,7 +21,7 @@ pub mod settings;
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
-use pendulum::data::{AngleUnit, ImportError, ImportOptions, ImportReport, Measurement, import_csv};
+use pendulum::data::{AngleUnit, ImportError, ImportOptions, ImportReport, Measurement, TimeUnit, import_csv};
 use pendulum::fit::{CompareOptions, Comparison, compare};
 use pendulum::model::Params;
 use pendulum::sim::{SimOptions, Trajectory, simulate};
@@ -74,6 +74,8 @@ pub struct ImportChoice {
     pub angle_unit: Option<String>,
     pub pivot_x: Option<f64>,
     pub pivot_y: Option<f64>,
+    /// `"s"`, `"ms"` or `"us"`: the time column's unit, over the header and the integer-step guess.
+    pub time_unit: Option<String>,
 }
 
 impl ImportChoice {
@@ -97,7 +99,11 @@ impl ImportChoice {
             (None, None) => None,
             _ => return Err("pivot: give both x and y (in the track's units)".into()),
         };
-        Ok(ImportOptions { time_column: self.time_column, angle_column: self.angle_column, angle_unit, pivot_xy, ..ImportOptions::default() })
+        let time_unit = match self.time_unit.as_deref() {
+            None | Some("") | Some("auto") => None,
+            Some(u) => Some(TimeUnit::parse(u).ok_or_else(|| format!("time unit '{u}': expected s, ms, us or auto"))?),
+        };
+        Ok(ImportOptions { time_column: self.time_column, angle_column: self.angle_column, angle_unit, pivot_xy, time_unit, ..ImportOptions::default() })
     }
 }
 
@@ -105,6 +111,7 @@ fn import_kind(e: &ImportError) -> &'static str {
     match e {
         ImportError::PivotNeeded { .. } => "pivot_needed",
         ImportError::CountsNeedUnit { .. } => "counts_need_unit",
+        ImportError::TimeUnitUnclear { .. } => "time_unit_unclear",
         ImportError::NoTimeColumn { .. } => "no_time_column",
         ImportError::NoAngleColumn { .. } => "no_angle_column",
         ImportError::ColumnOutOfRange { .. } | ImportError::SameColumn { .. } => "bad_column",
@@ -116,7 +123,32 @@ fn import_kind(e: &ImportError) -> &'static str {
 /// `kind` the page uses to offer the right input (pivot, unit, columns).
 fn import(bytes: &[u8], choice: &ImportChoice) -> Result<Measurement, JsValue> {
     let opts = choice.options().map_err(|m| js_error(&m, &[("kind", "options")]))?;
-    import_csv(bytes, &opts).map_err(|e| js_error(&e.to_string(), &[("kind", import_kind(&e))]))
+    import_csv(bytes, &opts).map_err(|e| js_error(&import_message(&e), &[("kind", import_kind(&e))]))
+}
+
+/// The core's message, with the page's control named where the CLI's flag is.
+fn import_message(e: &ImportError) -> String {
+    let m = e.to_string();
+    match e {
+        ImportError::TimeUnitUnclear { .. } => format!("{m}; on this page: pick the unit in the “Time unit” picker below"),
+        ImportError::CountsNeedUnit { .. } => format!("{m}; on this page: pick the unit in the “Angle unit” picker below"),
+        _ => m,
+    }
+}
+
+/// Angular-velocity-only records (a gyroscope) import, but the fit and the diagnosis need an angle.
+fn angle_record(m: &Measurement, what: &str) -> Result<(), JsValue> {
+    if m.phi_rad.is_empty() && !m.omega_rad_s.is_empty() {
+        return Err(js_error(&omega_only_message(m, what), &[("kind", "omega_only")]));
+    }
+    Ok(())
+}
+
+fn omega_only_message(m: &Measurement, what: &str) -> String {
+    let col = m.report.omega_column.as_deref().unwrap_or("angular velocity");
+    format!(
+        "this record holds angular velocity only ('{col}', rad/s, no angle): it can be imported, but {what} needs an angle record, which is not supported yet for angular-velocity-only records"
+    )
 }
 
 /// What the page shows about an import.
@@ -143,6 +175,12 @@ struct ReportView<'a> {
     pivot: Option<(f64, f64)>,
     t_first_s: f64,
     t_last_s: f64,
+    /// The unit the time column was read in ("s", "ms", "µs", …).
+    time_unit: &'a str,
+    /// Sample rate, Hz, when the time came from a stated rate.
+    time_rate_hz: Option<f64>,
+    /// Angular velocity only: no angle to compare or diagnose; then the reason, in words.
+    omega_only: Option<String>,
 }
 
 fn report_view<'a>(m: &'a Measurement, r: &'a ImportReport) -> ReportView<'a> {
@@ -165,6 +203,9 @@ fn report_view<'a>(m: &'a Measurement, r: &'a ImportReport) -> ReportView<'a> {
         pivot: r.pivot,
         t_first_s: m.t_s.first().copied().unwrap_or(f64::NAN),
         t_last_s: m.t_s.last().copied().unwrap_or(f64::NAN),
+        time_unit: &r.time_unit,
+        time_rate_hz: r.time_rate_hz,
+        omega_only: (m.phi_rad.is_empty() && !m.omega_rad_s.is_empty()).then(|| omega_only_message(m, "comparing with the model or diagnosing")),
     }
 }
 
@@ -352,7 +393,9 @@ impl Session {
 
     /// Import a measured record; on success it replaces the previous one (and drops the
     /// comparison), on error (an `Error` with the line and reason, and a `kind`) nothing changes.
-    /// `choice`: `{ time_column, angle_column, angle_unit: "deg"|"rad", pivot_x, pivot_y }`.
+    /// `choice`: `{ time_column, angle_column, angle_unit: "deg"|"rad", pivot_x, pivot_y,
+    /// time_unit: "s"|"ms"|"us" }` (the CLI's `--time-column`, `--angle-column`, `--angle-unit`,
+    /// `--pivot X,Y`, `--time-unit`).
     pub fn import_file(&mut self, bytes: &[u8], choice: JsValue) -> Result<JsValue, JsValue> {
         let choice = ImportChoice::from_js(choice)?;
         let m = import(bytes, &choice)?;
@@ -495,6 +538,7 @@ impl Session {
 pub fn compare_json(bytes: &[u8], choice: JsValue, query: &str, t_start_s: Option<f64>) -> Result<String, JsValue> {
     let choice = ImportChoice::from_js(choice)?;
     let m = import(bytes, &choice)?;
+    angle_record(&m, "comparing with the model")?;
     let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
     let c = compare(&m, &s.params, &CompareOptions { t_start_s }).map_err(|e| js_error(&e.to_string(), &[("kind", "fit")]))?;
     serde_json::to_string(&c).map_err(|e| js_error(&format!("internal: {e}"), &[]))
@@ -509,6 +553,7 @@ pub fn compare_json(bytes: &[u8], choice: JsValue, query: &str, t_start_s: Optio
 pub fn diagnose_json(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>) -> Result<JsValue, JsValue> {
     let choice = ImportChoice::from_js(choice)?;
     let m = import(bytes, &choice)?;
+    angle_record(&m, "the diagnosis")?;
     let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
     let (json, view, charts) = diagnosis::run(&m, &s.params, lumped, t_start_s).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
     #[derive(Serialize)]
@@ -557,5 +602,28 @@ mod tests {
         let c = ImportChoice { pivot_x: Some(0.0), pivot_y: Some(0.5), angle_unit: Some("deg".into()), ..ImportChoice::default() };
         let o = c.options().unwrap();
         assert_eq!((o.pivot_xy, o.angle_unit), (Some((0.0, 0.5)), Some(AngleUnit::Deg)));
+    }
+
+    #[test]
+    fn import_choice_time_unit() {
+        let unit = |u: &str| ImportChoice { time_unit: Some(u.into()), ..ImportChoice::default() }.options().map(|o| o.time_unit);
+        assert_eq!(unit("us"), Ok(Some(TimeUnit::Us)));
+        assert_eq!(unit("ms"), Ok(Some(TimeUnit::Ms)));
+        assert_eq!(unit("auto"), Ok(None));
+        assert!(unit("h").unwrap_err().contains("expected s, ms, us"));
+        // The same µs file read as µs (auto) and as ms: the record lasts 1000 times longer.
+        let csv = (0..200).map(|i| format!("{},{:.3}\n", i * 5000, 30.0 * (i as f64 * 0.03).cos())).collect::<String>();
+        let auto = import(csv.as_bytes(), &ImportChoice::default()).unwrap();
+        let ms = import(csv.as_bytes(), &ImportChoice { time_unit: Some("ms".into()), ..ImportChoice::default() }).unwrap();
+        let last = |m: &Measurement| *m.t_s.last().unwrap();
+        assert!((last(&auto) - 0.995).abs() < 1e-9 && (last(&ms) - 995.0).abs() < 1e-6, "{} {}", last(&auto), last(&ms));
+    }
+
+    #[test]
+    fn unclear_time_unit_names_the_picker() {
+        let csv = (0..20).map(|i| format!("{},{}\n", i * 1_000_000_000u64, i % 3)).collect::<String>();
+        let e = import_csv(csv.as_bytes(), &ImportOptions::default()).unwrap_err();
+        assert_eq!(import_kind(&e), "time_unit_unclear", "{e}");
+        assert!(import_message(&e).contains("“Time unit” picker"), "{}", import_message(&e));
     }
 }

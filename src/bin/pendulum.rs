@@ -96,9 +96,13 @@ struct BlindArgs {
     /// Series seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Number of cases (effects cycle: none, then the eight effects).
-    #[arg(long, default_value_t = 36)]
+    /// Number of cases (effects cycle: none, then each effect in turn).
+    #[arg(long, default_value_t = 40)]
     count: usize,
+    /// The realistic series: 8–80 cycles, releases to 90°, phone video (12–60 Hz, jitter, dropped
+    /// frames) or a 1 kHz encoder, real-rig dry friction, a hand that lifts and holds first.
+    #[arg(long)]
+    realistic: bool,
     /// Print one JSON object instead of the readable report.
     #[arg(long)]
     json: bool,
@@ -505,8 +509,9 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
     if !(1..=10_000).contains(&a.count) {
         return Err(CliError::Input(format!("invalid --count: got {}, expected 1 to 10000", a.count)));
     }
+    let style = if a.realistic { blind::Style::Realistic } else { blind::Style::Classic };
     if let (Some(path), Some(n)) = (&a.write_csv, a.case) {
-        let c = blind::generate(a.seed, n);
+        let c = blind::generate_styled(a.seed, n, style);
         write_out(&Some(path.clone()), &c.csv)?;
         let g = &c.geometry;
         eprintln!("case {n}: truth {} = {:e}; geometry --length {} --width {} --mass {}", c.truth.effect, c.truth.value, g.length_m, g.width_m, g.mass_kg);
@@ -514,7 +519,7 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
     }
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
-    let report = blind::run(a.seed, a.count, &now, |i, n| {
+    let report = blind::run_styled(a.seed, a.count, style, &now, |i, n| {
         if !a.json {
             eprint!("\rcase {i}/{n}");
         }

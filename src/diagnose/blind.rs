@@ -152,6 +152,116 @@ pub fn generate(seed: u64, index: usize) -> Case {
     }
 }
 
+/// Which series of synthetic experiments.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Style {
+    /// Shaped like the paper's experiment: 10 cycles, releases of 20–40°, 25–240 Hz.
+    #[default]
+    Classic,
+    /// Shaped like the real records people bring (see [`generate_realistic`]).
+    Realistic,
+}
+
+/// Case `index` of series `seed` in `style`.
+pub fn generate_styled(seed: u64, index: usize, style: Style) -> Case {
+    match style {
+        Style::Classic => generate(seed, index),
+        Style::Realistic => generate_realistic(seed, index),
+    }
+}
+
+/// A case shaped like the real records people bring: 8–80 cycles (log-uniform), releases of
+/// 20–90°, either a phone video (12–60 Hz, 0.2–0.8° of noise, frame times jittering by up to
+/// 3 ms and 0–3 % of the frames dropped) or an encoder rig (1 kHz, 0.09° steps), quadratic drag
+/// always (C) with dry friction at the magnitudes of real rigs (0.3–3° per half-swing, capped so
+/// that at least six half-swings remain) when friction is the hidden effect, and in a third of
+/// the cases a hand that holds the pendulum at rest, lifts it and holds it before letting go.
+/// The hidden effects cycle as in [`generate`].
+pub fn generate_realistic(seed: u64, index: usize) -> Case {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xA5A5_5A5A_u64 ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let length = rng.gen_range(0.25..0.55);
+    let width = rng.gen_range(0.06..0.14);
+    let thickness = rng.gen_range(0.001..0.003);
+    let mass = 1190.0 * length * width * thickness;
+    let c = rng.gen_range(0.2..0.8);
+    let geometry = Params { length_m: length, width_m: width, mass_kg: mass, density_kg_m3: 1.2, ..Params::default() };
+    let mut p = Params { interaction_c: c, ..geometry.clone() };
+    let effect = effect_for(index);
+    let sign = if rng.r#gen::<bool>() { 1.0 } else { -1.0 };
+    let cycles = (8f64.ln() + rng.gen_range(0.0..1.0) * (80f64 / 8.0).ln()).exp();
+    let period = p.small_angle_period_s();
+    let record_s = cycles * period;
+    let phi0_deg: f64 = rng.gen_range(20.0..90.0) * sign;
+    let value = match effect {
+        Some(e) => {
+            let draw = e.info().draw_realistic.unwrap_or(e.info().draw);
+            let mut u = rng.gen_range(draw.range.0..draw.range.1);
+            if e == Effect::CoulombFriction {
+                u = u.min(phi0_deg.abs() / 8.0);
+            }
+            let v = (draw.value)(u, sign, &Scale::of(&p), record_s);
+            *p.effects.field_mut(e) = v;
+            v
+        }
+        None => f64::NAN,
+    };
+    let video = rng.gen_range(0.0..1.0) < 0.7;
+    let (rate_hz, noise_deg, quant_deg, jitter_s, drop) = if video {
+        let rate = [12.0, 15.0, 24.0, 25.0, 30.0, 50.0, 60.0][rng.gen_range(0..7usize)];
+        let jitter = if rng.r#gen::<bool>() { rng.gen_range(0.0..0.003) } else { 0.0 };
+        let drop = if rng.gen_range(0.0..1.0) < 0.4 { rng.gen_range(0.0..0.03) } else { 0.0 };
+        (rate, rng.gen_range(0.2..0.8), 0.0, jitter, drop)
+    } else {
+        (1000.0, rng.gen_range(0.0..0.02), 0.09, 0.0, 0.0)
+    };
+    let lead = if rng.gen_range(0.0..1.0) < 1.0 / 3.0 { Some((rng.gen_range(0.3..1.5), rng.gen_range(0.8..2.0), rng.gen_range(0.1..0.8))) } else { None };
+    let skip_s = if lead.is_some() { 0.0 } else { rng.gen_range(0.0..0.5) };
+    let t_origin = if rng.r#gen::<bool>() { 0.0 } else { rng.gen_range(1.0..40.0) };
+    let release = Initial { phi_rad: phi0_deg.to_radians(), omega_rad_s: 0.0 };
+    let lead_s = lead.map_or(0.0, |(a, b, c)| a + b + c);
+    // Frame times from the release: nominal (what the file says) and actual (when the frame was
+    // taken), dropped frames removed.
+    let count = ((record_s - skip_s) * rate_hz).floor() as usize;
+    let (actual, nominal) = super::realism::jittered_times(&mut rng, skip_s, count, rate_hz, jitter_s);
+    let mut keep = vec![true; count];
+    super::realism::drop_frames(&mut rng, &mut keep, drop);
+    let mut times: Vec<(f64, f64)> = actual.iter().zip(&nominal).zip(&keep).filter(|(_, k)| **k).map(|((a, n), _)| (a.max(0.0), *n)).collect();
+    times.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let sample_times: Vec<f64> = times.iter().map(|x| x.0).collect();
+    let model = crate::model::Model::new(p.clone());
+    let phi = model.ok().and_then(|m| crate::sim::sample_at(&m, &release, 0.0, &sample_times, 1e-11, 5_000_000).ok()).map(|r| r.0).unwrap_or_default();
+    let mut csv = String::from("t_s,phi_deg\n");
+    let mut push = |t: f64, phi_deg: f64, rng: &mut ChaCha8Rng| {
+        let mut v = phi_deg + noise_deg * normal(rng);
+        if quant_deg > 0.0 {
+            v = (v / quant_deg).round() * quant_deg;
+        }
+        csv.push_str(&format!("{:.6},{:.5}\n", t + t_origin, v));
+    };
+    if let Some((rest, lift, hold)) = lead {
+        for (t, x) in super::realism::lead_in(release.phi_rad, rest, lift, hold, rate_hz) {
+            push(t, x.to_degrees(), &mut rng);
+        }
+    }
+    for ((_, nominal), x) in times.iter().zip(&phi) {
+        push(nominal + lead_s - skip_s, x.to_degrees(), &mut rng);
+    }
+    Case {
+        index,
+        truth_params: p,
+        geometry,
+        truth: Truth { effect: effect.map_or("none", Effect::name).to_string(), value },
+        interaction_c: c,
+        phi0_deg,
+        rate_hz,
+        noise_deg,
+        quant_deg,
+        skip_s,
+        csv,
+    }
+}
+
 /// What the diagnoser said about one case.
 #[derive(Clone, Debug, Serialize)]
 pub struct CaseResult {
@@ -190,6 +300,9 @@ pub struct BlindReport {
     pub param_within_30pct: f64,
     /// Counts of (truth, verdict).
     pub confusion: BTreeMap<String, BTreeMap<String, usize>>,
+    /// Fraction of cases whose verdict names a wrong effect with no tie or pair that contains
+    /// the truth (the worst outcome: confidently wrong; `none` for a real effect counts too).
+    pub wrong_untied: f64,
     /// Median wall time per case, ms.
     pub median_ms: f64,
     /// Total wall time, ms.
@@ -241,11 +354,16 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
 }
 
 /// Run `count` cases of series `seed`.
-pub fn run(seed: u64, count: usize, now_ms: &dyn Fn() -> f64, mut progress: impl FnMut(usize, usize)) -> BlindReport {
+pub fn run(seed: u64, count: usize, now_ms: &dyn Fn() -> f64, progress: impl FnMut(usize, usize)) -> BlindReport {
+    run_styled(seed, count, Style::Classic, now_ms, progress)
+}
+
+/// Run `count` cases of series `seed` in `style`.
+pub fn run_styled(seed: u64, count: usize, style: Style, now_ms: &dyn Fn() -> f64, mut progress: impl FnMut(usize, usize)) -> BlindReport {
     let t0 = now_ms();
     let mut results = vec![];
     for i in 0..count {
-        results.push(score(generate(seed, i), now_ms));
+        results.push(score(generate_styled(seed, i, style), now_ms));
         progress(i + 1, count);
     }
     let total_ms = now_ms() - t0;
@@ -262,7 +380,8 @@ pub fn run(seed: u64, count: usize, now_ms: &dyn Fn() -> f64, mut progress: impl
     let mut ms: Vec<f64> = results.iter().map(|r| r.millis).collect();
     ms.sort_by(f64::total_cmp);
     let median_ms = if ms.is_empty() { f64::NAN } else { ms[ms.len() / 2] };
-    BlindReport { seed, results, accuracy, none_accuracy, param_within_30pct, confusion, median_ms, total_ms }
+    let wrong_untied = results.iter().filter(|r| !r.correct && r.ambiguous_with.is_empty()).count() as f64 / n;
+    BlindReport { seed, results, accuracy, none_accuracy, param_within_30pct, confusion, wrong_untied, median_ms, total_ms }
 }
 
 impl BlindReport {
@@ -301,23 +420,25 @@ impl BlindReport {
             let err = r.error.as_ref().map(|e| format!(" error: {e}")).unwrap_or_default();
             let _ = writeln!(
                 s,
-                "{mark} case {:>3}: truth {:<17} verdict {}{pair}{extra}{pe} [{:.0} Hz, noise {:.2}°{}, {:.0} ms]{err}",
+                "{mark} case {:>3}: truth {:<17} verdict {}{pair}{extra}{pe} [{:.0} Hz, noise {:.2}°{}, release {:.0}°, {:.0} ms]{err}",
                 r.case.index,
                 r.case.truth.effect,
                 r.verdict,
                 r.case.rate_hz,
                 r.case.noise_deg,
-                if r.case.quant_deg > 0.0 { ", 0.1° steps" } else { "" },
+                if r.case.quant_deg > 0.0 { format!(", {}° steps", r.case.quant_deg) } else { String::new() },
+                r.case.phi0_deg.abs(),
                 r.millis
             );
         }
         let _ = writeln!(
             s,
-            "\naccuracy {:.1} % ({} cases), none → none {:.1} %, parameters within 30 %: {:.1} %",
+            "\naccuracy {:.1} % ({} cases), none → none {:.1} %, parameters within 30 %: {:.1} %, wrong without a tie {:.1} %",
             self.accuracy * 100.0,
             self.results.len(),
             self.none_accuracy * 100.0,
-            self.param_within_30pct * 100.0
+            self.param_within_30pct * 100.0,
+            self.wrong_untied * 100.0
         );
         let _ = writeln!(s, "time: median {:.0} ms per case, total {:.1} s", self.median_ms, self.total_ms / 1e3);
         s

@@ -452,6 +452,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     let rest = loss::rest_at_end(&data, &base.setup, period);
 
     // 3. Each effect, refitted from the locked baseline.
+    let (dec_x, dec_y) = gap::decrements(&data);
     let candidates = candidates(lumped);
     let mut reports: Vec<(EffectReport, Fit, Effect)> = vec![];
     let effect_fits = par_map(&candidates, |&e| {
@@ -459,7 +460,21 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         s.set(Free::Effect(e), e.info().neutral);
         let mut fr = free.clone();
         fr.push(Free::Effect(e));
-        let f = fit_seeded(&data, &s, &fr, &FIT_OPTIONS, Some(&base)).ok()?;
+        let mut f = fit_seeded(&data, &s, &fr, &FIT_OPTIONS, Some(&base)).ok()?;
+        // A damping effect also starts from what the decrements say (the two-term regression of
+        // the drag with this loss): from the baseline, where the drag has absorbed all the loss,
+        // a large friction is a long way off and the fit can stall short of it.
+        if let Some(s2) = damping_start(e, &base.setup, &dec_x, &dec_y)
+            && let Ok(g) = fit_with(&data, &s2, &fr, &FIT_OPTIONS)
+        {
+            if g.rss < f.rss {
+                let evals = f.evals + g.evals;
+                f = g;
+                f.evals = evals;
+            } else {
+                f.evals += g.evals;
+            }
+        }
         // From a baseline that cannot hold the phase, an effect that fixes the period may need
         // the growing windows too.
         if !locked.check.passed
@@ -590,7 +605,6 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         .any(|e| matches!(e.parse::<Effect>(), Ok(Effect::CoulombFriction | Effect::ViscousDamping)));
     let budget_fit = if damping_verdict { verdict_fit.as_ref().unwrap_or(&base) } else { &base };
     let label = if damping_verdict { verdict.effect.clone() } else { "baseline".to_string() };
-    let (dec_x, dec_y) = gap::decrements(&data);
     let loss = loss::loss_budget(&label, &budget_fit.setup, &damping, loss::reference_amplitude(&data), (&dec_x, &dec_y));
     if damping_verdict && let Some(q) = loss.terms.iter().find(|t| t.term == "quadratic_drag").filter(|t| t.share_pct >= 10.0) {
         verdict.on_top_of = Some(format!("the paper's quadratic drag ({:.0} % of the loss per half-swing at {:.0}°)", q.share_pct, loss.amplitude_deg));
@@ -654,6 +668,39 @@ fn lumped_note() -> String {
         _ => untested.join(""),
     };
     format!("lumped mode: inertia, clock and pivot position are absorbed into the fitted natural frequency, so {untested} are not tested")
+}
+
+/// The start of a damping effect's fit from the decrements: the two-term regression
+/// ΔA = a₂Ā² + (a₀ or a₁Ā) gives the drag (k = 3a₂/4, through C in plate mode) and the effect
+/// (τ_f = a₀K/2; β = 2Jωa₁/π). `None` for other effects or when the regression says nothing.
+fn damping_start(e: Effect, base: &Setup, xs: &[f64], ys: &[f64]) -> Option<Setup> {
+    let basis: [fn(f64) -> f64; 2] = match e {
+        Effect::CoulombFriction => [|a| a * a, |_| 1.0],
+        Effect::ViscousDamping => [|a| a * a, |a| a],
+        _ => return None,
+    };
+    let (c, _) = gap::basis_fit(xs, ys, &basis)?;
+    if !(c[1] > 0.0) {
+        return None;
+    }
+    let mut s = base.clone();
+    let kg = s.gravity_stiffness();
+    let value = match e {
+        Effect::CoulombFriction => c[1] * kg / 2.0,
+        _ => c[1] * 2.0 * (kg * s.params.inertia_kgm2()).sqrt() / std::f64::consts::PI,
+    };
+    let k = 0.75 * c[0].max(0.0);
+    if s.lumped.is_some() {
+        s.set(Free::DragFactor, k);
+    } else {
+        let p = &s.params;
+        let cc = 4.0 * p.mass_kg * k / (3.0 * p.width_m * p.density_kg_m3 * p.length_m.powi(2)) - 1.0;
+        let (_, lo, hi) = s.scale_and_bounds(Free::InteractionC);
+        s.set(Free::InteractionC, cc.clamp(lo, hi));
+    }
+    let (_, lo, hi) = s.scale_and_bounds(Free::Effect(e));
+    s.set(Free::Effect(e), value.clamp(lo, 0.9 * hi));
+    Some(s)
 }
 
 /// Can this fit be claimed as a verdict: better by ΔBIC ≤ −10, physically possible, its phase

@@ -176,6 +176,9 @@ pub struct EffectInfo {
     pub fit: fn(&Scale) -> (f64, f64, f64),
     /// The blind generator's magnitude.
     pub draw: Draw,
+    /// Its magnitude in the realistic series, where it differs (real rigs lose more to dry
+    /// friction than a paper-like plate on a knife edge).
+    pub draw_realistic: Option<Draw>,
     /// The typical range (plausibility).
     pub typical: Typical,
     /// A candidate in lumped mode (inertia, clock and pivot position are absorbed into the fitted
@@ -206,6 +209,7 @@ const TABLE: [EffectInfo; 9] = [
         kind: Kind::Dynamics,
         fit: |s| (0.05 * s.inertia_kgm2, 0.0, 50.0 * s.inertia_kgm2),
         draw: Draw { range: (0.05, 0.3), value: |u, _, s, _| u * s.inertia_kgm2 },
+        draw_realistic: None,
         typical: Typical {
             measure: |v, s| v / s.inertia_kgm2,
             range: (0.0, 2.0),
@@ -230,9 +234,12 @@ const TABLE: [EffectInfo; 9] = [
         kind: Kind::Dynamics,
         fit: |s| (1e-3 * s.gravity_stiffness_nm_per_rad, 0.0, 0.5 * s.gravity_stiffness_nm_per_rad),
         draw: Draw { range: (0.1, 0.5), value: |u, _, s, _| u.to_radians() * s.gravity_stiffness_nm_per_rad / 2.0 },
+        // Encoder rigs and bearings: 0.3–3° per half-swing.
+        draw_realistic: Some(Draw { range: (0.3, 3.0), value: |u, _, s, _| u.to_radians() * s.gravity_stiffness_nm_per_rad / 2.0 }),
         typical: Typical {
             measure: |v, s| (2.0 * v / s.gravity_stiffness_nm_per_rad).to_degrees(),
-            range: (0.0, 3.0),
+            // Real pivots with bearings and encoders lose 2–4° per half-swing.
+            range: (0.0, 5.0),
             needs_geometry: false,
             words: |_, dec, r, _| format!("amplitude loss {dec:.3}° per half-swing from friction (plausible below {}°)", r.1),
         },
@@ -254,6 +261,7 @@ const TABLE: [EffectInfo; 9] = [
         kind: Kind::Dynamics,
         fit: |s| (0.02 * s.gravity_stiffness_nm_per_rad, -0.5 * s.gravity_stiffness_nm_per_rad, 10.0 * s.gravity_stiffness_nm_per_rad),
         draw: Draw { range: (0.03, 0.12), value: |u, _, s, _| u * s.gravity_stiffness_nm_per_rad },
+        draw_realistic: None,
         typical: Typical {
             // Percent of gravity's stiffness.
             measure: |v, s| v / s.gravity_stiffness_nm_per_rad * 100.0,
@@ -280,6 +288,7 @@ const TABLE: [EffectInfo; 9] = [
         kind: Kind::Dynamics,
         fit: |s| (0.02 * s.inertia_kgm2, -0.5 * s.inertia_kgm2, 5.0 * s.inertia_kgm2),
         draw: Draw { range: (0.5, 1.5), value: |u, _, s, _| u * s.theoretical_added_inertia() },
+        draw_realistic: None,
         typical: Typical {
             // Ratio to the flat-plate value.
             measure: |v, s| v / s.theoretical_added_inertia(),
@@ -307,6 +316,7 @@ const TABLE: [EffectInfo; 9] = [
         kind: Kind::Observation,
         fit: |_| (0.01, -0.3, 0.3),
         draw: Draw { range: (0.5, 3.0), value: |u, sign, _, _| sign * u.to_radians() },
+        draw_realistic: None,
         typical: Typical {
             measure: |v, _| v.to_degrees(),
             range: (-5.0, 5.0),
@@ -331,6 +341,7 @@ const TABLE: [EffectInfo; 9] = [
         kind: Kind::Observation,
         fit: |_| (0.01, 0.8, 1.25),
         draw: Draw { range: (0.01, 0.04), value: |u, sign, _, _| 1.0 + sign * u },
+        draw_realistic: None,
         typical: Typical {
             // Percent off.
             measure: |v, _| (v - 1.0) * 100.0,
@@ -356,6 +367,7 @@ const TABLE: [EffectInfo; 9] = [
         kind: Kind::Dynamics,
         fit: |s| (0.01 * s.length_m, 0.0, 0.4 * s.length_m),
         draw: Draw { range: (0.03, 0.1), value: |u, _, s, _| u * s.length_m },
+        draw_realistic: None,
         typical: Typical {
             // Percent of L.
             measure: |v, s| v / s.length_m * 100.0,
@@ -381,6 +393,7 @@ const TABLE: [EffectInfo; 9] = [
         kind: Kind::Dynamics,
         fit: |_| (0.1, -20.0, 20.0),
         draw: Draw { range: (0.3, 1.0), value: |u, _, _, _| u },
+        draw_realistic: None,
         typical: Typical {
             measure: |v, _| v,
             range: (-2.0, 2.0),
@@ -406,10 +419,13 @@ const TABLE: [EffectInfo; 9] = [
         fit: |_| (1e-4, -0.05, 0.05),
         // A total drift of 1–5° over the record.
         draw: Draw { range: (1.0, 5.0), value: |u, sign, _, record_s| sign * u.to_radians() / record_s },
+        draw_realistic: None,
         typical: Typical {
             // deg/s.
             measure: |v, _| v.to_degrees(),
-            range: (-0.05, 0.05),
+            // A camera or tracker drifting a few degrees over a short record (0.5°/s) is
+            // unusual but seen; the records of minutes drift by 2–5°.
+            range: (-0.5, 0.5),
             needs_geometry: false,
             words: |_, d, r, _| format!("sensor zero drifting by {d:+.4}°/s, {:+.2}° per minute (plausible below {}°/s)", d * 60.0, r.1),
         },
