@@ -241,7 +241,7 @@ fn build<'a>(which: &str, d: &Data<'a>, o: &'a Owned) -> Result<Vec<LineChart<'a
                 "diag-fit" => {
                     let mut s = vec![
                         Series { label: "measured".into(), x: &g.t_s, y: &g.data_deg, style: SeriesStyle::Points { color: (90, 90, 90), size: 1 } },
-                        Series { label: "paper's model, C fitted".into(), x: &g.t_s, y: &g.baseline_deg, style: base },
+                        Series { label: if g.lumped { "lumped model, fitted" } else { "paper's model, C fitted" }.into(), x: &g.t_s, y: &g.baseline_deg, style: base },
                     ];
                     for (n, v) in overlaid(g, d.overlay) {
                         s.push(Series { label: format!("with {n}"), x: &g.t_s, y: v, style: effect_line(n) });
@@ -250,7 +250,8 @@ fn build<'a>(which: &str, d: &Data<'a>, o: &'a Owned) -> Result<Vec<LineChart<'a
                     Ok(vec![chart("Measured φ(t) and the fits", "t [s]", "φ [deg]", s, tx, y)])
                 }
                 "diag-residual" => {
-                    let mut s = vec![Series { label: "paper's model".into(), x: &g.t_s, y: &o.base_resid, style: base }];
+                    let label = if g.lumped { "lumped model" } else { "paper's model" };
+                    let mut s = vec![Series { label: label.into(), x: &g.t_s, y: &o.base_resid, style: base }];
                     for (n, v) in &o.effect_resid {
                         s.push(Series { label: format!("with {n}"), x: &g.t_s, y: v, style: effect_line(n) });
                     }
@@ -263,7 +264,14 @@ fn build<'a>(which: &str, d: &Data<'a>, o: &'a Owned) -> Result<Vec<LineChart<'a
                     let p = vec![Series { label: "half-period".into(), x: &g.swing_t_s, y: &g.half_period_gap_pct, style: pts((40, 120, 200)) }];
                     let (ya, yp) = (range(g.amp_gap_deg.iter().copied().chain([0.0]), 0.1), range(g.half_period_gap_pct.iter().copied().chain([0.0]), 0.1));
                     Ok(vec![
-                        chart("Gap map per half-swing (data − paper's model)", "", "amplitude [deg]", a, tx, ya),
+                        chart(
+                            if g.lumped { "Gap map per half-swing (data − lumped model)" } else { "Gap map per half-swing (data − paper's model)" },
+                            "",
+                            "amplitude [deg]",
+                            a,
+                            tx,
+                            ya,
+                        ),
                         chart("", "t [s]", "half-period [%]", p, tx, yp),
                     ])
                 }

@@ -331,6 +331,9 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
         baseline.push_str(&format!("; with C = {}: RMS {:.3}°", p.c, p.rms_deg));
     }
     baseline.push_str(&format!(" (noise ≈ {:.3}°, {} samples from t = {:.3} s)", d.noise_deg, d.n, d.t_start_s));
+    if !b.converged {
+        baseline = baseline.replacen("Baseline (", "Best attempt at a baseline (", 1);
+    }
     let baseline_check = match &b.reference_phase {
         Some(r) => format!(
             "Baseline check: the paper's model cannot hold the phase with its own period ({}); with the clock free it does ({}), so the record can be followed and the period is part of the gap.",
@@ -349,6 +352,8 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
         summary.push_str(&format!(" (on top of {o})"));
     }
     let verdict_text = if no_baseline {
+        // The page's control for the CLI's flag.
+        let summary = summary.replace("(--t-start)", "(untick “automatic time alignment” above and type the data time)");
         let s = summary.strip_prefix("no diagnosis").map(|r| format!("No diagnosis{r}")).unwrap_or(summary);
         format!("{s}.")
     } else {
@@ -431,6 +436,9 @@ pub struct DiagCharts {
     pub half_period_gap_pct: Vec<f64>,
     /// For the mystery reveal.
     pub verdict: VerdictView,
+    /// The baseline is the lumped model (natural frequency and drag fitted), not the paper's.
+    #[serde(default)]
+    pub lumped: bool,
 }
 
 impl DiagCharts {
@@ -451,6 +459,7 @@ impl DiagCharts {
                 .map(|s| if s.half_period_model_s > 0.0 { (s.half_period_data_s / s.half_period_model_s - 1.0) * 100.0 } else { f64::NAN })
                 .collect(),
             verdict: view(d).verdict,
+            lumped: d.baseline.mode == "lumped",
         }
     }
 

@@ -464,15 +464,13 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         // A damping effect also starts from what the decrements say (the two-term regression of
         // the drag with this loss): from the baseline, where the drag has absorbed all the loss,
         // a large friction is a long way off and the fit can stall short of it.
-        if let Some(s2) = damping_start(e, &base.setup, &dec_x, &dec_y)
-            && let Ok(g) = fit_with(&data, &s2, &fr, &FIT_OPTIONS)
-        {
-            if g.rss < f.rss {
+        for s2 in damping_starts(e, &base.setup, &dec_x, &dec_y) {
+            if let Ok(g) = fit_with(&data, &s2, &fr, &FIT_OPTIONS) {
                 let evals = f.evals + g.evals;
-                f = g;
+                if g.rss < f.rss {
+                    f = g;
+                }
                 f.evals = evals;
-            } else {
-                f.evals += g.evals;
             }
         }
         // From a baseline that cannot hold the phase, an effect that fixes the period may need
@@ -670,37 +668,49 @@ fn lumped_note() -> String {
     format!("lumped mode: inertia, clock and pivot position are absorbed into the fitted natural frequency, so {untested} are not tested")
 }
 
-/// The start of a damping effect's fit from the decrements: the two-term regression
+/// Starts of a damping effect's fit from the decrements: the two-term regression
 /// ΔA = a₂Ā² + (a₀ or a₁Ā) gives the drag (k = 3a₂/4, through C in plate mode) and the effect
-/// (τ_f = a₀K/2; β = 2Jωa₁/π). `None` for other effects or when the regression says nothing.
-fn damping_start(e: Effect, base: &Setup, xs: &[f64], ys: &[f64]) -> Option<Setup> {
+/// (τ_f = a₀K/2; β = 2Jωa₁/π); for friction also the all-friction reading of the decay (a
+/// constant loss per half-swing from the first amplitude to the last, no drag), which noisy
+/// decrements over few swings cannot give by regression. Empty for other effects.
+fn damping_starts(e: Effect, base: &Setup, xs: &[f64], ys: &[f64]) -> Vec<Setup> {
     let basis: [fn(f64) -> f64; 2] = match e {
         Effect::CoulombFriction => [|a| a * a, |_| 1.0],
         Effect::ViscousDamping => [|a| a * a, |a| a],
-        _ => return None,
+        _ => return vec![],
     };
-    let (c, _) = gap::basis_fit(xs, ys, &basis)?;
-    if !(c[1] > 0.0) {
-        return None;
+    let kg = base.gravity_stiffness();
+    let mut guesses: Vec<(f64, f64)> = vec![]; // (drag factor k 1/rad, effect loss coefficient)
+    if let Some((c, _)) = gap::basis_fit(xs, ys, &basis).filter(|(c, _)| c[1] > 0.0) {
+        guesses.push((0.75 * c[0].max(0.0), c[1]));
     }
-    let mut s = base.clone();
-    let kg = s.gravity_stiffness();
-    let value = match e {
-        Effect::CoulombFriction => c[1] * kg / 2.0,
-        _ => c[1] * 2.0 * (kg * s.params.inertia_kgm2()).sqrt() / std::f64::consts::PI,
-    };
-    let k = 0.75 * c[0].max(0.0);
-    if s.lumped.is_some() {
-        s.set(Free::DragFactor, k);
-    } else {
-        let p = &s.params;
-        let cc = 4.0 * p.mass_kg * k / (3.0 * p.width_m * p.density_kg_m3 * p.length_m.powi(2)) - 1.0;
-        let (_, lo, hi) = s.scale_and_bounds(Free::InteractionC);
-        s.set(Free::InteractionC, cc.clamp(lo, hi));
+    if e == Effect::CoulombFriction && xs.len() >= 2 {
+        let a0 = (xs[0] - xs[xs.len() - 1]) / (xs.len() - 1) as f64;
+        if a0 > 0.0 {
+            guesses.push((0.0, a0));
+        }
     }
-    let (_, lo, hi) = s.scale_and_bounds(Free::Effect(e));
-    s.set(Free::Effect(e), value.clamp(lo, 0.9 * hi));
-    Some(s)
+    guesses
+        .into_iter()
+        .map(|(k, coef)| {
+            let mut s = base.clone();
+            let value = match e {
+                Effect::CoulombFriction => coef * kg / 2.0,
+                _ => coef * 2.0 * (kg * s.params.inertia_kgm2()).sqrt() / std::f64::consts::PI,
+            };
+            if s.lumped.is_some() {
+                s.set(Free::DragFactor, k);
+            } else {
+                let p = &s.params;
+                let cc = 4.0 * p.mass_kg * k / (3.0 * p.width_m * p.density_kg_m3 * p.length_m.powi(2)) - 1.0;
+                let (_, lo, hi) = s.scale_and_bounds(Free::InteractionC);
+                s.set(Free::InteractionC, cc.clamp(lo, hi));
+            }
+            let (_, lo, hi) = s.scale_and_bounds(Free::Effect(e));
+            s.set(Free::Effect(e), value.clamp(lo, 0.9 * hi));
+            s
+        })
+        .collect()
 }
 
 /// Can this fit be claimed as a verdict: better by ΔBIC ≤ −10, physically possible, its phase

@@ -95,7 +95,7 @@ pub struct PhaseCheck {
     pub max_error_periods: f64,
     /// Where it occurred (data time), s.
     pub at_t_s: f64,
-    /// Crossings compared.
+    /// Turning points compared (the JSON name is kept from when centre crossings were compared).
     pub crossings_checked: usize,
     /// Data crossings without a model partner (the model stopped or ran ahead), among those
     /// checked.
@@ -104,16 +104,17 @@ pub struct PhaseCheck {
     pub summary: String,
 }
 
-/// Compare centre crossings of data and model (matched in order) over the half-swings whose
-/// data amplitude exceeds 5 × the noise band. `period_s` scales the errors.
+/// Compare the turning points of data and model (matched in order, half-swing by half-swing)
+/// over the half-swings whose data amplitude exceeds 5 × the noise band. `period_s` scales the
+/// errors.
 pub fn phase_check(data: &Prepared, model: &[f64], period_s: f64) -> PhaseCheck {
     let band = (3.0 * data.noise_rad).max(1e-4);
     let d = half_swings(&data.t_s, &data.phi_rad, median(&data.phi_rad), band);
     let m = half_swings(&data.t_s, model, median(model), band);
-    // Crossing times (the start of every half-swing after the first), with the amplitude of the
-    // half-swing they start.
-    let dc: Vec<(f64, f64)> = d.iter().filter(|s| s.t_start_s.is_finite()).map(|s| (s.t_start_s, s.peak_rad.abs())).collect();
-    let mc: Vec<f64> = m.iter().filter(|s| s.t_start_s.is_finite()).map(|s| s.t_start_s).collect();
+    // Turning-point times of every half-swing after the first (a drifting zero moves the centre
+    // crossings of small swings, not their turning points), with the half-swing's amplitude.
+    let dc: Vec<(f64, f64)> = d.iter().filter(|s| s.t_start_s.is_finite()).map(|s| (s.t_peak_s, s.peak_rad.abs())).collect();
+    let mc: Vec<f64> = m.iter().filter(|s| s.t_start_s.is_finite()).map(|s| s.t_peak_s).collect();
     let (mut worst, mut at, mut checked, mut unmatched) = (0.0f64, f64::NAN, 0usize, 0usize);
     for (i, &(t, a)) in dc.iter().enumerate() {
         if a < 5.0 * band {
@@ -139,13 +140,13 @@ pub fn phase_check(data: &Prepared, model: &[f64], period_s: f64) -> PhaseCheck 
     }
     let passed = checked > 0 && worst <= MAX_PHASE_ERROR_PERIODS && unmatched == 0;
     let summary = if checked == 0 {
-        "no centre crossing stands above the noise: the phase cannot be checked".to_string()
+        "no swing stands above the noise: the phase cannot be checked".to_string()
     } else if passed {
-        format!("phase locked: {checked} crossings, the largest off by {:.3} of a period (limit {MAX_PHASE_ERROR_PERIODS})", worst)
+        format!("phase locked: {checked} turning points, the largest off by {:.3} of a period (limit {MAX_PHASE_ERROR_PERIODS})", worst)
     } else if unmatched > 0 {
-        format!("phase lost: {unmatched} of {checked} data crossings have no model crossing (the model stops or runs ahead), first trouble at t = {at:.2} s")
+        format!("phase lost: {unmatched} of {checked} turning points of the data have no model partner (the model stops or runs ahead), first trouble at t = {at:.2} s")
     } else {
-        format!("phase lost: a crossing at t = {at:.2} s is off by {worst:.2} of a period (limit {MAX_PHASE_ERROR_PERIODS}); {checked} crossings checked")
+        format!("phase lost: a turning point at t = {at:.2} s is off by {worst:.2} of a period (limit {MAX_PHASE_ERROR_PERIODS}); {checked} turning points checked")
     };
     PhaseCheck { passed, max_error_periods: worst, at_t_s: at, crossings_checked: checked, unmatched, summary }
 }

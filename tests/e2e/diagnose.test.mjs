@@ -33,6 +33,10 @@ const rowsOf = (page) => page.$$eval('#diagnose-table tbody tr', (trs) => trs.ma
   effect: tr.dataset.effect,
   cells: [...tr.children].map((c) => c.textContent),
   checked: tr.querySelector('input[type=checkbox]').checked,
+  status: tr.dataset.status,
+})));
+const lossRows = (page) => page.$$eval('#loss-table tbody tr', (trs) => trs.map((tr) => ({
+  term: tr.dataset.term, dominant: tr.classList.contains('dominant'), cells: [...tr.children].map((c) => c.textContent),
 })));
 /** Watches #diagnose-progress from now on; returns a function telling whether it was shown. */
 async function watchProgress(page) {
@@ -68,8 +72,11 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked
     assert.match(await text(page, '#diagnose-gap'), /^Where the gap lies: /);
     assert.match(await text(page, '#diagnose-damping'), /^Damping-law evidence: /);
     assert.match(await text(page, '#diagnose-baseline'), /C = .* ± .*RMS/);
+    assert.match(await text(page, '#diagnose-check'), /^Baseline check: .*phase locked/);
+    assert.match(await text(page, '#diagnose-release'), /^Release: /);
+    assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|reduced)/);
     const rows = await rowsOf(page);
-    assert.equal(rows.length, 8, JSON.stringify(rows));
+    assert.equal(rows.length, 9, JSON.stringify(rows));
     assert.equal(rows[0].effect, TRUTH.effect, 'ranked first');
     assert.match(rows[0].cells[2], /^V_d = 0\.3\d+ ± 0\.0\d+ m\/s$/, `parameter with uncertainty and unit: ${rows[0].cells[2]}`);
     assert.deepEqual(rows.map((r) => r.checked), [true, false, false, false, false, false, false, false, false], 'the verdict’s effect overlaid at first');
@@ -77,7 +84,8 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked
       assert.match(r.cells[3], /^\d+\.\d{3}$/, `RMS of ${r.effect}`);
       assert.match(r.cells[4], /^−?\d+\.\d$/, `ΔBIC of ${r.effect}`);
       assert.match(r.cells[5], /^(\d+\.\d{3}|–)$/, `forecast of ${r.effect}`);
-      assert.match(r.cells[6], /^(yes|no)./, `plausible of ${r.effect}`);
+      assert.match(r.cells[6], /^(typical|unusual|impossible|phase lost)./, `magnitude of ${r.effect}`);
+      assert.equal(r.status, r.cells[6].match(/^(typical|unusual|impossible|phase lost)/)[1]);
     }
     assert.equal(new Set(rows.map((r) => r.effect)).size, 9);
 
@@ -184,12 +192,80 @@ test('mystery measurement: generate, guess, reveal the diagnosis and the truth',
     assert.match(result, /The diagnoser said .*hinge_stiffness.*: right\.$/, 'the verdict (or its tied set) names the truth');
     assert.match(await page.getAttribute('#mystery-result', 'class'), /\bright\b/);
     assert.match(await text(page, '#mystery-conditions'), /^Case 3 of series 7: C = [\d.]+, released from −?[\d.]+°, \d+ Hz, noise [\d.]+°/);
-    assert.equal((await rowsOf(page)).length, 8);
+    assert.equal((await rowsOf(page)).length, 9);
     assert.equal(await page.isDisabled('#diagnose-run'), false, 'after the reveal the panel is free again');
     await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-mystery.png') });
     // Importing a file of one's own leaves the mystery mode.
     await importFile(page, FIXTURE);
     assert.equal(await page.isHidden('#mystery'), true);
+    clean(log);
+  } finally {
+    await page.close();
+  }
+});
+
+// The raw export of a rotary-arm encoder (tests/fixtures/import/raw/, MIT, see SOURCES.md there):
+// a settings header (sample_rate 1000) over one angle column, opened with no choices.
+test('a raw rotary-arm export: imported as saved, diagnosed in lumped mode: coulomb_friction, the loss budget names it dominant', async () => {
+  const { page, log } = await openApp(browser, server.url);
+  try {
+    await importFile(page, join(ROOT, 'tests', 'fixtures', 'import', 'raw', 'rotary_arm_pendulum_free_swing_data_03.txt'));
+    assert.equal(await attr(page, 'importError'), undefined, await text(page, '#import-error'));
+    assert.equal(await attr(page, 'rows'), '5000');
+    assert.match(await text(page, '#import-summary'), /5,000 rows, time from the sample rate 1000 Hz/);
+    assert.equal(await compareOutcome(page), 'done', await text(page, '#status'));
+    await page.check('#diagnose-lumped');
+    await page.click('#diagnose-run');
+    assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
+    await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-rotary-arm-lumped.png') });
+    const verdict = await text(page, '#diagnose-verdict');
+    assert.match(verdict, /^Verdict: coulomb_friction explains the gap/, verdict);
+    assert.match(await text(page, '#diagnose-check'), /^Baseline check: phase locked/);
+    assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|reduced)/);
+    assert.equal(await page.isVisible('#loss-table'), true, 'the loss budget is shown');
+    assert.match(await text(page, '#loss-table caption'), /dominant: coulomb friction/);
+    const loss = await lossRows(page);
+    const dominant = loss.filter((r) => r.dominant);
+    assert.deepEqual(dominant.map((r) => r.term), ['coulomb_friction'], JSON.stringify(loss));
+    for (const r of loss) {
+      assert.match(r.cells[1], /^\d+\.\d{3}$/, `model loss of ${r.term}`);
+      assert.match(r.cells[2], /^(–|−?[\d.]+ ± [\d.]+|\(.+\)·10.+)$/, `regression of ${r.term}: ${r.cells[2]}`);
+      assert.match(r.cells[3], /^\d+$/, `share of ${r.term}`);
+      assert.match(r.cells[4], /= .+ (1\/rad|N·m|N·m·s\/rad)$/, `SI value and unit of ${r.term}: ${r.cells[4]}`);
+      assert.match(r.cells[5], /^(yes|no)$/);
+    }
+    const rows = await rowsOf(page);
+    assert.equal(rows.length, 5, 'five lumped candidates');
+    assert.ok(rows.every((r) => ['typical', 'unusual', 'impossible', 'phase lost'].includes(r.status)), JSON.stringify(rows));
+    clean(log);
+  } finally {
+    await page.close();
+  }
+});
+
+// tests/fixtures/e2e/period_jump_100hz.csv (make-period-jump.mjs): a cosine whose period jumps
+// from 1.0 s to 1.4 s half-way: no model holds its phase, so there is no baseline to compare with.
+test('a record no model can follow: "no diagnosis" shown prominently, no effects table, no NaN', async () => {
+  const { page, log } = await openApp(browser, server.url);
+  try {
+    await importFile(page, join(ROOT, 'tests', 'fixtures', 'e2e', 'period_jump_100hz.csv'));
+    assert.equal(await attr(page, 'rows'), '3001');
+    await compareOutcome(page);
+    await page.click('#diagnose-run');
+    assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
+    await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-no-baseline.png') });
+    const verdict = await text(page, '#diagnose-verdict');
+    assert.match(verdict, /^No diagnosis: .*phase lost/, verdict);
+    assert.equal(await page.isVisible('#diagnose-verdict'), true);
+    assert.match(await page.getAttribute('#diagnose-verdict', 'class'), /\bno-baseline\b/);
+    assert.match(await text(page, '#diagnose-check'), /^Baseline check failed: phase lost/);
+    assert.equal(await page.isHidden('#diagnose-table'), true, 'no effects table');
+    assert.equal((await rowsOf(page)).length, 0);
+    assert.equal(await page.isHidden('#loss-table'), true);
+    const panel = await text(page, '.diagnose');
+    assert.doesNotMatch(panel, /NaN|undefined|null/, 'no NaN, undefined or null on screen');
+    assert.equal(await text(page, '#diagnose-confidence'), '');
+    assert.match(await text(page, '#status'), /no diagnosis/);
     clean(log);
   } finally {
     await page.close();

@@ -1,0 +1,94 @@
+// End-to-end tests of the page's import choices (run by scripts/test.sh after
+// scripts/build-web.sh):  node --test tests/e2e/
+// The time-unit picker (the CLI's --time-unit) and angular-velocity-only records.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdir } from 'node:fs/promises';
+import { join } from 'node:path';
+import { ROOT, SCREENSHOTS, startServer, launchBrowser, openApp, importFile, compareOutcome, assertClean, text, attr } from './helpers.mjs';
+
+const FIX = join(ROOT, 'tests', 'fixtures', 'import');
+let server, browser, origin;
+
+before(async () => {
+  await mkdir(SCREENSHOTS, { recursive: true });
+  server = await startServer();
+  origin = new URL(server.url).origin;
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+/** Picks `value` in the select `sel` and waits for the re-import it starts. */
+async function pick(page, sel, value) {
+  const seq = await page.evaluate(() => Number(document.documentElement.dataset.importSeq ?? 0));
+  await page.selectOption(sel, value);
+  await page.waitForFunction((s) => Number(document.documentElement.dataset.importSeq ?? 0) > s, seq);
+}
+
+test('every import choice of the CLI is on the page', async () => {
+  const { page, log } = await openApp(browser, server.url);
+  try {
+    await importFile(page, join(FIX, 'plain_t_s_phi_deg.csv'));
+    for (const sel of ['#time-col', '#angle-col', '#angle-unit', '#time-unit']) assert.equal(await page.isVisible(sel), true, `${sel} shown`);
+    assert.deepEqual(await page.$$eval('#time-unit option', (os) => os.map((o) => o.value)), ['auto', 's', 'ms', 'us']);
+    assert.deepEqual(await page.$$eval('#angle-unit option', (os) => os.map((o) => o.value)), ['auto', 'deg', 'rad']);
+    // --pivot X,Y: offered for an (x, y) track.
+    await importFile(page, join(FIX, 'tracker_xy_not_circle.txt'));
+    assert.equal(await attr(page, 'importError'), 'pivot_needed');
+    assert.equal(await page.isVisible('#pivot-x'), true);
+    assert.equal(await page.isVisible('#pivot-y'), true);
+    assertClean(log, origin);
+  } finally {
+    await page.close();
+  }
+});
+
+test('the time-unit picker changes how integer µs stamps are read', async () => {
+  const { page, log } = await openApp(browser, server.url);
+  try {
+    await importFile(page, join(FIX, 'integer_us_no_header.csv'));
+    assert.equal(await attr(page, 'rows'), '1000');
+    assert.match(await text(page, '#import-summary'), /time from 'column 1' in µs/);
+    const tUs = Number(await attr(page, 'tLast'));
+    assert.ok(tUs > 4 && tUs < 6, `read as µs: the record lasts about 5 s (${tUs} s)`);
+    assert.equal(await compareOutcome(page), 'done');
+    await pick(page, '#time-unit', 'ms');
+    assert.match(await text(page, '#import-summary'), /time from 'column 1' in ms/);
+    const tMs = Number(await attr(page, 'tLast'));
+    assert.ok(Math.abs(tMs / tUs - 1000) < 1e-6, `read as ms: 1000 times longer (${tMs} s)`);
+    await pick(page, '#time-unit', 'auto');
+    assert.equal(Number(await attr(page, 'tLast')), tUs, 'back to the importer’s own guess');
+    await page.locator('.compare').screenshot({ path: join(SCREENSHOTS, 'import-time-unit.png') });
+    assertClean(log, origin);
+  } finally {
+    await page.close();
+  }
+});
+
+test('an angular-velocity-only record imports, with a clear "not yet compared or diagnosed" message', async () => {
+  const { page, log } = await openApp(browser, server.url);
+  try {
+    await importFile(page, join(FIX, 'phyphox_gyroscope_swing.csv'));
+    assert.equal(await attr(page, 'importError'), undefined, await text(page, '#import-error'));
+    assert.match(await text(page, '#import-summary'), /angular velocity from '.+' in rad\/s \(no angle\)/);
+    const limit = await text(page, '#import-limit');
+    assert.match(limit, /^Imported, but not compared or diagnosed: this record holds angular velocity only .*not supported yet/, limit);
+    assert.equal(await page.isVisible('#import-limit'), true);
+    assert.equal(await attr(page, 'compare'), 'unsupported');
+    assert.equal(await page.isDisabled('#diagnose-run'), true, 'nothing to diagnose');
+    assert.doesNotMatch(await text(page, '#status'), /0 samples/);
+    assert.match(await text(page, '#status'), /angular velocity only/);
+    await page.locator('.compare').screenshot({ path: join(SCREENSHOTS, 'import-angular-velocity-only.png') });
+    // An angle record afterwards clears the message and compares again.
+    await importFile(page, join(ROOT, 'tests', 'fixtures', 'e2e', 'c04_60hz_10cycles.csv'));
+    assert.equal(await text(page, '#import-limit'), '');
+    assert.equal(await compareOutcome(page), 'done');
+    assert.equal(await page.isDisabled('#diagnose-run'), false);
+    assertClean(log, origin);
+  } finally {
+    await page.close();
+  }
+});
