@@ -241,7 +241,12 @@ fn build<'a>(which: &str, d: &Data<'a>, o: &'a Owned) -> Result<Vec<LineChart<'a
                 "diag-fit" => {
                     let mut s = vec![
                         Series { label: "measured".into(), x: &g.t_s, y: &g.data_deg, style: SeriesStyle::Points { color: (90, 90, 90), size: 1 } },
-                        Series { label: if g.lumped { "lumped model, fitted" } else { "paper's model, C fitted" }.into(), x: &g.t_s, y: &g.baseline_deg, style: base },
+                        Series {
+                            label: if g.lumped { "lumped model, fitted" } else { "paper's model, C fitted" }.into(),
+                            x: &g.t_s,
+                            y: &g.baseline_deg,
+                            style: base,
+                        },
                     ];
                     for (n, v) in overlaid(g, d.overlay) {
                         s.push(Series { label: format!("with {n}"), x: &g.t_s, y: v, style: effect_line(n) });

@@ -150,6 +150,45 @@ fn mystery_records_are_deterministic_for_a_seed() {
 }
 
 #[wasm_bindgen_test]
+fn import_choices_time_unit_and_angular_velocity_only() {
+    let mut s = Session::new();
+    // Integer µs stamps (5 ms steps): guessed as µs; the time-unit choice reads them as ms.
+    let csv: String = (0..200).map(|i| format!("{},{:.3}\n", i * 5000, 30.0 * (i as f64 * 0.03).cos())).collect();
+    let r = s.import_file(csv.as_bytes(), JsValue::UNDEFINED).unwrap();
+    assert_eq!(string(&r, "time_unit"), "µs");
+    assert!((num(&r, "t_last_s") - 0.995).abs() < 1e-9);
+    let r = s.import_file(csv.as_bytes(), js_sys::JSON::parse(r#"{"time_unit": "ms"}"#).unwrap()).unwrap();
+    assert_eq!(string(&r, "time_unit"), "ms");
+    assert!((num(&r, "t_last_s") - 995.0).abs() < 1e-6);
+    let e = s.import_file(csv.as_bytes(), js_sys::JSON::parse(r#"{"time_unit": "h"}"#).unwrap()).unwrap_err();
+    assert_eq!(get(&e, "kind").as_string().unwrap(), "options");
+
+    // Whole-number stamps no unit makes plausible: the message names the page's picker.
+    let bad: String = (0..20).map(|i| format!("{},{}\n", i as u64 * 1_000_000_000, i % 3)).collect();
+    let e = s.import_file(bad.as_bytes(), JsValue::UNDEFINED).unwrap_err();
+    assert_eq!(get(&e, "kind").as_string().unwrap(), "time_unit_unclear");
+    assert!(message(&e).contains("“Time unit” picker"), "{}", message(&e));
+
+    // A gyroscope record imports, but is neither compared nor diagnosed (yet), and says so.
+    let gyro = "\"Time (s)\",\"Gyroscope x (rad/s)\",\"Gyroscope y (rad/s)\",\"Gyroscope z (rad/s)\",\"Absolute (rad/s)\"\n".to_string()
+        + &(0..300)
+            .map(|i| {
+                let w = 2.0 * (i as f64 * 0.06).sin();
+                format!("{},0.01,0.02,{w},{}\n", i as f64 * 0.01, w.abs())
+            })
+            .collect::<String>();
+    let r = s.import_file(gyro.as_bytes(), JsValue::UNDEFINED).unwrap();
+    assert!(string(&r, "omega_only").contains("not supported yet"), "{}", string(&r, "omega_only"));
+    for e in [
+        compare_json(gyro.as_bytes(), JsValue::UNDEFINED, "", None).unwrap_err(),
+        diagnose_json(gyro.as_bytes(), JsValue::UNDEFINED, "", true, None).unwrap_err(),
+    ] {
+        assert_eq!(get(&e, "kind").as_string().unwrap(), "omega_only");
+        assert!(message(&e).contains("angular velocity only") && !message(&e).contains("0 samples"), "{}", message(&e));
+    }
+}
+
+#[wasm_bindgen_test]
 fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     // Case 5 of a series hides an angle offset (effects cycle with the index).
     let mut s = Session::new();
@@ -165,8 +204,13 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     let verdict = get(&view, "verdict");
     assert_eq!(string(&verdict, "effect"), "angle_offset", "{}", string(&verdict, "summary"));
     let effects: js_sys::Array = get(&view, "effects").dyn_into().unwrap();
-    assert_eq!(effects.length(), 8);
+    assert_eq!(effects.length() as usize, pendulum::model::Effect::ALL.len());
     assert!(string(&effects.get(0), "param").starts_with("δ = "));
+    assert!(["typical", "unusual", "impossible", "phase lost"].contains(&string(&effects.get(0), "status").as_str()));
+    assert!(string(&view, "verdict_text").starts_with("Verdict: angle_offset"), "{}", string(&view, "verdict_text"));
+    assert!(string(&view, "baseline_check").starts_with("Baseline check: "));
+    assert!(string(&view, "confidence_text").starts_with("Confidence: "));
+    assert_eq!(get(&view, "no_baseline").as_bool(), Some(false));
     let json = string(&out, "json");
     assert!(json.contains("\"effect\":\"angle_offset\""), "the core's JSON");
 
