@@ -70,11 +70,18 @@ fn diagnosis_json_has_the_contract_fields() {
     assert_eq!(effects.len(), Effect::ALL.len());
     for e in effects {
         assert!(e["effect"].is_string() && e["rms_deg"].is_number() && e["delta_bic"].is_number() && e["params"].is_array());
-        assert!(e["forecast_rms_deg"].is_number(), "forecast computed");
+        assert!(e["possible"].is_boolean() && e["phase_locked"].is_boolean() && e["plausibility"].is_string());
     }
+    // Forecasts for the three best effects (the verdict among them), none for the rest.
+    let with_forecast = effects.iter().take_while(|e| e["forecast_rms_deg"].is_number()).count();
+    assert_eq!(with_forecast, 3, "forecasts of the three best");
+    assert!(effects[3..].iter().all(|e| e["forecast_rms_deg"].is_null()));
     let verdict = &v["verdict"];
     assert_eq!(verdict["effect"], "angle_offset");
     assert!(verdict["ambiguous_with"].is_array() && verdict["rms_deg"].is_number() && verdict["shrink_pct"].as_f64().unwrap() > 10.0);
+    assert!(verdict["confidence"].is_string() && verdict["flags"].is_array());
+    assert!(v["baseline"]["converged"] == true && v["baseline"]["phase"]["passed"] == true);
+    assert!(v["loss"]["terms"].is_array() && v["loss"]["dominant"].is_string());
 }
 
 /// A record of the paper's own model: the verdict is `none`, and it says why.

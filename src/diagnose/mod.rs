@@ -465,6 +465,11 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         // the drag with this loss): from the baseline, where the drag has absorbed all the loss,
         // a large friction is a long way off and the fit can stall short of it.
         for s2 in damping_starts(e, &base.setup, &dec_x, &dec_y) {
+            // Only where the fit from the baseline stalled short of what the decrements say.
+            let (found, hinted) = (f.setup.get(Free::Effect(e)), s2.get(Free::Effect(e)));
+            if found >= 0.5 * hinted {
+                continue;
+            }
             if let Ok(g) = fit_with(&data, &s2, &fr, &FIT_OPTIONS) {
                 let evals = f.evals + g.evals;
                 if g.rss < f.rss {
@@ -541,7 +546,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
                 fr.push(Free::Effect(eb));
                 let mut s = reports[ia].1.setup.clone();
                 s.set(Free::Effect(eb), eb.info().neutral);
-                fit_seeded(&data, &s, &fr, &LmOptions { max_iter: 20, ..FIT_OPTIONS }, Some(&reports[ia].1)).ok().map(|f| (ea, eb, fr.len(), f))
+                fit_seeded(&data, &s, &fr, &LmOptions { max_iter: 15, ..FIT_OPTIONS }, Some(&reports[ia].1)).ok().map(|f| (ea, eb, fr.len(), f))
             });
             let mut pair_fit_of = vec![];
             for (ea, eb, p, f) in pair_fits.into_iter().flatten() {
@@ -590,7 +595,9 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     let mut base_forecast = None;
     if !opts.no_forecast {
         base_forecast = forecast(&data, &base);
-        let fc = par_map(&reports, |(_, f, _)| forecast(&data, f));
+        // The three best effects (the verdict is among them, and its flags use its forecast).
+        let k = reports.len().min(3);
+        let fc = par_map(&reports[..k], |(_, f, _)| forecast(&data, f));
         for ((r, _, _), f) in reports.iter_mut().zip(fc) {
             r.forecast_rms_deg = f;
         }
@@ -657,7 +664,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
 
 /// Optimiser settings of every fit in a diagnosis: the relative cost change of 1e-7 that stops
 /// it moves a BIC by n_eff·1e-7, far below any threshold used.
-pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 40, ftol: 1e-7, xtol: 1e-8, fd_step: 1e-5, broyden: false };
+pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 25, ftol: 1e-7, xtol: 1e-8, fd_step: 1e-5, broyden: false };
 
 fn lumped_note() -> String {
     let untested: Vec<&str> = Effect::ALL.into_iter().filter(|e| !e.info().lumped_candidate).map(Effect::name).collect();

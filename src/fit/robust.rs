@@ -144,9 +144,13 @@ pub fn phase_check(data: &Prepared, model: &[f64], period_s: f64) -> PhaseCheck 
     } else if passed {
         format!("phase locked: {checked} turning points, the largest off by {:.3} of a period (limit {MAX_PHASE_ERROR_PERIODS})", worst)
     } else if unmatched > 0 {
-        format!("phase lost: {unmatched} of {checked} turning points of the data have no model partner (the model stops or runs ahead), first trouble at t = {at:.2} s")
+        format!(
+            "phase lost: {unmatched} of {checked} turning points of the data have no model partner (the model stops or runs ahead), first trouble at t = {at:.2} s"
+        )
     } else {
-        format!("phase lost: a turning point at t = {at:.2} s is off by {worst:.2} of a period (limit {MAX_PHASE_ERROR_PERIODS}); {checked} turning points checked")
+        format!(
+            "phase lost: a turning point at t = {at:.2} s is off by {worst:.2} of a period (limit {MAX_PHASE_ERROR_PERIODS}); {checked} turning points checked"
+        )
     };
     PhaseCheck { passed, max_error_periods: worst, at_t_s: at, crossings_checked: checked, unmatched, summary }
 }
