@@ -40,6 +40,12 @@ step_done() { say "$1 ($((SECONDS - STEP_T)) s)"; }
 
 # --- Rust (always) ---------------------------------------------------------------------------
 command -v cargo >/dev/null || { echo "setup.sh: cargo not found (install Rust with rustup)" >&2; exit 1; }
+# test.sh checks formatting and lints: rustfmt and clippy must be there.
+if ! cargo fmt --version >/dev/null 2>&1 || ! cargo clippy --version >/dev/null 2>&1; then
+  command -v rustup >/dev/null || { echo "setup.sh: cargo fmt / cargo clippy missing and no rustup to add them" >&2; exit 1; }
+  say "adding rustup components rustfmt, clippy"
+  rustup component add rustfmt clippy
+fi
 
 if [ "$WEB" = 1 ]; then
   # --- Debian packages -----------------------------------------------------------------------

@@ -242,8 +242,10 @@ function importBytes(bytes, name, choice, mystery = false) {
     status(`Could not import ${name}: ${errorText(e)}.${kept}`, 'error');
     $('import-error').textContent = `Could not import ${name}: ${errorText(e)}.${kept}`;
     document.documentElement.dataset.importError = e.kind ?? 'unreadable';
-    // Offer the input that fixes it.
-    $('pivot-choices').hidden = e.kind !== 'pivot_needed' && choice.pivot_x == null;
+    // Offer the input that fixes it: the column pickers (with the file's columns), the pivot of
+    // an (x, y) track, a unit.
+    if (e.columns) fillColumns({ columns: e.columns, column_units: [], candidates: e.candidates ?? [], time_index: choice.time_column, angle_index: choice.angle_column });
+    $('pivot-choices').hidden = !['pivot_needed', 'no_angle_column'].includes(e.kind) && choice.pivot_x == null;
     if (e.kind === 'pivot_needed') $('pivot-x').focus();
     if (e.kind === 'counts_need_unit' || e.kind === 'time_unit_unclear') {
       $('import-choices').hidden = false;

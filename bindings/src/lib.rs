@@ -123,7 +123,21 @@ fn import_kind(e: &ImportError) -> &'static str {
 /// `kind` the page uses to offer the right input (pivot, unit, columns).
 fn import(bytes: &[u8], choice: &ImportChoice) -> Result<Measurement, JsValue> {
     let opts = choice.options().map_err(|m| js_error(&m, &[("kind", "options")]))?;
-    import_csv(bytes, &opts).map_err(|e| js_error(&import_message(&e), &[("kind", import_kind(&e))]))
+    import_csv(bytes, &opts).map_err(|e| {
+        let err = js_error(&import_message(&e), &[("kind", import_kind(&e))]);
+        // The columns, so the page can offer its column pickers (and the candidates, marked).
+        let (columns, candidates): (&[String], &[usize]) = match &e {
+            ImportError::NoAngleColumn { columns, candidates } => (columns, candidates),
+            ImportError::NoTimeColumn { columns } => (columns, &[]),
+            _ => (&[], &[]),
+        };
+        if !columns.is_empty() {
+            let set = |k: &str, v: js_sys::Array| js_sys::Reflect::set(&err, &JsValue::from_str(k), &v);
+            let _ = set("columns", columns.iter().map(|c| JsValue::from_str(c)).collect());
+            let _ = set("candidates", candidates.iter().map(|&i| JsValue::from_f64(i as f64)).collect());
+        }
+        err
+    })
 }
 
 /// The core's message, with the page's control named where the CLI's flag is.

@@ -84,16 +84,23 @@ pub fn add_noise(values: &mut [f64], sigma: f64, seed: u64) {
     }
 }
 
-/// Generate case `index` of the series `seed`.
-pub fn generate(seed: u64, index: usize) -> Case {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+/// A random PMMA plate in air (length, width, thickness) and its C: (what the diagnoser is told,
+/// the true parameters, C).
+fn draw_plate(rng: &mut ChaCha8Rng) -> (Params, Params, f64) {
     let length = rng.gen_range(0.25..0.55);
     let width = rng.gen_range(0.06..0.14);
     let thickness = rng.gen_range(0.001..0.003);
     let mass = 1190.0 * length * width * thickness;
     let c = rng.gen_range(0.2..0.8);
     let geometry = Params { length_m: length, width_m: width, mass_kg: mass, density_kg_m3: 1.2, ..Params::default() };
-    let mut p = Params { interaction_c: c, ..geometry.clone() };
+    let p = Params { interaction_c: c, ..geometry.clone() };
+    (geometry, p, c)
+}
+
+/// Generate case `index` of the series `seed`.
+pub fn generate(seed: u64, index: usize) -> Case {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let (geometry, mut p, c) = draw_plate(&mut rng);
     let effect = effect_for(index);
     let sign = if rng.r#gen::<bool>() { 1.0 } else { -1.0 };
     // Ten small-angle periods from the first sample (no effect in the table changes the period
@@ -180,13 +187,7 @@ pub fn generate_styled(seed: u64, index: usize, style: Style) -> Case {
 /// The hidden effects cycle as in [`generate`].
 pub fn generate_realistic(seed: u64, index: usize) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xA5A5_5A5A_u64 ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-    let length = rng.gen_range(0.25..0.55);
-    let width = rng.gen_range(0.06..0.14);
-    let thickness = rng.gen_range(0.001..0.003);
-    let mass = 1190.0 * length * width * thickness;
-    let c = rng.gen_range(0.2..0.8);
-    let geometry = Params { length_m: length, width_m: width, mass_kg: mass, density_kg_m3: 1.2, ..Params::default() };
-    let mut p = Params { interaction_c: c, ..geometry.clone() };
+    let (geometry, mut p, c) = draw_plate(&mut rng);
     let effect = effect_for(index);
     let sign = if rng.r#gen::<bool>() { 1.0 } else { -1.0 };
     let cycles = (8f64.ln() + rng.gen_range(0.0..1.0) * (80f64 / 8.0).ln()).exp();

@@ -122,7 +122,8 @@ const DIALECTS = [
   ['phyphox_comma.csv', 4], ['phyphox_tab.csv', 4], ['phyphox_semicolon.csv', 3],
   ['phyphox_tab_decimal_comma.csv', 3], ['phyphox_semicolon_decimal_comma.csv', 3],
   ['tracker6_multi.txt', 4], ['tracker5_tab.txt', 3], ['tracker_space_decimal_comma.txt', 3],
-  ['tracker_comma_decimal_comma.txt', 9, { pivot: [0, 0] }], ['tracker6_xy_track.txt', 5, { pivot: [0, 0.5] }],
+  ['tracker_comma_decimal_comma.txt', 9, { pivot: [0, 0], error: 'no_angle_column' }], ['tracker6_xy_track.txt', 5, { fittedPivot: true }],
+  ['tracker_xy_not_circle.txt', 200, { pivot: [0, 1] }],
   ['vernier_loggerpro.txt', 4], ['vernier_ga_run1.csv', 3], ['pasco_comma.csv', 3], ['pasco_semicolon_decimal_comma.csv', 3],
   ['plain_t_s_phi_deg.csv', 5], ['plain.tsv', 4], ['bom_crlf.csv', 3], ['utf16le_bom.txt', 3], ['utf16be_bom.txt', 2],
   ['cr_only.csv', 3], ['ms_time.csv', 5], ['encoder_counts.csv', 4, { unit: 'deg' }], ['absolute_time.csv', 10], ['ragged.csv', 4],
@@ -138,7 +139,7 @@ test('each import dialect gives the right row count and an overlay', async () =>
       await importFile(page, file);
       const seq = Number(await attr(page, 'importSeq'));
       if (how.pivot) {
-        assert.equal(await attr(page, 'importError'), 'pivot_needed', `${name}: asks for a pivot`);
+        assert.equal(await attr(page, 'importError'), how.error ?? 'pivot_needed', `${name}: asks for a pivot`);
         assert.equal(await page.isVisible('#pivot-x'), true);
         await page.fill('#pivot-x', String(how.pivot[0]));
         await page.fill('#pivot-y', String(how.pivot[1]));
@@ -152,6 +153,10 @@ test('each import dialect gives the right row count and an overlay', async () =>
       }
       assert.equal(await attr(page, 'importError'), undefined, `${name}: ${await text(page, '#status')}`);
       assert.equal(await attr(page, 'rows'), String(rows), `${name}: imported rows`);
+      if (how.fittedPivot) {
+        assert.match(await text(page, '#import-summary'), /about fitted pivot \(/, `${name}: the pivot fitted to the track`);
+        assert.equal(await page.isVisible('#pivot-x'), true, `${name}: and the pivot can be given instead`);
+      }
       const base = name.split('/').pop();
       assert.ok((await text(page, '#import-summary')).startsWith(`${base}: `), `${name}: summary says what was read`);
       const after = await canvasStats(page, 'figure[data-chart=compare] canvas.chart');
