@@ -348,9 +348,10 @@ async function runCompare() {
   try {
     const r = await work.run('compare', { bytes: measured.bytes, choice: measured.choice, query: session.query(), tStart });
     if (seq !== compareSeq) return;
-    session.set_comparison(r.json);
+    const comparison = JSON.parse(r.json);
+    session.set_comparison(comparison);
     comparisonJson = r.json;
-    showComparison(JSON.parse(r.json), r.ms);
+    showComparison(comparison, r.ms);
     globalThis.__pendulumCompareMs = r.ms;
     document.documentElement.dataset.compare = 'done';
   } catch (e) {

@@ -124,7 +124,7 @@ fn key(effect: &str) -> String {
 }
 
 /// One row of the ranked effects table (every number formatted).
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize)]
 pub struct EffectRow {
     pub effect: String,
     /// Line colour of its overlay, `#rrggbb` (empty for pairs, which have no curve).
@@ -185,7 +185,7 @@ fn row(e: &EffectReport) -> EffectRow {
 }
 
 /// One row of the loss budget (loss per half-swing at the reference amplitude).
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize)]
 pub struct LossRow {
     /// The term's core name (`coulomb_friction`).
     pub key: String,
@@ -204,7 +204,7 @@ pub struct LossRow {
 }
 
 /// The loss budget as a table.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize)]
 pub struct LossView {
     /// "Loss per half-swing at A = 12.3° (fit: baseline); dominant: coulomb friction".
     pub caption: String,
@@ -272,7 +272,7 @@ impl VerdictView {
 }
 
 /// Everything the diagnosis panel shows, formatted.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize)]
 pub struct DiagnosisView {
     pub verdict: VerdictView,
     /// The verdict line: "Verdict: coulomb_friction explains the gap, on top of …: RMS …", or

@@ -436,9 +436,10 @@ impl Session {
         }
     }
 
-    /// Show a comparison computed elsewhere (the worker's [`compare_json`] output).
-    pub fn set_comparison(&mut self, json: &str) -> Result<(), JsValue> {
-        let c: Comparison = serde_json::from_str(json).map_err(|e| js_error(&format!("comparison: {e}"), &[]))?;
+    /// Show a comparison computed elsewhere: the worker's [`compare_json`] output, parsed
+    /// (`JSON.parse`; the page needs the object anyway, and no JSON parser is then compiled in).
+    pub fn set_comparison(&mut self, comparison: JsValue) -> Result<(), JsValue> {
+        let c: Comparison = serde_wasm_bindgen::from_value(comparison).map_err(|e| js_error(&format!("comparison: {e}"), &[]))?;
         self.comparison = Some(c);
         Ok(())
     }
