@@ -100,8 +100,27 @@ fn rotary_arm_90deg_first_swing_is_honestly_unexplained() {
     assert_ne!(d.verdict.effect, NO_BASELINE);
     assert_eq!(d.verdict.effect, "none", "{}", d.verdict.summary);
     assert!(d.verdict.summary.contains("not in the effect library"), "{}", d.verdict.summary);
-    // The driven start is kept (not mistaken for a hand lift).
-    assert!(d.t_start_s < 0.01, "{}", d.t_start_s);
+    // The record starts after the trigger while the arm is still being pushed out (it gains
+    // energy to −136°): the model starts at that turning point, and the report says why.
+    assert!((0.2..0.3).contains(&d.t_start_s), "{}", d.t_start_s);
+    assert!(d.notes.iter().any(|n| n.contains("released at t = 0.2") && n.contains("by hand")), "{:?}", d.notes);
+}
+
+/// The raw original of the 63° record, as its author saved it (a `trigger_start_deg,
+/// sample_rate, duration_sec` preamble, one angle column, the arm still pushed out for the first
+/// 0.12 s): imported with no choices, released at the turning point, dry friction of 2–2.5° per
+/// half-swing as for the converted record.
+#[test]
+fn raw_encoder_export_is_diagnosed_as_saved() {
+    let path = format!("{}/tests/fixtures/import/raw/rotary_arm_pendulum_free_swing_data_03.txt", env!("CARGO_MANIFEST_DIR"));
+    let m = import_csv(&std::fs::read(&path).unwrap(), &ImportOptions::default()).unwrap();
+    let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
+    let d = diagnose(&m, &Params::default(), &opts).unwrap();
+    assert_locked("raw 63°", &d);
+    assert!((0.1..0.16).contains(&d.t_start_s), "{}", d.t_start_s);
+    assert_eq!(d.verdict.effect, "coulomb_friction", "{}", d.verdict.summary);
+    let friction = d.loss.as_ref().unwrap().terms.iter().find(|t| t.term == "coulomb_friction").unwrap().model_deg;
+    assert!((2.0..=2.5).contains(&friction), "{friction}");
 }
 
 /// A record the model cannot follow (the pendulum's length changes half-way: period 1.0 s, then

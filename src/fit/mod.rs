@@ -311,7 +311,8 @@ fn crossings(phi: &[f64], sigma: f64) -> Vec<usize> {
 /// the centre, taken at the end of any hold there (the last sample within a band of 6σ, at
 /// least 0.2°, of that angle). Everything before it is the hand's doing, and is cut when it
 /// lasts longer than a free swing could take to reach that turning point (0.6 of the first
-/// half-period): a record that starts mid-swing keeps its first samples. The centre is the
+/// half-period), or a push (the lead-in gains energy on its way to the turning point, which a
+/// free pendulum cannot): a record that starts mid-swing keeps its first samples. The centre is the
 /// median of the record after the release candidate. `None` when no swing crosses the centre.
 pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
     let n = t.len().min(phi.len());
@@ -356,7 +357,16 @@ pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
     let free_dwell = 2.0 * (2.0 * band / (w * w * (phi[r] - c0).sin().abs().max(0.05))).sqrt();
     let held_long = t[r] - t[ip] > 3.0 * free_dwell && r - ip >= 5;
     let lifted = t[r] - t[0] > 1.5 * half;
-    if !held_long && !lifted {
+    // A lead-in that gains energy on its way to the turning point is still being pushed (a
+    // hand that has not let go yet): E = ½φ̇² + ω²(1 − cos(φ − c)), φ̇ from the first samples.
+    let k = (1..r.min(n - 1) + 1).find(|&i| t[i] - t[0] >= 0.05 * half).unwrap_or(r.min(1));
+    let pushed = k > 0 && k < r && {
+        let w0 = (phi[k] - phi[0]) / (t[k] - t[0]);
+        let e0 = 0.5 * w0 * w0 + w * w * (1.0 - (phi[k / 2] - c0).cos());
+        let e1 = w * w * (1.0 - (phi[r] - c0).cos());
+        e1 > 1.2 * e0 && (phi[r] - phi[0]).abs() > 4.0 * band
+    };
+    if !held_long && !lifted && !pushed {
         return Some(Release { index: 0, why: None });
     }
     // Describe what came before.
@@ -368,8 +378,11 @@ pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
     if ip > rest + 1 {
         parts.push(format!("moved by hand from {:.1}° to {:.1}° until t = {:.2} s", phi[rest.min(r)].to_degrees(), phi[ip].to_degrees(), t[ip]));
     }
-    if r > ip {
+    if held_long {
         parts.push(format!("held at {:.1}° for {:.2} s", phi[r].to_degrees(), t[r] - t[ip]));
+    }
+    if parts.is_empty() && pushed {
+        parts.push(format!("a swing from {:.1}° that gains energy on its way out (still being pushed by hand)", phi[0].to_degrees()));
     }
     let what = if parts.is_empty() { "a lead-in that is not a free swing".to_string() } else { parts.join(", then ") };
     Some(Release {
