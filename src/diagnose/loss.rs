@@ -12,7 +12,7 @@
 
 use serde::Serialize;
 
-use super::gap::{DampingEvidence, basis_fit};
+use super::gap::basis_fit;
 use crate::fit::{Prepared, Setup, half_swings, median};
 
 /// One loss term.
@@ -73,9 +73,10 @@ pub fn reference_amplitude(data: &Prepared) -> f64 {
     if amps.is_empty() { sw.first().map(|s| s.peak_rad.abs()).unwrap_or(0.0) } else { median(&amps) }
 }
 
-/// The loss budget of `setup` (a fitted model, labelled `model`) against the regression `ev`, at
-/// the amplitude `amp` (rad, see [`reference_amplitude`]).
-pub fn loss_budget(model: &str, setup: &Setup, ev: &DampingEvidence, amp: f64, decrements: (&[f64], &[f64])) -> LossBudget {
+/// The loss budget of `setup` (a fitted model, labelled `model`) against the decrement regression
+/// with the model's own terms over `decrements` (Ā, ΔA), at the amplitude `amp` (rad, see
+/// [`reference_amplitude`]).
+pub fn loss_budget(model: &str, setup: &Setup, amp: f64, decrements: (&[f64], &[f64])) -> LossBudget {
     let (xs, ys) = decrements;
     let k = drag_factor(setup);
     let kg = setup.gravity_stiffness() + setup.params.effects.hinge_stiffness_nm_per_rad + setup.params.spring_nm_per_rad;
@@ -96,7 +97,6 @@ pub fn loss_budget(model: &str, setup: &Setup, ev: &DampingEvidence, amp: f64, d
             reg_sigma[i] = sg[j] * basis[i](amp);
         }
     }
-    let _ = ev;
     let names = ["quadratic_drag", "coulomb_friction", "viscous_damping"];
     let units = ["1/rad", "N·m", "N·m·s/rad"];
     let si = [k, tau, beta];

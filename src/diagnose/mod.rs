@@ -423,9 +423,6 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         return Ok(failed_baseline(&data, &locked, lumped, &start, sims));
     }
     let base = locked.fit.clone();
-    if std::env::var_os("PENDULUM_TRACE").is_some() {
-        eprintln!("baseline: {} evals over windows {:?}", locked.evals, locked.windows_s);
-    }
     let n = base.n;
     let n_eff = effective_n(&base.residual_rad);
     let base_bic = bic(base.rss, n, free.len(), n_eff);
@@ -493,9 +490,6 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     });
     for (e, p, f) in effect_fits.into_iter().flatten() {
         sims += f.evals;
-        if std::env::var_os("PENDULUM_TRACE").is_some() {
-            eprintln!("effect {e}: {} evals, converged {}", f.evals, f.converged);
-        }
         let d_bic = bic(f.rss, n, p, n_eff) - base_bic;
         let report = effect_report(e.to_string(), &[e], &f, d_bic, &data, period, lumped, release_rad);
         reports.push((report, f, e));
@@ -551,9 +545,6 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             let mut pair_fit_of = vec![];
             for (ea, eb, p, f) in pair_fits.into_iter().flatten() {
                 sims += f.evals;
-                if std::env::var_os("PENDULUM_TRACE").is_some() {
-                    eprintln!("pair {ea}+{eb}: {} evals, converged {}", f.evals, f.converged);
-                }
                 let d_bic = bic(f.rss, n, p, n_eff) - base_bic;
                 pairs.push(effect_report(format!("{ea}+{eb}"), &[ea, eb], &f, d_bic, &data, period, lumped, release_rad));
                 pair_fit_of.push(f);
@@ -610,7 +601,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         .any(|e| matches!(e.parse::<Effect>(), Ok(Effect::CoulombFriction | Effect::ViscousDamping)));
     let budget_fit = if damping_verdict { verdict_fit.as_ref().unwrap_or(&base) } else { &base };
     let label = if damping_verdict { verdict.effect.clone() } else { "baseline".to_string() };
-    let loss = loss::loss_budget(&label, &budget_fit.setup, &damping, loss::reference_amplitude(&data), (&dec_x, &dec_y));
+    let loss = loss::loss_budget(&label, &budget_fit.setup, loss::reference_amplitude(&data), (&dec_x, &dec_y));
     if damping_verdict && let Some(q) = loss.terms.iter().find(|t| t.term == "quadratic_drag").filter(|t| t.share_pct >= 10.0) {
         verdict.on_top_of = Some(format!("the paper's quadratic drag ({:.0} % of the loss per half-swing at {:.0}°)", q.share_pct, loss.amplitude_deg));
     }
@@ -664,7 +655,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
 
 /// Optimiser settings of every fit in a diagnosis: the relative cost change of 1e-7 that stops
 /// it moves a BIC by n_eff·1e-7, far below any threshold used.
-pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 25, ftol: 1e-7, xtol: 1e-8, fd_step: 1e-5, broyden: false };
+pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 25, ftol: 1e-7, xtol: 1e-8, fd_step: 1e-5 };
 
 fn lumped_note() -> String {
     let untested: Vec<&str> = Effect::ALL.into_iter().filter(|e| !e.info().lumped_candidate).map(Effect::name).collect();

@@ -18,16 +18,11 @@ pub struct LmOptions {
     pub xtol: f64,
     /// Forward-difference step in scaled units.
     pub fd_step: f64,
-    /// Update the Jacobian by Broyden's rank-one formula after an accepted step instead of
-    /// recomputing it by differences (p simulations saved per iteration); a fresh difference
-    /// Jacobian is taken whenever a Broyden one stops making progress, before convergence is
-    /// declared, and at the solution for the covariance.
-    pub broyden: bool,
 }
 
 impl Default for LmOptions {
     fn default() -> Self {
-        LmOptions { max_iter: 40, ftol: 1e-9, xtol: 1e-8, fd_step: 1e-6, broyden: false }
+        LmOptions { max_iter: 40, ftol: 1e-9, xtol: 1e-8, fd_step: 1e-6 }
     }
 }
 
@@ -237,21 +232,7 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
                 let cn = cost(&rn);
                 if cn < c {
                     let rel = (c - cn) / c.max(1e-300);
-                    if opts.broyden {
-                        // J ← J + (Δr − J·s)·sᵀ / (sᵀs), s the step taken.
-                        let s: Vec<f64> = xn.iter().zip(&x).map(|(a, b)| a - b).collect();
-                        let ss: f64 = s.iter().map(|v| v * v).sum();
-                        if ss > 0.0 {
-                            for i in 0..n {
-                                let row = &mut jac[i * p..(i + 1) * p];
-                                let js: f64 = row.iter().zip(&s).map(|(j, s)| j * s).sum();
-                                let u = (rn[i] - r[i] - js) / ss;
-                                row.iter_mut().zip(&s).for_each(|(j, s)| *j += u * s);
-                            }
-                        }
-                    } else {
-                        have_jac = false;
-                    }
+                    have_jac = false;
                     x = xn;
                     r = rn;
                     c = cn;
@@ -270,12 +251,6 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
             lambda *= 4.0;
         }
         if small || !improved {
-            // With an updated (not differenced) Jacobian a stall may be the Jacobian's fault:
-            // take a fresh one and go on before declaring convergence.
-            if opts.broyden && !fresh_jac && have_jac {
-                have_jac = false;
-                continue;
-            }
             converged = true;
             break;
         }
