@@ -312,17 +312,30 @@ pub fn simulate_model(model: &Model, init: &Initial, opts: &SimOptions) -> Resul
     Ok(tr)
 }
 
-/// φ as recorded (with angle offset and zero drift ε·(t − `t0_s`)) at the given recording-clock times, for a model started at
-/// recording time `t0_s` in state `init`. Times must be sorted and ≥ `t0_s`. This is the fitter's
-/// forward model: state `[φ, φ̇]` only, dense output evaluated at each time, no energy columns.
-/// Also returns the extrema (recording clock) for period and amplitude statistics.
-pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol: f64, max_steps: u64) -> Result<(Vec<f64>, Vec<Extremum>), SimError> {
+/// What a sensor reads at the sample times of a fit: [`sample_at`]'s output.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Samples {
+    /// φ as an angle sensor records it (+ angle offset + zero drift ε·(t − t0)), rad.
+    pub phi_rad: Vec<f64>,
+    /// φ̇ as a gyroscope records it (the true rate, per true second, + gyroscope bias), rad/s.
+    pub omega_rad_s: Vec<f64>,
+    /// Extrema of φ (recording clock), for period and amplitude statistics.
+    pub extrema: Vec<Extremum>,
+}
+
+/// The model sampled at the given recording-clock times, started at recording time `t0_s` in
+/// state `init`. Times must be sorted and ≥ `t0_s`. This is the fitter's forward model: state
+/// `[φ, φ̇]` only, dense output evaluated at each time, no energy columns.
+///
+/// The angle carries the angle sensor's effects (offset, zero drift counted from `t0_s`); the
+/// rate is the gyroscope's: a gyroscope turns with the pendulum and reads the true φ̇, plus its
+/// bias, whatever the recording clock does.
+pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol: f64, max_steps: u64) -> Result<Samples, SimError> {
     validate_initial(init)?;
     let fx = &model.params.effects;
-    let (scale, offset, drift) = (fx.time_scale, fx.angle_offset_rad, fx.zero_drift_rad_s);
-    let mut out = Vec::with_capacity(times_s.len());
-    let mut extrema = Vec::new();
-    let Some(&t_last) = times_s.last() else { return Ok((out, extrema)) };
+    let (scale, offset, drift, bias) = (fx.time_scale, fx.angle_offset_rad, fx.zero_drift_rad_s, fx.gyro_bias_rad_s);
+    let mut out = Samples { phi_rad: Vec::with_capacity(times_s.len()), omega_rad_s: Vec::with_capacity(times_s.len()), extrema: Vec::new() };
+    let Some(&t_last) = times_s.last() else { return Ok(out) };
     if times_s[0] < t0_s || !t_last.is_finite() {
         return Err(SimError::Param(ParamError::new("sample times", times_s[0], format!("sorted finite times ≥ the start time {t0_s} s"))));
     }
@@ -333,6 +346,7 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
     let iopts = Options { rtol, atol: rtol * 1e-2, max_steps, h_max, ..Options::default() };
     let t_end = (t_last - t0_s) / scale;
     let mut next = 0usize;
+    let (phi, omega, extrema) = (&mut out.phi_rad, &mut out.omega_rad_s, &mut out.extrema);
     integrate::integrate(model, 0.0, [init.phi_rad, init.omega_rad_s], t_end, &iopts, |r| {
         match r {
             Report::Segment(d, _) => {
@@ -342,7 +356,8 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
                     if t > t1 * (1.0 + 1e-14) + 1e-14 {
                         break;
                     }
-                    out.push(d.eval_component(t.min(t1), 0) + offset + drift * (times_s[next] - t0_s));
+                    phi.push(d.eval_component(t.min(t1), 0) + offset + drift * (times_s[next] - t0_s));
+                    omega.push(d.eval_component(t.min(t1), 1) + bias);
                     next += 1;
                 }
             }
@@ -355,12 +370,14 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
         Go::Continue
     })?;
     // The last time can fall a rounding error past the final segment.
-    while out.len() < times_s.len() {
-        let t = times_s[out.len()] - t0_s;
-        let last = out.last().map(|&p| p - drift * (times_s[out.len() - 1] - t0_s)).unwrap_or(init.phi_rad + offset);
-        out.push(last + drift * t);
+    while out.phi_rad.len() < times_s.len() {
+        let k = out.phi_rad.len();
+        let t = times_s[k] - t0_s;
+        let last = out.phi_rad.last().map(|&p| p - drift * (times_s[k - 1] - t0_s)).unwrap_or(init.phi_rad + offset);
+        out.phi_rad.push(last + drift * t);
+        out.omega_rad_s.push(out.omega_rad_s.last().copied().unwrap_or(init.omega_rad_s + bias));
     }
-    Ok((out, extrema))
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -462,6 +462,7 @@ fn effect_value(name: &str) -> &'static str {
         "pivot_offset" => "0.01",
         "background_draft" => "0.5",
         "zero_drift" => "0.5",
+        "gyro_bias" => "0.5",
         other => panic!("a new effect '{other}': give it a test value here"),
     }
 }

@@ -13,7 +13,7 @@ use pendulum::model::Effect;
 fn blind_diagnosis_meets_its_accuracy_contract() {
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
-    let count = 4 * (Effect::ALL.len() + 1);
+    let count = 4 * blind::cycle();
     let report = blind::run(20261213, count, &now, |_, _| {});
     eprintln!("{}", report.to_text());
     assert_eq!(report.results.len(), 40);
@@ -40,7 +40,7 @@ fn blind_diagnosis_meets_its_accuracy_contract() {
 
 #[test]
 fn the_generator_cycles_through_none_and_all_effects() {
-    let cycle = Effect::ALL.len() + 1;
+    let cycle = blind::cycle();
     let effects: Vec<Option<Effect>> = (0..cycle).map(effect_for).collect();
     assert_eq!(effects[0], None);
     for e in pendulum::diagnose::candidates(false) {
@@ -67,7 +67,7 @@ fn diagnosis_json_has_the_contract_fields() {
     assert!(v["paper"][1]["rms_deg"].is_number());
     assert!(v["gap"].is_object() && v["gap"]["summary"].is_string());
     let effects = v["effects"].as_array().unwrap();
-    assert_eq!(effects.len(), Effect::ALL.len());
+    assert_eq!(effects.len(), blind::angle_effects().len());
     for e in effects {
         assert!(e["effect"].is_string() && e["rms_deg"].is_number() && e["delta_bic"].is_number() && e["params"].is_array());
         assert!(e["possible"].is_boolean() && e["phase_locked"].is_boolean() && e["plausibility"].is_string());

@@ -197,11 +197,27 @@ fn zero_drift_shifts_the_recorded_angle_by_rate_times_time_only() {
     }
     // The fitter's forward model: the drift counts from its start time t0.
     let (t0, times) = (5.0, [5.0, 5.5, 6.25, 7.0]);
-    let (plain, _) = sample_at(&Model::new(p).unwrap(), &Initial::default(), t0, &times, 1e-10, 100_000).unwrap();
-    let (drift, _) = sample_at(&Model::new(q).unwrap(), &Initial::default(), t0, &times, 1e-10, 100_000).unwrap();
-    for ((d, b), t) in drift.iter().zip(&plain).zip(times) {
+    let plain = sample_at(&Model::new(p.clone()).unwrap(), &Initial::default(), t0, &times, 1e-10, 100_000).unwrap();
+    let drift = sample_at(&Model::new(q).unwrap(), &Initial::default(), t0, &times, 1e-10, 100_000).unwrap();
+    for ((d, b), t) in drift.phi_rad.iter().zip(&plain.phi_rad).zip(times) {
         assert!((d - b - 0.004 * (t - t0)).abs() < 1e-15, "t = {t}");
     }
+    // A drifting angle sensor does not touch a gyroscope's reading.
+    assert_eq!(drift.omega_rad_s, plain.omega_rad_s);
+    // A gyroscope's bias shifts its reading by b_g and nothing else; the rate is the derivative
+    // of the angle (central difference of the sampled φ, against the sampled φ̇).
+    let mut g = p;
+    g.effects.gyro_bias_rad_s = 0.03;
+    let biased = sample_at(&Model::new(g).unwrap(), &Initial::default(), t0, &times, 1e-10, 100_000).unwrap();
+    assert_eq!(biased.phi_rad, plain.phi_rad);
+    for (b, w) in biased.omega_rad_s.iter().zip(&plain.omega_rad_s) {
+        assert!((b - w - 0.03).abs() < 1e-15);
+    }
+    let h = 1e-5;
+    let fine = [5.7 - h, 5.7, 5.7 + h];
+    let s = sample_at(&Model::new(Params::default()).unwrap(), &Initial::default(), t0, &fine, 1e-12, 100_000).unwrap();
+    let rate = (s.phi_rad[2] - s.phi_rad[0]) / (2.0 * h);
+    assert!((rate - s.omega_rad_s[1]).abs() < 1e-6 * s.omega_rad_s[1].abs().max(1.0), "{rate} vs {}", s.omega_rad_s[1]);
 }
 
 /// Added inertia lengthens the small-angle period by √(1 + ΔJ/J); the pivot offset follows the

@@ -27,6 +27,7 @@ pub const EFFECT_COLORS: [(u8, u8, u8); Effect::ALL.len()] = [
     (23, 190, 207),  // pivot_offset: cyan
     (188, 189, 34),  // background_draft: olive
     (128, 0, 64),    // zero_drift: maroon
+    (0, 128, 96),    // gyro_bias: teal
 ];
 /// The paper's model (C fitted).
 pub const BASELINE_COLOR: (u8, u8, u8) = (31, 119, 180);
@@ -635,9 +636,9 @@ mod tests {
         let (json, view, charts) = run(&meas, &m.case.geometry, false, None).unwrap();
         assert!(json.contains("\"verdict\"") && json.contains("\"import\""));
         assert_eq!(view.verdict.effect, "angle_offset", "{}", view.verdict.summary);
-        assert_eq!(view.effects.len(), Effect::ALL.len());
+        assert_eq!(view.effects.len(), Effect::ALL.len() - 1, "every effect an angle record can show");
         assert!(view.effects.iter().all(|e| !e.param.is_empty() && e.color.starts_with('#')), "{:?}", view.effects);
-        assert_eq!(charts.effects.len(), Effect::ALL.len());
+        assert_eq!(charts.effects.len(), Effect::ALL.len() - 1);
         assert_eq!(charts.t_s.len(), charts.data_deg.len());
         assert!(charts.effect("angle_offset").is_some_and(|v| v.len() == charts.t_s.len()));
         assert!(!charts.swing_t_s.is_empty() && charts.swing_t_s.len() == charts.amp_gap_deg.len());

@@ -101,8 +101,12 @@ struct BlindArgs {
     count: usize,
     /// The realistic series: 8–80 cycles, releases to 90°, phone video (12–60 Hz, jitter, dropped
     /// frames) or a 1 kHz encoder, real-rig dry friction, a hand that lifts and holds first.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "gyroscope")]
     realistic: bool,
+    /// The gyroscope series: a phone swinging as the bob, phyphox's angular-velocity export only
+    /// (8–40 cycles, 100 or 200 Hz, 0.3–1.5°/s of noise), the gyroscope's bias among the effects.
+    #[arg(long)]
+    gyroscope: bool,
     /// Print one JSON object instead of the readable report.
     #[arg(long)]
     json: bool,
@@ -160,7 +164,7 @@ struct ModelArgs {
     /// Control law: constant | omega[:b_on=,b_off=,area_on=,area_off=] | phi_omega[:…] | omega_vn[:…] | perforated:area_off=0.5[,signal=omega]. b in N·m·s/rad, areas as fractions of B.
     #[arg(long, default_value = "constant", value_name = "SPEC")]
     control: String,
-    /// Unmodelled effect NAME=VALUE, repeatable: viscous_damping (N·m·s/rad), coulomb_friction (N·m), hinge_stiffness (N·m/rad), added_inertia (kg·m², or `theory` for ρπB²L³/12), angle_offset (deg), time_scale (recorded/true clock), pivot_offset (m), background_draft (m/s), zero_drift (deg/s: the sensor's zero drifting, recorded φ + ε·t).
+    /// Unmodelled effect NAME=VALUE, repeatable: viscous_damping (N·m·s/rad), coulomb_friction (N·m), hinge_stiffness (N·m/rad), added_inertia (kg·m², or `theory` for ρπB²L³/12), angle_offset (deg), time_scale (recorded/true clock), pivot_offset (m), background_draft (m/s), zero_drift (deg/s: the sensor's zero drifting, recorded φ + ε·t), gyro_bias (deg/s: a gyroscope's zero-rate offset; it acts on the gyroscope reading a fit to an angular-velocity record compares with, not on the φ̇ column written here, which is the true motion).
     #[arg(long = "effect", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     effects: Vec<String>,
     /// Fluid-torque form.
@@ -509,7 +513,13 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
     if !(1..=10_000).contains(&a.count) {
         return Err(CliError::Input(format!("invalid --count: got {}, expected 1 to 10000", a.count)));
     }
-    let style = if a.realistic { blind::Style::Realistic } else { blind::Style::Classic };
+    let style = if a.realistic {
+        blind::Style::Realistic
+    } else if a.gyroscope {
+        blind::Style::Gyroscope
+    } else {
+        blind::Style::Classic
+    };
     if let (Some(path), Some(n)) = (&a.write_csv, a.case) {
         let c = blind::generate_styled(a.seed, n, style);
         write_out(&Some(path.clone()), &c.csv)?;

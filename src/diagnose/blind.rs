@@ -5,7 +5,7 @@
 //! that starts up to half a second after the release, and one hidden effect (or none) at a random
 //! but realistic magnitude. The record is written as CSV; the diagnoser gets only that CSV
 //! (through the importer) and the geometry (L, B, m, ρ). Effects cycle with the case index, so
-//! any `Effect::ALL.len() + 1` (10) consecutive cases cover `none` and every effect. Magnitudes
+//! any [`cycle`] (10) consecutive cases cover `none` and every effect an angle record can show. Magnitudes
 //! come from each effect's descriptor ([`crate::model::EffectInfo::draw`]); the record runs ten
 //! small-angle periods from its first sample, which `zero_drift`'s magnitude (a total drift of
 //! 1–5° over the record) is expressed against.
@@ -20,7 +20,7 @@ use serde::Serialize;
 
 use super::{DiagnoseOptions, diagnose};
 use crate::data::{ImportOptions, import_csv};
-use crate::model::{Effect, Initial, Params, Scale};
+use crate::model::{Effect, Initial, Observable, Params, Scale};
 use crate::sim::{SimOptions, simulate};
 
 /// The hidden truth of a case.
@@ -43,6 +43,8 @@ pub struct Case {
     /// What the diagnoser is told: geometry and fluid only.
     #[serde(skip)]
     pub geometry: Params,
+    /// Diagnosed in lumped mode, without the geometry (the gyroscope series: a phone is no plate).
+    pub lumped: bool,
     /// The hidden effect.
     pub truth: Truth,
     /// True C.
@@ -62,11 +64,20 @@ pub struct Case {
     pub csv: String,
 }
 
-/// The effect of case `index`: `None` (no hidden effect) and every effect of [`Effect::ALL`] in
-/// turn.
+/// The effects an angle record can show: those the classic and realistic series hide.
+pub fn angle_effects() -> Vec<Effect> {
+    Style::Classic.effects()
+}
+
+/// How many consecutive cases of an angle series cover `none` and every effect once.
+pub fn cycle() -> usize {
+    Style::Classic.cycle()
+}
+
+/// The effect of case `index` of an angle series: `None` (no hidden effect) and every effect of
+/// [`angle_effects`] in turn.
 pub fn effect_for(index: usize) -> Option<Effect> {
-    let k = index % (Effect::ALL.len() + 1);
-    if k == 0 { None } else { Some(Effect::ALL[k - 1]) }
+    Style::Classic.effect_for(index)
 }
 
 fn normal(rng: &mut ChaCha8Rng) -> f64 {
@@ -148,6 +159,7 @@ pub fn generate(seed: u64, index: usize) -> Case {
         index,
         truth_params: p,
         geometry,
+        lumped: false,
         truth: Truth { effect: effect.map_or("none", Effect::name).to_string(), value },
         interaction_c: c,
         phi0_deg,
@@ -168,6 +180,42 @@ pub enum Style {
     Classic,
     /// Shaped like the real records people bring (see [`generate_realistic`]).
     Realistic,
+    /// A phone's gyroscope swinging with the pendulum: angular velocity only (see
+    /// [`generate_gyroscope`]).
+    Gyroscope,
+}
+
+impl Style {
+    /// What the series' records measure.
+    pub fn observable(self) -> Observable {
+        match self {
+            Style::Classic | Style::Realistic => Observable::Angle,
+            Style::Gyroscope => Observable::AngularVelocity,
+        }
+    }
+
+    /// Whether its cases are diagnosed in lumped mode (the gyroscope series: the phone swinging
+    /// as the bob is no plate of known geometry).
+    pub fn lumped(self) -> bool {
+        self == Style::Gyroscope
+    }
+
+    /// The effects its cases hide, in [`Effect::ALL`] order: those a diagnosis of a record of its
+    /// kind, in its mode, can name.
+    pub fn effects(self) -> Vec<Effect> {
+        Effect::candidates(self.lumped(), self.observable())
+    }
+
+    /// How many consecutive cases cover `none` and each of its effects once.
+    pub fn cycle(self) -> usize {
+        self.effects().len() + 1
+    }
+
+    /// The effect of case `index`: `None`, then each of [`Style::effects`] in turn.
+    pub fn effect_for(self, index: usize) -> Option<Effect> {
+        let k = index % self.cycle();
+        if k == 0 { None } else { Some(self.effects()[k - 1]) }
+    }
 }
 
 /// Case `index` of series `seed` in `style`.
@@ -175,6 +223,62 @@ pub fn generate_styled(seed: u64, index: usize, style: Style) -> Case {
     match style {
         Style::Classic => generate(seed, index),
         Style::Realistic => generate_realistic(seed, index),
+        Style::Gyroscope => generate_gyroscope(seed, index),
+    }
+}
+
+/// A phone swinging as the bob, its gyroscope recorded by phyphox: angular velocity only, in
+/// phyphox's export (`"Time (s)","Gyroscope x (rad/s)","Gyroscope y (rad/s)","Gyroscope z
+/// (rad/s)","Absolute (rad/s)"`, z the swing axis, x and y noise, so the importer must pick the
+/// axis). 8–40 cycles, releases of 20–80°, 100 or 200 Hz with the gyroscope's 0.3–1.5°/s of
+/// noise, quadratic drag always (C), and one hidden effect of [`Style::Gyroscope`]'s, the
+/// gyroscope's bias among them. Diagnosed in lumped mode (a phone is no plate of known geometry).
+pub fn generate_gyroscope(seed: u64, index: usize) -> Case {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6779_726f_u64 ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let (geometry, mut p, c) = draw_plate(&mut rng);
+    let effect = Style::Gyroscope.effect_for(index);
+    let sign = if rng.r#gen::<bool>() { 1.0 } else { -1.0 };
+    let cycles = rng.gen_range(8.0..40.0);
+    let record_s = cycles * p.small_angle_period_s();
+    let phi0_deg: f64 = rng.gen_range(20.0..80.0) * sign;
+    let value = match effect {
+        Some(e) => {
+            let draw = e.info().draw_realistic.unwrap_or(e.info().draw);
+            let mut u = rng.gen_range(draw.range.0..draw.range.1);
+            if e == Effect::CoulombFriction {
+                u = u.min(phi0_deg.abs() / 8.0);
+            }
+            let v = (draw.value)(u, if rng.r#gen::<bool>() { 1.0 } else { -1.0 }, &Scale::of(&p), record_s);
+            *p.effects.field_mut(e) = v;
+            v
+        }
+        None => f64::NAN,
+    };
+    let rate_hz = [100.0, 200.0][rng.gen_range(0..2usize)];
+    let noise = rng.gen_range(0.3f64..1.5).to_radians();
+    let t_origin = rng.gen_range(0.0..2.0);
+    let times: Vec<f64> = (0..(record_s * rate_hz) as usize).map(|i| i as f64 / rate_hz).collect();
+    let release = Initial { phi_rad: phi0_deg.to_radians(), omega_rad_s: 0.0 };
+    let model = crate::model::Model::new(p.clone());
+    let omega = model.ok().and_then(|m| crate::sim::sample_at(&m, &release, 0.0, &times, 1e-11, 5_000_000).ok()).map(|r| r.omega_rad_s).unwrap_or_default();
+    let mut csv = String::from("\"Time (s)\",\"Gyroscope x (rad/s)\",\"Gyroscope y (rad/s)\",\"Gyroscope z (rad/s)\",\"Absolute (rad/s)\"\n");
+    for (t, w) in times.iter().zip(&omega) {
+        let (x, y, z) = (noise * normal(&mut rng), noise * normal(&mut rng), w + noise * normal(&mut rng));
+        csv.push_str(&format!("{:.9E},{x:.9E},{y:.9E},{z:.9E},{:.9E}\n", t + t_origin, (x * x + y * y + z * z).sqrt()));
+    }
+    Case {
+        index,
+        truth_params: p,
+        geometry,
+        lumped: true,
+        truth: Truth { effect: effect.map_or("none", Effect::name).to_string(), value },
+        interaction_c: c,
+        phi0_deg,
+        rate_hz,
+        noise_deg: noise.to_degrees(),
+        quant_deg: 0.0,
+        skip_s: 0.0,
+        csv,
     }
 }
 
@@ -231,7 +335,7 @@ pub fn generate_realistic(seed: u64, index: usize) -> Case {
     times.sort_by(|a, b| a.0.total_cmp(&b.0));
     let sample_times: Vec<f64> = times.iter().map(|x| x.0).collect();
     let model = crate::model::Model::new(p.clone());
-    let phi = model.ok().and_then(|m| crate::sim::sample_at(&m, &release, 0.0, &sample_times, 1e-11, 5_000_000).ok()).map(|r| r.0).unwrap_or_default();
+    let phi = model.ok().and_then(|m| crate::sim::sample_at(&m, &release, 0.0, &sample_times, 1e-11, 5_000_000).ok()).map(|r| r.phi_rad).unwrap_or_default();
     let mut csv = String::from("t_s,phi_deg\n");
     let mut push = |t: f64, phi_deg: f64, rng: &mut ChaCha8Rng| {
         let mut v = phi_deg + noise_deg * normal(rng);
@@ -252,6 +356,7 @@ pub fn generate_realistic(seed: u64, index: usize) -> Case {
         index,
         truth_params: p,
         geometry,
+        lumped: false,
         truth: Truth { effect: effect.map_or("none", Effect::name).to_string(), value },
         interaction_c: c,
         phi0_deg,
@@ -313,9 +418,9 @@ pub struct BlindReport {
 /// Diagnose one case and score it. `now_ms` is a clock (ms); pass `|| 0.0` where none exists.
 pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
     let t0 = now_ms();
-    let outcome = import_csv(case.csv.as_bytes(), &ImportOptions::default())
-        .map_err(|e| e.to_string())
-        .and_then(|m| diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).map_err(|e| e.to_string()));
+    let outcome = import_csv(case.csv.as_bytes(), &ImportOptions::default()).map_err(|e| e.to_string()).and_then(|m| {
+        diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, lumped: case.lumped, ..DiagnoseOptions::default() }).map_err(|e| e.to_string())
+    });
     let millis = now_ms() - t0;
     match outcome {
         Err(e) => CaseResult {
@@ -335,10 +440,24 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
             let param_error_pct = truth.parse::<Effect>().ok().and_then(|effect| {
                 let key = effect.param_name();
                 let neutral = effect.info().neutral;
-                d.effects.iter().find(|e| &e.effect == truth).and_then(|e| e.params.iter().find(|p| p.name == key)).map(|p| {
-                    let (fitted, true_v) = (p.value - neutral, case.truth.value - neutral);
-                    ((fitted - true_v) / true_v).abs() * 100.0
-                })
+                let report = d.effects.iter().find(|e| &e.effect == truth)?;
+                let p = report.params.iter().find(|p| p.name == key)?;
+                let (fitted, true_v) = if case.lumped {
+                    // A lumped fit's SI values belong to its virtual plate: compare the measure
+                    // the typical range uses (β/J, % of gravity's stiffness, ° per half-swing, …),
+                    // each against its own plate.
+                    let get = |n: &str| report.params.iter().find(|q| q.name == n).map(|q| q.value);
+                    let (w, k) = (get("omega_n_rad_s")?, get("drag_factor_per_rad")?);
+                    let virtual_plate = crate::fit::Setup::lumped(w, k, Initial::default(), 0.0).scale();
+                    let measure = effect.info().typical.measure;
+                    (
+                        measure(p.value, &virtual_plate) - measure(neutral, &virtual_plate),
+                        measure(case.truth.value, &Scale::of(&case.truth_params)) - measure(neutral, &Scale::of(&case.truth_params)),
+                    )
+                } else {
+                    (p.value - neutral, case.truth.value - neutral)
+                };
+                Some(((fitted - true_v) / true_v).abs() * 100.0)
             });
             CaseResult {
                 verdict: v.effect.clone(),
@@ -391,7 +510,7 @@ impl BlindReport {
         use std::fmt::Write;
         let mut s = String::new();
         let mut cols: Vec<String> = vec!["none".into()];
-        cols.extend(Effect::ALL.iter().map(|c| c.to_string()));
+        cols.extend(Effect::ALL.iter().map(|c| c.to_string()).filter(|c| self.confusion.contains_key(c)));
         for m in self.confusion.values() {
             for k in m.keys() {
                 if !cols.contains(k) {

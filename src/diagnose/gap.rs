@@ -4,7 +4,8 @@
 
 use serde::Serialize;
 
-use crate::fit::{Prepared, Setup, half_swings, median};
+use crate::fit::{Fit, Prepared, Setup, half_swings, median};
+use crate::model::Observable;
 
 /// One half-swing, data against model.
 #[derive(Clone, Debug, Serialize)]
@@ -45,7 +46,8 @@ pub struct Gap {
     pub decay_mismatch_pct_per_cycle: f64,
     /// Standard error of `decay_mismatch_pct_per_cycle`.
     pub decay_mismatch_sigma: f64,
-    /// Mean centre difference data − model, degrees.
+    /// Mean centre difference data − model, degrees (NaN, as its trend, for an angular-velocity
+    /// record, whose angle is known only up to a constant).
     pub offset_deg: f64,
     /// Standard error of `offset_deg`.
     pub offset_sigma_deg: f64,
@@ -54,9 +56,14 @@ pub struct Gap {
     pub offset_trend_deg_per_min: f64,
     /// Standard error of `offset_trend_deg_per_min`.
     pub offset_trend_sigma_deg_per_min: f64,
-    /// RMS residual over the first full cycle, degrees.
+    /// An angular-velocity record's mean rate difference data − model over whole cycles, °/s
+    /// (a gyroscope bias's signature; NaN for an angle record).
+    pub rate_offset_deg_s: f64,
+    /// Standard error of `rate_offset_deg_s` (from the scatter of the cycle means).
+    pub rate_offset_sigma_deg_s: f64,
+    /// RMS residual over the first full cycle, degrees (°/s for an angular-velocity record).
     pub startup_rms_deg: f64,
-    /// RMS residual after the first cycle, degrees.
+    /// RMS residual after the first cycle, degrees (°/s for an angular-velocity record).
     pub later_rms_deg: f64,
     /// The gap in words.
     pub summary: String,
@@ -96,8 +103,11 @@ fn mean_and_se(v: &[f64]) -> (f64, f64) {
     (m, (var / n as f64).sqrt())
 }
 
-/// The gap map of `data` against `model` (model sampled at the data times).
-pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
+/// The gap map of `data` against the fitted model `fit` (its angle for the swings; what was
+/// fitted, the angle or the rate, for the residuals).
+pub fn gap_map(data: &Prepared, fit: &Fit) -> Gap {
+    let model = &fit.model_phi_rad[..];
+    let rate_record = data.observable == Observable::AngularVelocity;
     let centre = median(&data.phi_rad);
     let band = (3.0 * data.noise_rad).max(1e-4);
     let d = half_swings(&data.t_s, &data.phi_rad, centre, band);
@@ -139,10 +149,10 @@ pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
     // Offset: centres of complete half-swings (pairs of half-swings balance the asymmetry).
     let offs: Vec<f64> =
         swings.windows(2).map(|w| 0.5 * (w[0].centre_data_deg + w[1].centre_data_deg) - 0.5 * (w[0].centre_model_deg + w[1].centre_model_deg)).collect();
-    let (offset_deg, offset_sigma_deg) = mean_and_se(&offs);
+    let (offset_deg, offset_sigma_deg) = if rate_record { (f64::NAN, f64::NAN) } else { mean_and_se(&offs) };
     // Its trend: a line through the pair centres against the pairs' mean time.
     let offs_t: Vec<f64> = swings.windows(2).map(|w| 0.5 * (w[0].t_s + w[1].t_s)).collect();
-    let (offset_trend_deg_per_min, offset_trend_sigma_deg_per_min) = if offs.len() >= 4 {
+    let (offset_trend_deg_per_min, offset_trend_sigma_deg_per_min) = if offs.len() >= 4 && !rate_record {
         let (_, b, _, sb) = line_fit(&offs_t, &offs);
         (b * 60.0, sb * 60.0)
     } else {
@@ -151,7 +161,7 @@ pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
     // Start-up: residual over the first cycle against the rest.
     let t_cycle = data.t_s[0] + 2.0 * swings.get(1).map(|s| s.half_period_data_s).filter(|x| x.is_finite()).unwrap_or(0.5);
     let (mut s1, mut n1, mut s2, mut n2) = (0.0, 0usize, 0.0, 0usize);
-    for ((&t, &d), &m) in data.t_s.iter().zip(&data.phi_rad).zip(model) {
+    for ((&t, &d), &m) in data.t_s.iter().zip(data.observed()).zip(&fit.model_observed) {
         let r = (d - m).powi(2);
         if t <= t_cycle {
             s1 += r;
@@ -163,6 +173,23 @@ pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
     }
     let startup_rms_deg = if n1 > 0 { (s1 / n1 as f64).sqrt().to_degrees() } else { f64::NAN };
     let later_rms_deg = if n2 > 0 { (s2 / n2 as f64).sqrt().to_degrees() } else { f64::NAN };
+    // A rate record's mean rate residual, cycle by cycle (from one data turning point to the one
+    // two half-swings later: whole cycles, where the swing itself averages out).
+    let (rate_offset_deg_s, rate_offset_sigma_deg_s) = if rate_record {
+        let cycle_means: Vec<f64> = swings
+            .windows(3)
+            .step_by(2)
+            .filter_map(|w| {
+                let (a, b) = (data.t_s.partition_point(|&t| t < w[0].t_s), data.t_s.partition_point(|&t| t < w[2].t_s));
+                (b > a + 2).then(|| (a..b).map(|i| data.rate_rad_s[i] - fit.model_observed[i]).sum::<f64>() / (b - a) as f64)
+            })
+            .collect();
+        let (m, se) = mean_and_se(&cycle_means);
+        (m.to_degrees(), se.to_degrees())
+    } else {
+        (f64::NAN, f64::NAN)
+    };
+    let u = data.unit_deg();
 
     let mut words = vec![];
     if period_error_pct.is_finite() && period_error_pct.abs() > 2.0 * period_error_sigma_pct && period_error_pct.abs() > 0.05 {
@@ -189,9 +216,12 @@ pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
             "oscillation centre drifting by {offset_trend_deg_per_min:+.3}° per minute (± {offset_trend_sigma_deg_per_min:.3}): a sensor zero that moves over the record"
         ));
     }
-    if startup_rms_deg.is_finite() && later_rms_deg.is_finite() && startup_rms_deg > 2.0 * later_rms_deg && startup_rms_deg > 3.0 * data.noise_rad.to_degrees()
+    if rate_offset_deg_s.is_finite() && rate_offset_deg_s.abs() > 3.0 * rate_offset_sigma_deg_s {
+        words.push(format!("measured rate {rate_offset_deg_s:+.3}°/s (± {rate_offset_sigma_deg_s:.3}) off the model's over whole cycles: a gyroscope bias"));
+    }
+    if startup_rms_deg.is_finite() && later_rms_deg.is_finite() && startup_rms_deg > 2.0 * later_rms_deg && startup_rms_deg > 3.0 * data.fit_noise.to_degrees()
     {
-        words.push(format!("start-up misfit: first-cycle RMS {startup_rms_deg:.3}° against {later_rms_deg:.3}° later"));
+        words.push(format!("start-up misfit: first-cycle RMS {startup_rms_deg:.3}{u} against {later_rms_deg:.3}{u} later"));
     }
     Gap {
         swings,
@@ -205,6 +235,8 @@ pub fn gap_map(data: &Prepared, model: &[f64]) -> Gap {
         offset_sigma_deg,
         offset_trend_deg_per_min,
         offset_trend_sigma_deg_per_min,
+        rate_offset_deg_s,
+        rate_offset_sigma_deg_s,
         startup_rms_deg,
         later_rms_deg,
         summary: words.join("; "),

@@ -30,9 +30,9 @@ use serde::Serialize;
 
 use crate::data::Measurement;
 use crate::fit::lm::LmOptions;
-use crate::fit::robust::{LockedFit, PhaseCheck, SwingStart, fit_locked, phase_check, swing_start};
+use crate::fit::robust::{LockedFit, PhaseCheck, SwingStart, fit_locked, phase_check, swing_start, window};
 use crate::fit::{Fit, FitError, Free, Prepared, Setup, fit_seeded, fit_with, initial_state, median, prepare, swing_estimates};
-use crate::model::{Effect, Initial, Params};
+use crate::model::{Effect, Initial, Observable, Params};
 
 pub use gap::{DampingEvidence, Gap};
 
@@ -49,7 +49,7 @@ pub const FORECAST_FRACTION: f64 = 0.6;
 /// marks as lumped candidates (inertia, clock and pivot position are absorbed into the fitted
 /// natural frequency there, so they cannot be told from it without the geometry).
 pub fn candidates(lumped: bool) -> Vec<Effect> {
-    Effect::candidates(lumped)
+    Effect::candidates(lumped, crate::model::Observable::Angle)
 }
 
 /// How to diagnose.
@@ -199,7 +199,11 @@ pub struct Diagnosis {
     pub pairs: Vec<EffectReport>,
     /// The conclusion.
     pub verdict: Verdict,
-    /// Estimated measurement noise, degrees.
+    /// What the record measures and the diagnosis fitted: `angle`, or `angular_velocity` (a
+    /// gyroscope record, whose RMS, noise and forecast figures — every `*_deg` field except
+    /// amplitudes and parameters — are then in °/s).
+    pub observable: Observable,
+    /// Estimated measurement noise of what was fitted, degrees (°/s for an angular-velocity record).
     pub noise_deg: f64,
     /// Samples used, and the effective number for BIC.
     pub n: usize,
@@ -221,7 +225,7 @@ pub struct Diagnosis {
 pub struct Curves {
     /// Data times, s.
     pub t_s: Vec<f64>,
-    /// Data, rad.
+    /// Data as fitted, rad (rad/s for an angular-velocity record, as every curve here).
     pub data_rad: Vec<f64>,
     /// Baseline model, rad.
     pub baseline_rad: Vec<f64>,
@@ -287,27 +291,41 @@ fn base_free(lumped: bool) -> Vec<Free> {
 
 /// The first `fraction` of a prepared record (by time).
 fn head(p: &Prepared, fraction: f64) -> Prepared {
-    let t_cut = p.t_s[0] + fraction * (p.t_s[p.t_s.len() - 1] - p.t_s[0]);
-    let k = p.t_s.partition_point(|&t| t <= t_cut).max(20).min(p.t_s.len());
-    Prepared { t_s: p.t_s[..k].to_vec(), phi_rad: p.phi_rad[..k].to_vec(), ..p.clone() }
+    window(p, p.t_s[0] + fraction * (p.t_s[p.t_s.len() - 1] - p.t_s[0]))
 }
 
 /// RMS of data − prediction after `k` samples, degrees.
 fn forecast_rms(p: &Prepared, setup: &Setup, k: usize) -> Option<f64> {
-    let (pred, _) = setup.predict(&p.t_s).ok()?;
+    let pred = p.model_observed(setup.predict(&p.t_s, setup.rtol_for(p.rtol, &[])).ok()?);
     let n = p.t_s.len();
     if k >= n {
         return None;
     }
-    let ss: f64 = (k..n).map(|i| (p.phi_rad[i] - pred[i]).powi(2)).sum();
+    let data = p.observed();
+    let ss: f64 = (k..n).map(|i| (data[i] - pred[i]).powi(2)).sum();
     Some((ss / (n - k) as f64).sqrt().to_degrees())
 }
 
+/// A damping effect's second fit is screened on the first this many periods of a longer record…
+const REFIT_SCREEN_PERIODS: f64 = 10.0;
+/// …and goes on to the whole record only if it lowers the RSS there by this fraction.
+const REFIT_SCREEN_GAIN: f64 = 0.02;
+/// Optimiser settings of a damping effect's second fit, from the decrement regression's values.
+const REFIT_OPTIONS: LmOptions = LmOptions { max_iter: 6, ..FIT_OPTIONS };
+
+/// Optimiser settings of a forecast's fit to the head of the record: it starts at the full fit's
+/// solution, and a forecast RMS needs two digits, not the last 1e-7 of the cost.
+const FORECAST_OPTIONS: LmOptions = LmOptions { max_iter: 12, ftol: 1e-5, ..FIT_OPTIONS };
+
 /// Fit on the head of the record starting from `full`'s solution; forecast the rest.
+///
+/// The head is a prefix of the record at the same unknowns, so the first rows of `full`'s
+/// Jacobian are the head fit's first Jacobian: no simulation is spent on it.
 fn forecast(p: &Prepared, full: &Fit) -> Option<f64> {
     let h = head(p, FORECAST_FRACTION);
-    let f = fit_with(&h, &full.setup, &full.free, &FIT_OPTIONS).ok()?;
-    forecast_rms(p, &f.setup, h.t_s.len())
+    let k = h.t_s.len();
+    let f = fit_seeded(&h, &full.setup, &full.free, &FORECAST_OPTIONS, full.prefix_seed(k).as_ref()).ok()?;
+    forecast_rms(p, &f.setup, k)
 }
 
 /// Is a fitted effect magnitude physically plausible for this plate? (yes/no, why) The typical
@@ -411,7 +429,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
                 if let Ok(f) = fit_with(&data, &bs, &free, &FIT_OPTIONS) {
                     sims += f.evals;
                     if f.rss < locked.fit.rss {
-                        locked.check = phase_check(&data, &f.model_phi_rad, period);
+                        locked.check = phase_check(&data, &f.model_observed, period);
                         locked.fit = f;
                     }
                 }
@@ -444,13 +462,14 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     }
 
     // 2. Gap map, damping evidence, a rest at the end.
-    let gap = gap::gap_map(&data, &base.model_phi_rad);
+    let gap = gap::gap_map(&data, &base);
     let damping = gap::damping_evidence(&data, &base.setup);
-    let rest = loss::rest_at_end(&data, &base.setup, period);
+    // Where a rate record's pendulum rests is not measured (its angle is known only up to a constant).
+    let rest = if data.observable == Observable::Angle { loss::rest_at_end(&data, &base.setup, period) } else { None };
 
     // 3. Each effect, refitted from the locked baseline.
     let (dec_x, dec_y) = gap::decrements(&data);
-    let candidates = candidates(lumped);
+    let candidates = Effect::candidates(lumped, data.observable);
     let mut reports: Vec<(EffectReport, Fit, Effect)> = vec![];
     let effect_fits = par_map(&candidates, |&e| {
         let mut s = base.setup.clone();
@@ -467,7 +486,25 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             if found >= 0.5 * hinted {
                 continue;
             }
-            if let Ok(g) = fit_with(&data, &s2, &fr, &FIT_OPTIONS) {
+            // Through the growing windows: on a long record a start with other damping has
+            // another amplitude history, so another period, and would lose the phase at once.
+            // A second opinion, on a budget: it mostly confirms the first (on all five measured
+            // records it ends at the same optimum), so it is not let crawl, and on a long record
+            // it must first do better on the first swings, both fitted there.
+            let screen = window(&data, data.t_s[0] + REFIT_SCREEN_PERIODS * period);
+            let mut screened = 0;
+            if screen.t_s.len() < data.t_s.len() {
+                let first = fit_seeded(&screen, &f.setup, &fr, &REFIT_OPTIONS, f.prefix_seed(screen.t_s.len()).as_ref());
+                let other = fit_locked(&screen, &s2, &fr, period, &REFIT_OPTIONS);
+                screened = first.as_ref().map_or(0, |x| x.evals) + other.as_ref().map_or(0, |x| x.evals);
+                if let (Ok(a), Ok(b)) = (&first, &other)
+                    && !(b.fit.rss < (1.0 - REFIT_SCREEN_GAIN) * a.rss)
+                {
+                    f.evals += screened;
+                    continue;
+                }
+            }
+            if let Ok(g) = fit_locked(&data, &s2, &fr, period, &REFIT_OPTIONS).map(|l| Fit { evals: l.evals + screened, ..l.fit }) {
                 let evals = f.evals + g.evals;
                 if g.rss < f.rss {
                     f = g;
@@ -478,7 +515,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         // From a baseline that cannot hold the phase, an effect that fixes the period may need
         // the growing windows too.
         if !locked.check.passed
-            && !phase_check(&data, &f.model_phi_rad, period).passed
+            && !phase_check(&data, &f.model_observed, period).passed
             && let Ok(g) = fit_locked(&data, &s, &fr, period, &FIT_OPTIONS)
         {
             let evals = f.evals + g.evals;
@@ -499,7 +536,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     // 4. Verdict: the best claimable effect (ΔBIC ≤ −10, physically possible, phase locked);
     // a magnitude outside its typical range is flagged and lowers the confidence, never vetoes.
     let base_rms = base.rms_rad.to_degrees();
-    let noise_deg = data.noise_rad.to_degrees();
+    let noise_deg = data.fit_noise.to_degrees();
     let claims: Vec<usize> = (0..reports.len()).filter(|&i| claimable(&reports[i].0)).collect();
     let mut pairs = vec![];
     let mut verdict_fit: Option<Fit> = None;
@@ -524,7 +561,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         };
         // Pairs, when the best single effect leaves the residual well above the noise: the
         // three best possible effects, two at a time.
-        let resid_ratio = reports[best].1.rms_rad / data.noise_rad.max(1e-12);
+        let resid_ratio = reports[best].1.rms_rad / data.fit_noise.max(1e-12);
         if resid_ratio > 1.5 {
             let top: Vec<usize> = (0..reports.len()).filter(|&i| reports[i].0.possible && reports[i].0.delta_bic < 0.0).take(3).collect();
             let mut jobs = vec![];
@@ -606,13 +643,13 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         verdict.on_top_of = Some(format!("the paper's quadratic drag ({:.0} % of the loss per half-swing at {:.0}°)", q.share_pct, loss.amplitude_deg));
     }
     verdict_flags(&mut verdict, &reports, &pairs, &loss, rest.as_ref(), base_forecast, noise_deg);
-    verdict.summary = verdict_words(&verdict, &reports.iter().map(|r| r.0.clone()).collect::<Vec<_>>(), noise_deg);
+    verdict.summary = verdict_words(&verdict, &reports.iter().map(|r| r.0.clone()).collect::<Vec<_>>(), noise_deg, data.unit_deg());
 
     let curves = Curves {
         t_s: data.t_s.clone(),
-        data_rad: data.phi_rad.clone(),
-        baseline_rad: base.model_phi_rad.clone(),
-        effect_rad: reports.iter().map(|(r, f, _)| (r.effect.clone(), f.model_phi_rad.clone())).collect(),
+        data_rad: data.observed().to_vec(),
+        baseline_rad: base.model_observed.clone(),
+        effect_rad: reports.iter().map(|(r, f, _)| (r.effect.clone(), f.model_observed.clone())).collect(),
     };
     // In lumped mode there is no C: report the drag factor's equivalent for the given plate.
     let (c, c_sigma) = if lumped { (f64::NAN, f64::NAN) } else { base.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN)) };
@@ -643,6 +680,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         effects: reports.into_iter().map(|r| r.0).collect(),
         pairs,
         verdict,
+        observable: data.observable,
         noise_deg,
         n,
         n_eff,
@@ -655,7 +693,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
 
 /// Optimiser settings of every fit in a diagnosis: the relative cost change of 1e-7 that stops
 /// it moves a BIC by n_eff·1e-7, far below any threshold used.
-pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 25, ftol: 1e-7, xtol: 1e-8, fd_step: 1e-5 };
+pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 25, ftol: 1e-5, xtol: 1e-8, fd_step: 1e-5 };
 
 fn lumped_note() -> String {
     let untested: Vec<&str> = Effect::ALL.into_iter().filter(|e| !e.info().lumped_candidate).map(Effect::name).collect();
@@ -757,7 +795,7 @@ fn effect_report(name: String, effects: &[Effect], f: &Fit, delta_bic: f64, data
         typical &= ok;
         words.push(if ok { w } else { format!("outside the typical range: {w}") });
     }
-    let check = phase_check(data, &f.model_phi_rad, period);
+    let check = phase_check(data, &f.model_observed, period);
     EffectReport {
         effect: name,
         rms_deg: f.rms_rad.to_degrees(),
@@ -828,7 +866,7 @@ fn verdict_flags(
 fn failed_baseline(data: &Prepared, locked: &LockedFit, lumped: bool, start: &SwingStart, sims: usize) -> Diagnosis {
     let base = &locked.fit;
     let damping = gap::damping_evidence(data, &base.setup);
-    let gap = gap::gap_map(data, &base.model_phi_rad);
+    let gap = gap::gap_map(data, base);
     let base_rms = base.rms_rad.to_degrees();
     let summary = format!(
         "no diagnosis: the {} model could not be locked to this record ({}); nothing is compared against it. Set a later start (--t-start) past a disturbed beginning, or check the time column and its unit",
@@ -875,20 +913,21 @@ fn failed_baseline(data: &Prepared, locked: &LockedFit, lumped: bool, start: &Sw
             flags: vec![locked.check.summary.clone()],
             summary,
         },
-        noise_deg: data.noise_rad.to_degrees(),
+        observable: data.observable,
+        noise_deg: data.fit_noise.to_degrees(),
         n: base.n,
         n_eff: f64::NAN,
         t_start_s: data.t_start_s,
         notes,
         simulations: sims + locked.evals,
-        curves: Curves { t_s: data.t_s.clone(), data_rad: data.phi_rad.clone(), baseline_rad: base.model_phi_rad.clone(), effect_rad: vec![] },
+        curves: Curves { t_s: data.t_s.clone(), data_rad: data.observed().to_vec(), baseline_rad: base.model_observed.clone(), effect_rad: vec![] },
     }
 }
 
 /// `verdict.effect` when the baseline failed its phase check.
 pub const NO_BASELINE: &str = "no_baseline";
 
-fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64) -> String {
+fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64, unit: &str) -> String {
     if v.effect == "none" {
         let best = effects
             .first()
@@ -902,11 +941,14 @@ fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64) -> Strin
             .unwrap_or_default();
         if v.baseline_rms_deg > 2.0 * noise_deg {
             return format!(
-                "none of the candidate effects explains the gap: the model leaves {:.3}° RMS against {:.3}° of noise{best}; something not in the effect library is at work (see the gap map)",
+                "none of the candidate effects explains the gap: the model leaves {:.3}{unit} RMS against {:.3}{unit} of noise{best}; something not in the effect library is at work (see the gap map)",
                 v.baseline_rms_deg, noise_deg
             );
         }
-        return format!("none: the paper's model with C fitted already fits to {:.3}° RMS against {:.3}° of noise{best}", v.baseline_rms_deg, noise_deg);
+        return format!(
+            "none: the paper's model with C fitted already fits to {:.3}{unit} RMS against {:.3}{unit} of noise{best}",
+            v.baseline_rms_deg, noise_deg
+        );
     }
     let mut s = match &v.combined_with {
         Some(o) => format!("{} together with {} explain the gap", v.effect, o),
@@ -915,7 +957,7 @@ fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64) -> Strin
     if let Some(base) = &v.on_top_of {
         s = format!("{s}, on top of {base}");
     }
-    s.push_str(&format!(": RMS {:.3}° → {:.3}° ({:.0} % smaller; noise {:.3}°)", v.baseline_rms_deg, v.rms_deg, v.shrink_pct, noise_deg));
+    s.push_str(&format!(": RMS {:.3}{unit} → {:.3}{unit} ({:.0} % smaller; noise {:.3}{unit})", v.baseline_rms_deg, v.rms_deg, v.shrink_pct, noise_deg));
     if !v.ambiguous_with.is_empty() {
         s.push_str(&format!("; the data cannot tell it from {} (within ΔBIC {TIE_DELTA_BIC})", v.ambiguous_with.join(", ")));
     }
@@ -923,12 +965,25 @@ fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64) -> Strin
 }
 
 impl Diagnosis {
+    /// The unit of the RMS, noise and forecast figures: "°", or "°/s" for an angular-velocity record.
+    pub fn unit_deg(&self) -> &'static str {
+        match self.observable {
+            Observable::Angle => "°",
+            Observable::AngularVelocity => "°/s",
+        }
+    }
+
     /// A readable report.
     pub fn to_text(&self) -> String {
         use std::fmt::Write;
         let mut s = String::new();
         let b = &self.baseline;
-        let _ = writeln!(s, "Diagnosis ({} mode), {} samples from t = {:.3} s, noise ≈ {:.3}°", b.mode, self.n, self.t_start_s, self.noise_deg);
+        let u = self.unit_deg();
+        let what = match self.observable {
+            Observable::Angle => "",
+            Observable::AngularVelocity => ", fitted on the angular velocity",
+        };
+        let _ = writeln!(s, "Diagnosis ({} mode{what}), {} samples from t = {:.3} s, noise ≈ {:.3}{u}", b.mode, self.n, self.t_start_s, self.noise_deg);
         for n in &self.notes {
             let _ = writeln!(s, "  note: {n}");
         }
@@ -936,16 +991,16 @@ impl Diagnosis {
             let get = |n: &str| b.params.iter().find(|p| p.name == n).map(|p| format!("{:.5} ± {:.5}", p.value, p.sigma)).unwrap_or_default();
             let _ = writeln!(
                 s,
-                "\nBaseline (φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}°",
+                "\nBaseline (φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}{u}",
                 get("omega_n_rad_s"),
                 get("drag_factor_per_rad"),
                 b.rms_deg
             );
         } else {
-            let _ = writeln!(s, "\nBaseline (paper's model, C fitted): C = {:.4} ± {:.4}, RMS {:.3}°", b.c, b.c_sigma, b.rms_deg);
+            let _ = writeln!(s, "\nBaseline (paper's model, C fitted): C = {:.4} ± {:.4}, RMS {:.3}{u}", b.c, b.c_sigma, b.rms_deg);
         }
         for p in self.paper.iter().filter(|p| p.rms_deg.is_finite()) {
-            let _ = writeln!(s, "Paper's model with C = {}: RMS {:.3}°", p.c, p.rms_deg);
+            let _ = writeln!(s, "Paper's model with C = {}: RMS {:.3}{u}", p.c, p.rms_deg);
         }
         let _ = writeln!(
             s,
@@ -973,7 +1028,7 @@ impl Diagnosis {
         if let Some(r) = &self.rest {
             let _ = writeln!(s, "At the end: {}", r.summary);
         }
-        let _ = writeln!(s, "\n{:<20} {:>9} {:>9} {:>10}  {:<40} plausible", "effect", "RMS [°]", "ΔBIC", "forecast°", "parameter");
+        let _ = writeln!(s, "\n{:<20} {:>9} {:>9} {:>10}  {:<40} plausible", "effect", format!("RMS [{u}]"), "ΔBIC", format!("forecast{u}"), "parameter");
         for e in self.effects.iter().chain(&self.pairs) {
             let par = e
                 .params

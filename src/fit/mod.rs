@@ -21,13 +21,35 @@ pub mod swings;
 use serde::Serialize;
 
 use crate::data::Measurement;
-use crate::model::{Effect, Flow, Initial, Model, Params, Scale};
-use crate::sim::{Extremum, sample_at};
+use crate::model::{Effect, Flow, Initial, Model, Observable, Params, Scale};
+use crate::sim::{Extremum, Samples, sample_at};
 pub use swings::{HalfSwing, half_swings, mean_period_s, median, noise_rad};
 
-/// Tolerance of every simulation inside a fit (the solver error, ~1e-10 rad, is far below any
-/// measurement noise; the difference step of the Jacobian moves φ by ~1e-7 rad).
+/// The tightest tolerance a fit integrates at (a record with no measurable noise).
 pub const FIT_RTOL: f64 = 1e-8;
+/// The loosest tolerance a fit integrates at, where the right-hand side is smooth inside each
+/// mode (still air, no dry friction): the forward-difference Jacobian (step 1e-5 in scaled units)
+/// is still smooth there; on the five measured records every ΔBIC, RMS and verdict is the same as
+/// at 1e-8 to three digits, in 2.3× less time (`scripts/bench-realdata.sh`).
+pub const FIT_RTOL_LOOSEST: f64 = 1e-6;
+/// The loosest tolerance with dry friction or a flow: stick events and the fluid torque's
+/// change of form along the plate make the solution less smooth in the parameters, and at 1e-6
+/// the realistic blind series lost 3 of 40 cases (friction and draft fits stalled); at 1e-7 none.
+pub const FIT_RTOL_LOOSEST_NONSMOOTH: f64 = 1e-7;
+
+/// The integration tolerance of the fits to a record: as loose as keeps the solver's global error
+/// at most 5 % of the measurement noise `noise_rad` over `cycles` swings of amplitude
+/// `amplitude_rad`, within [[`FIT_RTOL`], [`FIT_RTOL_LOOSEST`]] (a fit tightens it to
+/// [`FIT_RTOL_LOOSEST_NONSMOOTH`] where the model is not smooth, [`Setup::rtol_for`]).
+///
+/// The phase error of DOPRI5 grows about linearly with the swing count, by about `rtol · A` per
+/// cycle (measured: 6.2e-4 rad after 337 cycles of 86° at rtol 1e-6, against rtol 1e-8), so
+/// `rtol = 0.05 σ / (A · cycles)`. A solver error that small moves no fit by more than a twentieth
+/// of its noise.
+pub fn fit_rtol(noise_rad: f64, amplitude_rad: f64, cycles: f64) -> f64 {
+    let r = 0.05 * noise_rad / (amplitude_rad.abs().max(1e-3) * cycles.max(1.0));
+    if r.is_finite() { r.clamp(FIT_RTOL, FIT_RTOL_LOOSEST) } else { FIT_RTOL }
+}
 /// Records longer than this are subsampled evenly for fitting (speed; the fit quality is set by
 /// the number of cycles, not the sample rate).
 pub const MAX_FIT_POINTS: usize = 1500;
@@ -180,22 +202,52 @@ impl Setup {
         }
     }
 
-    /// The model at the data times: φ as recorded, and the model's extrema.
-    pub fn predict(&self, t: &[f64]) -> Result<(Vec<f64>, Vec<Extremum>), FitError> {
+    /// The tolerance of a fit of unknowns `free` from this setup to a record whose own
+    /// tolerance is `rtol` ([`Prepared::rtol`]): at most [`FIT_RTOL_LOOSEST_NONSMOOTH`] where dry
+    /// friction or a flow is present or fitted. One tolerance for the whole fit: the Jacobian's
+    /// differences must not mix two solver errors.
+    pub fn rtol_for(&self, rtol: f64, free: &[Free]) -> f64 {
+        let p = &self.params;
+        let rough = p.effects.coulomb_friction_nm != 0.0
+            || !p.flow.is_still()
+            || p.effects.background_draft_m_s != 0.0
+            || free.iter().any(|f| matches!(f, Free::Effect(Effect::CoulombFriction | Effect::BackgroundDraft)));
+        if rough { rtol.min(FIT_RTOL_LOOSEST_NONSMOOTH) } else { rtol }
+    }
+
+    /// The model at the data times, integrated at relative tolerance `rtol`: φ as an angle
+    /// sensor records it, φ̇ as a gyroscope does, and the model's extrema.
+    pub fn predict(&self, t: &[f64], rtol: f64) -> Result<Samples, FitError> {
         let model = Model::new(self.params.clone()).map_err(|e| FitError(e.to_string()))?;
-        sample_at(&model, &self.init, self.t0_s, t, FIT_RTOL, 2_000_000).map_err(|e| FitError(e.to_string()))
+        sample_at(&model, &self.init, self.t0_s, t, rtol, 2_000_000).map_err(|e| FitError(e.to_string()))
     }
 }
 
 /// A record prepared for fitting.
+///
+/// An angular-velocity record (a gyroscope swinging with the pendulum) is fitted on its rate,
+/// `rate_rad_s`: the model's φ̇ against the measured φ̇, so no integral, and no integration drift,
+/// enters the fit. Its `phi_rad` is then an *analysis angle*, the rate's integral less its running
+/// one-period mean: it gives the start values, the swing analysis (half-periods, amplitudes,
+/// decrements, the release) and the phase check the same way an angle record does, and is never
+/// fitted (a slow drift of the integral shifts the centre the swing analysis measures about, not
+/// the half-periods or amplitudes it measures).
 #[derive(Clone, Debug, Serialize)]
 pub struct Prepared {
     /// Times from the model's start on (release detected), s.
     pub t_s: Vec<f64>,
-    /// Angles, rad.
+    /// Angles, rad (an angular-velocity record's analysis angle).
     pub phi_rad: Vec<f64>,
-    /// Estimated measurement noise, rad.
+    /// Estimated noise of `phi_rad`, rad.
     pub noise_rad: f64,
+    /// What the record measures, and so what is fitted.
+    pub observable: Observable,
+    /// The measured φ̇ of an angular-velocity record, rad/s (empty for an angle record).
+    pub rate_rad_s: Vec<f64>,
+    /// Estimated noise of what is fitted: rad for an angle record, rad/s for a rate record.
+    pub fit_noise: f64,
+    /// Relative tolerance of every simulation fitted to this record ([`fit_rtol`]).
+    pub rtol: f64,
     /// Where the model starts (data time), s.
     pub t_start_s: f64,
     /// True when a hold before release was detected.
@@ -204,10 +256,112 @@ pub struct Prepared {
     pub notes: Vec<String>,
 }
 
+impl Prepared {
+    /// The fitted data: the angle (rad), or an angular-velocity record's rate (rad/s).
+    pub fn observed(&self) -> &[f64] {
+        match self.observable {
+            Observable::Angle => &self.phi_rad,
+            Observable::AngularVelocity => &self.rate_rad_s,
+        }
+    }
+
+    /// The model's counterpart of [`Prepared::observed`] in a prediction.
+    pub fn model_observed(&self, s: Samples) -> Vec<f64> {
+        match self.observable {
+            Observable::Angle => s.phi_rad,
+            Observable::AngularVelocity => s.omega_rad_s,
+        }
+    }
+
+    /// The first `k` samples.
+    pub fn prefix(&self, k: usize) -> Prepared {
+        let k = k.min(self.t_s.len());
+        Prepared {
+            t_s: self.t_s[..k].to_vec(),
+            phi_rad: self.phi_rad[..k].to_vec(),
+            rate_rad_s: self.rate_rad_s[..k.min(self.rate_rad_s.len())].to_vec(),
+            ..self.clone()
+        }
+    }
+
+    /// The unit of what is fitted, in degrees: "°" or "°/s".
+    pub fn unit_deg(&self) -> &'static str {
+        match self.observable {
+            Observable::Angle => "°",
+            Observable::AngularVelocity => "°/s",
+        }
+    }
+}
+
+/// The analysis angle of an angular-velocity record (see [`Prepared`]): the trapezoid integral of
+/// `rate`, less its running mean over one period (the period from the rate's zero crossings);
+/// and that period, s (NaN when the rate does not cross zero twice).
+fn analysis_angle(t: &[f64], rate: &[f64]) -> (Vec<f64>, f64) {
+    let n = t.len();
+    let mut theta = vec![0.0; n];
+    for i in 1..n {
+        theta[i] = theta[i - 1] + 0.5 * (rate[i] + rate[i - 1]) * (t[i] - t[i - 1]);
+    }
+    // Zero crossings of the rate about its median, with hysteresis, are half a period apart.
+    let c = median(rate);
+    let band = 3.0 * noise_rad(rate);
+    let (mut state, mut at) = (0i8, vec![]);
+    for (i, &w) in rate.iter().enumerate() {
+        let s = if w - c > band {
+            1
+        } else if w - c < -band {
+            -1
+        } else {
+            0
+        };
+        if s != 0 && s != state {
+            if state != 0 {
+                at.push(t[i]);
+            }
+            state = s;
+        }
+    }
+    let gaps: Vec<f64> = at.windows(2).map(|w| w[1] - w[0]).collect();
+    if gaps.is_empty() {
+        return (theta, f64::NAN);
+    }
+    let period = 2.0 * median(&gaps);
+    // Running mean over one whole period (prefix sums of the trapezoid areas): centred on the
+    // sample, and shifted inside the record near its ends, so that it always spans a whole swing
+    // (a half-period window at an end would average half a swing, off by up to 2A/π).
+    let mut area = vec![0.0; n];
+    for i in 1..n {
+        area[i] = area[i - 1] + 0.5 * (theta[i] + theta[i - 1]) * (t[i] - t[i - 1]);
+    }
+    let (first, last) = (t[0], t[n - 1]);
+    let angle = (0..n)
+        .map(|i| {
+            let a = (t[i] - 0.5 * period).min(last - period).max(first);
+            let (lo, hi) = (t.partition_point(|&x| x < a), t.partition_point(|&x| x <= a + period).saturating_sub(1));
+            let span = t[hi] - t[lo.min(hi)];
+            let mean = if span > 0.0 { (area[hi] - area[lo.min(hi)]) / span } else { theta[i] };
+            theta[i] - mean
+        })
+        .collect();
+    (angle, period)
+}
+
+/// Rows of a rate record (times and rates both present).
+fn t_len_rate(m: &Measurement, rate_only: bool) -> usize {
+    if rate_only { m.t_s.len().min(m.omega_rad_s.len()) } else { 0 }
+}
+
 /// Detect the release (a record that starts with the pendulum held still), cut the record there
-/// or at `t_start_s` if given, and subsample long records to [`MAX_FIT_POINTS`].
+/// or at `t_start_s` if given, and subsample long records to [`MAX_FIT_POINTS`]. An
+/// angular-velocity record is fitted on its rate (see [`Prepared`]).
 pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitError> {
-    let (t, phi) = (&m.t_s, &m.phi_rad);
+    let rate_only = m.phi_rad.is_empty() && !m.omega_rad_s.is_empty();
+    if let Some(bad) = m.omega_rad_s.iter().position(|x| !x.is_finite()).filter(|_| rate_only) {
+        return Err(FitError(format!("sample {} has φ̇ = {} rad/s: every rate must be a finite number", bad + 1, m.omega_rad_s[bad])));
+    }
+    let n_rate = t_len_rate(m, rate_only);
+    let (analysis, rate_period) = if rate_only { analysis_angle(&m.t_s[..n_rate], &m.omega_rad_s[..n_rate]) } else { (vec![], f64::NAN) };
+    let (t, phi) = (&m.t_s, if rate_only { &analysis } else { &m.phi_rad });
     let n = t.len().min(phi.len());
     if n < 20 {
         return Err(FitError(format!("the record has {n} samples; a fit needs at least 20")));
@@ -219,7 +373,16 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
             phi[bad]
         )));
     }
-    let sigma = noise_rad(&phi[..n.min(200_000)]);
+    let mut sigma = noise_rad(&phi[..n.min(200_000)]);
+    if rate_only && n > 1 {
+        // The integral of the rate's noise wanders by σ_ω·√(Δt·T) over a period: the noise the
+        // swing analysis must not take for swings (once a rubbing pendulum has stopped, say).
+        let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
+        let wander = noise_rad(&m.omega_rad_s[..n]) * (dt * rate_period).sqrt();
+        if wander.is_finite() {
+            sigma = sigma.max(wander);
+        }
+    }
     let mut notes = vec![];
     let mut start = 0usize;
     let mut released_from_hold = false;
@@ -261,10 +424,29 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
     if stride > 1 {
         notes.push(format!("{rest} samples subsampled every {stride} for fitting ({} used)", idx.len()));
     }
+    let cycles = cross.len().min(2 * MAX_FIT_CYCLES) as f64 / 2.0;
+    let (observable, rate_rad_s, fit_noise, rtol) = if rate_only {
+        let rate = &m.omega_rad_s[start..n];
+        let noise = noise_rad(rate);
+        let peak = rate.iter().fold(0.0f64, |a, w| a.max(w.abs()));
+        notes.push(
+            "angular-velocity record: the model's φ̇ is fitted to the measured rate (no integral is fitted, so nothing drifts); the swing analysis, start values and phase check use the rate's integral less its running one-period mean"
+                .into(),
+        );
+        (Observable::AngularVelocity, idx.iter().map(|&i| m.omega_rad_s[i]).collect(), noise, fit_rtol(noise, peak, cycles))
+    } else {
+        let centre = median(&phi[start..n]);
+        let amplitude = phi[start..n].iter().map(|&x| (x - centre).abs()).fold(0.0, f64::max);
+        (Observable::Angle, vec![], sigma, fit_rtol(sigma, amplitude, cycles))
+    };
     Ok(Prepared {
         t_s: idx.iter().map(|&i| t[i]).collect(),
         phi_rad: idx.iter().map(|&i| phi[i]).collect(),
         noise_rad: sigma,
+        observable,
+        rate_rad_s,
+        fit_noise,
+        rtol,
         t_start_s: t[start],
         released_from_hold,
         notes,
@@ -452,11 +634,15 @@ pub struct Fit {
     pub sigma: Vec<f64>,
     /// The fitted setup.
     pub setup: Setup,
-    /// The model at the data times, rad.
+    /// The model's angle at the data times, rad.
     pub model_phi_rad: Vec<f64>,
-    /// Data − model, rad.
+    /// The model's counterpart of the fitted data at the data times ([`Prepared::observed`]):
+    /// the angle, rad, or for an angular-velocity record the rate, rad/s.
+    #[serde(skip)]
+    pub model_observed: Vec<f64>,
+    /// Data − model, rad (rad/s for an angular-velocity record).
     pub residual_rad: Vec<f64>,
-    /// RMS of the residual, rad.
+    /// RMS of the residual, rad (rad/s for an angular-velocity record).
     pub rms_rad: f64,
     /// Residual sum of squares, rad².
     pub rss: f64,
@@ -486,6 +672,113 @@ impl Fit {
     pub fn value(&self, f: Free) -> Option<(f64, f64)> {
         self.free.iter().position(|&g| g == f).map(|i| (self.values[i], self.sigma[i]))
     }
+
+    /// This fit as the seed of a fit to the first `k` samples of its record (a prefix, same
+    /// unknowns): the first rows of its Jacobian are that fit's first Jacobian.
+    pub fn prefix_seed(&self, k: usize) -> Option<Fit> {
+        let q = self.free.len();
+        (self.jacobian.len() == self.n * q && k <= self.n).then(|| Fit { n: k, jacobian: self.jacobian[..k * q].to_vec(), ..self.clone() })
+    }
+}
+
+/// The coordinates the optimiser works in, in units of each unknown's scale.
+///
+/// Mostly the unknowns themselves. One pair is changed: in lumped mode a hinge stiffness k_h
+/// and the natural frequency ω_n both set the small-angle period, ω² = ω_n² + k_h/J, and differ
+/// only in how the period grows with amplitude. Fitted as they are, the optimiser crawls along
+/// that valley (25 iterations and still 1 % a step on the 375 s Tracker record). So it works in
+/// ω = ω_n·√(1 + ρ), the small-angle frequency, and ρ = k_h/(m·g·L/2), the hinge's share of the
+/// restoring torque: ω is what the period measures, ρ what the amplitude dependence measures.
+/// The values and uncertainties reported are k_h and ω_n (the covariance carried over by the
+/// Jacobian of the change of coordinates).
+enum Coords {
+    Plain,
+    /// Indices of ω_n and k_h in the unknowns, and ρ per unit of k_h's scaled coordinate.
+    HingeShare {
+        iw: usize,
+        ih: usize,
+        rho_per_unit: f64,
+    },
+}
+
+impl Coords {
+    fn of(setup: &Setup, free: &[Free], scales: &[(f64, f64, f64)]) -> Coords {
+        let iw = free.iter().position(|&f| f == Free::NaturalFreq);
+        let ih = free.iter().position(|&f| f == Free::Effect(Effect::HingeStiffness));
+        match (iw, ih) {
+            (Some(iw), Some(ih)) if setup.lumped.is_some() && setup.gravity_stiffness() > 0.0 => {
+                Coords::HingeShare { iw, ih, rho_per_unit: scales[ih].0 / setup.gravity_stiffness() }
+            }
+            _ => Coords::Plain,
+        }
+    }
+
+    /// The optimiser's coordinates of `s`.
+    fn to_x(&self, s: &Setup, free: &[Free], scales: &[(f64, f64, f64)]) -> Vec<f64> {
+        let mut x: Vec<f64> = free.iter().zip(scales).map(|(&f, sc)| s.get(f) / sc.0).collect();
+        if let Coords::HingeShare { iw, ih, rho_per_unit } = *self {
+            let rho = s.get(free[ih]) / s.gravity_stiffness();
+            x[iw] = s.get(free[iw]) * (1.0 + rho).max(1e-6).sqrt() / scales[iw].0;
+            x[ih] = rho / rho_per_unit;
+        }
+        x
+    }
+
+    /// The setup at the optimiser's coordinates `x`.
+    fn build(&self, start: &Setup, free: &[Free], scales: &[(f64, f64, f64)], x: &[f64]) -> Setup {
+        let mut s = start.clone();
+        for (k, &f) in free.iter().enumerate() {
+            if !matches!(*self, Coords::HingeShare { ih, .. } if ih == k) {
+                s.set(f, x[k] * scales[k].0);
+            }
+        }
+        if let Coords::HingeShare { iw, ih, rho_per_unit } = *self {
+            // Bounds keep ρ ≥ −0.5 (the hinge's lower bound), so 1 + ρ > 0.
+            let rho = x[ih] * rho_per_unit;
+            s.set(free[iw], x[iw] * scales[iw].0 / (1.0 + rho).max(1e-6).sqrt());
+            let g = s.gravity_stiffness();
+            s.set(free[ih], rho * g);
+        }
+        s
+    }
+
+    /// Standard deviations of the unknowns in their own units, from the optimiser's covariance
+    /// `s2·inv` at `x` (carried over by the Jacobian of the change of coordinates).
+    fn sigma(&self, start: &Setup, free: &[Free], scales: &[(f64, f64, f64)], x: &[f64], inv: &[f64], s2: f64) -> Vec<f64> {
+        let p = free.len();
+        match self {
+            Coords::Plain => (0..p).map(|k| (s2 * inv[k * p + k]).max(0.0).sqrt() * scales[k].0).collect(),
+            Coords::HingeShare { .. } => {
+                // T[a][b] = ∂(unknown a)/∂x_b by central differences of the mapping (no simulation).
+                let value = |x: &[f64]| -> Vec<f64> {
+                    let s = self.build(start, free, scales, x);
+                    free.iter().map(|&f| s.get(f)).collect()
+                };
+                let mut t = vec![0.0; p * p];
+                for b in 0..p {
+                    let h = 1e-6 * (1.0 + x[b].abs());
+                    let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+                    xp[b] += h;
+                    xm[b] -= h;
+                    let (vp, vm) = (value(&xp), value(&xm));
+                    for a in 0..p {
+                        t[a * p + b] = (vp[a] - vm[a]) / (2.0 * h);
+                    }
+                }
+                (0..p)
+                    .map(|a| {
+                        let mut v = 0.0;
+                        for b in 0..p {
+                            for c in 0..p {
+                                v += t[a * p + b] * inv[b * p + c] * t[a * p + c];
+                            }
+                        }
+                        (s2 * v).max(0.0).sqrt()
+                    })
+                    .collect()
+            }
+        }
+    }
 }
 
 /// Fit the unknowns `free` of `setup` to the prepared record.
@@ -503,20 +796,16 @@ pub fn fit_with(data: &Prepared, setup: &Setup, free: &[Free], opts: &lm::LmOpti
 /// hold at the start and only the new unknowns' columns are differenced.
 pub fn fit_seeded(data: &Prepared, setup: &Setup, free: &[Free], opts: &lm::LmOptions, from: Option<&Fit>) -> Result<Fit, FitError> {
     let scales: Vec<(f64, f64, f64)> = free.iter().map(|&f| setup.scale_and_bounds(f)).collect();
-    let x0: Vec<f64> = free.iter().zip(&scales).map(|(&f, s)| setup.get(f) / s.0).collect();
+    let coords = Coords::of(setup, free, &scales);
+    let x0 = coords.to_x(setup, free, &scales);
     let lo: Vec<f64> = scales.iter().map(|s| s.1 / s.0).collect();
     let hi: Vec<f64> = scales.iter().map(|s| s.2 / s.0).collect();
-    let build = |x: &[f64]| {
-        let mut s = setup.clone();
-        for (k, &f) in free.iter().enumerate() {
-            s.set(f, x[k] * scales[k].0);
-        }
-        s
-    };
+    let build = |x: &[f64]| coords.build(setup, free, &scales, x);
+    let rtol = setup.rtol_for(data.rtol, free);
     let f = |x: &[f64]| -> Option<Vec<f64>> {
         let s = build(x);
-        let (m, _) = s.predict(&data.t_s).ok()?;
-        Some(data.phi_rad.iter().zip(&m).map(|(d, m)| d - m).collect())
+        let m = data.model_observed(s.predict(&data.t_s, rtol).ok()?);
+        Some(data.observed().iter().zip(&m).map(|(d, m)| d - m).collect())
     };
     // Known columns of the first Jacobian (same data, same unknown, same scale).
     let seed: Option<Vec<Option<Vec<f64>>>> = from.filter(|g| g.n == data.t_s.len() && g.jacobian.len() == g.n * g.free.len()).map(|g| {
@@ -532,13 +821,15 @@ pub fn fit_seeded(data: &Prepared, setup: &Setup, free: &[Free], opts: &lm::LmOp
     });
     let res = lm::minimize_seeded(&f, &x0, &lo, &hi, opts, seed.as_deref()).map_err(|e| FitError(format!("fit failed: {e}")))?;
     let best = build(&res.x);
-    let (model_phi, extrema) = best.predict(&data.t_s)?;
+    let predicted = best.predict(&data.t_s, rtol)?;
+    let (model_phi, extrema) = (predicted.phi_rad.clone(), predicted.extrema.clone());
+    let model_observed = data.model_observed(predicted);
     let n = data.t_s.len();
     let p = free.len();
     let rss = 2.0 * res.cost;
     let s2 = rss / (n.saturating_sub(p)).max(1) as f64;
     let sigma = match &res.jtj_inv {
-        Some(inv) => (0..p).map(|k| (s2 * inv[k * p + k]).max(0.0).sqrt() * scales[k].0).collect(),
+        Some(inv) => coords.sigma(setup, free, &scales, &res.x, inv, s2),
         None => vec![f64::INFINITY; p],
     };
     Ok(Fit {
@@ -550,6 +841,7 @@ pub fn fit_seeded(data: &Prepared, setup: &Setup, free: &[Free], opts: &lm::LmOp
         rms_rad: (rss / n as f64).sqrt(),
         rss,
         model_phi_rad: model_phi,
+        model_observed,
         n,
         extrema,
         evals: res.evals,
@@ -649,6 +941,12 @@ fn curve(label: String, c: f64, data: &Prepared, f: &Fit, data_period: f64) -> C
 /// Compare the model (geometry and fluid from `params`; still air) with C = 0.25, C = 0.5 and a
 /// best-fit C against the measured φ(t). For each the state at the first sample is fitted.
 pub fn compare(m: &Measurement, params: &Params, opts: &CompareOptions) -> Result<Comparison, FitError> {
+    if m.phi_rad.is_empty() && !m.omega_rad_s.is_empty() {
+        return Err(FitError(format!(
+            "this record holds angular velocity only ('{}'): the comparison of angles needs an angle record; diagnose it instead (`pendulum diagnose`), which fits the model's φ̇ to the rate",
+            m.report.omega_column.as_deref().unwrap_or("angular velocity")
+        )));
+    }
     let data = prepare(m, opts.t_start_s)?;
     let init = initial_state(&data);
     let (period, _, _, _) = swing_estimates(&data);

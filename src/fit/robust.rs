@@ -106,10 +106,13 @@ pub struct PhaseCheck {
 
 /// Compare the turning points of data and model (matched in order, half-swing by half-swing)
 /// over the half-swings whose data amplitude exceeds 5 × the noise band. `period_s` scales the
-/// errors.
+/// errors. `model` is the model's counterpart of what was fitted ([`crate::fit::Fit::model_observed`]):
+/// for an angular-velocity record the extrema compared are the rate's (the passes through the
+/// bottom), measured directly rather than through the analysis angle.
 pub fn phase_check(data: &Prepared, model: &[f64], period_s: f64) -> PhaseCheck {
-    let band = (3.0 * data.noise_rad).max(1e-4);
-    let d = half_swings(&data.t_s, &data.phi_rad, median(&data.phi_rad), band);
+    let band = (3.0 * data.fit_noise).max(1e-4);
+    let observed = data.observed();
+    let d = half_swings(&data.t_s, observed, median(observed), band);
     let m = half_swings(&data.t_s, model, median(model), band);
     // Turning-point times of every half-swing after the first (a drifting zero moves the centre
     // crossings of small swings, not their turning points), with the half-swing's amplitude.
@@ -158,7 +161,7 @@ pub fn phase_check(data: &Prepared, model: &[f64], period_s: f64) -> PhaseCheck 
 /// The data up to time `t_end_s` (at least 20 samples).
 pub fn window(p: &Prepared, t_end_s: f64) -> Prepared {
     let k = p.t_s.partition_point(|&t| t <= t_end_s).max(20).min(p.t_s.len());
-    Prepared { t_s: p.t_s[..k].to_vec(), phi_rad: p.phi_rad[..k].to_vec(), ..p.clone() }
+    p.prefix(k)
 }
 
 /// A fit of the whole record by growing windows, with its phase check.
@@ -192,19 +195,19 @@ pub fn fit_locked(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, 
         let wopts = if full { *opts } else { LmOptions { ftol: opts.ftol.max(1e-4), ..*opts } };
         let mut f = fit_with(&w, &setup, free, &wopts)?;
         evals += f.evals;
-        let mut check = phase_check(&w, &f.model_phi_rad, period_s);
+        let mut check = phase_check(&w, &f.model_observed, period_s);
         if !check.passed && !windows.is_empty() {
             // Grow more slowly from the last locked solution.
             let last = *windows.last().unwrap_or(&t0);
             let shorter = window(data, last + 0.5 * (t0 + span - last));
             if let Ok(g) = fit_with(&shorter, &setup, free, &wopts) {
                 evals += g.evals;
-                if phase_check(&shorter, &g.model_phi_rad, period_s).passed {
+                if phase_check(&shorter, &g.model_observed, period_s).passed {
                     setup = g.setup.clone();
                     windows.push(*shorter.t_s.last().unwrap_or(&t0));
                     f = fit_with(&w, &setup, free, &wopts)?;
                     evals += f.evals;
-                    check = phase_check(&w, &f.model_phi_rad, period_s);
+                    check = phase_check(&w, &f.model_observed, period_s);
                 }
             }
         }
@@ -212,7 +215,7 @@ pub fn fit_locked(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, 
         if full || !check.passed {
             if !full {
                 // Report the check over the whole record from the last solution.
-                let (model, _) = f.setup.predict(&data.t_s)?;
+                let model = data.model_observed(f.setup.predict(&data.t_s, f.setup.rtol_for(data.rtol, free))?);
                 check = phase_check(data, &model, period_s);
                 // The last solution over the whole record, not refitted (a fit cannot recover a
                 // lost phase; it is returned so the report can show where it went wrong).

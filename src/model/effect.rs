@@ -46,6 +46,19 @@ pub enum Effect {
     BackgroundDraft,
     /// The sensor's zero drifting: recorded φ = φ + ε·(t − t_start).
     ZeroDrift,
+    /// A gyroscope's bias: recorded φ̇ = φ̇ + b.
+    GyroBias,
+}
+
+/// What a record measures: the quantity a fit compares with the model.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Observable {
+    /// The angle φ (video tracking, an encoder, a rotary sensor), rad.
+    #[default]
+    Angle,
+    /// The angular velocity φ̇ (a gyroscope swinging with the pendulum), rad/s.
+    AngularVelocity,
 }
 
 /// Whether an effect changes the motion or only how it is recorded.
@@ -184,6 +197,9 @@ pub struct EffectInfo {
     /// A candidate in lumped mode (inertia, clock and pivot position are absorbed into the fitted
     /// natural frequency there, so they cannot be told from it without the geometry).
     pub lumped_candidate: bool,
+    /// The one kind of record it can show in (an angle sensor's zero, a gyroscope's bias);
+    /// `None`: any record.
+    pub sensor: Option<Observable>,
     /// The page's label of the form field.
     pub label: &'static str,
     /// Unit the page shows fitted values in, and its factor from SI (rad → °, m → mm).
@@ -195,7 +211,7 @@ pub struct EffectInfo {
 const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
 
 /// The descriptor table, in [`Effect::ALL`] order.
-const TABLE: [EffectInfo; 9] = [
+const TABLE: [EffectInfo; 10] = [
     EffectInfo {
         effect: Effect::ViscousDamping,
         name: "viscous_damping",
@@ -217,6 +233,7 @@ const TABLE: [EffectInfo; 9] = [
             words: |_, rate, r, _| format!("damping rate β/J = {rate:.3} 1/s (plausible below {} 1/s for a pivot in air)", r.1),
         },
         lumped_candidate: true,
+        sensor: None,
         label: "viscous damping β",
         page_unit: ("N·m·s/rad", 1.0),
         description: "torque −β·φ̇",
@@ -244,6 +261,7 @@ const TABLE: [EffectInfo; 9] = [
             words: |_, dec, r, _| format!("amplitude loss {dec:.3}° per half-swing from friction (plausible below {}°)", r.1),
         },
         lumped_candidate: true,
+        sensor: None,
         label: "pivot friction τ_f",
         page_unit: ("N·m", 1.0),
         description: "pivot friction torque −τ_f·sign φ̇, with true stick–slip (static = kinetic)",
@@ -271,6 +289,7 @@ const TABLE: [EffectInfo; 9] = [
             words: |_, pct, r, _| format!("hinge stiffness {:.1} % of gravity's m·g·L/2 (plausible below {} %)", (pct * 10.0).round() / 10.0 + 0.0, r.1),
         },
         lumped_candidate: true,
+        sensor: None,
         label: "hinge stiffness k_h",
         page_unit: ("N·m/rad", 1.0),
         description: "restoring torque −k_h·φ (e.g. the adhesive-tape hinge)",
@@ -299,6 +318,7 @@ const TABLE: [EffectInfo; 9] = [
             },
         },
         lumped_candidate: false,
+        sensor: None,
         label: "added inertia ΔJ",
         page_unit: ("kg·m²", 1.0),
         description: "extra moment of inertia ΔJ (theory: ρπB²L³/12)",
@@ -324,6 +344,7 @@ const TABLE: [EffectInfo; 9] = [
             words: |_, d, r, _| format!("sensor zero off by {d:.2}° (plausible below {}°)", r.1),
         },
         lumped_candidate: true,
+        sensor: Some(Observable::Angle),
         label: "sensor angle offset δ",
         page_unit: ("°", DEG_PER_RAD),
         description: "the sensor's zero: recorded φ = φ + δ",
@@ -350,6 +371,7 @@ const TABLE: [EffectInfo; 9] = [
             words: |_, e, r, _| format!("clock {e:+.2} % off (plausible within ±{} %, e.g. a mislabelled frame rate)", r.1),
         },
         lumped_candidate: false,
+        sensor: None,
         label: "clock scale s",
         page_unit: ("(clock ratio)", 1.0),
         description: "clock / frame-rate error: recorded t = s·t",
@@ -376,6 +398,7 @@ const TABLE: [EffectInfo; 9] = [
             words: |v, pct, r, _| format!("pivot {:.1} mm below the top edge, {pct:.1} % of L (plausible below {} %)", v * 1e3, r.1),
         },
         lumped_candidate: false,
+        sensor: None,
         label: "pivot below top edge d",
         page_unit: ("mm", 1e3),
         description: "pivot a distance d below the plate's top edge",
@@ -401,6 +424,7 @@ const TABLE: [EffectInfo; 9] = [
             words: |_, v, r, _| format!("steady draft of {v:.2} m/s (plausible below {} m/s indoors)", r.1),
         },
         lumped_candidate: false,
+        sensor: None,
         label: "background draft",
         page_unit: ("m/s", 1.0),
         description: "a steady draft added to V0",
@@ -430,15 +454,45 @@ const TABLE: [EffectInfo; 9] = [
             words: |_, d, r, _| format!("sensor zero drifting by {d:+.4}°/s, {:+.2}° per minute (plausible below {}°/s)", d * 60.0, r.1),
         },
         lumped_candidate: true,
+        sensor: Some(Observable::Angle),
         label: "sensor zero drift ε",
         page_unit: ("°/s", DEG_PER_RAD),
         description: "the sensor's zero drifting: recorded φ = φ + ε·(t − t_start)",
+    },
+    EffectInfo {
+        effect: Effect::GyroBias,
+        name: "gyro_bias",
+        symbol: "b_g",
+        si_suffix: "rad_s",
+        si_unit: "rad/s",
+        cli_unit: "deg/s",
+        cli: CliUnit::Degrees,
+        cli_range: (-100.0, 100.0),
+        neutral: 0.0,
+        kind: Kind::Observation,
+        fit: |_| (1e-3, -1.0, 1.0),
+        // Phone gyroscopes: a zero-rate offset of 0.2–2°/s before calibration.
+        draw: Draw { range: (0.2, 2.0), value: |u, sign, _, _| sign * u.to_radians() },
+        draw_realistic: None,
+        typical: Typical {
+            // deg/s.
+            measure: |v, _| v.to_degrees(),
+            // MEMS gyroscopes are specified to a few °/s of zero-rate offset.
+            range: (-5.0, 5.0),
+            needs_geometry: false,
+            words: |_, d, r, _| format!("gyroscope bias {d:+.3}°/s (plausible below {}°/s)", r.1),
+        },
+        lumped_candidate: true,
+        sensor: Some(Observable::AngularVelocity),
+        label: "gyroscope bias b_g",
+        page_unit: ("°/s", DEG_PER_RAD),
+        description: "a gyroscope's zero-rate offset: recorded φ̇ = φ̇ + b_g",
     },
 ];
 
 impl Effect {
     /// All effects, in a fixed order (the CLI's, the JSON's and the page's).
-    pub const ALL: [Effect; 9] = [
+    pub const ALL: [Effect; 10] = [
         Effect::ViscousDamping,
         Effect::CoulombFriction,
         Effect::HingeStiffness,
@@ -448,6 +502,7 @@ impl Effect {
         Effect::PivotOffset,
         Effect::BackgroundDraft,
         Effect::ZeroDrift,
+        Effect::GyroBias,
     ];
 
     /// Its row of the descriptor table.
@@ -465,9 +520,10 @@ impl Effect {
         format!("{}_{}", self.name(), self.info().si_suffix)
     }
 
-    /// The effects a diagnosis tries (plate mode: all; lumped mode: those not absorbed into ω_n).
-    pub fn candidates(lumped: bool) -> Vec<Effect> {
-        Effect::ALL.into_iter().filter(|e| !lumped || e.info().lumped_candidate).collect()
+    /// The effects a diagnosis of a record of `observable` tries (plate mode: all; lumped mode:
+    /// those not absorbed into ω_n; only those a record of this kind can show).
+    pub fn candidates(lumped: bool, observable: Observable) -> Vec<Effect> {
+        Effect::ALL.into_iter().filter(|e| (!lumped || e.info().lumped_candidate) && e.info().sensor.is_none_or(|o| o == observable)).collect()
     }
 
     /// The names of all effects, comma-separated.
@@ -520,7 +576,14 @@ mod tests {
         let err = "magic".parse::<Effect>().unwrap_err().to_string();
         assert!(err.contains("unknown effect 'magic'") && err.contains("zero_drift") && err.contains("viscous_damping"), "{err}");
         assert_eq!(Effect::ZeroDrift.param_name(), "zero_drift_rad_s");
-        assert_eq!(Effect::candidates(false).len(), Effect::ALL.len());
-        assert_eq!(Effect::candidates(true), [Effect::ViscousDamping, Effect::CoulombFriction, Effect::HingeStiffness, Effect::AngleOffset, Effect::ZeroDrift]);
+        assert_eq!(Effect::candidates(false, Observable::Angle).len(), Effect::ALL.len() - 1);
+        assert_eq!(
+            Effect::candidates(true, Observable::Angle),
+            [Effect::ViscousDamping, Effect::CoulombFriction, Effect::HingeStiffness, Effect::AngleOffset, Effect::ZeroDrift]
+        );
+        assert_eq!(
+            Effect::candidates(true, Observable::AngularVelocity),
+            [Effect::ViscousDamping, Effect::CoulombFriction, Effect::HingeStiffness, Effect::GyroBias]
+        );
     }
 }

@@ -15,15 +15,18 @@
 //! | `pivot_offset`      | pivot a distance d below the plate's top edge         | m         |
 //! | `background_draft`  | a steady draft added to V0                            | m/s       |
 //! | `zero_drift`        | the sensor's zero drifting: recorded φ = φ + ε·(t − t_start) | deg/s (CLI), rad/s inside |
+//! | `gyro_bias`         | a gyroscope's zero-rate offset: recorded φ̇ = φ̇ + b_g  | deg/s (CLI), rad/s inside |
 //!
-//! `angle_offset`, `time_scale` and `zero_drift` change only how the motion is recorded
-//! ([`Kind::Observation`]) and are applied when a trajectory is sampled; the others change the
-//! dynamics. t_start is the model's start on the recording clock (t = 0 of a simulation, the fit's
+//! `angle_offset`, `time_scale`, `zero_drift` and `gyro_bias` change only how the motion is
+//! recorded ([`Kind::Observation`]) and are applied when a trajectory is sampled; the others change
+//! the dynamics. `gyro_bias` acts on the gyroscope's reading of [`crate::sim::sample_at`] (the rate
+//! a fit to an angular-velocity record compares with), not on a simulation's φ̇ column, which is
+//! the true motion. t_start is the model's start on the recording clock (t = 0 of a simulation, the fit's
 //! start time in [`crate::sim::sample_at`]).
 
 use serde::{Deserialize, Serialize};
 
-pub use super::effect::{CliUnit, Draw, Effect, EffectInfo, Kind, Scale, Typical, UnknownEffect};
+pub use super::effect::{CliUnit, Draw, Effect, EffectInfo, Kind, Observable, Scale, Typical, UnknownEffect};
 use super::spec::{ParamError, check_range};
 
 /// The names of all effects, in [`Effect::ALL`] order (derived from the descriptor table).
@@ -65,6 +68,8 @@ pub struct Effects {
     pub background_draft_m_s: f64,
     /// ε, rad/s (recorded φ gains ε·(t − t_start)).
     pub zero_drift_rad_s: f64,
+    /// b_g, rad/s (a gyroscope reads φ̇ + b_g).
+    pub gyro_bias_rad_s: f64,
 }
 
 impl Default for Effects {
@@ -79,6 +84,7 @@ impl Default for Effects {
             pivot_offset_m: 0.0,
             background_draft_m_s: 0.0,
             zero_drift_rad_s: 0.0,
+            gyro_bias_rad_s: 0.0,
         }
     }
 }
@@ -97,6 +103,7 @@ impl Effects {
             Effect::PivotOffset => &mut self.pivot_offset_m,
             Effect::BackgroundDraft => &mut self.background_draft_m_s,
             Effect::ZeroDrift => &mut self.zero_drift_rad_s,
+            Effect::GyroBias => &mut self.gyro_bias_rad_s,
         }
     }
 

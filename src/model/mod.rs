@@ -30,7 +30,7 @@ pub mod spec;
 use serde::{Deserialize, Serialize};
 
 pub use control::{Control, Signal};
-pub use effects::{EFFECT_NAMES, Effect, EffectInfo, Effects, Kind, Scale, UnknownEffect, theoretical_added_inertia};
+pub use effects::{EFFECT_NAMES, Effect, EffectInfo, Effects, Kind, Observable, Scale, UnknownEffect, theoretical_added_inertia};
 pub use flow::{Flow, Piece, PulseShape};
 pub use spec::{ParamError, check_range};
 
