@@ -271,12 +271,14 @@ function importBytes(bytes, name, choice, mystery = false) {
   $('compare-table').tBodies[0].replaceChildren();
   $('compare-notes').textContent = '';
   plots.redraw(['compare', 'residual']);
-  // Angular velocity only (a gyroscope): imported, but there is no angle to compare or diagnose yet.
+  // Angular velocity only (a gyroscope): no angle to compare, but the diagnosis fits the rate.
+  // A phone swinging as the bob is no plate of known geometry, so the lumped model is ticked.
   measured.omegaOnly = Boolean(report.omega_only);
-  setText('import-limit', report.omega_only ? `Imported, but not compared or diagnosed: ${report.omega_only}.` : '');
+  setText('import-limit', report.omega_only ? `Imported, not compared: ${report.omega_only}.` : '');
   updateDiagnoseButton();
   if (measured.omegaOnly) {
-    status(`Imported ${name}: ${report.rows.toLocaleString('en')} rows of angular velocity only; comparing and diagnosing need an angle (not supported yet).`, 'error');
+    $('diagnose-lumped').checked = true;
+    status(`Imported ${name}: ${report.rows.toLocaleString('en')} rows of angular velocity only: press Diagnose (it fits the model's φ̇ to the rate; “lumped” ticked, as a phone is no plate).`);
     document.documentElement.dataset.compare = 'unsupported';
     return true;
   }
@@ -406,7 +408,7 @@ $('mystery-guess').append(...EFFECTS.map((e) => new Option(e, e)));
 function setText(id, text) { $(id).textContent = text ?? ''; }
 
 function updateDiagnoseButton() {
-  $('diagnose-run').disabled = !measured || measured.omegaOnly || (mystery.open && !mystery.revealed);
+  $('diagnose-run').disabled = !measured || (mystery.open && !mystery.revealed);
 }
 
 function clearDiagnosis() {
@@ -559,6 +561,10 @@ function showDiagnosis(v, ms) {
   // No baseline: no effects were refitted; the message above says why (no empty table).
   $('diagnose-effects').hidden = v.no_baseline;
   const on = new Set(session.overlay());
+  // RMS and forecast columns: ° for an angle record, °/s for an angular-velocity record.
+  const head = $('diagnose-table').tHead.rows[0].cells;
+  head[3].textContent = `RMS [${v.unit}]`;
+  head[5].textContent = `Forecast RMS [${v.unit}]`;
   $('diagnose-table').tBodies[0].replaceChildren(...v.effects.map((e) => effectRow(e, on)));
   setText('diagnose-pairs', v.pairs_text);
   $('diagnose-notes').replaceChildren(...v.notes.map((n) => { const li = document.createElement('li'); li.textContent = n; return li; }));

@@ -252,7 +252,8 @@ fn build<'a>(which: &str, d: &Data<'a>, o: &'a Owned) -> Result<Vec<LineChart<'a
                         s.push(Series { label: format!("with {n}"), x: &g.t_s, y: v, style: effect_line(n) });
                     }
                     let y = y_of(&s[..1]);
-                    Ok(vec![chart("Measured φ(t) and the fits", "t [s]", "φ [deg]", s, tx, y)])
+                    let (title, axis) = if g.rate { ("Measured φ̇(t) and the fits", "φ̇ [deg/s]") } else { ("Measured φ(t) and the fits", "φ [deg]") };
+                    Ok(vec![chart(title, "t [s]", axis, s, tx, y)])
                 }
                 "diag-residual" => {
                     let label = if g.lumped { "lumped model" } else { "paper's model" };
@@ -261,7 +262,7 @@ fn build<'a>(which: &str, d: &Data<'a>, o: &'a Owned) -> Result<Vec<LineChart<'a
                         s.push(Series { label: format!("with {n}"), x: &g.t_s, y: v, style: effect_line(n) });
                     }
                     let y = range(s.iter().flat_map(|s| s.y.iter().copied()).chain([0.0]), 0.06);
-                    Ok(vec![chart("Residual, data − model", "t [s]", "residual [deg]", s, tx, y)])
+                    Ok(vec![chart("Residual, data − model", "t [s]", if g.rate { "residual [deg/s]" } else { "residual [deg]" }, s, tx, y)])
                 }
                 _ => {
                     let pts = |c| SeriesStyle::Points { color: c, size: 3 };

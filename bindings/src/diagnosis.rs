@@ -276,6 +276,8 @@ impl VerdictView {
 #[derive(Clone, Debug, Serialize)]
 pub struct DiagnosisView {
     pub verdict: VerdictView,
+    /// The unit of the RMS and forecast figures: "°", or "°/s" for an angular-velocity record.
+    pub unit: &'static str,
     /// The verdict line: "Verdict: coulomb_friction explains the gap, on top of …: RMS …", or
     /// "No diagnosis: …" when the baseline failed its phase check.
     pub verdict_text: String,
@@ -317,21 +319,24 @@ fn is_release_note(n: &str) -> bool {
 /// The panel's view of a diagnosis.
 pub fn view(d: &Diagnosis) -> DiagnosisView {
     let b = &d.baseline;
+    // "°", or "°/s" for an angular-velocity record (RMS, noise and forecasts are then rates).
+    let u = d.unit_deg();
     let mut baseline = if b.mode == "lumped" {
         let get = |n: &str| b.params.iter().find(|p| p.name == n).map(|p| value_pm(p.value, Some(p.sigma))).unwrap_or_else(|| "–".into());
         format!(
-            "Baseline (lumped φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}°",
+            "Baseline (lumped φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}{u}",
             get("omega_n_rad_s"),
             get("drag_factor_per_rad"),
             b.rms_deg
         )
     } else {
-        format!("Baseline (paper's model, C fitted): C = {}, RMS {:.3}°", value_pm(b.c, Some(b.c_sigma)), b.rms_deg)
+        format!("Baseline (paper's model, C fitted): C = {}, RMS {:.3}{u}", value_pm(b.c, Some(b.c_sigma)), b.rms_deg)
     };
     for p in d.paper.iter().filter(|p| p.rms_deg.is_finite()) {
-        baseline.push_str(&format!("; with C = {}: RMS {:.3}°", p.c, p.rms_deg));
+        baseline.push_str(&format!("; with C = {}: RMS {:.3}{u}", p.c, p.rms_deg));
     }
-    baseline.push_str(&format!(" (noise ≈ {:.3}°, {} samples from t = {:.3} s)", d.noise_deg, d.n, d.t_start_s));
+    let fitted = if d.observable == pendulum::model::Observable::AngularVelocity { ", fitted on the angular velocity" } else { "" };
+    baseline.push_str(&format!(" (noise ≈ {:.3}{u}, {} samples from t = {:.3} s{fitted})", d.noise_deg, d.n, d.t_start_s));
     if !b.converged {
         baseline = baseline.replacen("Baseline (", "Best attempt at a baseline (", 1);
     }
@@ -374,7 +379,7 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
             .map(|p| {
                 let (st, _) = status(p);
                 format!(
-                    "{} RMS {}°, ΔBIC {}{}",
+                    "{} RMS {}{u}, ΔBIC {}{}",
                     p.effect,
                     fixed(Some(p.rms_deg), 3),
                     fixed(Some(p.delta_bic), 1),
@@ -385,6 +390,7 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
         format!("Pairs tried (no single effect closed the gap): {}.", p.join("; "))
     };
     DiagnosisView {
+        unit: u,
         verdict: VerdictView {
             effect: v.effect.clone(),
             combined_with: v.combined_with.clone(),
@@ -440,6 +446,9 @@ pub struct DiagCharts {
     /// The baseline is the lumped model (natural frequency and drag fitted), not the paper's.
     #[serde(default)]
     pub lumped: bool,
+    /// An angular-velocity record: the series are rates, °/s (the data as fitted).
+    #[serde(default)]
+    pub rate: bool,
 }
 
 impl DiagCharts {
@@ -461,6 +470,7 @@ impl DiagCharts {
                 .collect(),
             verdict: view(d).verdict,
             lumped: d.baseline.mode == "lumped",
+            rate: d.observable == pendulum::model::Observable::AngularVelocity,
         }
     }
 

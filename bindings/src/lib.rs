@@ -150,7 +150,8 @@ fn import_message(e: &ImportError) -> String {
     }
 }
 
-/// Angular-velocity-only records (a gyroscope) import, but the fit and the diagnosis need an angle.
+/// Angular-velocity-only records (a gyroscope) import and are diagnosed (on the rate); the
+/// comparison of angles needs an angle.
 fn angle_record(m: &Measurement, what: &str) -> Result<(), JsValue> {
     if m.phi_rad.is_empty() && !m.omega_rad_s.is_empty() {
         return Err(js_error(&omega_only_message(m, what), &[("kind", "omega_only")]));
@@ -161,7 +162,7 @@ fn angle_record(m: &Measurement, what: &str) -> Result<(), JsValue> {
 fn omega_only_message(m: &Measurement, what: &str) -> String {
     let col = m.report.omega_column.as_deref().unwrap_or("angular velocity");
     format!(
-        "this record holds angular velocity only ('{col}', rad/s, no angle): it can be imported, but {what} needs an angle record, which is not supported yet for angular-velocity-only records"
+        "this record holds angular velocity only ('{col}', rad/s, no angle): {what} needs an angle record; Diagnose fits the model's φ̇ to the rate directly"
     )
 }
 
@@ -219,7 +220,7 @@ fn report_view<'a>(m: &'a Measurement, r: &'a ImportReport) -> ReportView<'a> {
         t_last_s: m.t_s.last().copied().unwrap_or(f64::NAN),
         time_unit: &r.time_unit,
         time_rate_hz: r.time_rate_hz,
-        omega_only: (m.phi_rad.is_empty() && !m.omega_rad_s.is_empty()).then(|| omega_only_message(m, "comparing with the model or diagnosing")),
+        omega_only: (m.phi_rad.is_empty() && !m.omega_rad_s.is_empty()).then(|| omega_only_message(m, "comparing angles with the model")),
     }
 }
 
@@ -568,7 +569,6 @@ pub fn compare_json(bytes: &[u8], choice: JsValue, query: &str, t_start_s: Optio
 pub fn diagnose_json(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>) -> Result<JsValue, JsValue> {
     let choice = ImportChoice::from_js(choice)?;
     let m = import(bytes, &choice)?;
-    angle_record(&m, "the diagnosis")?;
     let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
     let (json, view, charts) = diagnosis::run(&m, &s.params, lumped, t_start_s).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
     #[derive(Serialize)]

@@ -5,7 +5,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdir } from 'node:fs/promises';
 import { join } from 'node:path';
-import { ROOT, SCREENSHOTS, startServer, launchBrowser, openApp, importFile, compareOutcome, assertClean, text, attr } from './helpers.mjs';
+import { ROOT, SCREENSHOTS, startServer, launchBrowser, openApp, importFile, compareOutcome, diagnosisOutcome, assertClean, text, attr } from './helpers.mjs';
 
 const FIX = join(ROOT, 'tests', 'fixtures', 'import');
 let server, browser, origin;
@@ -68,20 +68,28 @@ test('the time-unit picker changes how integer µs stamps are read', async () =>
   }
 });
 
-test('an angular-velocity-only record imports, with a clear "not yet compared or diagnosed" message', async () => {
+test('an angular-velocity-only record imports, is not compared, and is diagnosed on its rate', async () => {
   const { page, log } = await openApp(browser, server.url);
   try {
     await importFile(page, join(FIX, 'phyphox_gyroscope_swing.csv'));
     assert.equal(await attr(page, 'importError'), undefined, await text(page, '#import-error'));
     assert.match(await text(page, '#import-summary'), /angular velocity from '.+' in rad\/s \(no angle\)/);
     const limit = await text(page, '#import-limit');
-    assert.match(limit, /^Imported, but not compared or diagnosed: this record holds angular velocity only .*not supported yet/, limit);
+    assert.match(limit, /^Imported, not compared: this record holds angular velocity only .*Diagnose fits/, limit);
     assert.equal(await page.isVisible('#import-limit'), true);
     assert.equal(await attr(page, 'compare'), 'unsupported');
-    assert.equal(await page.isDisabled('#diagnose-run'), true, 'nothing to diagnose');
     assert.doesNotMatch(await text(page, '#status'), /0 samples/);
-    assert.match(await text(page, '#status'), /angular velocity only/);
+    assert.match(await text(page, '#status'), /angular velocity only: press Diagnose/);
+    assert.equal(await page.isChecked('#diagnose-lumped'), true, 'a phone is no plate: lumped');
+    assert.equal(await page.isDisabled('#diagnose-run'), false, 'the rate can be diagnosed');
+    await page.click('#diagnose-run');
+    assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
+    const baseline = await text(page, '#diagnose-baseline');
+    assert.match(baseline, /RMS [0-9.]+°\/s/, baseline);
+    assert.match(await text(page, '#diagnose-verdict'), /°\/s/);
+    assert.equal(await text(page, '#diagnose-table thead th:nth-child(4)'), 'RMS [°/s]');
     await page.locator('.compare').screenshot({ path: join(SCREENSHOTS, 'import-angular-velocity-only.png') });
+    await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-angular-velocity.png') });
     // An angle record afterwards clears the message and compares again.
     await importFile(page, join(ROOT, 'tests', 'fixtures', 'e2e', 'c04_60hz_10cycles.csv'));
     assert.equal(await text(page, '#import-limit'), '');
