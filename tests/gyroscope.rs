@@ -13,9 +13,10 @@ fn lumped() -> DiagnoseOptions {
 }
 
 /// The gyroscope series (phyphox's export, z the swing axis, x and y noise): the importer picks
-/// the axis, the diagnosis fits the rate. Measured at seeds 1 and 2 (`pendulum blind --gyroscope
-/// --seed N --count 40`): 87.5 % and 90 % right, 7.5 % wrong without a tie; the misses are
-/// hinge stiffness tied with or taken for another effect and a `none` given a hinge stiffness.
+/// the axis, the diagnosis fits the rate. Measured (`pendulum blind --gyroscope --seed N --count
+/// C`): seed 1 × 40: 100 % right; seed 2 × 40: 97.5 %; seed 3 × 60: 95.0 %; wrong without a tie
+/// 0 %, 2.5 %, 5 % — every miss a hinge stiffness from a small release (21–30°) taken for `none`,
+/// where only the amplitude dependence of the period tells a hinge from ω_n.
 #[test]
 fn gyroscope_blind_series_meets_its_contract() {
     let start = std::time::Instant::now();
@@ -24,8 +25,9 @@ fn gyroscope_blind_series_meets_its_contract() {
     eprintln!("{}", report.to_text());
     assert_eq!(Style::Gyroscope.effects(), [Effect::ViscousDamping, Effect::CoulombFriction, Effect::HingeStiffness, Effect::GyroBias]);
     assert!(report.results.iter().all(|r| r.error.is_none()), "a diagnosis failed");
-    assert!(report.accuracy >= 0.85, "accuracy {}", report.accuracy);
-    assert!(report.wrong_untied <= 0.10, "wrong without a tie {}", report.wrong_untied);
+    assert!(report.accuracy >= 0.95, "accuracy {}", report.accuracy);
+    assert!(report.none_accuracy >= 0.95, "none accuracy {}", report.none_accuracy);
+    assert!(report.wrong_untied <= 0.05, "wrong without a tie {}", report.wrong_untied);
     // Every damping law and every bias is found, and measured.
     for r in report.results.iter().filter(|r| ["viscous_damping", "coulomb_friction", "gyro_bias"].contains(&r.case.truth.effect.as_str())) {
         if r.correct {

@@ -118,13 +118,25 @@ pub fn phase_check(data: &Prepared, model: &[f64], period_s: f64) -> PhaseCheck 
     // crossings of small swings, not their turning points), with the half-swing's amplitude.
     let dc: Vec<(f64, f64)> = d.iter().filter(|s| s.t_start_s.is_finite()).map(|s| (s.t_peak_s, s.peak_rad.abs())).collect();
     let mc: Vec<f64> = m.iter().filter(|s| s.t_start_s.is_finite()).map(|s| s.t_peak_s).collect();
+    // Matched in order (so that a slip by a whole cycle shows), from the model turning point
+    // nearest the data's first: where the record starts at rest (a rate record's release, ω = 0)
+    // the noise decides whether a first short half-swing is seen, in the data or in the model.
+    let shift = match (dc.first(), mc.len()) {
+        (Some(&(t0, _)), k) if k > 1 && (mc[1] - t0).abs() < (mc[0] - t0).abs() => 1isize,
+        (Some(&(t0, _)), _) if dc.len() > 1 && mc.first().is_some_and(|&m0| (dc[1].0 - m0).abs() < (t0 - m0).abs()) => -1,
+        _ => 0,
+    };
+    // A data turning point less than a quarter period before the record's end may belong to a
+    // half-swing the record cuts short, whose model partner falls after the last sample.
+    let t_end = data.t_s.last().copied().unwrap_or(f64::NAN);
     let (mut worst, mut at, mut checked, mut unmatched) = (0.0f64, f64::NAN, 0usize, 0usize);
     for (i, &(t, a)) in dc.iter().enumerate() {
-        if a < 5.0 * band {
+        if a < 5.0 * band || t > t_end - 0.25 * period_s {
             continue;
         }
+        let Some(j) = (i as isize + shift).try_into().ok() else { continue };
         checked += 1;
-        match mc.get(i) {
+        match mc.get::<usize>(j) {
             Some(&tm) => {
                 let e = ((t - tm) / period_s).abs();
                 if e > worst {
@@ -217,6 +229,15 @@ pub fn fit_locked(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, 
                 // Report the check over the whole record from the last solution.
                 let model = data.model_observed(f.setup.predict(&data.t_s, f.setup.rtol_for(data.rtol, free))?);
                 check = phase_check(data, &model, period_s);
+                if check.passed {
+                    // The window failed only at its cut (a half-swing cut short at its end), and
+                    // the solution holds the whole record: fit the whole record from it.
+                    let f_all = fit_with(data, &f.setup, free, opts)?;
+                    let check = phase_check(data, &f_all.model_observed, period_s);
+                    let evals = evals + f_all.evals;
+                    windows.push(*data.t_s.last().unwrap_or(&t0));
+                    return Ok(LockedFit { fit: f_all, check, windows_s: windows, evals });
+                }
                 // The last solution over the whole record, not refitted (a fit cannot recover a
                 // lost phase; it is returned so the report can show where it went wrong).
                 let f_all = fit_with(data, &f.setup, free, &LmOptions { max_iter: 0, ..*opts })?;
