@@ -14,9 +14,9 @@ fn lumped() -> DiagnoseOptions {
 
 /// The gyroscope series (phyphox's export, z the swing axis, x and y noise): the importer picks
 /// the axis, the diagnosis fits the rate. Measured (`pendulum blind --gyroscope --seed N --count
-/// C`): seed 1 × 40: 100 % right; seed 2 × 40: 97.5 %; seed 3 × 60: 95.0 %; wrong without a tie
-/// 0 %, 2.5 %, 5 % — every miss a hinge stiffness from a small release (21–30°) taken for `none`,
-/// where only the amplitude dependence of the period tells a hinge from ω_n.
+/// C`): seed 1 × 40: 97.5 % right; seed 2 × 40: 95.0 %; seed 3 × 60: 95.0 %; wrong without a tie
+/// 2.5 %, 5 %, 5 % — every miss a hinge stiffness taken for `none`, where only the amplitude
+/// dependence of the period tells a hinge from ω_n.
 #[test]
 fn gyroscope_blind_series_meets_its_contract() {
     let start = std::time::Instant::now();

@@ -241,19 +241,7 @@ pub fn generate_gyroscope(seed: u64, index: usize) -> Case {
     let cycles = rng.gen_range(8.0..40.0);
     let record_s = cycles * p.small_angle_period_s();
     let phi0_deg: f64 = rng.gen_range(20.0..80.0) * sign;
-    let value = match effect {
-        Some(e) => {
-            let draw = e.info().draw_realistic.unwrap_or(e.info().draw);
-            let mut u = rng.gen_range(draw.range.0..draw.range.1);
-            if e == Effect::CoulombFriction {
-                u = u.min(phi0_deg.abs() / 8.0);
-            }
-            let v = (draw.value)(u, if rng.r#gen::<bool>() { 1.0 } else { -1.0 }, &Scale::of(&p), record_s);
-            *p.effects.field_mut(e) = v;
-            v
-        }
-        None => f64::NAN,
-    };
+    let value = draw_realistic(&mut rng, effect, &mut p, sign, phi0_deg, record_s);
     let rate_hz = [100.0, 200.0][rng.gen_range(0..2usize)];
     let noise = rng.gen_range(0.3f64..1.5).to_radians();
     let t_origin = rng.gen_range(0.0..2.0);
@@ -282,6 +270,21 @@ pub fn generate_gyroscope(seed: u64, index: usize) -> Case {
     }
 }
 
+/// The hidden effect's magnitude at real-rig values (its descriptor's realistic draw, or the
+/// classic one), set in `p`; friction capped so that at least six half-swings remain from a release
+/// of `phi0_deg`. Returns the SI value (NaN for no effect).
+fn draw_realistic(rng: &mut ChaCha8Rng, effect: Option<Effect>, p: &mut Params, sign: f64, phi0_deg: f64, record_s: f64) -> f64 {
+    let Some(e) = effect else { return f64::NAN };
+    let draw = e.info().draw_realistic.unwrap_or(e.info().draw);
+    let mut u = rng.gen_range(draw.range.0..draw.range.1);
+    if e == Effect::CoulombFriction {
+        u = u.min(phi0_deg.abs() / 8.0);
+    }
+    let v = (draw.value)(u, sign, &Scale::of(p), record_s);
+    *p.effects.field_mut(e) = v;
+    v
+}
+
 /// A case shaped like the real records people bring: 8–80 cycles (log-uniform), releases of
 /// 20–90°, either a phone video (12–60 Hz, 0.2–0.8° of noise, frame times jittering by up to
 /// 3 ms and 0–3 % of the frames dropped) or an encoder rig (1 kHz, 0.09° steps), quadratic drag
@@ -298,19 +301,7 @@ pub fn generate_realistic(seed: u64, index: usize) -> Case {
     let period = p.small_angle_period_s();
     let record_s = cycles * period;
     let phi0_deg: f64 = rng.gen_range(20.0..90.0) * sign;
-    let value = match effect {
-        Some(e) => {
-            let draw = e.info().draw_realistic.unwrap_or(e.info().draw);
-            let mut u = rng.gen_range(draw.range.0..draw.range.1);
-            if e == Effect::CoulombFriction {
-                u = u.min(phi0_deg.abs() / 8.0);
-            }
-            let v = (draw.value)(u, sign, &Scale::of(&p), record_s);
-            *p.effects.field_mut(e) = v;
-            v
-        }
-        None => f64::NAN,
-    };
+    let value = draw_realistic(&mut rng, effect, &mut p, sign, phi0_deg, record_s);
     let video = rng.gen_range(0.0..1.0) < 0.7;
     let (rate_hz, noise_deg, quant_deg, jitter_s, drop) = if video {
         let rate = [12.0, 15.0, 24.0, 25.0, 30.0, 50.0, 60.0][rng.gen_range(0..7usize)];

@@ -303,24 +303,7 @@ fn analysis_angle(t: &[f64], rate: &[f64]) -> (Vec<f64>, f64) {
         theta[i] = theta[i - 1] + 0.5 * (rate[i] + rate[i - 1]) * (t[i] - t[i - 1]);
     }
     // Zero crossings of the rate about its median, with hysteresis, are half a period apart.
-    let c = median(rate);
-    let band = 3.0 * noise_rad(rate);
-    let (mut state, mut at) = (0i8, vec![]);
-    for (i, &w) in rate.iter().enumerate() {
-        let s = if w - c > band {
-            1
-        } else if w - c < -band {
-            -1
-        } else {
-            0
-        };
-        if s != 0 && s != state {
-            if state != 0 {
-                at.push(t[i]);
-            }
-            state = s;
-        }
-    }
+    let at: Vec<f64> = crossings(rate, noise_rad(rate)).into_iter().map(|i| t[i]).collect();
     let gaps: Vec<f64> = at.windows(2).map(|w| w[1] - w[0]).collect();
     if gaps.is_empty() {
         return (theta, f64::NAN);
