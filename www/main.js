@@ -529,6 +529,7 @@ function effectRow(e, on) {
   const small = document.createElement('small');
   small.textContent = e.why;
   why.append(small);
+  cell(e.probability);
   return tr;
 }
 

@@ -138,6 +138,8 @@ pub struct EffectRow {
     pub delta_bic: String,
     /// Forecast RMS of the last 40 %, `0.123` or `–`.
     pub forecast: String,
+    /// Posterior probability of this hypothesis, `0.703`.
+    pub probability: String,
     /// `typical`, `unusual` (outside its typical range: flagged, not vetoed), `impossible`
     /// (physically impossible, disqualified) or `phase lost` (the refit did not hold the phase).
     pub status: String,
@@ -179,6 +181,7 @@ fn row(e: &EffectReport) -> EffectRow {
         rms: fixed(Some(e.rms_deg), 3),
         delta_bic: fixed(Some(e.delta_bic), 1),
         forecast: fixed(e.forecast_rms_deg, 3),
+        probability: fixed(Some(e.probability), 3),
         status: status.into(),
         why: minus_numbers(&why),
         converged: e.converged,
@@ -367,8 +370,8 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
     };
     let confidence_text = match (no_baseline, v.flags.is_empty()) {
         (true, _) => String::new(),
-        (false, true) => format!("Confidence: {}.", v.confidence),
-        (false, false) => format!("Confidence: {}: {}.", v.confidence, v.flags.join("; ")),
+        (false, true) => format!("Confidence: {} (probability that the verdict is right: {:.3}).", v.confidence, v.probability),
+        (false, false) => format!("Confidence: {} (probability that the verdict is right: {:.3}): {}.", v.confidence, v.probability, v.flags.join("; ")),
     };
     let pairs_text = if d.pairs.is_empty() {
         String::new()

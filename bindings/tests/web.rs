@@ -146,7 +146,7 @@ fn mystery_records_are_deterministic_for_a_seed() {
     assert!(string(&a, "csv").starts_with("t_s,phi_deg\n"));
     assert_eq!(string(&a, "name"), "mystery measurement", "the name gives nothing away");
     assert!(num(&a, "rows") > 100.0);
-    assert_eq!(diagnosis_effects().len(), pendulum::model::Effect::ALL.len());
+    assert_eq!(diagnosis_effects().len(), pendulum::diagnose::blind::angle_effects().len(), "every effect an angle record can show");
 }
 
 #[wasm_bindgen_test]
@@ -178,14 +178,15 @@ fn import_choices_time_unit_and_angular_velocity_only() {
             })
             .collect::<String>();
     let r = s.import_file(gyro.as_bytes(), JsValue::UNDEFINED).unwrap();
-    assert!(string(&r, "omega_only").contains("not supported yet"), "{}", string(&r, "omega_only"));
-    for e in [
-        compare_json(gyro.as_bytes(), JsValue::UNDEFINED, "", None).unwrap_err(),
-        diagnose_json(gyro.as_bytes(), JsValue::UNDEFINED, "", true, None).unwrap_err(),
-    ] {
-        assert_eq!(get(&e, "kind").as_string().unwrap(), "omega_only");
-        assert!(message(&e).contains("angular velocity only") && !message(&e).contains("0 samples"), "{}", message(&e));
-    }
+    assert!(string(&r, "omega_only").contains("Diagnose fits"), "{}", string(&r, "omega_only"));
+    let e = compare_json(gyro.as_bytes(), JsValue::UNDEFINED, "", None).unwrap_err();
+    assert_eq!(get(&e, "kind").as_string().unwrap(), "omega_only");
+    assert!(message(&e).contains("angular velocity only") && !message(&e).contains("0 samples"), "{}", message(&e));
+    // The diagnosis fits the rate: its figures are in °/s.
+    let out = diagnose_json(gyro.as_bytes(), JsValue::UNDEFINED, "", true, None).unwrap_or_else(|e| panic!("{}", message(&e)));
+    let view = get(&out, "view");
+    assert_eq!(string(&view, "unit"), "°/s");
+    assert!(string(&view, "baseline").contains("fitted on the angular velocity"), "{}", string(&view, "baseline"));
 }
 
 #[wasm_bindgen_test]
@@ -204,7 +205,8 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     let verdict = get(&view, "verdict");
     assert_eq!(string(&verdict, "effect"), "angle_offset", "{}", string(&verdict, "summary"));
     let effects: js_sys::Array = get(&view, "effects").dyn_into().unwrap();
-    assert_eq!(effects.length() as usize, pendulum::model::Effect::ALL.len());
+    assert_eq!(effects.length() as usize, pendulum::diagnose::blind::angle_effects().len());
+    assert!(string(&effects.get(0), "probability").starts_with("0.") || string(&effects.get(0), "probability").starts_with("1."));
     assert!(string(&effects.get(0), "param").starts_with("δ = "));
     assert!(["typical", "unusual", "impossible", "phase lost"].contains(&string(&effects.get(0), "status").as_str()));
     assert!(string(&view, "verdict_text").starts_with("Verdict: angle_offset"), "{}", string(&view, "verdict_text"));

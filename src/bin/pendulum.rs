@@ -116,6 +116,14 @@ struct BlindArgs {
     /// The case to write with --write-csv.
     #[arg(long, value_name = "N")]
     case: Option<usize>,
+    /// The calibration test: the realistic series with effects from clearly visible down to below
+    /// the detection limit; prints the reliability table of the verdicts' stated probabilities
+    /// (10 bins) against how often they were right.
+    #[arg(long, conflicts_with_all = ["realistic", "gyroscope"])]
+    calibration: bool,
+    /// With --calibration: also draw the reliability plot into this PNG.
+    #[arg(long, value_name = "FILE", requires = "calibration")]
+    plot: Option<PathBuf>,
 }
 
 /// Fluid-torque form.
@@ -517,6 +525,8 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
         blind::Style::Realistic
     } else if a.gyroscope {
         blind::Style::Gyroscope
+    } else if a.calibration {
+        blind::Style::Calibration
     } else {
         blind::Style::Classic
     };
@@ -537,11 +547,58 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
     if !a.json {
         eprintln!();
     }
+    if a.calibration {
+        let bins = report.calibration(10);
+        if let Some(path) = &a.plot {
+            reliability_plot(path, &bins)?;
+        }
+        if a.json {
+            return write_out(&None, &format!("{}\n", serde_json::to_string(&bins).map_err(|e| CliError::Run(e.to_string()))?));
+        }
+        let mut t = format!("{}\nstated probability of the verdict against how often it was right ({} cases):\n", report.to_text(), report.results.len());
+        t.push_str("bin        cases  stated  observed  difference\n");
+        for b in &bins {
+            let diff = (b.observed - b.stated) * 100.0;
+            t.push_str(&format!(
+                "{:.1}–{:.1}  {:>6}  {:>6}  {:>8}  {:>10}\n",
+                b.lo,
+                b.hi,
+                b.count,
+                if b.count > 0 { format!("{:.3}", b.stated) } else { "–".into() },
+                if b.count > 0 { format!("{:.3}", b.observed) } else { "–".into() },
+                if b.count > 0 { format!("{diff:+.1} pp{}", if b.count >= 20 && diff.abs() > 7.0 { " (!)" } else { "" }) } else { "–".into() }
+            ));
+        }
+        return write_out(&None, &t);
+    }
     if a.json {
         write_out(&None, &format!("{}\n", serde_json::to_string(&report).map_err(|e| CliError::Run(e.to_string()))?))
     } else {
         write_out(&None, &report.to_text())
     }
+}
+
+/// The reliability plot: observed frequency against stated probability per bin, the diagonal
+/// for reference.
+fn reliability_plot(path: &std::path::Path, bins: &[pendulum::diagnose::blind::CalibrationBin]) -> Result<(), CliError> {
+    use pendulum::plot::*;
+    let used: Vec<_> = bins.iter().filter(|b| b.count > 0).collect();
+    let x: Vec<f64> = used.iter().map(|b| b.stated).collect();
+    let y: Vec<f64> = used.iter().map(|b| b.observed).collect();
+    let diag = [0.0, 1.0];
+    let chart = LineChart {
+        title: "Reliability of the verdict's probability".into(),
+        x_label: "stated probability".into(),
+        y_label: "observed frequency right".into(),
+        series: vec![
+            Series { label: "perfect calibration".into(), x: &diag, y: &diag, style: SeriesStyle::Line { color: (110, 110, 110), width: 1, dashed: true } },
+            Series { label: "bins (blind cases)".into(), x: &x, y: &y, style: SeriesStyle::Points { color: (200, 60, 30), size: 5 } },
+        ],
+        x_range: Some((0.0, 1.0)),
+        y_range: Some((0.0, 1.0)),
+        ..Default::default()
+    };
+    save_png(path, 700, 600, |area| draw_line_chart::<_, ()>(area, &chart).map(|_| ())).map_err(|e| CliError::Run(e.0))
 }
 
 fn main() -> ExitCode {

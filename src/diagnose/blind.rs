@@ -183,13 +183,16 @@ pub enum Style {
     /// A phone's gyroscope swinging with the pendulum: angular velocity only (see
     /// [`generate_gyroscope`]).
     Gyroscope,
+    /// The realistic series with effects from clearly visible down to below the detection limit
+    /// (see [`generate_calibration`]).
+    Calibration,
 }
 
 impl Style {
     /// What the series' records measure.
     pub fn observable(self) -> Observable {
         match self {
-            Style::Classic | Style::Realistic => Observable::Angle,
+            Style::Classic | Style::Realistic | Style::Calibration => Observable::Angle,
             Style::Gyroscope => Observable::AngularVelocity,
         }
     }
@@ -224,6 +227,7 @@ pub fn generate_styled(seed: u64, index: usize, style: Style) -> Case {
         Style::Classic => generate(seed, index),
         Style::Realistic => generate_realistic(seed, index),
         Style::Gyroscope => generate_gyroscope(seed, index),
+        Style::Calibration => generate_calibration(seed, index),
     }
 }
 
@@ -241,7 +245,7 @@ pub fn generate_gyroscope(seed: u64, index: usize) -> Case {
     let cycles = rng.gen_range(8.0..40.0);
     let record_s = cycles * p.small_angle_period_s();
     let phi0_deg: f64 = rng.gen_range(20.0..80.0) * sign;
-    let value = draw_realistic(&mut rng, effect, &mut p, sign, phi0_deg, record_s);
+    let value = draw_realistic(&mut rng, effect, &mut p, sign, phi0_deg, record_s, 1.0);
     let rate_hz = [100.0, 200.0][rng.gen_range(0..2usize)];
     let noise = rng.gen_range(0.3f64..1.5).to_radians();
     let t_origin = rng.gen_range(0.0..2.0);
@@ -272,15 +276,17 @@ pub fn generate_gyroscope(seed: u64, index: usize) -> Case {
 
 /// The hidden effect's magnitude at real-rig values (its descriptor's realistic draw, or the
 /// classic one), set in `p`; friction capped so that at least six half-swings remain from a release
-/// of `phi0_deg`. Returns the SI value (NaN for no effect).
-fn draw_realistic(rng: &mut ChaCha8Rng, effect: Option<Effect>, p: &mut Params, sign: f64, phi0_deg: f64, record_s: f64) -> f64 {
+/// of `phi0_deg`, then moved toward neutral by `strength` (1: as drawn). Returns the SI value (NaN
+/// for no effect).
+fn draw_realistic(rng: &mut ChaCha8Rng, effect: Option<Effect>, p: &mut Params, sign: f64, phi0_deg: f64, record_s: f64, strength: f64) -> f64 {
     let Some(e) = effect else { return f64::NAN };
     let draw = e.info().draw_realistic.unwrap_or(e.info().draw);
     let mut u = rng.gen_range(draw.range.0..draw.range.1);
     if e == Effect::CoulombFriction {
         u = u.min(phi0_deg.abs() / 8.0);
     }
-    let v = (draw.value)(u, sign, &Scale::of(p), record_s);
+    let neutral = e.info().neutral;
+    let v = neutral + strength * ((draw.value)(u, sign, &Scale::of(p), record_s) - neutral);
     *p.effects.field_mut(e) = v;
     v
 }
@@ -293,6 +299,19 @@ fn draw_realistic(rng: &mut ChaCha8Rng, effect: Option<Effect>, p: &mut Params, 
 /// the cases a hand that holds the pendulum at rest, lifts it and holds it before letting go.
 /// The hidden effects cycle as in [`generate`].
 pub fn generate_realistic(seed: u64, index: usize) -> Case {
+    generate_realistic_at(seed, index, 1.0)
+}
+
+/// The calibration series: [`generate_realistic`]'s case with its hidden effect at a strength
+/// log-uniform in [0.03, 1] of the drawn magnitude (its own seeded draw), so that effects run from
+/// clearly visible down to below the detection limit.
+pub fn generate_calibration(seed: u64, index: usize) -> Case {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xCA11_B4A7_u64 ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let strength = 10f64.powf(-1.5 * rng.r#gen::<f64>());
+    generate_realistic_at(seed, index, strength)
+}
+
+fn generate_realistic_at(seed: u64, index: usize, strength: f64) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xA5A5_5A5A_u64 ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let (geometry, mut p, c) = draw_plate(&mut rng);
     let effect = effect_for(index);
@@ -301,7 +320,7 @@ pub fn generate_realistic(seed: u64, index: usize) -> Case {
     let period = p.small_angle_period_s();
     let record_s = cycles * period;
     let phi0_deg: f64 = rng.gen_range(20.0..90.0) * sign;
-    let value = draw_realistic(&mut rng, effect, &mut p, sign, phi0_deg, record_s);
+    let value = draw_realistic(&mut rng, effect, &mut p, sign, phi0_deg, record_s, strength);
     let video = rng.gen_range(0.0..1.0) < 0.7;
     let (rate_hz, noise_deg, quant_deg, jitter_s, drop) = if video {
         let rate = [12.0, 15.0, 24.0, 25.0, 30.0, 50.0, 60.0][rng.gen_range(0..7usize)];
@@ -378,6 +397,9 @@ pub struct CaseResult {
     pub millis: f64,
     /// Error message, if the diagnosis failed.
     pub error: Option<String>,
+    /// The verdict's stated probability of being right (`verdict.probability`; NaN without a
+    /// baseline or on an error).
+    pub probability: f64,
 }
 
 /// The blind test over many cases.
@@ -423,6 +445,7 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
             param_error_pct: None,
             millis,
             error: Some(e),
+            probability: f64::NAN,
         },
         Ok(d) => {
             let v = &d.verdict;
@@ -452,6 +475,7 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
             });
             CaseResult {
                 verdict: v.effect.clone(),
+                probability: v.probability,
                 ambiguous_with: v.ambiguous_with.clone(),
                 combined_with: v.combined_with.clone(),
                 correct,
@@ -495,7 +519,40 @@ pub fn run_styled(seed: u64, count: usize, style: Style, now_ms: &dyn Fn() -> f6
     BlindReport { seed, results, accuracy, none_accuracy, param_within_30pct, confusion, wrong_untied, median_ms, total_ms }
 }
 
+/// One bin of a reliability table: verdicts whose stated probability lies in [lo, hi).
+#[derive(Clone, Debug, Serialize)]
+pub struct CalibrationBin {
+    /// Bin edges (stated probability).
+    pub lo: f64,
+    pub hi: f64,
+    /// Verdicts in the bin.
+    pub count: usize,
+    /// Their mean stated probability.
+    pub stated: f64,
+    /// How often they were right.
+    pub observed: f64,
+}
+
 impl BlindReport {
+    /// The reliability table of the verdicts' stated probabilities in `bins` equal bins over
+    /// [0, 1] (the last closed), cases without a probability left out.
+    pub fn calibration(&self, bins: usize) -> Vec<CalibrationBin> {
+        let bins = bins.max(1);
+        (0..bins)
+            .map(|b| {
+                let (lo, hi) = (b as f64 / bins as f64, (b + 1) as f64 / bins as f64);
+                let inside: Vec<&CaseResult> = self
+                    .results
+                    .iter()
+                    .filter(|r| r.probability.is_finite() && r.probability >= lo && (r.probability < hi || (b + 1 == bins && r.probability <= hi)))
+                    .collect();
+                let n = inside.len();
+                let mean = |f: &dyn Fn(&CaseResult) -> f64| if n == 0 { f64::NAN } else { inside.iter().map(|r| f(r)).sum::<f64>() / n as f64 };
+                CalibrationBin { lo, hi, count: n, stated: mean(&|r| r.probability), observed: mean(&|r| if r.correct { 1.0 } else { 0.0 }) }
+            })
+            .collect()
+    }
+
     /// The confusion matrix, accuracy and timing as text.
     pub fn to_text(&self) -> String {
         use std::fmt::Write;

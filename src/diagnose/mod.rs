@@ -149,6 +149,9 @@ pub struct EffectReport {
     pub phase_locked: bool,
     /// True when the optimiser converged.
     pub converged: bool,
+    /// Posterior probability that this hypothesis is the truth, among none, every single effect
+    /// and every pair tried ([`posteriors`]); 0 for an impossible fit or one that lost the phase.
+    pub probability: f64,
 }
 
 /// The conclusion.
@@ -170,6 +173,9 @@ pub struct Verdict {
     pub separate_by: Option<String>,
     /// For a damping verdict: the loss it adds to, e.g. "the paper's quadratic drag (62 % …)".
     pub on_top_of: Option<String>,
+    /// The probability that the truth is what the verdict claims ([`verdict_probability`]);
+    /// null without a baseline.
+    pub probability: f64,
     /// `high`, `reduced` (see `flags`), or `none` when there is no baseline.
     pub confidence: &'static str,
     /// What lowers the confidence, in words.
@@ -195,6 +201,8 @@ pub struct Diagnosis {
     pub rest: Option<loss::RestAtEnd>,
     /// Every candidate effect, best first.
     pub effects: Vec<EffectReport>,
+    /// Posterior probability of `none`: the baseline alone ([`posteriors`]); null without one.
+    pub none_probability: f64,
     /// Pairs tried (when no single effect closed the gap).
     pub pairs: Vec<EffectReport>,
     /// The conclusion.
@@ -555,6 +563,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             shrink_pct: (1.0 - r.rms_deg / base_rms) * 100.0,
             separate_by: tied.first().map(|&t| separating_measurement(reports[best].2, t)),
             on_top_of: None,
+            probability: f64::NAN,
             confidence: "high",
             flags: vec![],
             summary: String::new(),
@@ -613,6 +622,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
             shrink_pct: 0.0,
             separate_by: None,
             on_top_of: None,
+            probability: f64::NAN,
             confidence: "high",
             flags: vec![],
             summary: String::new(),
@@ -642,6 +652,15 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     if damping_verdict && let Some(q) = loss.terms.iter().find(|t| t.term == "quadratic_drag").filter(|t| t.share_pct >= 10.0) {
         verdict.on_top_of = Some(format!("the paper's quadratic drag ({:.0} % of the loss per half-swing at {:.0}°)", q.share_pct, loss.amplitude_deg));
     }
+    let none_probability = {
+        let mut singles: Vec<EffectReport> = reports.iter().map(|r| r.0.clone()).collect();
+        let p_none = posteriors(&mut singles, &mut pairs);
+        for (r, s) in reports.iter_mut().zip(singles) {
+            r.0.probability = s.probability;
+        }
+        p_none
+    };
+    verdict.probability = verdict_probability(&verdict, &reports.iter().map(|r| r.0.clone()).collect::<Vec<_>>(), &pairs, none_probability);
     verdict_flags(&mut verdict, &reports, &pairs, &loss, rest.as_ref(), base_forecast, noise_deg);
     verdict.summary = verdict_words(&verdict, &reports.iter().map(|r| r.0.clone()).collect::<Vec<_>>(), noise_deg, data.unit_deg());
 
@@ -678,6 +697,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         loss: Some(loss),
         rest,
         effects: reports.into_iter().map(|r| r.0).collect(),
+        none_probability,
         pairs,
         verdict,
         observable: data.observable,
@@ -808,7 +828,41 @@ fn effect_report(name: String, effects: &[Effect], f: &Fit, delta_bic: f64, data
         impossible_because: if why_not.is_empty() { None } else { Some(why_not.join("; ")) },
         phase_locked: check.passed,
         converged: f.converged,
+        probability: 0.0,
     }
+}
+
+/// Posterior probabilities of the hypotheses the diagnosis weighs — `none` (the baseline), each
+/// single effect, each pair tried — from their BIC on the effective sample count: P(h) ∝
+/// exp(−ΔBIC_h/2), equal prior odds. BIC's e^(−BIC/2) approximates each model's marginal
+/// likelihood (Schwarz), which is what a posterior needs, from fits already made; a Laplace
+/// approximation would add the Hessian's determinant and a prior on every magnitude, which the
+/// effect library does not have. An impossible fit, or one that lost the phase, gets 0 (it is
+/// not a description of this record). Sets `probability` on every report; returns P(none).
+pub fn posteriors(effects: &mut [EffectReport], pairs: &mut [EffectReport]) -> f64 {
+    let admissible = |r: &EffectReport| r.possible && r.phase_locked && r.delta_bic.is_finite();
+    // Relative to the best, so that no weight overflows.
+    let best = effects.iter().chain(pairs.iter()).filter(|r| admissible(r)).map(|r| r.delta_bic).fold(0.0f64, f64::min);
+    let w = |d: f64| (-(d - best) / 2.0).exp();
+    let w_none = w(0.0);
+    let total = w_none + effects.iter().chain(pairs.iter()).filter(|r| admissible(r)).map(|r| w(r.delta_bic)).sum::<f64>();
+    for r in effects.iter_mut().chain(pairs.iter_mut()) {
+        r.probability = if admissible(r) { w(r.delta_bic) / total } else { 0.0 };
+    }
+    w_none / total
+}
+
+/// The probability that the truth is what `v` claims: that its effect, one of its tied set or,
+/// for a pair, its partner is at work — the posteriors of those single effects and of every pair
+/// tried that holds one of them; for `none`, P(none).
+pub fn verdict_probability(v: &Verdict, effects: &[EffectReport], pairs: &[EffectReport], p_none: f64) -> f64 {
+    if v.effect == "none" {
+        return p_none;
+    }
+    let named: Vec<&str> = std::iter::once(v.effect.as_str()).chain(v.ambiguous_with.iter().map(String::as_str)).chain(v.combined_with.as_deref()).collect();
+    let singles: f64 = effects.iter().filter(|e| named.contains(&e.effect.as_str())).map(|e| e.probability).sum();
+    let with_one: f64 = pairs.iter().filter(|q| q.effect.split('+').any(|e| named.contains(&e))).map(|q| q.probability).sum();
+    (singles + with_one).min(1.0)
 }
 
 /// What lowers the confidence in a verdict: a magnitude outside its typical range, a tie, a
@@ -899,6 +953,7 @@ fn failed_baseline(data: &Prepared, locked: &LockedFit, lumped: bool, start: &Sw
         loss: None,
         rest: None,
         effects: vec![],
+        none_probability: f64::NAN,
         pairs: vec![],
         verdict: Verdict {
             effect: NO_BASELINE.into(),
@@ -909,6 +964,7 @@ fn failed_baseline(data: &Prepared, locked: &LockedFit, lumped: bool, start: &Sw
             shrink_pct: f64::NAN,
             separate_by: None,
             on_top_of: None,
+            probability: f64::NAN,
             confidence: "none",
             flags: vec![locked.check.summary.clone()],
             summary,
@@ -1028,7 +1084,16 @@ impl Diagnosis {
         if let Some(r) = &self.rest {
             let _ = writeln!(s, "At the end: {}", r.summary);
         }
-        let _ = writeln!(s, "\n{:<20} {:>9} {:>9} {:>10}  {:<40} plausible", "effect", format!("RMS [{u}]"), "ΔBIC", format!("forecast{u}"), "parameter");
+        let _ = writeln!(
+            s,
+            "\n{:<20} {:>9} {:>9} {:>7} {:>10}  {:<40} plausible",
+            "effect",
+            format!("RMS [{u}]"),
+            "ΔBIC",
+            "P",
+            format!("forecast{u}"),
+            "parameter"
+        );
         for e in self.effects.iter().chain(&self.pairs) {
             let par = e
                 .params
@@ -1040,10 +1105,11 @@ impl Diagnosis {
             let fc = e.forecast_rms_deg.map(|f| format!("{f:.3}")).unwrap_or_else(|| "—".into());
             let _ = writeln!(
                 s,
-                "{:<20} {:>9.3} {:>9.1} {:>10}  {:<40} {} ({})",
+                "{:<20} {:>9.3} {:>9.1} {:>7.3} {:>10}  {:<40} {} ({})",
                 e.effect,
                 e.rms_deg,
                 e.delta_bic,
+                e.probability,
                 fc,
                 par,
                 if !e.possible {
@@ -1060,6 +1126,11 @@ impl Diagnosis {
         }
         let _ = writeln!(s, "\nVerdict: {}", self.verdict.summary);
         if self.verdict.effect != NO_BASELINE {
+            let _ = writeln!(
+                s,
+                "Probability that the verdict is right: {:.3} (BIC weights over none ({:.3}), every effect and every pair tried)",
+                self.verdict.probability, self.none_probability
+            );
             let _ = writeln!(s, "Confidence: {}", self.verdict.confidence);
             for f in &self.verdict.flags {
                 let _ = writeln!(s, "  flag: {f}");

@@ -86,6 +86,7 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked
       assert.match(r.cells[5], /^(\d+\.\d{3}|–)$/, `forecast of ${r.effect}`);
       assert.match(r.cells[6], /^(typical|unusual|impossible|phase lost)./, `magnitude of ${r.effect}`);
       assert.equal(r.status, r.cells[6].match(/^(typical|unusual|impossible|phase lost)/)[1]);
+      assert.match(r.cells[7], /^\d\.\d{3}$/, `probability of ${r.effect}`);
     }
     assert.equal(new Set(rows.map((r) => r.effect)).size, 9);
 

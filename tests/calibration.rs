@@ -1,0 +1,51 @@
+//! The verdict's stated probability, checked against how often it is right on blind cases.
+
+use pendulum::diagnose::blind::{self, Style};
+
+/// 300 cases of the calibration series (the realistic generator, hidden effects at 3–100 % of
+/// their drawn magnitude: from clearly visible to below the detection limit): in every bin of
+/// stated probability that holds 20 or more verdicts, stated and observed agree within 7
+/// percentage points. Measured (`pendulum blind --calibration --seed 1 --count 300`): 246 verdicts
+/// stated at 0.9–1.0 (mean 0.999) were right in 95.1 %; no other bin reaches 20.
+#[test]
+fn stated_probabilities_are_calibrated_on_300_blind_cases() {
+    let start = std::time::Instant::now();
+    let now = move || start.elapsed().as_secs_f64() * 1e3;
+    let report = blind::run_styled(1, 300, Style::Calibration, &now, |_, _| {});
+    // One refusal is known (case 173, a 12 Hz record whose swing start is not found: "the record
+    // shows no complete swing above the noise"); a refusal states no probability.
+    let refused: Vec<_> = report.results.iter().filter(|r| r.error.is_some()).map(|r| r.case.index).collect();
+    assert!(refused.len() <= 3, "refused: {refused:?}");
+    let bins = report.calibration(10);
+    assert_eq!(bins.iter().map(|b| b.count).sum::<usize>(), report.results.iter().filter(|r| r.probability.is_finite()).count());
+    assert!(report.results.iter().filter(|r| r.probability.is_finite()).count() >= 290, "nearly every case gets a probability");
+    let mut tested = 0;
+    for b in bins.iter().filter(|b| b.count >= 20) {
+        tested += b.count;
+        let diff = (b.observed - b.stated) * 100.0;
+        assert!(diff.abs() <= 7.0, "bin {:.1}–{:.1}: {} verdicts stated {:.3}, right {:.3} ({diff:+.1} pp)", b.lo, b.hi, b.count, b.stated, b.observed);
+    }
+    assert!(tested >= 200, "the bins with 20 or more verdicts hold only {tested} of 300");
+}
+
+/// Posteriors: they sum to one over none, the effects and the pairs; an impossible fit or one
+/// that lost the phase gets 0; the verdict's probability is its effect's (with its tied set).
+#[test]
+fn posteriors_sum_to_one_and_exclude_impossible_fits() {
+    let case = blind::generate(20261213, 1); // viscous_damping
+    let m = pendulum::data::import_csv(case.csv.as_bytes(), &Default::default()).unwrap();
+    let d = pendulum::diagnose::diagnose(&m, &case.geometry, &Default::default()).unwrap();
+    let total = d.none_probability + d.effects.iter().chain(&d.pairs).map(|e| e.probability).sum::<f64>();
+    assert!((total - 1.0).abs() < 1e-9, "sum {total}");
+    for e in d.effects.iter().chain(&d.pairs) {
+        assert!((0.0..=1.0).contains(&e.probability));
+        if !e.possible || !e.phase_locked {
+            assert_eq!(e.probability, 0.0, "{}", e.effect);
+        }
+    }
+    assert_eq!(d.verdict.effect, "viscous_damping");
+    let v = d.effects.iter().filter(|e| e.effect == d.verdict.effect || d.verdict.ambiguous_with.contains(&e.effect)).map(|e| e.probability).sum::<f64>();
+    assert!(d.verdict.probability >= v - 1e-12 && d.verdict.probability > 0.9, "{} vs {v}", d.verdict.probability);
+    let json = serde_json::to_value(&d).unwrap();
+    assert!(json["verdict"]["probability"].is_number() && json["none_probability"].is_number() && json["effects"][0]["probability"].is_number());
+}
