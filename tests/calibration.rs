@@ -5,20 +5,21 @@ use pendulum::diagnose::blind::{self, Style};
 /// 300 cases of the calibration series (the realistic generator, hidden effects at 3–100 % of
 /// their drawn magnitude: from clearly visible to below the detection limit): in every bin of
 /// stated probability that holds 20 or more verdicts, stated and observed agree within 7
-/// percentage points. Measured (`pendulum blind --calibration --seed 1 --count 300`): 246 verdicts
+/// percentage points. Measured (`pendulum blind --calibration --seed 1 --count 300`): 247 verdicts
 /// stated at 0.9–1.0 (mean 0.999) were right in 95.1 %; no other bin reaches 20.
 #[test]
 fn stated_probabilities_are_calibrated_on_300_blind_cases() {
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
     let report = blind::run_styled(1, 300, Style::Calibration, &now, |_, _| {});
-    // One refusal is known (case 173, a 12 Hz record whose swing start is not found: "the record
-    // shows no complete swing above the noise"); a refusal states no probability.
+    // A refusal ("the record shows no complete swing above the noise") states no probability;
+    // there is none at this seed (case 173, 12 Hz on a 0.8 s pendulum, was one before the noise
+    // estimate took a coarsely sampled swing's own second differences out).
     let refused: Vec<_> = report.results.iter().filter(|r| r.error.is_some()).map(|r| r.case.index).collect();
-    assert!(refused.len() <= 3, "refused: {refused:?}");
+    assert!(refused.is_empty(), "refused: {refused:?}");
     let bins = report.calibration(10);
     assert_eq!(bins.iter().map(|b| b.count).sum::<usize>(), report.results.iter().filter(|r| r.probability.is_finite()).count());
-    assert!(report.results.iter().filter(|r| r.probability.is_finite()).count() >= 290, "nearly every case gets a probability");
+    assert_eq!(report.results.iter().filter(|r| r.probability.is_finite()).count(), 300, "every case gets a probability");
     let mut tested = 0;
     for b in bins.iter().filter(|b| b.count >= 20) {
         tested += b.count;

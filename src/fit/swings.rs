@@ -26,17 +26,34 @@ pub struct HalfSwing {
 
 /// Noise level of a record from its second differences: σ ≈ std(Δ²φ)/√6 (exact for white noise
 /// on a smooth signal sampled fast), rad.
+///
+/// A swing sampled coarsely (a 12 Hz video of a 0.8 s period: 10 frames a swing) has second
+/// differences of its own, c·(φ − centre) with c = 4 sin²(ω·Δt/2) for a sinusoid at any sampling
+/// rate, which can bury the noise and the swing with it. Below 14 samples a period (c > 0.2) they
+/// are taken out by regressing Δ²φ on φ − centre, and the smaller of the two estimates is kept:
+/// the residual of a white noise e is e₋ − (2 − c)e₀ + e₊, variance (2 + (2 − c)²)σ². (Above 14
+/// samples a period the plain estimate still carries part of the curvature — about 10× the
+/// corrected one on the 12 Hz Tracker records, 24 samples a period — and is kept as it is: every
+/// band, tolerance and threshold of the diagnosis was set against it.)
 pub fn noise_rad(phi: &[f64]) -> f64 {
     if phi.len() < 5 {
         return 0.0;
     }
-    let mut d2: Vec<f64> = phi.windows(3).map(|w| w[0] - 2.0 * w[1] + w[2]).collect();
+    let d2: Vec<f64> = phi.windows(3).map(|w| w[0] - 2.0 * w[1] + w[2]).collect();
     // Median absolute deviation: robust to the few large second differences at turning points.
-    let n = d2.len();
-    d2.iter_mut().for_each(|x| *x = x.abs());
-    d2.sort_by(f64::total_cmp);
-    let mad = d2[n / 2];
-    let white = 1.4826 * mad / 6f64.sqrt();
+    let mad = |v: &mut Vec<f64>| {
+        v.iter_mut().for_each(|x| *x = x.abs());
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let plain = 1.4826 * mad(&mut d2.clone()) / 6f64.sqrt();
+    let centre = median(phi);
+    let x: Vec<f64> = phi[1..phi.len() - 1].iter().map(|p| p - centre).collect();
+    let (sxx, sxy) = x.iter().zip(&d2).fold((0.0, 0.0), |(a, b), (x, d)| (a + x * x, b + x * d));
+    let c = if sxx > 0.0 { (-sxy / sxx).clamp(0.0, 4.0) } else { 0.0 };
+    let mut resid: Vec<f64> = x.iter().zip(&d2).map(|(x, d)| d + c * x).collect();
+    let regressed = 1.4826 * mad(&mut resid) / (2.0 + (2.0 - c).powi(2)).sqrt();
+    let white = if c > 0.2 { plain.min(regressed) } else { plain };
     // A quantised record (an encoder, a rounded export) moves in multiples of a step q: its noise
     // floor is then at least q/√12, which second differences (mostly 0 or ±q) underestimate.
     let mut steps: Vec<f64> = phi.windows(2).map(|w| (w[1] - w[0]).abs()).filter(|d| *d > 1e-12).collect();
@@ -254,6 +271,20 @@ mod tests {
         let (t, phi) = damped(3000, 1.0 / 240.0, 0.01);
         let sw = half_swings(&t, &phi, 0.0, 3.0 * sigma);
         assert!((mean_period_s(&sw) - 1.0).abs() < 5e-3);
+    }
+
+    #[test]
+    fn a_coarsely_sampled_swing_is_not_taken_for_noise() {
+        // Ten samples a period (a 12 Hz video of a 0.8 s pendulum): the second differences of
+        // the swing itself are 0.38 of its amplitude, twenty times the noise.
+        let (_, phi) = damped(200, 0.1, 0.02);
+        let sigma = noise_rad(&phi);
+        let expected = 0.02 / 12f64.sqrt();
+        assert!((sigma / expected - 1.0).abs() < 0.35, "{sigma} vs {expected}");
+        // Without the regression the estimate would be the swing's own curvature.
+        let d2: Vec<f64> = phi.windows(3).map(|w| (w[0] - 2.0 * w[1] + w[2]).abs()).collect();
+        let plain = 1.4826 * median(&d2) / 6f64.sqrt();
+        assert!(plain > 3.0 * expected, "{plain} vs {expected}");
     }
 
     #[test]
