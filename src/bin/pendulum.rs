@@ -172,8 +172,8 @@ struct ModelArgs {
     /// Control law: constant | omega[:b_on=,b_off=,area_on=,area_off=] | phi_omega[:…] | omega_vn[:…] | perforated:area_off=0.5[,signal=omega]. b in N·m·s/rad, areas as fractions of B.
     #[arg(long, default_value = "constant", value_name = "SPEC")]
     control: String,
-    /// Unmodelled effect NAME=VALUE, repeatable: viscous_damping (N·m·s/rad), coulomb_friction (N·m), hinge_stiffness (N·m/rad), added_inertia (kg·m², or `theory` for ρπB²L³/12), angle_offset (deg), time_scale (recorded/true clock), pivot_offset (m), background_draft (m/s), zero_drift (deg/s: the sensor's zero drifting, recorded φ + ε·t), gyro_bias (deg/s: a gyroscope's zero-rate offset; it acts on the gyroscope reading a fit to an angular-velocity record compares with, not on the φ̇ column written here, which is the true motion).
-    #[arg(long = "effect", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    /// Unmodelled effect NAME=VALUE, repeatable (the names and units come from the effect table).
+    #[arg(long = "effect", value_name = "NAME=VALUE", allow_hyphen_values = true, long_help = effect_help())]
     effects: Vec<String>,
     /// Fluid-torque form.
     #[arg(long, value_enum, default_value_t = TorqueForm::Exact)]
@@ -621,4 +621,20 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// The `--effect` help: every effect of the table with its CLI unit and what it adds.
+fn effect_help() -> String {
+    let rows: Vec<String> = pendulum::model::Effect::ALL
+        .iter()
+        .map(|e| {
+            let i = e.info();
+            let extra = if *e == pendulum::model::Effect::AddedInertia { ", or `theory` for ρπB²L³/12" } else { "" };
+            format!("{} ({}{extra}): {}", i.name, i.cli_unit, i.description)
+        })
+        .collect();
+    format!(
+        "Unmodelled effect NAME=VALUE, repeatable: {}. gyro_bias acts on the gyroscope reading a fit to an angular-velocity record compares with, not on the φ̇ column written here, which is the true motion.",
+        rows.join("; ")
+    )
 }
