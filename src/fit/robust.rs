@@ -117,13 +117,22 @@ pub fn phase_check(data: &Prepared, model: &[f64], period_s: f64) -> PhaseCheck 
     // Turning-point times of every half-swing after the first (a drifting zero moves the centre
     // crossings of small swings, not their turning points), with the half-swing's amplitude.
     let dc: Vec<(f64, f64)> = d.iter().filter(|s| s.t_start_s.is_finite()).map(|s| (s.t_peak_s, s.peak_rad.abs())).collect();
+    let d_side: Vec<bool> = d.iter().filter(|s| s.t_start_s.is_finite()).map(|s| s.peak_rad > 0.0).collect();
     let mc: Vec<f64> = m.iter().filter(|s| s.t_start_s.is_finite()).map(|s| s.t_peak_s).collect();
+    let m_side: Vec<bool> = m.iter().filter(|s| s.t_start_s.is_finite()).map(|s| s.peak_rad > 0.0).collect();
     // Matched in order (so that a slip by a whole cycle shows), from the model turning point
     // nearest the data's first: where the record starts at rest (a rate record's release, ω = 0)
     // the noise decides whether a first short half-swing is seen, in the data or in the model.
+    // Only onto a turning point on the same side: a model half a period off is never re-paired.
     let shift = match (dc.first(), mc.len()) {
-        (Some(&(t0, _)), k) if k > 1 && (mc[1] - t0).abs() < (mc[0] - t0).abs() => 1isize,
-        (Some(&(t0, _)), _) if dc.len() > 1 && mc.first().is_some_and(|&m0| (dc[1].0 - m0).abs() < (t0 - m0).abs()) => -1,
+        (Some(&(t0, _)), k) if k > 1 && (mc[1] - t0).abs() < (mc[0] - t0).abs() && m_side[1] == d_side[0] => 1isize,
+        (Some(&(t0, _)), _)
+            if dc.len() > 1
+                && d_side[1] == m_side.first().copied().unwrap_or(!d_side[1])
+                && mc.first().is_some_and(|&m0| (dc[1].0 - m0).abs() < (t0 - m0).abs()) =>
+        {
+            -1
+        }
         _ => 0,
     };
     // A data turning point less than a quarter period before the record's end may belong to a
@@ -138,7 +147,9 @@ pub fn phase_check(data: &Prepared, model: &[f64], period_s: f64) -> PhaseCheck 
         checked += 1;
         match mc.get::<usize>(j) {
             Some(&tm) => {
-                let e = ((t - tm) / period_s).abs();
+                // A partner on the other side is half a period off, whatever its time says (a
+                // model in antiphase turns at the same instants).
+                let e = ((t - tm) / period_s).abs().max(if m_side[j] == d_side[i] { 0.0 } else { 0.5 });
                 if e > worst {
                     worst = e;
                     at = t;
@@ -254,6 +265,22 @@ pub fn fit_locked(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_model_half_a_period_off_fails_the_phase_check() {
+        // A record starting mid-swing (φ = 0.3 sin ωt, so the first half-swing is short), a model
+        // in phase, and one in antiphase whose nearest first turning point is on the other side.
+        let t: Vec<f64> = (0..1200).map(|i| i as f64 / 100.0).collect();
+        let w = std::f64::consts::TAU;
+        let phi: Vec<f64> = t.iter().map(|t| 0.3 * (w * t).sin()).collect();
+        let m = crate::data::Measurement { t_s: t.clone(), phi_rad: phi.clone(), ..Default::default() };
+        let data = crate::fit::prepare(&m, Some(0.0)).unwrap();
+        let same: Vec<f64> = data.t_s.iter().map(|t| 0.3 * (w * t).sin()).collect();
+        let anti: Vec<f64> = data.t_s.iter().map(|t| -0.3 * (w * t).sin()).collect();
+        assert!(phase_check(&data, &same, 1.0).passed);
+        let c = phase_check(&data, &anti, 1.0);
+        assert!(!c.passed && c.max_error_periods >= 0.4, "{}", c.summary);
+    }
 
     #[test]
     fn elliptic_period_matches_the_series() {
