@@ -1,30 +1,19 @@
 // End-to-end tests of the page in Debian's headless Chromium (run by scripts/test.sh after
 // scripts/build-web.sh):  node --test tests/e2e/
 // Screenshots go to out/screenshots/ (look at them).
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdir, readFile, access } from 'node:fs/promises';
+import { readFile, access } from 'node:fs/promises';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { ROOT, SCREENSHOTS, startServer, launchBrowser, foreignRequests, openApp, canvasStats, importFile, compareOutcome, watch, assertClean, text, attr } from './helpers.mjs';
+import { ROOT, SCREENSHOTS, openApp, canvasStats, importFile, compareOutcome, watch, assertClean, text, attr, sharedApp } from './helpers.mjs';
 
 const FIX = join(ROOT, 'tests', 'fixtures', 'import');
 const REAL = join(ROOT, 'data', 'realdata');
-let server, browser, origin;
-
-before(async () => {
-  await mkdir(SCREENSHOTS, { recursive: true });
-  server = await startServer();
-  origin = new URL(server.url).origin;
-  browser = await launchBrowser();
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const env = sharedApp();
 
 const shot = (page, name) => page.screenshot({ path: join(SCREENSHOTS, name), fullPage: true });
-const clean = (log, where = origin) => assertClean(log, where);
+const clean = (log, where = env.origin) => assertClean(log, where);
 /** Waits until the status line matches `re`; returns it. */
 async function statusMatches(page, re, timeout = 10_000) {
   await page.waitForFunction((src) => new RegExp(src).test(document.getElementById('status').textContent), re.source, { timeout })
@@ -36,7 +25,7 @@ async function waitImport(page, seq) {
 }
 
 test('loads the paper’s still-air case, animating, sharp at devicePixelRatio 2, no console errors', async () => {
-  const { page, log } = await openApp(browser, server.url, { dpr: 2 });
+  const { page, log } = await openApp(env.browser, env.server.url, { dpr: 2 });
   try {
     assert.equal(await page.inputValue('[name=phi0]'), '29.7');
     assert.equal(await page.inputValue('[name=C]'), '0.5');
@@ -64,7 +53,7 @@ test('loads the paper’s still-air case, animating, sharp at devicePixelRatio 2
 });
 
 test('controls: play/pause, step, scrub; an invalid value is named and the previous run stays', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await page.click('#play');
     assert.equal(await text(page, '#play'), 'Play');
@@ -92,7 +81,7 @@ test('controls: play/pause, step, scrub; an invalid value is named and the previ
 });
 
 test('every preset simulates and draws', async () => {
-  const { page, log } = await openApp(browser, server.url, { width: 1920, height: 1080 });
+  const { page, log } = await openApp(env.browser, env.server.url, { width: 1920, height: 1080 });
   try {
     const presets = await page.$$eval('#preset option', (os) => os.map((o) => [o.value, o.textContent]));
     assert.equal(presets.length, 7);
@@ -131,7 +120,7 @@ const DIALECTS = [
 ];
 
 test('each import dialect gives the right row count and an overlay', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     const blank = await canvasStats(page, 'figure[data-chart=compare] canvas.chart');
     for (const [name, rows, how = {}] of DIALECTS) {
@@ -171,7 +160,7 @@ test('each import dialect gives the right row count and an overlay', async () =>
 });
 
 test('a malformed file shows the line and the reason, and the previous data stay', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await importFile(page, join(FIX, 'plain_t_s_phi_deg.csv'));
     await compareOutcome(page);
@@ -197,7 +186,7 @@ test('a malformed file shows the line and the reason, and the previous data stay
 });
 
 test('a file dropped on the page is imported; its name is shown as text', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     const csv = await readFile(join(FIX, 'plain_t_s_phi_deg.csv'), 'utf8');
     const seq = Number((await attr(page, 'importSeq')) ?? 0);
@@ -218,11 +207,11 @@ test('a file dropped on the page is imported; its name is shown as text', async 
 });
 
 test('without Web Workers the heavy work runs on the main thread, with a note', async () => {
-  const page = await browser.newPage();
+  const page = await env.browser.newPage();
   const log = watch(page);
   try {
     await page.addInitScript(() => { delete globalThis.Worker; });
-    await page.goto(server.url);
+    await page.goto(env.server.url);
     await page.waitForFunction(() => document.documentElement.dataset.worker === 'main thread', null, { timeout: 15_000 });
     assert.match(await text(page, '#worker-note'), /main thread/);
     await importFile(page, join(ROOT, 'tests', 'fixtures', 'e2e', 'c04_60hz_10cycles.csv'));
@@ -238,7 +227,7 @@ test('without Web Workers the heavy work runs on the main thread, with a note', 
 });
 
 test('a CSV header with markup is shown as text, never as HTML', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     const scripts = await page.$$eval('script', (s) => s.length);
     await importFile(page, join(FIX, 'markup_header.csv'));
@@ -256,7 +245,7 @@ test('a CSV header with markup is shown as text, never as HTML', async () => {
 });
 
 test('model settings round-trip through the URL; a bad URL parameter is reported', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await page.fill('[name=L]', '0.5');
     await page.selectOption('[name="flow.kind"]', 'harmonic');
@@ -272,7 +261,7 @@ test('model settings round-trip through the URL; a bad URL parameter is reported
     assert.match(url, /#L=0\.5&.*flow=harmonic:mean=7,amp=1,omega=1\.12,phase=0&c=0\.3&b=0\.02&control=omega:b_off=0,/);
     const values = (p) => p.$$eval('#settings input, #settings select', (els) => els.map((e) => `${e.name}=${e.value}`));
     const want = await values(page);
-    const again = await openApp(browser, url);
+    const again = await openApp(env.browser, url);
     try {
       assert.deepEqual(await values(again.page), want);
       assert.equal(again.page.url(), url, 'the same link comes back');
@@ -280,7 +269,7 @@ test('model settings round-trip through the URL; a bad URL parameter is reported
     } finally {
       await again.page.close();
     }
-    const bad = await openApp(browser, `${server.url}#L=0.3&m=abc&flow=harmonic:mean=5`);
+    const bad = await openApp(env.browser, `${env.server.url}#L=0.3&m=abc&flow=harmonic:mean=5`);
     try {
       const s = await text(bad.page, '#status');
       assert.match(s, /parameter 'm' not used \('abc' is not a number\)/);
@@ -298,7 +287,7 @@ test('model settings round-trip through the URL; a bad URL parameter is reported
 });
 
 test('compare a 60 Hz record with C = 0.25, C = 0.5 and the best fit; manual time shift', async (t) => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await importFile(page, join(ROOT, 'tests', 'fixtures', 'e2e', 'c04_60hz_10cycles.csv'));
     assert.equal(await attr(page, 'rows'), '677');
@@ -338,7 +327,7 @@ test('compare a 60 Hz record with C = 0.25, C = 0.5 and the best fit; manual tim
 });
 
 test('the (b, c) sweep runs in the worker with progress while the animation keeps going', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     assert.equal(await attr(page, 'worker'), 'worker');
     await page.selectOption('#preset', { label: 'Figs. 8–9 (V0 = 10(1 + sin 1.12t), spring c = 0.5 N·m/rad, generator b = 0.05 N·m·s/rad)' });
@@ -367,7 +356,7 @@ test('the (b, c) sweep runs in the worker with progress while the animation keep
 });
 
 test('exports: simulated series as CSV, a plot as PNG', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     let dl = page.waitForEvent('download');
     await page.click('#export-csv');
@@ -389,7 +378,7 @@ test('exports: simulated series as CSV, a plot as PNG', async () => {
 });
 
 test('narrow window: one column, nothing cut off', async () => {
-  const { page, log } = await openApp(browser, server.url, { width: 720, height: 1000 });
+  const { page, log } = await openApp(env.browser, env.server.url, { width: 720, height: 1000 });
   try {
     const overflow = await page.evaluate(() => document.documentElement.scrollWidth - document.documentElement.clientWidth);
     assert.ok(overflow <= 0, `no horizontal scrolling (${overflow} px too wide)`);
@@ -403,7 +392,7 @@ test('narrow window: one column, nothing cut off', async () => {
 test('the single file dist/pendulum.html works from file://, worker included', async () => {
   const file = join(ROOT, 'dist', 'pendulum.html');
   await access(file).catch(() => assert.fail(`${file} missing: run scripts/build-web.sh`));
-  const { page, log } = await openApp(browser, pathToFileURL(file).href);
+  const { page, log } = await openApp(env.browser, pathToFileURL(file).href);
   try {
     const csp = await page.$eval('meta[http-equiv=Content-Security-Policy]', (m) => m.content);
     assert.match(csp, /default-src 'none'/);

@@ -7,28 +7,17 @@
 //   case 8: truth background_draft = 3.333809936389244e-1; geometry --length 0.5078863061967263
 //   --width 0.09406188904707516 --mass 0.1442096720223303
 // (a random plate in air with a steady draft of 0.33 m/s, ~150 Hz, 1669 samples).
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdir, readFile } from 'node:fs/promises';
+import { readFile } from 'node:fs/promises';
 import { join } from 'node:path';
-import { ROOT, SCREENSHOTS, startServer, launchBrowser, foreignRequests, openApp, canvasStats, importFile, compareOutcome, diagnosisOutcome, assertClean, text, attr } from './helpers.mjs';
+import { ROOT, SCREENSHOTS, openApp, canvasStats, importFile, compareOutcome, diagnosisOutcome, assertClean, text, attr, sharedApp } from './helpers.mjs';
 
 const FIXTURE = join(ROOT, 'tests', 'fixtures', 'e2e', 'blind_seed7_case8.csv');
 const TRUTH = { effect: 'background_draft', L: '0.50789', B: '0.094062', m: '0.14421' };
-let server, browser, origin;
+const env = sharedApp();
 
-before(async () => {
-  await mkdir(SCREENSHOTS, { recursive: true });
-  server = await startServer();
-  origin = new URL(server.url).origin;
-  browser = await launchBrowser();
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
-
-const clean = (log) => assertClean(log, origin);
+const clean = (log) => assertClean(log, env.origin);
 const rowsOf = (page) => page.$$eval('#diagnose-table tbody tr', (trs) => trs.map((tr) => ({
   effect: tr.dataset.effect,
   cells: [...tr.children].map((c) => c.textContent),
@@ -49,7 +38,7 @@ async function watchProgress(page) {
 }
 
 test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked effects, overlays toggle, export', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     const csp = await page.$eval('meta[http-equiv=Content-Security-Policy]', (m) => m.content);
     assert.match(csp, /style-src 'self';/);
@@ -144,7 +133,7 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked
 });
 
 test('lumped mode on a measured string pendulum: five candidate effects, the verdict in words', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await importFile(page, join(ROOT, 'data', 'realdata', 'opencv_simple_L065.csv'));
     await compareOutcome(page);
@@ -163,7 +152,7 @@ test('lumped mode on a measured string pendulum: five candidate effects, the ver
 });
 
 test('mystery measurement: generate, guess, reveal the diagnosis and the truth', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     const L0 = await page.inputValue('[name=L]');
     // The page draws the series and the case from crypto.getRandomValues; pin them here (series 7,
@@ -208,7 +197,7 @@ test('mystery measurement: generate, guess, reveal the diagnosis and the truth',
 // The raw export of a rotary-arm encoder (tests/fixtures/import/raw/, MIT, see SOURCES.md there):
 // a settings header (sample_rate 1000) over one angle column, opened with no choices.
 test('a raw rotary-arm export: imported as saved, diagnosed in lumped mode: coulomb_friction, the loss budget names it dominant', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await importFile(page, join(ROOT, 'tests', 'fixtures', 'import', 'raw', 'rotary_arm_pendulum_free_swing_data_03.txt'));
     assert.equal(await attr(page, 'importError'), undefined, await text(page, '#import-error'));
@@ -247,7 +236,7 @@ test('a raw rotary-arm export: imported as saved, diagnosed in lumped mode: coul
 // tests/fixtures/e2e/period_jump_100hz.csv (make-period-jump.mjs): a cosine whose period jumps
 // from 1.0 s to 1.4 s half-way: no model holds its phase, so there is no baseline to compare with.
 test('a record no model can follow: "no diagnosis" shown prominently, no effects table, no NaN', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await importFile(page, join(ROOT, 'tests', 'fixtures', 'e2e', 'period_jump_100hz.csv'));
     assert.equal(await attr(page, 'rows'), '3001');

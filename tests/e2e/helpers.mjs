@@ -2,7 +2,8 @@ import assert from 'node:assert/strict';
 // Shared helpers of the e2e tests: a static file server on a free loopback port, and Debian's
 // Chromium driven by playwright-core (never `npx playwright install`: no downloads here).
 import { createServer } from 'node:http';
-import { readFile, stat } from 'node:fs/promises';
+import { mkdir, readFile, stat } from 'node:fs/promises';
+import { before, after } from 'node:test';
 import { extname, join, normalize, resolve, sep } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -139,4 +140,22 @@ export async function compareOutcome(page) {
 export async function diagnosisOutcome(page, timeout = 60_000) {
   await page.waitForFunction(() => ['done', 'error'].includes(document.documentElement.dataset.diagnose), null, { timeout });
   return page.evaluate(() => document.documentElement.dataset.diagnose);
+}
+
+/** The served page and one browser shared by the tests of a file: registers node:test's
+ * before (screenshot folder, server, browser) and after (both closed); the returned object's
+ * `server`, `browser` and `origin` are set once `before` has run. */
+export function sharedApp() {
+  const env = {};
+  before(async () => {
+    await mkdir(SCREENSHOTS, { recursive: true });
+    env.server = await startServer();
+    env.origin = new URL(env.server.url).origin;
+    env.browser = await launchBrowser();
+  });
+  after(async () => {
+    await env.browser?.close();
+    await env.server?.close();
+  });
+  return env;
 }

@@ -1,25 +1,13 @@
 // End-to-end tests of the page's import choices (run by scripts/test.sh after
 // scripts/build-web.sh):  node --test tests/e2e/
 // The time-unit picker (the CLI's --time-unit) and angular-velocity-only records.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdir } from 'node:fs/promises';
 import { join } from 'node:path';
-import { ROOT, SCREENSHOTS, startServer, launchBrowser, openApp, importFile, compareOutcome, diagnosisOutcome, assertClean, text, attr } from './helpers.mjs';
+import { ROOT, SCREENSHOTS, openApp, importFile, compareOutcome, diagnosisOutcome, assertClean, text, attr, sharedApp } from './helpers.mjs';
 
 const FIX = join(ROOT, 'tests', 'fixtures', 'import');
-let server, browser, origin;
-
-before(async () => {
-  await mkdir(SCREENSHOTS, { recursive: true });
-  server = await startServer();
-  origin = new URL(server.url).origin;
-  browser = await launchBrowser();
-});
-after(async () => {
-  await browser?.close();
-  await server?.close();
-});
+const env = sharedApp();
 
 /** Picks `value` in the select `sel` and waits for the re-import it starts. */
 async function pick(page, sel, value) {
@@ -29,7 +17,7 @@ async function pick(page, sel, value) {
 }
 
 test('every import choice of the CLI is on the page', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await importFile(page, join(FIX, 'plain_t_s_phi_deg.csv'));
     for (const sel of ['#time-col', '#angle-col', '#angle-unit', '#time-unit']) assert.equal(await page.isVisible(sel), true, `${sel} shown`);
@@ -40,14 +28,14 @@ test('every import choice of the CLI is on the page', async () => {
     assert.equal(await attr(page, 'importError'), 'pivot_needed');
     assert.equal(await page.isVisible('#pivot-x'), true);
     assert.equal(await page.isVisible('#pivot-y'), true);
-    assertClean(log, origin);
+    assertClean(log, env.origin);
   } finally {
     await page.close();
   }
 });
 
 test('the time-unit picker changes how integer µs stamps are read', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await importFile(page, join(FIX, 'integer_us_no_header.csv'));
     assert.equal(await attr(page, 'rows'), '1000');
@@ -62,14 +50,14 @@ test('the time-unit picker changes how integer µs stamps are read', async () =>
     await pick(page, '#time-unit', 'auto');
     assert.equal(Number(await attr(page, 'tLast')), tUs, 'back to the importer’s own guess');
     await page.locator('.compare').screenshot({ path: join(SCREENSHOTS, 'import-time-unit.png') });
-    assertClean(log, origin);
+    assertClean(log, env.origin);
   } finally {
     await page.close();
   }
 });
 
 test('an angular-velocity-only record imports, is not compared, and is diagnosed on its rate', async () => {
-  const { page, log } = await openApp(browser, server.url);
+  const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await importFile(page, join(FIX, 'phyphox_gyroscope_swing.csv'));
     assert.equal(await attr(page, 'importError'), undefined, await text(page, '#import-error'));
@@ -95,7 +83,7 @@ test('an angular-velocity-only record imports, is not compared, and is diagnosed
     assert.equal(await text(page, '#import-limit'), '');
     assert.equal(await compareOutcome(page), 'done');
     assert.equal(await page.isDisabled('#diagnose-run'), false);
-    assertClean(log, origin);
+    assertClean(log, env.origin);
   } finally {
     await page.close();
   }
