@@ -492,7 +492,7 @@ pub fn geometry(p: &Params) -> Params {
 /// Diagnose `m` with the plate of `params` (see [`geometry`]). `lumped`: the pendulum is not a
 /// plate; the form's geometry is then not used (the paper's C values are not tried).
 pub fn run(m: &Measurement, params: &Params, lumped: bool, t_start_s: Option<f64>) -> Result<(String, DiagnosisView, DiagCharts), String> {
-    let opts = DiagnoseOptions { lumped, t_start_s, no_forecast: false, no_geometry: lumped };
+    let opts = DiagnoseOptions { lumped, t_start_s, no_forecast: false, no_limits: false, no_geometry: lumped };
     let d = diagnose(m, &geometry(params), &opts).map_err(|e| e.to_string())?;
     let mut json = serde_json::to_value(&d).map_err(|e| format!("internal: {e}"))?;
     json["import"] = serde_json::Value::String(m.report.summary());

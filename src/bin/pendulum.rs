@@ -83,6 +83,9 @@ struct DiagnoseArgs {
     /// Skip the forecast fits (faster).
     #[arg(long)]
     no_forecast: bool,
+    /// Skip the detection limits of the effects not found (faster).
+    #[arg(long)]
+    no_limits: bool,
     /// Print one JSON object instead of the readable report.
     #[arg(long)]
     json: bool,
@@ -124,6 +127,11 @@ struct BlindArgs {
     /// With --calibration: also draw the reliability plot into this PNG.
     #[arg(long, value_name = "FILE", requires = "calibration")]
     plot: Option<PathBuf>,
+    /// The detection-limit proof: --count realistic cases without a hidden effect; each limit a
+    /// `none` verdict states is tested by injecting the effect into the same record at twice and
+    /// at half the limit (targets: found in ≥ 90 % and ≤ 20 % of the trials).
+    #[arg(long, conflicts_with_all = ["realistic", "gyroscope", "calibration", "write_csv"])]
+    limits: bool,
 }
 
 /// Fluid-torque form.
@@ -499,6 +507,7 @@ fn diagnose(a: &DiagnoseArgs) -> Result<(), CliError> {
         lumped: a.lumped,
         t_start_s: a.t_start,
         no_forecast: a.no_forecast,
+        no_limits: a.no_limits,
         no_geometry: a.length.is_none() || a.width.is_none() || a.mass.is_none(),
     };
     let diag = diagnose(&m, &params, &dopts).map_err(|e| CliError::Run(e.to_string()))?;
@@ -539,6 +548,18 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
     }
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
+    if a.limits {
+        let proof = blind::limits_proof(a.seed, a.count, &now, |i, n| {
+            if !a.json {
+                eprint!("\rbase case {i}/{n}");
+            }
+        });
+        if a.json {
+            return write_out(&None, &format!("{}\n", serde_json::to_string(&proof).map_err(|e| CliError::Run(e.to_string()))?));
+        }
+        eprintln!();
+        return write_out(&None, &proof.to_text());
+    }
     let report = blind::run_styled(a.seed, a.count, style, &now, |i, n| {
         if !a.json {
             eprint!("\rcase {i}/{n}");

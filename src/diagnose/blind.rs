@@ -299,7 +299,15 @@ fn draw_realistic(rng: &mut ChaCha8Rng, effect: Option<Effect>, p: &mut Params, 
 /// the cases a hand that holds the pendulum at rest, lifts it and holds it before letting go.
 /// The hidden effects cycle as in [`generate`].
 pub fn generate_realistic(seed: u64, index: usize) -> Case {
-    generate_realistic_at(seed, index, 1.0)
+    generate_realistic_at(seed, index, 1.0, None)
+}
+
+/// [`generate_realistic`]'s case `index` with `effect` set to `value` (SI) in the true model:
+/// every other draw — plate, release, sampling, noise — as in the original case. For a case
+/// without a hidden effect (index a multiple of [`cycle`]) this is the same record with one
+/// effect injected; the detection-limit proof uses it.
+pub fn generate_realistic_with(seed: u64, index: usize, effect: Effect, value: f64) -> Case {
+    generate_realistic_at(seed, index, 1.0, Some((effect, value)))
 }
 
 /// The calibration series: [`generate_realistic`]'s case with its hidden effect at a strength
@@ -308,10 +316,10 @@ pub fn generate_realistic(seed: u64, index: usize) -> Case {
 pub fn generate_calibration(seed: u64, index: usize) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xCA11_B4A7_u64 ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let strength = 10f64.powf(-1.5 * rng.r#gen::<f64>());
-    generate_realistic_at(seed, index, strength)
+    generate_realistic_at(seed, index, strength, None)
 }
 
-fn generate_realistic_at(seed: u64, index: usize, strength: f64) -> Case {
+fn generate_realistic_at(seed: u64, index: usize, strength: f64, inject: Option<(Effect, f64)>) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xA5A5_5A5A_u64 ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let (geometry, mut p, c) = draw_plate(&mut rng);
     let effect = effect_for(index);
@@ -320,7 +328,13 @@ fn generate_realistic_at(seed: u64, index: usize, strength: f64) -> Case {
     let period = p.small_angle_period_s();
     let record_s = cycles * period;
     let phi0_deg: f64 = rng.gen_range(20.0..90.0) * sign;
-    let value = draw_realistic(&mut rng, effect, &mut p, sign, phi0_deg, record_s, strength);
+    let mut value = draw_realistic(&mut rng, effect, &mut p, sign, phi0_deg, record_s, strength);
+    let mut effect = effect;
+    if let Some((e, v)) = inject {
+        // After the draws, so that the rest of the case is unchanged.
+        *p.effects.field_mut(e) = v;
+        (effect, value) = (Some(e), v);
+    }
     let video = rng.gen_range(0.0..1.0) < 0.7;
     let (rate_hz, noise_deg, quant_deg, jitter_s, drop) = if video {
         let rate = [12.0, 15.0, 24.0, 25.0, 30.0, 50.0, 60.0][rng.gen_range(0..7usize)];
@@ -432,7 +446,8 @@ pub struct BlindReport {
 pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
     let t0 = now_ms();
     let outcome = import_csv(case.csv.as_bytes(), &ImportOptions::default()).map_err(|e| e.to_string()).and_then(|m| {
-        diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, lumped: case.lumped, ..DiagnoseOptions::default() }).map_err(|e| e.to_string())
+        diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, no_limits: true, lumped: case.lumped, ..DiagnoseOptions::default() })
+            .map_err(|e| e.to_string())
     });
     let millis = now_ms() - t0;
     match outcome {
@@ -609,6 +624,180 @@ impl BlindReport {
             self.wrong_untied * 100.0
         );
         let _ = writeln!(s, "time: median {:.0} ms per case, total {:.1} s", self.median_ms, self.total_ms / 1e3);
+        s
+    }
+}
+
+/// One detection limit put to the test: the effect injected into the same record at twice and at
+/// half the stated limit, and whether the diagnosis then found it.
+#[derive(Clone, Debug, Serialize)]
+pub struct LimitTrial {
+    /// The base case (a realistic case without a hidden effect).
+    pub index: usize,
+    /// The effect.
+    pub effect: Effect,
+    /// The stated limit, SI, and its direction (±1).
+    pub limit: f64,
+    pub direction: f64,
+    /// Whether the limit's search converged (else it is an upper bound).
+    pub converged: bool,
+    /// Found at twice the limit: its own fit claimable (ΔBIC ≤ −10, possible, phase locked) or
+    /// named by the verdict…
+    pub found_at_double: bool,
+    /// …and named by the verdict (its effect, partner or tied set) there: identified, not only
+    /// detected. (An effect that is exactly another one, such as added inertia and a clock
+    /// error with C fitted, is detected but can fall outside a tied set of three.)
+    pub named_at_double: bool,
+    /// …and at half of it.
+    pub found_at_half: bool,
+    /// The verdict at twice the limit (with its tied set or partner).
+    pub verdict_at_double: String,
+}
+
+/// The detection-limit proof over many base cases.
+#[derive(Clone, Debug, Serialize)]
+pub struct LimitsProof {
+    /// Series seed (the realistic series).
+    pub seed: u64,
+    /// Base cases diagnosed.
+    pub cases: usize,
+    /// Base cases whose verdict was not `none` (their limits are on top of another effect and
+    /// are not tested here), and cases that failed.
+    pub skipped: usize,
+    /// Every limit tested.
+    pub trials: Vec<LimitTrial>,
+    /// Fraction found at twice the limit (target ≥ 0.9)…
+    pub found_at_double: f64,
+    /// …and at half of it (target ≤ 0.2).
+    pub found_at_half: f64,
+    /// Fraction named by the verdict at twice the limit.
+    pub named_at_double: f64,
+    /// Total wall time, ms.
+    pub total_ms: f64,
+}
+
+/// Does a diagnosis of `case` detect `effect` — its own fit claimable (ΔBIC ≤ −10, possible,
+/// phase locked), or the verdict names it? Does the verdict name it (effect, partner or tied
+/// set)? And the verdict in words (`error: …` on a failure).
+fn finds(case: &Case, effect: Effect) -> (bool, bool, String) {
+    let d = import_csv(case.csv.as_bytes(), &ImportOptions::default()).map_err(|e| e.to_string()).and_then(|m| {
+        diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, no_limits: true, lumped: case.lumped, ..DiagnoseOptions::default() })
+            .map_err(|e| e.0)
+    });
+    let d = match d {
+        Ok(d) => d,
+        Err(e) => return (false, false, format!("error: {e}")),
+    };
+    let v = &d.verdict;
+    let name = effect.name();
+    let named = v.effect == name || v.combined_with.as_deref() == Some(name) || v.ambiguous_with.iter().any(|a| a == name);
+    let claimed = d.effects.iter().any(|r| r.effect == name && r.delta_bic <= super::CLAIM_DELTA_BIC && r.possible && r.phase_locked);
+    let mut words = v.effect.clone();
+    if let Some(p) = &v.combined_with {
+        words.push_str(&format!(" + {p}"));
+    }
+    if !v.ambiguous_with.is_empty() {
+        words.push_str(&format!(" (tied: {})", v.ambiguous_with.join(", ")));
+    }
+    (claimed || named, named, words)
+}
+
+/// Prove the detection limits on `count` base cases of the realistic series `seed` (its cases
+/// without a hidden effect): diagnose each; for every limit it states, inject the effect into
+/// the same record (same plate, release, sampling and noise: [`generate_realistic_with`]) at
+/// twice and at half the limit, and diagnose again. Limits that the diagnosis could not put a
+/// number on are not tested.
+pub fn limits_proof(seed: u64, count: usize, now_ms: &dyn Fn() -> f64, mut progress: impl FnMut(usize, usize)) -> LimitsProof {
+    let t0 = now_ms();
+    let (mut trials, mut skipped) = (vec![], 0);
+    for i in 0..count {
+        let index = i * cycle();
+        let base = generate_realistic(seed, index);
+        let diag = import_csv(base.csv.as_bytes(), &ImportOptions::default())
+            .ok()
+            .and_then(|m| diagnose(&m, &base.geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).ok());
+        match diag.filter(|d| d.verdict.effect == "none") {
+            None => skipped += 1,
+            Some(d) => {
+                for l in &d.limits {
+                    let Some(m) = l.magnitude else { continue };
+                    let neutral = l.effect.info().neutral;
+                    let at = |k: f64| finds(&generate_realistic_with(seed, index, l.effect, neutral + l.direction * k * m), l.effect);
+                    let (found_at_double, named_at_double, verdict_at_double) = at(2.0);
+                    trials.push(LimitTrial {
+                        index,
+                        effect: l.effect,
+                        limit: m,
+                        direction: l.direction,
+                        converged: l.converged,
+                        found_at_double,
+                        named_at_double,
+                        found_at_half: at(0.5).0,
+                        verdict_at_double,
+                    });
+                }
+            }
+        }
+        progress(i + 1, count);
+    }
+    let n = trials.len().max(1) as f64;
+    LimitsProof {
+        seed,
+        cases: count,
+        skipped,
+        found_at_double: trials.iter().filter(|t| t.found_at_double).count() as f64 / n,
+        found_at_half: trials.iter().filter(|t| t.found_at_half).count() as f64 / n,
+        named_at_double: trials.iter().filter(|t| t.named_at_double).count() as f64 / n,
+        trials,
+        total_ms: now_ms() - t0,
+    }
+}
+
+impl LimitsProof {
+    /// Per effect and in all: trials, found at twice and at half the limit.
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let _ = writeln!(s, "{:<18} {:>6} {:>12} {:>12} {:>12}", "effect", "trials", "found at 2×", "found at ½×", "named at 2×");
+        for e in Effect::ALL {
+            let t: Vec<&LimitTrial> = self.trials.iter().filter(|t| t.effect == e).collect();
+            if t.is_empty() {
+                continue;
+            }
+            let frac = |f: &dyn Fn(&LimitTrial) -> bool| t.iter().filter(|x| f(x)).count() as f64 / t.len() as f64 * 100.0;
+            let _ = writeln!(
+                s,
+                "{:<18} {:>6} {:>11.0} % {:>11.0} % {:>11.0} %",
+                e.name(),
+                t.len(),
+                frac(&|x| x.found_at_double),
+                frac(&|x| x.found_at_half),
+                frac(&|x| x.named_at_double)
+            );
+        }
+        let _ = writeln!(
+            s,
+            "{:<18} {:>6} {:>11.1} % {:>11.1} % {:>11.1} %   (targets: found ≥ 90 % at 2×, ≤ 20 % at ½×)",
+            "all",
+            self.trials.len(),
+            self.found_at_double * 100.0,
+            self.found_at_half * 100.0,
+            self.named_at_double * 100.0
+        );
+        let _ = writeln!(s, "{} base cases, {} skipped (verdict not none, or failed); {:.1} s", self.cases, self.skipped, self.total_ms / 1e3);
+        for t in self.trials.iter().filter(|t| !t.found_at_double || t.found_at_half) {
+            let _ = writeln!(
+                s,
+                "  case {:>4} {:<17} limit {:.3e}{}: at 2× {} ({}), at ½× {}",
+                t.index,
+                t.effect.name(),
+                t.limit,
+                if t.converged { "" } else { " (upper bound)" },
+                if t.found_at_double { "found" } else { "MISSED" },
+                t.verdict_at_double,
+                if t.found_at_half { "FOUND" } else { "not found" }
+            );
+        }
         s
     }
 }

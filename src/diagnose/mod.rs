@@ -22,6 +22,7 @@
 
 pub mod blind;
 pub mod gap;
+pub mod limits;
 pub mod loss;
 pub mod plots;
 pub mod realism;
@@ -65,6 +66,8 @@ pub struct DiagnoseOptions {
     /// Lumped mode only: no plate geometry was given, so the paper's C values cannot be tried
     /// (their RMS is reported as null).
     pub no_geometry: bool,
+    /// Skip the detection limits (faster; `limits` is then empty).
+    pub no_limits: bool,
 }
 
 /// A fitted parameter with its uncertainty.
@@ -207,6 +210,10 @@ pub struct Diagnosis {
     pub pairs: Vec<EffectReport>,
     /// The conclusion.
     pub verdict: Verdict,
+    /// What the record rules out: for every candidate effect the verdict does not name (neither
+    /// its effect, its partner nor its tied set), the smallest magnitude it would have detected
+    /// on top of the verdict's model ([`limits`]). Empty without a baseline.
+    pub limits: Vec<limits::Limit>,
     /// What the record measures and the diagnosis fitted: `angle`, or `angular_velocity` (a
     /// gyroscope record, whose RMS, noise and forecast figures — every `*_deg` field except
     /// amplitudes and parameters — are then in °/s).
@@ -641,6 +648,20 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         }
     }
 
+    // What the record rules out, on top of the verdict's model.
+    let mut detection = vec![];
+    if !opts.no_limits {
+        let named: Vec<&str> =
+            std::iter::once(verdict.effect.as_str()).chain(verdict.combined_with.as_deref()).chain(verdict.ambiguous_with.iter().map(String::as_str)).collect();
+        // On the baseline (a `none` verdict) each effect's own fit gives the RSS with it fitted.
+        let on_base = verdict_fit.is_none();
+        let others: Vec<(Effect, Option<f64>)> =
+            reports.iter().filter(|r| !named.contains(&r.2.name())).map(|r| (r.2, (on_base && r.0.phase_locked).then_some(r.1.rss))).collect();
+        let (l, s) = limits::detection_limits(&data, verdict_fit.as_ref().unwrap_or(&base), &others, n_eff, period);
+        sims += s;
+        detection = l;
+    }
+
     // The damping law: the loss budget of the verdict's model (the baseline's for `none` or an
     // effect that does not touch the damping), term by term against the regression.
     let damping_verdict = [verdict.effect.as_str(), verdict.combined_with.as_deref().unwrap_or("")]
@@ -700,6 +721,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         none_probability,
         pairs,
         verdict,
+        limits: detection,
         observable: data.observable,
         noise_deg,
         n,
@@ -969,6 +991,7 @@ fn failed_baseline(data: &Prepared, locked: &LockedFit, lumped: bool, start: &Sw
             flags: vec![locked.check.summary.clone()],
             summary,
         },
+        limits: vec![],
         observable: data.observable,
         noise_deg: data.fit_noise.to_degrees(),
         n: base.n,
@@ -1138,6 +1161,13 @@ impl Diagnosis {
         }
         if let Some(sep) = &self.verdict.separate_by {
             let _ = writeln!(s, "To separate them: {sep}");
+        }
+        if !self.limits.is_empty() {
+            let on = if self.verdict.effect == "none" { "the baseline".to_string() } else { format!("the verdict's model ({})", self.verdict.effect) };
+            let _ = writeln!(s, "\nRuled out (the smallest magnitude this record would have detected, at ΔBIC {CLAIM_DELTA_BIC}, on top of {on}):");
+            for l in &self.limits {
+                let _ = writeln!(s, "  {}", l.words);
+            }
         }
         s
     }

@@ -284,6 +284,18 @@ impl Prepared {
         }
     }
 
+    /// The same record with `values` in place of what is fitted ([`Prepared::observed`]): the
+    /// angle, or an angular-velocity record's rate. The swing analysis' angle of a rate record
+    /// is kept.
+    pub fn with_observed(&self, values: Vec<f64>) -> Prepared {
+        let mut p = self.clone();
+        match self.observable {
+            Observable::Angle => p.phi_rad = values,
+            Observable::AngularVelocity => p.rate_rad_s = values,
+        }
+        p
+    }
+
     /// The unit of what is fitted, in degrees: "°" or "°/s".
     pub fn unit_deg(&self) -> &'static str {
         match self.observable {

@@ -151,6 +151,9 @@ pub struct Typical {
     /// Compared against the plate's geometry (without one, lumped mode, there is nothing to
     /// compare with).
     pub needs_geometry: bool,
+    /// What the measure is, with its unit, for a detection limit's words ("° lost per
+    /// half-swing": "no pivot friction above 2.1e-4 N·m (0.06 ° lost per half-swing)").
+    pub measure_unit: &'static str,
     /// The finding in words, from (SI value, measure, typical range, plate).
     pub words: fn(f64, f64, (f64, f64), &Scale) -> String,
 }
@@ -230,6 +233,7 @@ const TABLE: [EffectInfo; 10] = [
             measure: |v, s| v / s.inertia_kgm2,
             range: (0.0, 2.0),
             needs_geometry: false,
+            measure_unit: "1/s of damping rate β/J",
             words: |_, rate, r, _| format!("damping rate β/J = {rate:.3} 1/s (plausible below {} 1/s for a pivot in air)", r.1),
         },
         lumped_candidate: true,
@@ -258,6 +262,7 @@ const TABLE: [EffectInfo; 10] = [
             // Real pivots with bearings and encoders lose 2–4° per half-swing.
             range: (0.0, 5.0),
             needs_geometry: false,
+            measure_unit: "° lost per half-swing",
             words: |_, dec, r, _| format!("amplitude loss {dec:.3}° per half-swing from friction (plausible below {}°)", r.1),
         },
         lumped_candidate: true,
@@ -285,6 +290,7 @@ const TABLE: [EffectInfo; 10] = [
             measure: |v, s| v / s.gravity_stiffness_nm_per_rad * 100.0,
             range: (-30.0, 30.0),
             needs_geometry: false,
+            measure_unit: "% of gravity's m·g·L/2",
             // (+ 0.0 turns a −0.0 into 0.0, so a vanishing stiffness does not print as "-0.0 %")
             words: |_, pct, r, _| format!("hinge stiffness {:.1} % of gravity's m·g·L/2 (plausible below {} %)", (pct * 10.0).round() / 10.0 + 0.0, r.1),
         },
@@ -313,6 +319,7 @@ const TABLE: [EffectInfo; 10] = [
             measure: |v, s| v / s.theoretical_added_inertia(),
             range: (0.3, 3.0),
             needs_geometry: true,
+            measure_unit: "× the flat-plate value",
             words: |_, ratio, r, s| {
                 format!("{ratio:.2} × the flat-plate value ρπB²L³/12 = {:.3e} kg·m² (plausible {}–{} ×)", s.theoretical_added_inertia(), r.0, r.1)
             },
@@ -341,6 +348,7 @@ const TABLE: [EffectInfo; 10] = [
             measure: |v, _| v.to_degrees(),
             range: (-5.0, 5.0),
             needs_geometry: false,
+            measure_unit: "° of sensor zero",
             words: |_, d, r, _| format!("sensor zero off by {d:.2}° (plausible below {}°)", r.1),
         },
         lumped_candidate: true,
@@ -368,6 +376,7 @@ const TABLE: [EffectInfo; 10] = [
             measure: |v, _| (v - 1.0) * 100.0,
             range: (-5.0, 5.0),
             needs_geometry: false,
+            measure_unit: "% clock error",
             words: |_, e, r, _| format!("clock {e:+.2} % off (plausible within ±{} %, e.g. a mislabelled frame rate)", r.1),
         },
         lumped_candidate: false,
@@ -395,6 +404,7 @@ const TABLE: [EffectInfo; 10] = [
             measure: |v, s| v / s.length_m * 100.0,
             range: (0.0, 20.0),
             needs_geometry: false,
+            measure_unit: "% of L",
             words: |v, pct, r, _| format!("pivot {:.1} mm below the top edge, {pct:.1} % of L (plausible below {} %)", v * 1e3, r.1),
         },
         lumped_candidate: false,
@@ -421,6 +431,7 @@ const TABLE: [EffectInfo; 10] = [
             measure: |v, _| v,
             range: (-2.0, 2.0),
             needs_geometry: false,
+            measure_unit: "m/s of draft",
             words: |_, v, r, _| format!("steady draft of {v:.2} m/s (plausible below {} m/s indoors)", r.1),
         },
         lumped_candidate: false,
@@ -451,6 +462,7 @@ const TABLE: [EffectInfo; 10] = [
             // unusual but seen; the records of minutes drift by 2–5°.
             range: (-0.5, 0.5),
             needs_geometry: false,
+            measure_unit: "°/s of zero drift",
             words: |_, d, r, _| format!("sensor zero drifting by {d:+.4}°/s, {:+.2}° per minute (plausible below {}°/s)", d * 60.0, r.1),
         },
         lumped_candidate: true,
@@ -480,6 +492,7 @@ const TABLE: [EffectInfo; 10] = [
             // MEMS gyroscopes are specified to a few °/s of zero-rate offset.
             range: (-5.0, 5.0),
             needs_geometry: false,
+            measure_unit: "°/s of gyroscope bias",
             words: |_, d, r, _| format!("gyroscope bias {d:+.3}°/s (plausible below {}°/s)", r.1),
         },
         lumped_candidate: true,
