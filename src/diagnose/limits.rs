@@ -215,12 +215,12 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
         sims += refit.evals;
         // A refit that loses the phase has not shown that the model without the effect fails:
         // the diagnosis would refit it in growing windows, so this does too.
-        if !refit.converged || !phase_check(&d, &refit.model_observed, period_s).passed {
-            if let Ok(g) = fit_locked(&d, &reference.setup, &reference.free, period_s, &FIT_OPTIONS) {
-                sims += g.evals;
-                if g.fit.rss < refit.rss {
-                    refit = g.fit;
-                }
+        if (!refit.converged || !phase_check(&d, &refit.model_observed, period_s).passed)
+            && let Ok(g) = fit_locked(&d, &reference.setup, &reference.free, period_s, &FIT_OPTIONS)
+        {
+            sims += g.evals;
+            if g.fit.rss < refit.rss {
+                refit = g.fit;
             }
         }
         let without = refit.rss.max(rss_e);
