@@ -533,6 +533,46 @@ function effectRow(e, on) {
   return tr;
 }
 
+/** The hypotheses' probabilities as ranked bars and the detection limits as a table, from the
+ * core's diagnosis JSON (`none_probability`, `effects[].probability`, `pairs[].probability`,
+ * `limits`); hidden without a baseline. */
+function showSure(d) {
+  $('diagnose-sure').hidden = !d;
+  if (!d) return;
+  const hyps = [{ name: 'none', p: d.none_probability },
+    ...d.effects.map((e) => ({ name: e.effect, p: e.probability })),
+    ...d.pairs.map((e) => ({ name: e.effect.replace('+', ' + '), p: e.probability }))]
+    .filter((h) => Number.isFinite(h.p)).sort((a, b) => b.p - a.p);
+  // The ranked head: every hypothesis above 0.1 %, at least the best three.
+  const shown = hyps.filter((h, i) => i < 3 || h.p >= 1e-3);
+  $('prob-bars').replaceChildren(...shown.map((h) => {
+    const li = document.createElement('li');
+    li.dataset.hypothesis = h.name;
+    const label = document.createElement('span');
+    label.className = 'label';
+    label.textContent = h.name;
+    const bar = document.createElement('span');
+    bar.className = 'bar';
+    bar.style.width = `${Math.max(0.5, h.p * 100).toFixed(1)}%`; // CSSOM: allowed by the CSP
+    const value = document.createElement('span');
+    value.className = 'value';
+    value.textContent = h.p >= 1e-3 ? `${(h.p * 100).toFixed(1)} %` : '< 0.1 %';
+    li.append(label, bar, value);
+    return li;
+  }));
+  const verdict = d.verdict.effect === 'none' ? 'the baseline' : `the verdict's model (${d.verdict.effect})`;
+  $('limits-table').caption.textContent = d.limits.length
+    ? `What this record rules out: the smallest magnitude of each effect it would have detected (ΔBIC −10) on top of ${verdict}`
+    : 'What this record rules out: every candidate effect is in the verdict';
+  $('limits-table').tBodies[0].replaceChildren(...d.limits.map((l) => {
+    const m = l.magnitude;
+    const mag = m == null ? '—' : `${m < 0.01 || m >= 1e4 ? m.toExponential(1) : m.toPrecision(2)}${l.unit === '1' ? '' : ` ${l.unit}`}`;
+    const tr = textRow([l.effect, mag, l.words]);
+    tr.dataset.effect = l.effect;
+    return tr;
+  }));
+}
+
 /** Places the view's text (bindings/src/diagnosis.rs formats every number). */
 function showDiagnosis(v, ms) {
   $('diagnose-results').hidden = false;
@@ -568,6 +608,7 @@ function showDiagnosis(v, ms) {
   head[5].textContent = `Forecast RMS [${v.unit}]`;
   $('diagnose-table').tBodies[0].replaceChildren(...v.effects.map((e) => effectRow(e, on)));
   setText('diagnose-pairs', v.pairs_text);
+  showSure(v.no_baseline ? null : JSON.parse(diagnosisJson));
   $('diagnose-notes').replaceChildren(...v.notes.map((n) => { const li = document.createElement('li'); li.textContent = n; return li; }));
   $('export-diagnosis').disabled = false;
   plots.redraw(DIAG_CHARTS);
@@ -614,10 +655,25 @@ $('mystery-new').addEventListener('click', () => {
   $('mystery-result').hidden = true;
   $('mystery-result').classList.remove('right', 'wrong');
   setText('mystery-conditions', '');
+  setText('mystery-honesty', '');
   document.documentElement.dataset.mystery = 'open';
   importBytes(new TextEncoder().encode(r.csv), r.name, {}, true);
   status(`Mystery measurement loaded (${r.rows} samples); its plate is in the model form. Guess, then reveal.`);
 });
+/** How sure the diagnosis was, and whether that was honest for this case: the verdict's stated
+ * probability against the outcome, and the probability it gave the truth. One case cannot show
+ * calibration, so the words say what a stated probability means over many. */
+function honesty(d, r) {
+  const p = d.verdict.probability;
+  if (!Number.isFinite(p)) return '';
+  const pct = (x) => `${(x * 100).toFixed(x >= 0.999 || x < 0.001 ? 1 : 0)} %`;
+  const truthP = r.truth === 'none' ? d.none_probability : d.effects.find((e) => e.effect === r.truth)?.probability;
+  const gave = Number.isFinite(truthP) ? ` It gave the truth, ${r.truth}, a probability of ${pct(truthP)}.` : '';
+  let judged;
+  if (r.diagnoser_right) judged = p >= 0.5 ? 'right, as it said it probably was' : 'right, though it said it was unsure (under-confident here)';
+  else judged = p >= 0.9 ? `wrong despite stating ${pct(p)}: overconfident here` : p >= 0.5 ? 'wrong, and it had said it was not certain' : 'wrong, and it had said it was unsure (honest)';
+  return `How sure it was: ${pct(p)} that its verdict was right, and it was ${judged}.${gave} One case cannot prove a probability honest: over many, verdicts stated at ${pct(p)} should be right about that often (the calibration table in docs/diagnosis.md).`;
+}
 $('mystery-guess').addEventListener('change', (e) => { $('mystery-reveal').disabled = !e.target.value || mystery.revealed; });
 $('mystery-reveal').addEventListener('click', async () => {
   const guess = $('mystery-guess').value;
@@ -638,6 +694,7 @@ $('mystery-reveal').addEventListener('click', async () => {
   box.textContent = r.summary;
   box.classList.toggle('right', r.guess_right);
   box.classList.toggle('wrong', !r.guess_right);
+  setText('mystery-honesty', honesty(JSON.parse(diagnosisJson), r));
   setText('mystery-conditions', r.conditions);
   document.documentElement.dataset.mystery = 'revealed';
   updateDiagnoseButton();

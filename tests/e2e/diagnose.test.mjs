@@ -79,6 +79,24 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked
     }
     assert.equal(new Set(rows.map((r) => r.effect)).size, 9);
 
+    // How sure: ranked probability bars (the verdict first, widths falling) and the limits table,
+    // one row per effect the verdict does not name, each with an SI number and its words.
+    assert.equal(await page.isVisible('#diagnose-sure'), true);
+    const bars = await page.$$eval('#prob-bars li', (ls) => ls.map((l) => ({
+      name: l.dataset.hypothesis, width: l.querySelector('.bar').getBoundingClientRect().width, value: l.querySelector('.value').textContent })));
+    assert.ok(bars.length >= 3, JSON.stringify(bars));
+    assert.equal(bars[0].name, TRUTH.effect, 'the most probable hypothesis first');
+    for (let i = 1; i < bars.length; i++) assert.ok(bars[i].width <= bars[i - 1].width + 0.5, `ranked: ${JSON.stringify(bars)}`);
+    for (const b of bars) assert.match(b.value, /^(\d+\.\d %|< 0\.1 %)$/, b.value);
+    const limits = await page.$$eval('#limits-table tbody tr', (rs) => rs.map((r) => [...r.cells].map((c) => c.textContent)));
+    assert.equal(limits.length, 8, `every candidate but the verdict's: ${JSON.stringify(limits)}`);
+    assert.ok(!limits.some((l) => l[0] === TRUTH.effect));
+    for (const l of limits) {
+      assert.match(l[1], /^(\d[\d.e+-]* \S+|\d[\d.e+-]*|—)$/, `limit of ${l[0]}: ${l[1]}`);
+      assert.match(l[2], /^(no .+ above .+ \(.+\)|.+: .+)/, `words of ${l[0]}: ${l[2]}`);
+    }
+    await page.locator('#diagnose-sure').screenshot({ path: join(SCREENSHOTS, 'diagnose-how-sure.png') });
+
     const fit1 = await canvasStats(page, 'figure[data-chart=diag-fit] canvas.chart');
     const res1 = await canvasStats(page, 'figure[data-chart=diag-residual] canvas.chart');
     const gap = await canvasStats(page, 'figure[data-chart=diag-gap] canvas.chart');
@@ -181,6 +199,8 @@ test('mystery measurement: generate, guess, reveal the diagnosis and the truth',
     assert.match(verdict, /^Verdict: [a-z_]+ explains the gap/);
     assert.match(result, /The diagnoser said .*hinge_stiffness.*: right\.$/, 'the verdict (or its tied set) names the truth');
     assert.match(await page.getAttribute('#mystery-result', 'class'), /\bright\b/);
+    // Was its probability honest: the stated probability, the outcome, what it gave the truth.
+    assert.match(await text(page, '#mystery-honesty'), /^How sure it was: [\d.]+ % that its verdict was right, and it was right.* It gave the truth, hinge_stiffness, a probability of [\d.]+ %\. One case cannot prove/);
     assert.match(await text(page, '#mystery-conditions'), /^Case 3 of series 7: C = [\d.]+, released from −?[\d.]+°, \d+ Hz, noise [\d.]+°/);
     assert.equal((await rowsOf(page)).length, 9);
     assert.equal(await page.isDisabled('#diagnose-run'), false, 'after the reveal the panel is free again');
