@@ -34,6 +34,8 @@ use crate::model::Effect;
 
 /// At most this many injections per effect.
 pub const MAX_INJECTIONS: usize = 6;
+/// A record longer than this many periods gets the cheaper search (see `limit_of`).
+pub const LONG_RECORD_PERIODS: f64 = 60.0;
 /// An injection within this fraction of the target excess RSS ends the search (ΔBIC within
 /// about ±2 of the threshold).
 const CONVERGED: f64 = 0.2;
@@ -206,7 +208,11 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
     let (mut below, mut above): (Option<f64>, Option<(f64, f64)>) = (None, None); // m; (m, ΔBIC)
     let mut k = 0;
     let mut done: Option<(f64, f64)> = None;
-    while k < MAX_INJECTIONS {
+    // A long record's refits cost in proportion: there the search has half the injections and
+    // no refit in growing windows, and ends as an upper bound sooner (marked so).
+    let long = (data.t_s[data.t_s.len() - 1] - data.t_s[0]) / period_s > LONG_RECORD_PERIODS;
+    let budget = if long { MAX_INJECTIONS / 2 } else { MAX_INJECTIONS };
+    while k < budget {
         let Some(with) = model_at(direction * m) else { break };
         sims += 1;
         k += 1;
@@ -215,7 +221,8 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
         sims += refit.evals;
         // A refit that loses the phase has not shown that the model without the effect fails:
         // the diagnosis would refit it in growing windows, so this does too.
-        if (!refit.converged || !phase_check(&d, &refit.model_observed, period_s).passed)
+        if !long
+            && (!refit.converged || !phase_check(&d, &refit.model_observed, period_s).passed)
             && let Ok(g) = fit_locked(&d, &reference.setup, &reference.free, period_s, &FIT_OPTIONS)
         {
             sims += g.evals;
