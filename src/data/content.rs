@@ -225,14 +225,20 @@ impl CircleFit {
 
 /// Four significant digits, for messages.
 pub(crate) fn sig(x: f64) -> String {
+    significant(x, 4, 1e-3, 1e6)
+}
+
+/// `digits` significant digits: fixed point for lo ≤ |x| < hi, else exponential.
+pub(crate) fn significant(x: f64, digits: i32, lo: f64, hi: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }
-    if !(1e-3..1e6).contains(&x.abs()) {
-        return format!("{x:.3e}");
+    if !(lo..hi).contains(&x.abs()) {
+        let e = (digits - 1).max(0) as usize;
+        return format!("{x:.e$e}");
     }
-    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
-    format!("{x:.digits$}")
+    let places = (digits - 1 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    format!("{x:.places$}")
 }
 
 /// Solves a symmetric 3×3 system; `None` when singular. Also returns the inverse.

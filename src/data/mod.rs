@@ -122,6 +122,7 @@ use serde::{Deserialize, Serialize};
 
 use columns::{Column, Kind};
 pub use content::{CircleFit, fit_circle};
+pub(crate) use content::significant;
 use sniff::{Cell, Delim, LineKind};
 
 /// How many skipped rows are listed individually in [`ImportReport::skipped`].

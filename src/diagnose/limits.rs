@@ -70,16 +70,9 @@ pub struct Limit {
     pub converged: bool,
 }
 
-/// Two significant digits.
+/// Two significant digits (exponential below 0.01 and from 10⁴).
 fn sig2(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    if !(1e-2..1e4).contains(&x.abs()) {
-        return format!("{x:.1e}");
-    }
-    let digits = (1 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
-    format!("{x:.digits$}")
+    crate::data::significant(x, 2, 1e-2, 1e4)
 }
 
 /// "no {label} above {m} {unit} ({measure} {what})", from the effect's descriptor.
