@@ -27,7 +27,7 @@
 use serde::Serialize;
 
 use super::{CLAIM_DELTA_BIC, FIT_OPTIONS, par_map};
-use crate::fit::lm::{LmOptions, cholesky_solve};
+use crate::fit::lm::{LmOptions, cholesky_solve, normal_equations};
 use crate::fit::robust::{fit_locked, phase_check};
 use crate::fit::{Fit, Free, Prepared, fit_seeded};
 use crate::model::Effect;
@@ -106,17 +106,7 @@ fn off_columns(jac: &[f64], q: usize, j: &[f64]) -> Vec<f64> {
     if q == 0 || jac.len() != n * q {
         return j.to_vec();
     }
-    let mut a = vec![0.0; q * q];
-    let mut b = vec![0.0; q];
-    for i in 0..n {
-        let row = &jac[i * q..(i + 1) * q];
-        for r in 0..q {
-            b[r] += row[r] * j[i];
-            for c in 0..q {
-                a[r * q + c] += row[r] * row[c];
-            }
-        }
-    }
+    let (a, b) = normal_equations(jac, q, j);
     match cholesky_solve(&a, &b, q) {
         Some(c) => (0..n).map(|i| j[i] - (0..q).map(|k| jac[i * q + k] * c[k]).sum::<f64>()).collect(),
         None => j.to_vec(),

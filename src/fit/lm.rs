@@ -51,6 +51,28 @@ fn cost(r: &[f64]) -> f64 {
     0.5 * r.iter().map(|x| x * x).sum::<f64>()
 }
 
+/// JᵀJ (p × p, row-major) and Jᵀr of a Jacobian `jac` (n × p, row-major) and a vector `r`
+/// (length n).
+pub fn normal_equations(jac: &[f64], p: usize, r: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let mut jtj = vec![0.0; p * p];
+    let mut g = vec![0.0; p];
+    for (i, ri) in r.iter().enumerate() {
+        let row = &jac[i * p..(i + 1) * p];
+        for a in 0..p {
+            g[a] += row[a] * ri;
+            for b in 0..=a {
+                jtj[a * p + b] += row[a] * row[b];
+            }
+        }
+    }
+    for a in 0..p {
+        for b in 0..a {
+            jtj[b * p + a] = jtj[a * p + b];
+        }
+    }
+    (jtj, g)
+}
+
 /// Cholesky solve of the symmetric positive-definite p×p system `a·x = b`; `None` if not SPD.
 pub fn cholesky_solve(a: &[f64], b: &[f64], p: usize) -> Option<Vec<f64>> {
     let mut l = vec![0.0; p * p];
@@ -195,22 +217,7 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
             }
             have_jac = true;
         }
-        let mut jtj = vec![0.0; p * p];
-        let mut g = vec![0.0; p];
-        for i in 0..n {
-            let row = &jac[i * p..(i + 1) * p];
-            for a in 0..p {
-                g[a] += row[a] * r[i];
-                for b in 0..=a {
-                    jtj[a * p + b] += row[a] * row[b];
-                }
-            }
-        }
-        for a in 0..p {
-            for b in 0..a {
-                jtj[b * p + a] = jtj[a * p + b];
-            }
-        }
+        let (jtj, g) = normal_equations(&jac, p, &r);
         // Inner loop: raise λ until a step lowers the cost.
         let mut improved = false;
         let mut small = false;
