@@ -427,6 +427,7 @@ function clearDiagnosis() {
   $('diagnose-progress').hidden = true;
   $('diagnose-results').hidden = true;
   delete document.documentElement.dataset.diagnose;
+  delete document.documentElement.dataset.limits;
   plots.redraw(DIAG_CHARTS);
   updateDiagnoseButton();
 }
@@ -462,10 +463,13 @@ async function runDiagnosis() {
     session.set_diagnosis(r.charts);
     diagnosisJson = r.json;
     diagnosisQuery = query;
+    if (r.view.no_baseline) delete document.documentElement.dataset.limits;
+    else document.documentElement.dataset.limits = 'running';
     showDiagnosis(r.view, r.ms);
     setText('diagnose-elapsed', `diagnosed in ${(r.ms / 1000).toFixed(2)} s (${work.mode})`);
     globalThis.__pendulumDiagnoseMs = r.ms;
     document.documentElement.dataset.diagnose = 'done';
+    if (!r.view.no_baseline) fillLimits(seq, r.ms);
     return r.view;
   } catch (e) {
     if (seq !== diagSeq) return null;
@@ -480,6 +484,28 @@ async function runDiagnosis() {
       bar.hidden = true;
       updateDiagnoseButton();
     }
+  }
+}
+
+/** The detection limits of the diagnosis just shown (run `seq`), computed in the worker after
+ * the verdict is on screen: merged into the exported JSON and the limits table. */
+async function fillLimits(seq, verdictMs) {
+  const root = document.documentElement.dataset;
+  try {
+    const r = await work.run('limits', {});
+    if (seq !== diagSeq) return;
+    const d = JSON.parse(diagnosisJson);
+    const add = JSON.parse(r.json);
+    d.limits = add.limits;
+    d.simulations += add.simulations;
+    diagnosisJson = JSON.stringify(d);
+    showSure(d);
+    setText('diagnose-elapsed', `diagnosed in ${(verdictMs / 1000).toFixed(2)} s, detection limits in ${(r.ms / 1000).toFixed(2)} s (${work.mode})`);
+    root.limits = 'done';
+  } catch (e) {
+    if (seq !== diagSeq) return;
+    $('limits-table').caption.textContent = `What this record rules out: the detection limits failed (${errorText(e)})`;
+    root.limits = 'error';
   }
 }
 
@@ -561,9 +587,10 @@ function showSure(d) {
     return li;
   }));
   const verdict = d.verdict.effect === 'none' ? 'the baseline' : `the verdict's model (${d.verdict.effect})`;
-  $('limits-table').caption.textContent = d.limits.length
-    ? `What this record rules out: the smallest magnitude of each effect it would have detected (ΔBIC −10) on top of ${verdict}`
-    : 'What this record rules out: every candidate effect is in the verdict';
+  const pending = document.documentElement.dataset.limits === 'running';
+  $('limits-table').caption.textContent = pending ? 'What this record rules out: computing the detection limits…'
+    : d.limits.length ? `What this record rules out: the smallest magnitude of each effect it would have detected (ΔBIC −10) on top of ${verdict}`
+      : 'What this record rules out: every candidate effect is in the verdict';
   $('limits-table').tBodies[0].replaceChildren(...d.limits.map((l) => {
     const m = l.magnitude;
     const mag = m == null ? '—' : `${m < 0.01 || m >= 1e4 ? m.toExponential(1) : m.toPrecision(2)}${l.unit === '1' ? '' : ` ${l.unit}`}`;

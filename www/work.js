@@ -2,7 +2,7 @@
 // can start (e.g. a browser that refuses module workers from blob: URLs in the single-file build),
 // in the main thread with a note. Same job code either way: the wasm functions compare_json,
 // diagnose_json and sweep_row.
-import { compare_json, diagnose_json, sweep_row } from './pkg/pendulum_web.js';
+import { compare_json, diagnose_json, diagnosis_limits_json, sweep_row } from './pkg/pendulum_web.js';
 
 export class Work {
   /** worker: { url, type: 'module' | 'classic' }; wasmModule: a compiled WebAssembly.Module to
@@ -49,7 +49,7 @@ export class Work {
     else job.reject(Object.assign(new Error(m.message), { kind: m.kind }));
   }
 
-  /** Runs job `type` ('compare' | 'diagnose' | 'sweep') with `payload`; resolves to the result message. */
+  /** Runs job `type` ('compare' | 'diagnose' | 'limits' | 'sweep') with `payload`; resolves to the result message. */
   run(type, payload, onProgress) {
     if (this.worker) {
       const id = this.nextId++;
@@ -76,6 +76,11 @@ const mainThread = {
     const t0 = performance.now();
     const { json, view, charts } = diagnose_json(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined);
     return { json, view, charts, ms: performance.now() - t0 };
+  },
+  async limits() {
+    await frame();
+    const t0 = performance.now();
+    return { json: diagnosis_limits_json(), ms: performance.now() - t0 };
   },
   async sweep(m, onProgress) {
     const t0 = performance.now();

@@ -1,8 +1,8 @@
 // Web Worker (module) for the heavy work: the comparison/fit, the diagnosis and the (b, c) sweep. It runs the
 // same wasm as the page; the page draws the results (plotters-canvas needs an HtmlCanvasElement).
-// Protocol: {type: 'init', module?} -> {type: 'ready'}; {type: 'compare'|'diagnose'|'sweep', id, …} ->
+// Protocol: {type: 'init', module?} -> {type: 'ready'}; {type: 'compare'|'diagnose'|'limits'|'sweep', id, …} ->
 // {type: 'progress', id, done, total}*, then {type: 'result', id, …} or {type: 'error', id, message}.
-import init, { compare_json, diagnose_json, sweep_row } from './pkg/pendulum_web.js';
+import init, { compare_json, diagnose_json, diagnosis_limits_json, sweep_row } from './pkg/pendulum_web.js';
 
 let ready = null;
 
@@ -16,6 +16,10 @@ const jobs = {
     const t0 = performance.now();
     const { json, view, charts } = diagnose_json(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined);
     return { json, view, charts, ms: performance.now() - t0 };
+  },
+  limits() {
+    const t0 = performance.now();
+    return { json: diagnosis_limits_json(), ms: performance.now() - t0 };
   },
   sweep(m, progress) {
     const t0 = performance.now();

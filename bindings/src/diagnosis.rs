@@ -11,8 +11,9 @@ use pendulum::plot::superscript;
 use serde::{Deserialize, Serialize};
 
 use pendulum::data::Measurement;
+use pendulum::diagnose::limits::LimitsJob;
 use pendulum::diagnose::loss::LossBudget;
-use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, NO_BASELINE, blind, diagnose};
+use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, NO_BASELINE, blind, diagnose_staged};
 use pendulum::model::{Effect, Params};
 
 /// Line colour of each effect's improved fit, in [`Effect::ALL`] order (the paper's model is
@@ -490,13 +491,15 @@ pub fn geometry(p: &Params) -> Params {
 }
 
 /// Diagnose `m` with the plate of `params` (see [`geometry`]). `lumped`: the pendulum is not a
-/// plate; the form's geometry is then not used (the paper's C values are not tried).
-pub fn run(m: &Measurement, params: &Params, lumped: bool, t_start_s: Option<f64>) -> Result<(String, DiagnosisView, DiagCharts), String> {
+/// plate; the form's geometry is then not used (the paper's C values are not tried). The
+/// detection limits are left to compute (`limits` is empty in the JSON): the returned job.
+#[allow(clippy::type_complexity)]
+pub fn run(m: &Measurement, params: &Params, lumped: bool, t_start_s: Option<f64>) -> Result<(String, DiagnosisView, DiagCharts, Option<LimitsJob>), String> {
     let opts = DiagnoseOptions { lumped, t_start_s, no_forecast: false, no_limits: false, no_geometry: lumped };
-    let d = diagnose(m, &geometry(params), &opts).map_err(|e| e.to_string())?;
+    let (d, job) = diagnose_staged(m, &geometry(params), &opts).map_err(|e| e.to_string())?;
     let mut json = serde_json::to_value(&d).map_err(|e| format!("internal: {e}"))?;
     json["import"] = serde_json::Value::String(m.report.summary());
-    Ok((json.to_string(), view(&d), DiagCharts::new(&d)))
+    Ok((json.to_string(), view(&d), DiagCharts::new(&d), job))
 }
 
 /// A mystery measurement: one case of the blind generator.
@@ -646,7 +649,7 @@ mod tests {
         assert_eq!((again.csv, again.length_m), (r.csv.clone(), r.length_m), "deterministic");
 
         let meas = import_csv(r.csv.as_bytes(), &ImportOptions::default()).unwrap();
-        let (json, view, charts) = run(&meas, &m.case.geometry, false, None).unwrap();
+        let (json, view, charts, _) = run(&meas, &m.case.geometry, false, None).unwrap();
         assert!(json.contains("\"verdict\"") && json.contains("\"import\""));
         assert_eq!(view.verdict.effect, "angle_offset", "{}", view.verdict.summary);
         assert_eq!(view.effects.len(), Effect::ALL.len() - 1, "every effect an angle record can show");

@@ -564,13 +564,15 @@ pub fn compare_json(bytes: &[u8], choice: JsValue, query: &str, t_start_s: Optio
 /// `query` (`pendulum::diagnose`, forecasts included); `lumped`: not a plate (the form's geometry
 /// is not used); `t_start_s` as for [`compare_json`]. Returns `{ json, view, charts }`: the
 /// core's diagnosis as JSON (for export), the panel's formatted view, and the chart series for
-/// [`Session::set_diagnosis`]. Runs in the worker (0.2–1 s).
+/// [`Session::set_diagnosis`]. Runs in the worker (0.2–2 s). The detection limits are not in
+/// it: they are kept for [`diagnosis_limits_json`], which the page calls next.
 #[wasm_bindgen]
 pub fn diagnose_json(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>) -> Result<JsValue, JsValue> {
     let choice = ImportChoice::from_js(choice)?;
     let m = import(bytes, &choice)?;
     let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
-    let (json, view, charts) = diagnosis::run(&m, &s.params, lumped, t_start_s).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
+    let (json, view, charts, job) = diagnosis::run(&m, &s.params, lumped, t_start_s).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
+    PENDING_LIMITS.with(|p| *p.borrow_mut() = job);
     #[derive(Serialize)]
     struct Out {
         json: String,
@@ -578,6 +580,28 @@ pub fn diagnose_json(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t
         charts: DiagCharts,
     }
     to_js(&Out { json, view, charts })
+}
+
+thread_local! {
+    /// The detection limits of the last [`diagnose_json`] in this wasm instance (the worker's),
+    /// still to compute.
+    static PENDING_LIMITS: std::cell::RefCell<Option<pendulum::diagnose::limits::LimitsJob>> = const { std::cell::RefCell::new(None) };
+}
+
+/// The detection limits of the last [`diagnose_json`] (`pendulum::diagnose::limits`), as JSON
+/// `{"limits": […], "simulations": n}`: the diagnosis JSON's `limits` and the simulations they
+/// added; an error when there is none to compute (no diagnosis yet, already computed, or a
+/// diagnosis without a baseline). Runs in the worker, after the verdict is on screen.
+#[wasm_bindgen]
+pub fn diagnosis_limits_json() -> Result<String, JsValue> {
+    let job = PENDING_LIMITS.with(|p| p.borrow_mut().take()).ok_or_else(|| js_error("no diagnosis is waiting for its detection limits", &[]))?;
+    let (limits, simulations) = job.run();
+    // Through serde_json::Value, as `diagnose_json` writes the diagnosis: a second serialiser of
+    // the limits (straight to a string) would add 2 KB to the wasm.
+    let mut out = serde_json::Map::new();
+    out.insert("limits".into(), serde_json::to_value(&limits).map_err(|e| js_error(&format!("internal: {e}"), &[]))?);
+    out.insert("simulations".into(), simulations.into());
+    Ok(serde_json::Value::Object(out).to_string())
 }
 
 /// The candidate effects of the diagnosis (plate mode), in the core's order: the mystery

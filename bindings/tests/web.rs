@@ -5,7 +5,7 @@
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::*;
 
-use pendulum_web::{Session, compare_json, diagnose_json, diagnosis_effects, sweep_row};
+use pendulum_web::{Session, compare_json, diagnose_json, diagnosis_effects, diagnosis_limits_json, sweep_row};
 
 wasm_bindgen_test_configure!(run_in_browser);
 
@@ -215,6 +215,15 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     assert_eq!(get(&view, "no_baseline").as_bool(), Some(false));
     let json = string(&out, "json");
     assert!(json.contains("\"effect\":\"angle_offset\""), "the core's JSON");
+    assert!(json.contains("\"limits\":[]"), "the limits come in a second call");
+    // The detection limits of that diagnosis: one per candidate but the verdict's, once.
+    let limits = diagnosis_limits_json().unwrap_or_else(|e| panic!("{}", message(&e)));
+    let v: serde_json::Value = serde_json::from_str(&limits).unwrap();
+    let list = v["limits"].as_array().unwrap();
+    assert_eq!(list.len(), pendulum::diagnose::blind::angle_effects().len() - 1, "{limits}");
+    assert!(list.iter().all(|l| l["effect"] != "angle_offset" && l["words"].as_str().is_some_and(|w| !w.is_empty())), "{limits}");
+    assert!(v["simulations"].as_u64().unwrap() > 0);
+    assert!(diagnosis_limits_json().is_err(), "computed once: nothing is waiting any more");
 
     s.set_diagnosis(get(&out, "charts")).unwrap();
     assert_eq!(s.overlay(), vec!["angle_offset".to_string()], "the verdict's effect is overlaid");

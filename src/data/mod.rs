@@ -121,8 +121,8 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use columns::{Column, Kind};
-pub use content::{CircleFit, fit_circle};
 pub(crate) use content::significant;
+pub use content::{CircleFit, fit_circle};
 use sniff::{Cell, Delim, LineKind};
 
 /// How many skipped rows are listed individually in [`ImportReport::skipped`].

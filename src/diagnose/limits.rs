@@ -113,6 +113,36 @@ fn off_columns(jac: &[f64], q: usize, j: &[f64]) -> Vec<f64> {
     }
 }
 
+/// The detection limits of a diagnosis still to compute: what they need, taken from it by
+/// [`super::diagnose_staged`].
+#[derive(Clone, Debug)]
+pub struct LimitsJob {
+    /// The record as fitted.
+    pub data: Prepared,
+    /// The verdict's fit (the baseline's for `none`).
+    pub reference: Fit,
+    /// The effects to rule out, each with its RSS fitted on top of `reference` where known.
+    pub effects: Vec<(Effect, Option<f64>)>,
+    /// Effective samples of the diagnosis.
+    pub n_eff: f64,
+    /// The swing's period, s.
+    pub period_s: f64,
+}
+
+impl LimitsJob {
+    /// The limits and the simulations they took.
+    pub fn run(&self) -> (Vec<Limit>, usize) {
+        detection_limits(&self.data, &self.reference, &self.effects, self.n_eff, self.period_s)
+    }
+
+    /// Compute the limits into `d` (its `limits` and `simulations`).
+    pub fn run_into(&self, d: &mut super::Diagnosis) {
+        let (limits, sims) = self.run();
+        d.limits = limits;
+        d.simulations += sims;
+    }
+}
+
 /// The detection limit of each effect of `effects` on top of `reference` (the verdict's fit, or
 /// the baseline's for `none`) on the record `data` with `n_eff` effective samples and swings of
 /// period `period_s`. `known_rss`

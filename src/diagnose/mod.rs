@@ -378,6 +378,17 @@ pub fn separating_measurement(a: Effect, b: Effect) -> String {
 /// Diagnose a record. `params` gives the geometry and fluid (plate mode); in lumped mode only
 /// its gravity is used.
 pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<Diagnosis, FitError> {
+    let (mut d, job) = diagnose_staged(m, params, opts)?;
+    if let Some(job) = job.filter(|_| !opts.no_limits) {
+        job.run_into(&mut d);
+    }
+    Ok(d)
+}
+
+/// [`diagnose`] without the detection limits, and what computing them needs (`None` without a
+/// baseline): the page shows the verdict first and fills the limits in when
+/// [`limits::LimitsJob::run_into`] is done.
+pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<(Diagnosis, Option<limits::LimitsJob>), FitError> {
     let data = prepare(m, opts.t_start_s)?;
     let init = initial_state(&data);
     let (_, k_est, _, _) = swing_estimates(&data);
@@ -453,7 +464,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         }
     }
     if !locked.check.passed && reference.is_none() {
-        return Ok(failed_baseline(&data, &locked, lumped, &start, sims));
+        return Ok((failed_baseline(&data, &locked, lumped, &start, sims), None));
     }
     let base = locked.fit.clone();
     let n = base.n;
@@ -648,19 +659,16 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         }
     }
 
-    // What the record rules out, on top of the verdict's model.
-    let mut detection = vec![];
-    if !opts.no_limits {
+    // What the record rules out, on top of the verdict's model: prepared here, run by the caller.
+    let limits_job = {
         let named: Vec<&str> =
             std::iter::once(verdict.effect.as_str()).chain(verdict.combined_with.as_deref()).chain(verdict.ambiguous_with.iter().map(String::as_str)).collect();
         // On the baseline (a `none` verdict) each effect's own fit gives the RSS with it fitted.
         let on_base = verdict_fit.is_none();
-        let others: Vec<(Effect, Option<f64>)> =
+        let effects: Vec<(Effect, Option<f64>)> =
             reports.iter().filter(|r| !named.contains(&r.2.name())).map(|r| (r.2, (on_base && r.0.phase_locked).then_some(r.1.rss))).collect();
-        let (l, s) = limits::detection_limits(&data, verdict_fit.as_ref().unwrap_or(&base), &others, n_eff, period);
-        sims += s;
-        detection = l;
-    }
+        limits::LimitsJob { data: data.clone(), reference: verdict_fit.clone().unwrap_or_else(|| base.clone()), effects, n_eff, period_s: period }
+    };
 
     // The damping law: the loss budget of the verdict's model (the baseline's for `none` or an
     // effect that does not touch the damping), term by term against the regression.
@@ -697,7 +705,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
     if lumped {
         notes.push(lumped_note());
     }
-    Ok(Diagnosis {
+    let d = Diagnosis {
         baseline: Baseline {
             c,
             c_sigma,
@@ -721,7 +729,7 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         none_probability,
         pairs,
         verdict,
-        limits: detection,
+        limits: vec![],
         observable: data.observable,
         noise_deg,
         n,
@@ -730,7 +738,8 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
         notes,
         simulations: sims,
         curves,
-    })
+    };
+    Ok((d, Some(limits_job)))
 }
 
 /// Optimiser settings of every fit in a diagnosis: the relative cost change of 1e-7 that stops

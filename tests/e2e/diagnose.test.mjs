@@ -80,8 +80,12 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked
     assert.equal(new Set(rows.map((r) => r.effect)).size, 9);
 
     // How sure: ranked probability bars (the verdict first, widths falling) and the limits table,
-    // one row per effect the verdict does not name, each with an SI number and its words.
+    // one row per effect the verdict does not name, each with an SI number and its words. The
+    // limits come after the verdict, from a second worker job.
     assert.equal(await page.isVisible('#diagnose-sure'), true);
+    await page.waitForFunction(() => ['done', 'error'].includes(document.documentElement.dataset.limits), null, { timeout: 30000 });
+    assert.equal(await attr(page, 'limits'), 'done');
+    assert.match(await text(page, '#diagnose-elapsed'), /^diagnosed in [\d.]+ s, detection limits in [\d.]+ s/);
     const bars = await page.$$eval('#prob-bars li', (ls) => ls.map((l) => ({
       name: l.dataset.hypothesis, width: l.querySelector('.bar').getBoundingClientRect().width, value: l.querySelector('.value').textContent })));
     assert.ok(bars.length >= 3, JSON.stringify(bars));
@@ -126,6 +130,7 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked
     const json = JSON.parse(await readFile(await d.path(), 'utf8'));
     assert.equal(json.diagnosis.verdict.effect, TRUTH.effect);
     assert.equal(json.diagnosis.effects.length, 9);
+    assert.equal(json.diagnosis.limits.length, 8, 'the exported JSON holds the limits computed after the verdict');
     assert.ok(json.diagnosis.baseline.rms_deg > json.diagnosis.verdict.rms_deg);
     assert.equal(json.measurement, 'blind_seed7_case8.csv');
     assert.ok(json.settings.includes('L=0.50789'), json.settings);

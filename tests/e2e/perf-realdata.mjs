@@ -3,7 +3,7 @@
 //   node tests/e2e/perf-realdata.mjs [runs=3]
 // For each record: import (as the page does), tick "lumped", press Diagnose `runs` times; the
 // time inside the worker (diagnose_json: import, pendulum::diagnose with forecasts, the view) and
-// click → verdict on screen. Prints a Markdown table (copied into docs/web.md) with the gzipped
+// click → verdict on screen, and click → detection limits on screen (a second worker job). Prints a Markdown table (copied into docs/web.md) with the gzipped
 // wasm size and writes out/perf-realdata.json.
 import { mkdir, readdir, readFile, writeFile } from 'node:fs/promises';
 import { gzipSync } from 'node:zlib';
@@ -24,7 +24,7 @@ for (const name of files) {
   await importFile(page, join(REAL, name));
   await compareOutcome(page);
   await page.check('#diagnose-lumped');
-  const worker = [], total = [];
+  const worker = [], total = [], limits = [];
   let error = null;
   for (let i = 0; i < runs; i++) {
     const t0 = Date.now();
@@ -32,10 +32,13 @@ for (const name of files) {
     if (await diagnosisOutcome(page, 300_000) !== 'done') { error = await page.textContent('#status'); break; }
     total.push(Date.now() - t0);
     worker.push(await page.evaluate(() => globalThis.__pendulumDiagnoseMs));
+    // The detection limits follow in a second worker job; the next run waits for them.
+    await page.waitForFunction(() => ['done', 'error'].includes(document.documentElement.dataset.limits), null, { timeout: 300_000 });
+    limits.push(Date.now() - t0);
   }
   const rows = Number(await page.evaluate(() => document.documentElement.dataset.rows));
   const verdict = (await page.textContent('#diagnose-verdict')).replace(/^Verdict: /, '');
-  out.records.push({ name, rows, error, worker_ms: worker, click_to_verdict_ms: total, verdict });
+  out.records.push({ name, rows, error, worker_ms: worker, click_to_verdict_ms: total, click_to_limits_ms: limits, verdict });
   await page.close();
 }
 const wasm = await readFile(join(ROOT, 'www', 'pkg', 'pendulum_web_bg.wasm'));
@@ -50,11 +53,11 @@ const s = (ms) => (ms / 1000).toFixed(2);
 const lines = [
   `Chromium ${out.chromium}, headless, ${out.cpus} CPUs, load average ${out.loadavg_before[0].toFixed(1)} before / ${out.loadavg_after[0].toFixed(1)} after, ${out.date.slice(0, 10)}; \`node tests/e2e/perf-realdata.mjs ${runs}\``,
   '',
-  '| record | rows | in the worker, median s | max s | click → verdict, median s | verdict |',
-  '|---|---|---|---|---|---|',
+  '| record | rows | in the worker, median s | max s | click → verdict, median s | click → limits, median s | verdict |',
+  '|---|---|---|---|---|---|---|',
   ...out.records.map((r) => (r.error
-    ? `| ${r.name} | ${r.rows} | ${r.error} | | | |`
-    : `| ${r.name} | ${r.rows} | ${s(median(r.worker_ms))} | ${s(Math.max(...r.worker_ms))} | ${s(median(r.click_to_verdict_ms))} | ${r.verdict.split(':')[0]} |`)),
+    ? `| ${r.name} | ${r.rows} | ${r.error} | | | | |`
+    : `| ${r.name} | ${r.rows} | ${s(median(r.worker_ms))} | ${s(Math.max(...r.worker_ms))} | ${s(median(r.click_to_verdict_ms))} | ${s(median(r.click_to_limits_ms))} | ${r.verdict.split(':')[0]} |`)),
   '',
   `- wasm: ${(out.wasm_bytes.raw / 1024).toFixed(1)} KiB, ${out.wasm_bytes.gzip9} bytes = ${(out.wasm_bytes.gzip9 / 1024).toFixed(1)} KiB gzipped (gzip -9; budget 300 KB = 300000 bytes)`,
 ];
