@@ -15,11 +15,8 @@ BG="$OUT/pendulum_web_bg.wasm"
 kib() { awk -v b="$1" 'BEGIN { printf "%.1f KiB", b / 1024 }'; }
 sizes() { echo "$(kib "$(stat -c %s "$1")") raw, $(kib "$(gzip -9c "$1" | wc -c)") gzipped"; }
 
-# Without the default feature console_error_panic_hook: its panic-message formatting costs
-# 1.1 KB gzipped, and a panic is a bug whatever it prints (every input error is a value with a
-# message). The wasm browser tests keep the hook.
-echo "[build-web] cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm --no-default-features"
-cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm --no-default-features
+echo "[build-web] cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm"
+cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm
 
 echo "[build-web] wasm-bindgen --target web --out-dir $OUT"
 rm -rf "$OUT"

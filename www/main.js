@@ -219,7 +219,7 @@ const workReady = work.start().then((mode) => {
 // ---- measurement import and comparison -------------------------------------------------------
 let measured = null; // the file on screen: { bytes, name, choice }
 let attempt = null; // the last file tried (the same unless that import failed)
-let comparisonJson = null;
+let comparisonData = null;
 let importSeq = 0;
 
 async function readFile(file) {
@@ -266,7 +266,7 @@ function importBytes(bytes, name, choice, mystery = false) {
   document.documentElement.dataset.rows = String(report.rows);
   document.documentElement.dataset.tLast = String(report.t_last_s);
   session.clear_comparison();
-  comparisonJson = null;
+  comparisonData = null;
   $('export-json').disabled = true;
   $('compare-table').tBodies[0].replaceChildren();
   $('compare-notes').textContent = '';
@@ -350,9 +350,9 @@ async function runCompare() {
   try {
     const r = await work.run('compare', { bytes: measured.bytes, choice: measured.choice, query: session.query(), tStart });
     if (seq !== compareSeq) return;
-    const comparison = JSON.parse(r.json);
+    const comparison = r.comparison;
     session.set_comparison(comparison);
-    comparisonJson = r.json;
+    comparisonData = comparison;
     showComparison(comparison, r.ms);
     globalThis.__pendulumCompareMs = r.ms;
     document.documentElement.dataset.compare = 'done';
@@ -386,16 +386,16 @@ function showComparison(c, ms) {
 }
 
 $('export-json').addEventListener('click', () => {
-  if (!comparisonJson) return;
-  const text = `{"settings":${JSON.stringify(session.query())},"measurement":${JSON.stringify(measured?.name ?? '')},"comparison":${comparisonJson}}`;
+  if (!comparisonData) return;
+  const text = JSON.stringify({ settings: session.query(), measurement: measured?.name ?? '', comparison: comparisonData });
   download(new Blob([text], { type: 'application/json' }), 'pendulum-comparison.json');
 });
 
 // ---- diagnosis (pendulum::diagnose in the worker) and the mystery measurement -----------------
-// The worker returns the core's diagnosis as JSON (exported as is), a view with every number
+// The worker returns the core's diagnosis as a JSON-shaped object (exported), a view with every number
 // already formatted (bindings/src/diagnosis.rs) and the chart series (handed to the Session).
 // Everything shown is set with textContent.
-let diagnosisJson = null;
+let diagnosisData = null;
 let diagnosisQuery = null;
 let diagSeq = 0;
 const mystery = { open: false, revealed: false };
@@ -414,7 +414,7 @@ function updateDiagnoseButton() {
 function clearDiagnosis() {
   diagSeq++;
   session.clear_diagnosis();
-  diagnosisJson = null;
+  diagnosisData = null;
   diagnosisQuery = null;
   for (const id of DIAG_TEXTS) setText(id, '');
   $('diagnose-verdict').hidden = true;
@@ -461,7 +461,7 @@ async function runDiagnosis() {
     const r = await work.run('diagnose', { bytes: measured.bytes, choice: measured.choice, query, lumped: $('diagnose-lumped').checked, tStart });
     if (seq !== diagSeq) return null;
     session.set_diagnosis(r.charts);
-    diagnosisJson = r.json;
+    diagnosisData = { ...r.diagnosis, import: r.import };
     diagnosisQuery = query;
     if (r.view.no_baseline) delete document.documentElement.dataset.limits;
     else document.documentElement.dataset.limits = 'running';
@@ -494,11 +494,9 @@ async function fillLimits(seq, verdictMs) {
   try {
     const r = await work.run('limits', {});
     if (seq !== diagSeq) return;
-    const d = JSON.parse(diagnosisJson);
-    const add = JSON.parse(r.json);
-    d.limits = add.limits;
-    d.simulations += add.simulations;
-    diagnosisJson = JSON.stringify(d);
+    const d = diagnosisData;
+    d.limits = r.limits;
+    d.simulations += r.simulations;
     showSure(d);
     setText('diagnose-elapsed', `diagnosed in ${(verdictMs / 1000).toFixed(2)} s, detection limits in ${(r.ms / 1000).toFixed(2)} s (${work.mode})`);
     root.limits = 'done';
@@ -635,7 +633,7 @@ function showDiagnosis(v, ms) {
   head[5].textContent = `Forecast RMS [${v.unit}]`;
   $('diagnose-table').tBodies[0].replaceChildren(...v.effects.map((e) => effectRow(e, on)));
   setText('diagnose-pairs', v.pairs_text);
-  showSure(v.no_baseline ? null : JSON.parse(diagnosisJson));
+  showSure(v.no_baseline ? null : diagnosisData);
   $('diagnose-notes').replaceChildren(...v.notes.map((n) => { const li = document.createElement('li'); li.textContent = n; return li; }));
   $('export-diagnosis').disabled = false;
   plots.redraw(DIAG_CHARTS);
@@ -649,10 +647,10 @@ $('diagnose-table').addEventListener('change', (e) => {
   plots.redraw(['diag-fit', 'diag-residual']);
 });
 $('diagnose-run').addEventListener('click', () => runDiagnosis());
-$('diagnose-lumped').addEventListener('change', () => { if (diagnosisJson) markStale(); });
+$('diagnose-lumped').addEventListener('change', () => { if (diagnosisData) markStale(); });
 $('export-diagnosis').addEventListener('click', () => {
-  if (!diagnosisJson) return;
-  const text = `{"settings":${JSON.stringify(diagnosisQuery ?? session.query())},"measurement":${JSON.stringify(measured?.name ?? '')},"lumped":${$('diagnose-lumped').checked},"diagnosis":${diagnosisJson}}`;
+  if (!diagnosisData) return;
+  const text = JSON.stringify({ settings: diagnosisQuery ?? session.query(), measurement: measured?.name ?? '', lumped: $('diagnose-lumped').checked, diagnosis: diagnosisData });
   download(new Blob([text], { type: 'application/json' }), 'pendulum-diagnosis.json');
 });
 
@@ -721,7 +719,7 @@ $('mystery-reveal').addEventListener('click', async () => {
   box.textContent = r.summary;
   box.classList.toggle('right', r.guess_right);
   box.classList.toggle('wrong', !r.guess_right);
-  setText('mystery-honesty', honesty(JSON.parse(diagnosisJson), r));
+  setText('mystery-honesty', honesty(diagnosisData, r));
   setText('mystery-conditions', r.conditions);
   document.documentElement.dataset.mystery = 'revealed';
   updateDiagnoseButton();

@@ -1,8 +1,8 @@
 // Runs heavy jobs (compare, diagnose, sweep) in the module Web Worker (www/worker.js), or, when no worker
 // can start (e.g. a browser that refuses module workers from blob: URLs in the single-file build),
-// in the main thread with a note. Same job code either way: the wasm functions compare_json,
-// diagnose_json and sweep_row.
-import { compare_json, diagnose_json, diagnosis_limits_json, sweep_row } from './pkg/pendulum_web.js';
+// in the main thread with a note. Same job code either way: the wasm functions compare_record,
+// diagnose_record, diagnosis_limits and sweep_row.
+import { compare_record, diagnose_record, diagnosis_limits, sweep_row } from './pkg/pendulum_web.js';
 
 export class Work {
   /** worker: { url, type: 'module' | 'classic' }; wasmModule: a compiled WebAssembly.Module to
@@ -68,19 +68,19 @@ const mainThread = {
   async compare(m) {
     await frame();
     const t0 = performance.now();
-    const json = compare_json(m.bytes, m.choice, m.query, m.tStart ?? undefined);
-    return { json, ms: performance.now() - t0 };
+    const comparison = compare_record(m.bytes, m.choice, m.query, m.tStart ?? undefined);
+    return { comparison, ms: performance.now() - t0 };
   },
   async diagnose(m) {
     await frame();
     const t0 = performance.now();
-    const { json, view, charts } = diagnose_json(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined);
-    return { json, view, charts, ms: performance.now() - t0 };
+    const { diagnosis, import: read, view, charts } = diagnose_record(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined);
+    return { diagnosis, import: read, view, charts, ms: performance.now() - t0 };
   },
   async limits() {
     await frame();
     const t0 = performance.now();
-    return { json: diagnosis_limits_json(), ms: performance.now() - t0 };
+    return { ...diagnosis_limits(), ms: performance.now() - t0 };
   },
   async sweep(m, onProgress) {
     const t0 = performance.now();

@@ -2,24 +2,24 @@
 // same wasm as the page; the page draws the results (plotters-canvas needs an HtmlCanvasElement).
 // Protocol: {type: 'init', module?} -> {type: 'ready'}; {type: 'compare'|'diagnose'|'limits'|'sweep', id, …} ->
 // {type: 'progress', id, done, total}*, then {type: 'result', id, …} or {type: 'error', id, message}.
-import init, { compare_json, diagnose_json, diagnosis_limits_json, sweep_row } from './pkg/pendulum_web.js';
+import init, { compare_record, diagnose_record, diagnosis_limits, sweep_row } from './pkg/pendulum_web.js';
 
 let ready = null;
 
 const jobs = {
   compare(m) {
     const t0 = performance.now();
-    const json = compare_json(m.bytes, m.choice, m.query, m.tStart ?? undefined);
-    return { json, ms: performance.now() - t0 };
+    const comparison = compare_record(m.bytes, m.choice, m.query, m.tStart ?? undefined);
+    return { comparison, ms: performance.now() - t0 };
   },
   diagnose(m) {
     const t0 = performance.now();
-    const { json, view, charts } = diagnose_json(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined);
-    return { json, view, charts, ms: performance.now() - t0 };
+    const { diagnosis, import: read, view, charts } = diagnose_record(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined);
+    return { diagnosis, import: read, view, charts, ms: performance.now() - t0 };
   },
   limits() {
     const t0 = performance.now();
-    return { json: diagnosis_limits_json(), ms: performance.now() - t0 };
+    return { ...diagnosis_limits(), ms: performance.now() - t0 };
   },
   sweep(m, progress) {
     const t0 = performance.now();

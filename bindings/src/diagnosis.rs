@@ -1,9 +1,9 @@
 //! The page's diagnosis panel and its "mystery measurement" mode, around the core's
 //! `pendulum::diagnose`.
 //!
-//! The diagnosis runs in the Web Worker ([`run`], called through `diagnose_json`); the main thread
-//! gets three things back: the core's [`Diagnosis`] as JSON (shown nowhere as raw text, exported
-//! as is), a [`DiagnosisView`] with every number the panel shows already formatted with its unit,
+//! The diagnosis runs in the Web Worker ([`run`], called through `diagnose_record`); the main
+//! thread gets three things back: the core's [`Diagnosis`] as a plain object (exported as JSON
+//! by the page), a [`DiagnosisView`] with every number the panel shows already formatted with its unit,
 //! and the [`DiagCharts`] series the charts are drawn from (the core's `curves` are not part of
 //! its JSON). All text here is plain text: the page sets it with `textContent`.
 
@@ -491,15 +491,20 @@ pub fn geometry(p: &Params) -> Params {
 }
 
 /// Diagnose `m` with the plate of `params` (see [`geometry`]). `lumped`: the pendulum is not a
-/// plate; the form's geometry is then not used (the paper's C values are not tried). The
-/// detection limits are left to compute (`limits` is empty in the JSON): the returned job.
+/// plate; the form's geometry is then not used (the paper's C values are not tried). Returns
+/// the core's diagnosis, the panel's view, the chart series and the detection limits still to
+/// compute (`limits` is empty in the diagnosis).
 #[allow(clippy::type_complexity)]
-pub fn run(m: &Measurement, params: &Params, lumped: bool, t_start_s: Option<f64>) -> Result<(String, DiagnosisView, DiagCharts, Option<LimitsJob>), String> {
+pub fn run(
+    m: &Measurement,
+    params: &Params,
+    lumped: bool,
+    t_start_s: Option<f64>,
+) -> Result<(Diagnosis, DiagnosisView, DiagCharts, Option<LimitsJob>), String> {
     let opts = DiagnoseOptions { lumped, t_start_s, no_forecast: false, no_limits: false, no_geometry: lumped };
     let (d, job) = diagnose_staged(m, &geometry(params), &opts).map_err(|e| e.to_string())?;
-    let mut json = serde_json::to_value(&d).map_err(|e| format!("internal: {e}"))?;
-    json["import"] = serde_json::Value::String(m.report.summary());
-    Ok((json.to_string(), view(&d), DiagCharts::new(&d), job))
+    let (v, charts) = (view(&d), DiagCharts::new(&d));
+    Ok((d, v, charts, job))
 }
 
 /// A mystery measurement: one case of the blind generator.
@@ -649,8 +654,8 @@ mod tests {
         assert_eq!((again.csv, again.length_m), (r.csv.clone(), r.length_m), "deterministic");
 
         let meas = import_csv(r.csv.as_bytes(), &ImportOptions::default()).unwrap();
-        let (json, view, charts, _) = run(&meas, &m.case.geometry, false, None).unwrap();
-        assert!(json.contains("\"verdict\"") && json.contains("\"import\""));
+        let (d, view, charts, job) = run(&meas, &m.case.geometry, false, None).unwrap();
+        assert!(d.limits.is_empty() && job.is_some(), "the limits are left to compute");
         assert_eq!(view.verdict.effect, "angle_offset", "{}", view.verdict.summary);
         assert_eq!(view.effects.len(), Effect::ALL.len() - 1, "every effect an angle record can show");
         assert!(view.effects.iter().all(|e| !e.param.is_empty() && e.color.starts_with('#')), "{:?}", view.effects);

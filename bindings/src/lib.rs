@@ -10,8 +10,10 @@
 //!   also returns each plot window, for the cursor overlay);
 //! - [`measure`]: a pass-through backend that measures text with the canvas;
 //! - [`diagnosis`]: the diagnosis panel's view and series, and the mystery measurement;
-//! - free functions [`compare_json`], [`diagnose_json`] and [`sweep_row`]: the heavy work, called
-//!   from the Web Worker (or from the main thread when no worker can start).
+//! - free functions [`compare_record`], [`diagnose_record`], [`diagnosis_limits`] and
+//!   [`sweep_row`]: the heavy work, called from the Web Worker (or from the main thread when no
+//!   worker can start). Reports cross as JSON-shaped objects; no JSON text is written or parsed
+//!   in the wasm.
 
 pub mod charts;
 pub mod diagnosis;
@@ -58,6 +60,14 @@ fn settings_error(e: &SettingsError) -> JsValue {
 
 fn to_js<T: Serialize>(v: &T) -> Result<JsValue, JsValue> {
     serde_wasm_bindgen::to_value(v).map_err(|e| js_error(&format!("internal: {e}"), &[]))
+}
+
+/// A JSON-shaped JS object (`None` as null, maps as objects): what the page exports with
+/// `JSON.stringify`, with the keys and nulls of the CLI's `--json`. The page's wasm has one
+/// serialiser (serde_wasm_bindgen's) instead of a second, serde_json's, for these reports: that
+/// second one cost 8.4 KB gzipped.
+fn to_plain_js<T: Serialize>(v: &T) -> Result<JsValue, JsValue> {
+    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible()).map_err(|e| js_error(&format!("internal: {e}"), &[]))
 }
 
 /// Charts are laid out this many times smaller than their CSS size and scaled up when rendered:
@@ -437,8 +447,7 @@ impl Session {
         }
     }
 
-    /// Show a comparison computed elsewhere: the worker's [`compare_json`] output, parsed
-    /// (`JSON.parse`; the page needs the object anyway, and no JSON parser is then compiled in).
+    /// Show a comparison computed elsewhere: the worker's [`compare_record`] output.
     pub fn set_comparison(&mut self, comparison: JsValue) -> Result<(), JsValue> {
         let c: Comparison = serde_wasm_bindgen::from_value(comparison).map_err(|e| js_error(&format!("comparison: {e}"), &[]))?;
         self.comparison = Some(c);
@@ -472,7 +481,7 @@ impl Session {
 /// The diagnosis panel and the mystery measurement.
 #[wasm_bindgen]
 impl Session {
-    /// Show a diagnosis computed elsewhere: the `charts` of the worker's [`diagnose_json`]
+    /// Show a diagnosis computed elsewhere: the `charts` of the worker's [`diagnose_record`]
     /// output. The overlay starts with the verdict's effect (and its pair partner).
     pub fn set_diagnosis(&mut self, charts: JsValue) -> Result<(), JsValue> {
         let g: DiagCharts = serde_wasm_bindgen::from_value(charts).map_err(|e| js_error(&format!("diagnosis: {e}"), &[]))?;
@@ -549,59 +558,59 @@ impl Session {
 
 /// Compare a measured record (imported with `choice`) with the model of `query` at C = 0.25,
 /// C = 0.5 and the best-fit C (`pendulum::fit::compare`); `t_start_s` aligns by hand (`None`:
-/// automatic). Returns the comparison as JSON. Runs in the worker.
+/// automatic). Returns the comparison as a JSON-shaped object (the page exports it with
+/// `JSON.stringify`). Runs in the worker.
 #[wasm_bindgen]
-pub fn compare_json(bytes: &[u8], choice: JsValue, query: &str, t_start_s: Option<f64>) -> Result<String, JsValue> {
+pub fn compare_record(bytes: &[u8], choice: JsValue, query: &str, t_start_s: Option<f64>) -> Result<JsValue, JsValue> {
     let choice = ImportChoice::from_js(choice)?;
     let m = import(bytes, &choice)?;
     angle_record(&m, "comparing with the model")?;
     let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
     let c = compare(&m, &s.params, &CompareOptions { t_start_s }).map_err(|e| js_error(&e.to_string(), &[("kind", "fit")]))?;
-    serde_json::to_string(&c).map_err(|e| js_error(&format!("internal: {e}"), &[]))
+    to_plain_js(&c)
+}
+
+/// An object of `(key, value)` pairs.
+fn object(pairs: &[(&str, JsValue)]) -> JsValue {
+    let o = js_sys::Object::new();
+    for (k, v) in pairs {
+        let _ = js_sys::Reflect::set(&o, &JsValue::from_str(k), v);
+    }
+    o.into()
 }
 
 /// Diagnose a measured record (imported with `choice`) with the geometry, fluid and gravity of
 /// `query` (`pendulum::diagnose`, forecasts included); `lumped`: not a plate (the form's geometry
-/// is not used); `t_start_s` as for [`compare_json`]. Returns `{ json, view, charts }`: the
-/// core's diagnosis as JSON (for export), the panel's formatted view, and the chart series for
-/// [`Session::set_diagnosis`]. Runs in the worker (0.2–2 s). The detection limits are not in
-/// it: they are kept for [`diagnosis_limits_json`], which the page calls next.
+/// is not used); `t_start_s` as for [`compare_record`]. Returns `{ diagnosis, import, view,
+/// charts }`: the core's diagnosis as a JSON-shaped object (the page exports it, with `import`,
+/// what was read), the panel's formatted view, and the chart series for
+/// [`Session::set_diagnosis`]. Runs in the worker (0.1–3 s). The detection limits are not in
+/// it: they are kept for [`diagnosis_limits`], which the page calls next.
 #[wasm_bindgen]
-pub fn diagnose_json(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>) -> Result<JsValue, JsValue> {
+pub fn diagnose_record(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>) -> Result<JsValue, JsValue> {
     let choice = ImportChoice::from_js(choice)?;
     let m = import(bytes, &choice)?;
     let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
-    let (json, view, charts, job) = diagnosis::run(&m, &s.params, lumped, t_start_s).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
+    let (d, view, charts, job) = diagnosis::run(&m, &s.params, lumped, t_start_s).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
     PENDING_LIMITS.with(|p| *p.borrow_mut() = job);
-    #[derive(Serialize)]
-    struct Out {
-        json: String,
-        view: diagnosis::DiagnosisView,
-        charts: DiagCharts,
-    }
-    to_js(&Out { json, view, charts })
+    Ok(object(&[("diagnosis", to_plain_js(&d)?), ("import", JsValue::from_str(&m.report.summary())), ("view", to_js(&view)?), ("charts", to_js(&charts)?)]))
 }
 
 thread_local! {
-    /// The detection limits of the last [`diagnose_json`] in this wasm instance (the worker's),
-    /// still to compute.
+    /// The detection limits of the last [`diagnose_record`] in this wasm instance (the
+    /// worker's), still to compute.
     static PENDING_LIMITS: std::cell::RefCell<Option<pendulum::diagnose::limits::LimitsJob>> = const { std::cell::RefCell::new(None) };
 }
 
-/// The detection limits of the last [`diagnose_json`] (`pendulum::diagnose::limits`), as JSON
-/// `{"limits": […], "simulations": n}`: the diagnosis JSON's `limits` and the simulations they
-/// added; an error when there is none to compute (no diagnosis yet, already computed, or a
-/// diagnosis without a baseline). Runs in the worker, after the verdict is on screen.
+/// The detection limits of the last [`diagnose_record`] (`pendulum::diagnose::limits`):
+/// `{ limits: […], simulations }`, the diagnosis' `limits` and the simulations they added; an
+/// error when there is none to compute (no diagnosis yet, already computed, or a diagnosis
+/// without a baseline). Runs in the worker, after the verdict is on screen.
 #[wasm_bindgen]
-pub fn diagnosis_limits_json() -> Result<String, JsValue> {
+pub fn diagnosis_limits() -> Result<JsValue, JsValue> {
     let job = PENDING_LIMITS.with(|p| p.borrow_mut().take()).ok_or_else(|| js_error("no diagnosis is waiting for its detection limits", &[]))?;
     let (limits, simulations) = job.run();
-    // Through serde_json::Value, as `diagnose_json` writes the diagnosis: a second serialiser of
-    // the limits (straight to a string) would add 2 KB to the wasm.
-    let mut out = serde_json::Map::new();
-    out.insert("limits".into(), serde_json::to_value(&limits).map_err(|e| js_error(&format!("internal: {e}"), &[]))?);
-    out.insert("simulations".into(), simulations.into());
-    Ok(serde_json::Value::Object(out).to_string())
+    Ok(object(&[("limits", to_plain_js(&limits)?), ("simulations", JsValue::from_f64(simulations as f64))]))
 }
 
 /// The candidate effects of the diagnosis (plate mode), in the core's order: the mystery

@@ -5,7 +5,7 @@
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::*;
 
-use pendulum_web::{Session, compare_json, diagnose_json, diagnosis_effects, diagnosis_limits_json, sweep_row};
+use pendulum_web::{Session, compare_record, diagnose_record, diagnosis_effects, diagnosis_limits, sweep_row};
 
 wasm_bindgen_test_configure!(run_in_browser);
 
@@ -125,8 +125,8 @@ fn sweep_row_and_compare_are_values_or_errors() {
     assert!(sweep_row(q, &[0.01], 0.5, 20.0, 0.01).is_err(), "settle beyond t_end");
     // compare: a result, or (until the core's fit lands) an error with its message.
     let csv = b"t_s,phi_deg\n0,10\n0.01,9.5\n0.02,8.9\n0.03,8\n";
-    match compare_json(csv, JsValue::UNDEFINED, "", None) {
-        Ok(json) => assert!(json.contains("\"curves\"")),
+    match compare_record(csv, JsValue::UNDEFINED, "", None) {
+        Ok(c) => assert!(js_sys::Array::is_array(&get(&c, "curves"))),
         Err(e) => assert!(!message(&e).is_empty()),
     }
 }
@@ -179,11 +179,11 @@ fn import_choices_time_unit_and_angular_velocity_only() {
             .collect::<String>();
     let r = s.import_file(gyro.as_bytes(), JsValue::UNDEFINED).unwrap();
     assert!(string(&r, "omega_only").contains("Diagnose fits"), "{}", string(&r, "omega_only"));
-    let e = compare_json(gyro.as_bytes(), JsValue::UNDEFINED, "", None).unwrap_err();
+    let e = compare_record(gyro.as_bytes(), JsValue::UNDEFINED, "", None).unwrap_err();
     assert_eq!(get(&e, "kind").as_string().unwrap(), "omega_only");
     assert!(message(&e).contains("angular velocity only") && !message(&e).contains("0 samples"), "{}", message(&e));
     // The diagnosis fits the rate: its figures are in °/s.
-    let out = diagnose_json(gyro.as_bytes(), JsValue::UNDEFINED, "", true, None).unwrap_or_else(|e| panic!("{}", message(&e)));
+    let out = diagnose_record(gyro.as_bytes(), JsValue::UNDEFINED, "", true, None).unwrap_or_else(|e| panic!("{}", message(&e)));
     let view = get(&out, "view");
     assert_eq!(string(&view, "unit"), "°/s");
     assert!(string(&view, "baseline").contains("fitted on the angular velocity"), "{}", string(&view, "baseline"));
@@ -200,7 +200,7 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     let csv = string(&r, "csv");
     s.import_file(csv.as_bytes(), JsValue::UNDEFINED).unwrap();
     let q = format!("L={}&B={}&m={}&rho={}", num(&r, "length_m"), num(&r, "width_m"), num(&r, "mass_kg"), num(&r, "density_kg_m3"));
-    let out = diagnose_json(csv.as_bytes(), JsValue::UNDEFINED, &q, false, None).unwrap_or_else(|e| panic!("{}", message(&e)));
+    let out = diagnose_record(csv.as_bytes(), JsValue::UNDEFINED, &q, false, None).unwrap_or_else(|e| panic!("{}", message(&e)));
     let view = get(&out, "view");
     let verdict = get(&view, "verdict");
     assert_eq!(string(&verdict, "effect"), "angle_offset", "{}", string(&verdict, "summary"));
@@ -213,17 +213,22 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     assert!(string(&view, "baseline_check").starts_with("Baseline check: "));
     assert!(string(&view, "confidence_text").starts_with("Confidence: "));
     assert_eq!(get(&view, "no_baseline").as_bool(), Some(false));
-    let json = string(&out, "json");
-    assert!(json.contains("\"effect\":\"angle_offset\""), "the core's JSON");
-    assert!(json.contains("\"limits\":[]"), "the limits come in a second call");
+    // The core's diagnosis as a JSON-shaped object: what the page exports with JSON.stringify.
+    let json: String = js_sys::JSON::stringify(&get(&out, "diagnosis")).unwrap().into();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["verdict"]["effect"], "angle_offset", "the core's JSON");
+    assert_eq!(v["limits"], serde_json::json!([]), "the limits come in a second call");
+    assert!(v["verdict"]["combined_with"].is_null(), "None as null, as the CLI's --json writes it");
+    assert!(string(&out, "import").contains("rows"));
     // The detection limits of that diagnosis: one per candidate but the verdict's, once.
-    let limits = diagnosis_limits_json().unwrap_or_else(|e| panic!("{}", message(&e)));
-    let v: serde_json::Value = serde_json::from_str(&limits).unwrap();
+    let limits = diagnosis_limits().unwrap_or_else(|e| panic!("{}", message(&e)));
+    let text: String = js_sys::JSON::stringify(&limits).unwrap().into();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let list = v["limits"].as_array().unwrap();
-    assert_eq!(list.len(), pendulum::diagnose::blind::angle_effects().len() - 1, "{limits}");
-    assert!(list.iter().all(|l| l["effect"] != "angle_offset" && l["words"].as_str().is_some_and(|w| !w.is_empty())), "{limits}");
+    assert_eq!(list.len(), pendulum::diagnose::blind::angle_effects().len() - 1, "{text}");
+    assert!(list.iter().all(|l| l["effect"] != "angle_offset" && l["words"].as_str().is_some_and(|w| !w.is_empty())), "{text}");
     assert!(v["simulations"].as_u64().unwrap() > 0);
-    assert!(diagnosis_limits_json().is_err(), "computed once: nothing is waiting any more");
+    assert!(diagnosis_limits().is_err(), "computed once: nothing is waiting any more");
 
     s.set_diagnosis(get(&out, "charts")).unwrap();
     assert_eq!(s.overlay(), vec!["angle_offset".to_string()], "the verdict's effect is overlaid");
@@ -250,7 +255,7 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     assert_ne!(pixels(&s, "diag-fit"), with);
 
     // Errors: a record with no swing says so.
-    let e = diagnose_json(b"t_s,phi_deg\n0,1\n0.1,1\n0.2,1\n", JsValue::UNDEFINED, "", false, None).unwrap_err();
+    let e = diagnose_record(b"t_s,phi_deg\n0,1\n0.1,1\n0.2,1\n", JsValue::UNDEFINED, "", false, None).unwrap_err();
     assert!(!message(&e).is_empty());
     s.mystery_forget();
     assert!(!s.mystery_open());

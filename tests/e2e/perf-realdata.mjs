@@ -2,7 +2,7 @@
 // headless Chromium (needs scripts/build-web.sh first):
 //   node tests/e2e/perf-realdata.mjs [runs=3]
 // For each record: import (as the page does), tick "lumped", press Diagnose `runs` times; the
-// time inside the worker (diagnose_json: import, pendulum::diagnose with forecasts, the view) and
+// time inside the worker (diagnose_record: import, pendulum::diagnose with forecasts, the view) and
 // click → verdict on screen, and click → detection limits on screen (a second worker job). Prints a Markdown table (copied into docs/web.md) with the gzipped
 // wasm size and writes out/perf-realdata.json.
 import { mkdir, readdir, readFile, writeFile } from 'node:fs/promises';
