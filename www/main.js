@@ -487,19 +487,22 @@ async function runDiagnosis() {
   }
 }
 
-/** The detection limits of the diagnosis just shown (run `seq`), computed in the worker after
- * the verdict is on screen: merged into the exported JSON and the limits table. */
+/** The detection limits and a tie's advice for the diagnosis just shown (run `seq`), computed in
+ * the worker after the verdict is on screen: merged into the exported JSON, the limits table and
+ * the advice list. */
 async function fillLimits(seq, verdictMs) {
   const root = document.documentElement.dataset;
   try {
-    const r = await work.run('limits', {});
+    const r = await work.run('followUp', {});
     if (seq !== diagSeq) return;
     const d = diagnosisData;
     d.limits = r.limits;
+    d.verdict.advice = r.advice;
     d.simulations += r.simulations;
-    showSure(d);
-    setText('diagnose-elapsed', `diagnosed in ${(verdictMs / 1000).toFixed(2)} s, detection limits in ${(r.ms / 1000).toFixed(2)} s (${work.mode})`);
     root.limits = 'done';
+    showSure(d);
+    showAdvice(d.verdict);
+    setText('diagnose-elapsed', `diagnosed in ${(verdictMs / 1000).toFixed(2)} s, detection limits${d.verdict.advice.length ? ' and advice' : ''} in ${(r.ms / 1000).toFixed(2)} s (${work.mode})`);
   } catch (e) {
     if (seq !== diagSeq) return;
     $('limits-table').caption.textContent = `What this record rules out: the detection limits failed (${errorText(e)})`;
@@ -598,6 +601,25 @@ function showSure(d) {
   }));
 }
 
+/** A tie's advice: the candidate experiments, best first, with the ΔBIC each is expected to put
+ * between the verdict's effect and its tied rivals (the core's `verdict.advice`). */
+function showAdvice(v) {
+  const list = $('diagnose-advice');
+  const best = v.advice[0];
+  list.hidden = !best;
+  if (!best) return;
+  const settles = best.delta_bic >= 10;
+  $('advice-caption').textContent = settles
+    ? `To settle the tie: ${best.experiment} would separate ${v.effect} from ${v.ambiguous_with.join(' and ')} by ΔBIC ≈ ${best.delta_bic.toFixed(0)} (expected, simulated with the fitted models; diagnose the new record on its own):`
+    : `No candidate experiment is expected to settle the tie (best: ${best.experiment}, ΔBIC ≈ ${best.delta_bic.toFixed(0)}); an independent measurement is needed.`;
+  $('advice-list').replaceChildren(...v.advice.map((a) => {
+    const li = document.createElement('li');
+    li.dataset.experiment = a.change.kind;
+    li.textContent = `${a.experiment}: ΔBIC ≈ ${a.delta_bic.toFixed(0)} (${a.against.map((x) => `${x.effect} ${x.delta_bic.toFixed(0)}`).join(', ')})`;
+    return li;
+  }));
+}
+
 /** Places the view's text (bindings/src/diagnosis.rs formats every number). */
 function showDiagnosis(v, ms) {
   $('diagnose-results').hidden = false;
@@ -634,6 +656,7 @@ function showDiagnosis(v, ms) {
   $('diagnose-table').tBodies[0].replaceChildren(...v.effects.map((e) => effectRow(e, on)));
   setText('diagnose-pairs', v.pairs_text);
   showSure(v.no_baseline ? null : diagnosisData);
+  $('diagnose-advice').hidden = true;
   $('diagnose-notes').replaceChildren(...v.notes.map((n) => { const li = document.createElement('li'); li.textContent = n; return li; }));
   $('export-diagnosis').disabled = false;
   plots.redraw(DIAG_CHARTS);

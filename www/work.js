@@ -1,8 +1,8 @@
 // Runs heavy jobs (compare, diagnose, sweep) in the module Web Worker (www/worker.js), or, when no worker
 // can start (e.g. a browser that refuses module workers from blob: URLs in the single-file build),
 // in the main thread with a note. Same job code either way: the wasm functions compare_record,
-// diagnose_record, diagnosis_limits and sweep_row.
-import { compare_record, diagnose_record, diagnosis_limits, sweep_row } from './pkg/pendulum_web.js';
+// diagnose_record, diagnosis_follow_up and sweep_row.
+import { compare_record, diagnose_record, diagnosis_follow_up, sweep_row } from './pkg/pendulum_web.js';
 
 export class Work {
   /** worker: { url, type: 'module' | 'classic' }; wasmModule: a compiled WebAssembly.Module to
@@ -49,7 +49,7 @@ export class Work {
     else job.reject(Object.assign(new Error(m.message), { kind: m.kind }));
   }
 
-  /** Runs job `type` ('compare' | 'diagnose' | 'limits' | 'sweep') with `payload`; resolves to the result message. */
+  /** Runs job `type` ('compare' | 'diagnose' | 'followUp' | 'sweep') with `payload`; resolves to the result message. */
   run(type, payload, onProgress) {
     if (this.worker) {
       const id = this.nextId++;
@@ -77,10 +77,10 @@ const mainThread = {
     const { diagnosis, import: read, view, charts } = diagnose_record(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined);
     return { diagnosis, import: read, view, charts, ms: performance.now() - t0 };
   },
-  async limits() {
+  async followUp() {
     await frame();
     const t0 = performance.now();
-    return { ...diagnosis_limits(), ms: performance.now() - t0 };
+    return { ...diagnosis_follow_up(), ms: performance.now() - t0 };
   },
   async sweep(m, onProgress) {
     const t0 = performance.now();

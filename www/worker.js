@@ -1,8 +1,8 @@
 // Web Worker (module) for the heavy work: the comparison/fit, the diagnosis and the (b, c) sweep. It runs the
 // same wasm as the page; the page draws the results (plotters-canvas needs an HtmlCanvasElement).
-// Protocol: {type: 'init', module?} -> {type: 'ready'}; {type: 'compare'|'diagnose'|'limits'|'sweep', id, …} ->
+// Protocol: {type: 'init', module?} -> {type: 'ready'}; {type: 'compare'|'diagnose'|'followUp'|'sweep', id, …} ->
 // {type: 'progress', id, done, total}*, then {type: 'result', id, …} or {type: 'error', id, message}.
-import init, { compare_record, diagnose_record, diagnosis_limits, sweep_row } from './pkg/pendulum_web.js';
+import init, { compare_record, diagnose_record, diagnosis_follow_up, sweep_row } from './pkg/pendulum_web.js';
 
 let ready = null;
 
@@ -17,9 +17,9 @@ const jobs = {
     const { diagnosis, import: read, view, charts } = diagnose_record(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined);
     return { diagnosis, import: read, view, charts, ms: performance.now() - t0 };
   },
-  limits() {
+  followUp() {
     const t0 = performance.now();
-    return { ...diagnosis_limits(), ms: performance.now() - t0 };
+    return { ...diagnosis_follow_up(), ms: performance.now() - t0 };
   },
   sweep(m, progress) {
     const t0 = performance.now();

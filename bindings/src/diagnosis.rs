@@ -11,9 +11,8 @@ use pendulum::plot::superscript;
 use serde::{Deserialize, Serialize};
 
 use pendulum::data::Measurement;
-use pendulum::diagnose::limits::LimitsJob;
 use pendulum::diagnose::loss::LossBudget;
-use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, NO_BASELINE, blind, diagnose_staged};
+use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, FollowUp, NO_BASELINE, blind, diagnose_staged};
 use pendulum::model::{Effect, Params};
 
 /// Line colour of each effect's improved fit, in [`Effect::ALL`] order (the paper's model is
@@ -492,15 +491,11 @@ pub fn geometry(p: &Params) -> Params {
 
 /// Diagnose `m` with the plate of `params` (see [`geometry`]). `lumped`: the pendulum is not a
 /// plate; the form's geometry is then not used (the paper's C values are not tried). Returns
-/// the core's diagnosis, the panel's view, the chart series and the detection limits still to
-/// compute (`limits` is empty in the diagnosis).
+/// the core's diagnosis, the panel's view, the chart series and what is left to compute after
+/// the verdict (the detection limits and a tie's advice: `limits` and `verdict.advice` are empty
+/// in the diagnosis).
 #[allow(clippy::type_complexity)]
-pub fn run(
-    m: &Measurement,
-    params: &Params,
-    lumped: bool,
-    t_start_s: Option<f64>,
-) -> Result<(Diagnosis, DiagnosisView, DiagCharts, Option<LimitsJob>), String> {
+pub fn run(m: &Measurement, params: &Params, lumped: bool, t_start_s: Option<f64>) -> Result<(Diagnosis, DiagnosisView, DiagCharts, Option<FollowUp>), String> {
     let opts = DiagnoseOptions { lumped, t_start_s, no_forecast: false, no_limits: false, no_geometry: lumped };
     let (d, job) = diagnose_staged(m, &geometry(params), &opts).map_err(|e| e.to_string())?;
     let (v, charts) = (view(&d), DiagCharts::new(&d));

@@ -10,7 +10,7 @@
 //!   also returns each plot window, for the cursor overlay);
 //! - [`measure`]: a pass-through backend that measures text with the canvas;
 //! - [`diagnosis`]: the diagnosis panel's view and series, and the mystery measurement;
-//! - free functions [`compare_record`], [`diagnose_record`], [`diagnosis_limits`] and
+//! - free functions [`compare_record`], [`diagnose_record`], [`diagnosis_follow_up`] and
 //!   [`sweep_row`]: the heavy work, called from the Web Worker (or from the main thread when no
 //!   worker can start). Reports cross as JSON-shaped objects; no JSON text is written or parsed
 //!   in the wasm.
@@ -584,33 +584,32 @@ fn object(pairs: &[(&str, JsValue)]) -> JsValue {
 /// is not used); `t_start_s` as for [`compare_record`]. Returns `{ diagnosis, import, view,
 /// charts }`: the core's diagnosis as a JSON-shaped object (the page exports it, with `import`,
 /// what was read), the panel's formatted view, and the chart series for
-/// [`Session::set_diagnosis`]. Runs in the worker (0.1–3 s). The detection limits are not in
-/// it: they are kept for [`diagnosis_limits`], which the page calls next.
+/// [`Session::set_diagnosis`]. Runs in the worker (0.1–3 s). The detection limits and a tie's
+/// advice are not in it: they are kept for [`diagnosis_follow_up`], which the page calls next.
 #[wasm_bindgen]
 pub fn diagnose_record(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>) -> Result<JsValue, JsValue> {
     let choice = ImportChoice::from_js(choice)?;
     let m = import(bytes, &choice)?;
     let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
     let (d, view, charts, job) = diagnosis::run(&m, &s.params, lumped, t_start_s).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
-    PENDING_LIMITS.with(|p| *p.borrow_mut() = job);
+    PENDING.with(|p| *p.borrow_mut() = job);
     Ok(object(&[("diagnosis", to_plain_js(&d)?), ("import", JsValue::from_str(&m.report.summary())), ("view", to_js(&view)?), ("charts", to_js(&charts)?)]))
 }
 
 thread_local! {
-    /// The detection limits of the last [`diagnose_record`] in this wasm instance (the
-    /// worker's), still to compute.
-    static PENDING_LIMITS: std::cell::RefCell<Option<pendulum::diagnose::limits::LimitsJob>> = const { std::cell::RefCell::new(None) };
+    /// What the last [`diagnose_record`] in this wasm instance (the worker's) left to compute.
+    static PENDING: std::cell::RefCell<Option<pendulum::diagnose::FollowUp>> = const { std::cell::RefCell::new(None) };
 }
 
-/// The detection limits of the last [`diagnose_record`] (`pendulum::diagnose::limits`):
-/// `{ limits: […], simulations }`, the diagnosis' `limits` and the simulations they added; an
-/// error when there is none to compute (no diagnosis yet, already computed, or a diagnosis
-/// without a baseline). Runs in the worker, after the verdict is on screen.
+/// What the last [`diagnose_record`] left to compute (`pendulum::diagnose::FollowUp`):
+/// `{ limits: […], advice: […], simulations }`, the diagnosis' `limits` and `verdict.advice` and
+/// the simulations they added; an error when there is nothing to compute (no diagnosis yet,
+/// already computed, or a diagnosis without a baseline). Runs in the worker, after the verdict
+/// is on screen.
 #[wasm_bindgen]
-pub fn diagnosis_limits() -> Result<JsValue, JsValue> {
-    let job = PENDING_LIMITS.with(|p| p.borrow_mut().take()).ok_or_else(|| js_error("no diagnosis is waiting for its detection limits", &[]))?;
-    let (limits, simulations) = job.run();
-    Ok(object(&[("limits", to_plain_js(&limits)?), ("simulations", JsValue::from_f64(simulations as f64))]))
+pub fn diagnosis_follow_up() -> Result<JsValue, JsValue> {
+    let job = PENDING.with(|p| p.borrow_mut().take()).ok_or_else(|| js_error("no diagnosis is waiting for its detection limits", &[]))?;
+    to_plain_js(&job.run(true))
 }
 
 /// The candidate effects of the diagnosis (plate mode), in the core's order: the mystery

@@ -5,7 +5,7 @@
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::*;
 
-use pendulum_web::{Session, compare_record, diagnose_record, diagnosis_effects, diagnosis_limits, sweep_row};
+use pendulum_web::{Session, compare_record, diagnose_record, diagnosis_effects, diagnosis_follow_up, sweep_row};
 
 wasm_bindgen_test_configure!(run_in_browser);
 
@@ -221,14 +221,15 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     assert!(v["verdict"]["combined_with"].is_null(), "None as null, as the CLI's --json writes it");
     assert!(string(&out, "import").contains("rows"));
     // The detection limits of that diagnosis: one per candidate but the verdict's, once.
-    let limits = diagnosis_limits().unwrap_or_else(|e| panic!("{}", message(&e)));
+    let limits = diagnosis_follow_up().unwrap_or_else(|e| panic!("{}", message(&e)));
     let text: String = js_sys::JSON::stringify(&limits).unwrap().into();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let list = v["limits"].as_array().unwrap();
     assert_eq!(list.len(), pendulum::diagnose::blind::angle_effects().len() - 1, "{text}");
     assert!(list.iter().all(|l| l["effect"] != "angle_offset" && l["words"].as_str().is_some_and(|w| !w.is_empty())), "{text}");
     assert!(v["simulations"].as_u64().unwrap() > 0);
-    assert!(diagnosis_limits().is_err(), "computed once: nothing is waiting any more");
+    assert_eq!(v["advice"], serde_json::json!([]), "no tie, no advice");
+    assert!(diagnosis_follow_up().is_err(), "computed once: nothing is waiting any more");
 
     s.set_diagnosis(get(&out, "charts")).unwrap();
     assert_eq!(s.overlay(), vec!["angle_offset".to_string()], "the verdict's effect is overlaid");

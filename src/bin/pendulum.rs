@@ -132,6 +132,12 @@ struct BlindArgs {
     /// at half the limit (targets: found in ≥ 90 % and ≤ 20 % of the trials).
     #[arg(long, conflicts_with_all = ["realistic", "gyroscope", "calibration", "write_csv"])]
     limits: bool,
+    /// The advice check: --count cases of the classic series (with --realistic, the realistic
+    /// one); every tie whose best experiment is expected to separate it by ΔBIC ≥ 10 is followed
+    /// (the case made again under that experiment and diagnosed alone); target: resolved in
+    /// ≥ 80 % of them.
+    #[arg(long, conflicts_with_all = ["gyroscope", "calibration", "write_csv", "limits"])]
+    advice: bool,
 }
 
 /// Fluid-torque form.
@@ -552,6 +558,18 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
         let proof = blind::limits_proof(a.seed, a.count, &now, |i, n| {
             if !a.json {
                 eprint!("\rbase case {i}/{n}");
+            }
+        });
+        if a.json {
+            return write_out(&None, &format!("{}\n", serde_json::to_string(&proof).map_err(|e| CliError::Run(e.to_string()))?));
+        }
+        eprintln!();
+        return write_out(&None, &proof.to_text());
+    }
+    if a.advice {
+        let proof = blind::advice_proof(a.seed, a.count, a.realistic, &now, |i, n| {
+            if !a.json {
+                eprint!("\rcase {i}/{n}");
             }
         });
         if a.json {

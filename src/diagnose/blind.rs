@@ -110,8 +110,19 @@ fn draw_plate(rng: &mut ChaCha8Rng) -> (Params, Params, f64) {
 
 /// Generate case `index` of the series `seed`.
 pub fn generate(seed: u64, index: usize) -> Case {
+    generate_at(seed, index, None)
+}
+
+/// [`generate`]'s case `index` made again under the experiment `x` (a larger release, a longer
+/// record, a higher frame rate, a longer plate from the same sheet): the same plate, C, hidden
+/// effect and magnitude and noise level; the advice check uses it.
+pub fn generate_under(seed: u64, index: usize, x: super::advice::Experiment) -> Case {
+    generate_at(seed, index, Some(x))
+}
+
+fn generate_at(seed: u64, index: usize, under: Option<super::advice::Experiment>) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-    let (geometry, mut p, c) = draw_plate(&mut rng);
+    let (mut geometry, mut p, c) = draw_plate(&mut rng);
     let effect = effect_for(index);
     let sign = if rng.r#gen::<bool>() { 1.0 } else { -1.0 };
     // Ten small-angle periods from the first sample (no effect in the table changes the period
@@ -126,13 +137,15 @@ pub fn generate(seed: u64, index: usize) -> Case {
         }
         None => f64::NAN,
     };
-    let phi0_deg = rng.gen_range(20.0..40.0) * sign;
-    let rate_hz = rng.gen_range(25.0f64..240.0).round();
+    let mut phi0_deg = rng.gen_range(20.0..40.0) * sign;
+    let mut rate_hz = rng.gen_range(25.0f64..240.0).round();
     let noise_deg = rng.gen_range(0.05..0.3);
     let quant_deg = if rng.gen_range(0.0..1.0) < 0.3 { 0.1 } else { 0.0 };
     let skip_s = rng.gen_range(0.0..0.5);
     let period = p.small_angle_period_s();
-    let t_end = skip_s + 10.0 * period;
+    let mut periods = 10.0;
+    under_experiment(under, &mut phi0_deg, &mut periods, &mut rate_hz, [&mut p, &mut geometry]);
+    let t_end = skip_s + periods * period;
     let t_origin = if rng.r#gen::<bool>() { 0.0 } else { rng.gen_range(1.0..40.0) };
     let dt = 1.0 / rate_hz;
     let tr = simulate(
@@ -168,6 +181,25 @@ pub fn generate(seed: u64, index: usize) -> Case {
         quant_deg,
         skip_s,
         csv,
+    }
+}
+
+/// A case's conditions changed by the experiment `x`, after every draw of the case (so the rest
+/// of it stays): the release (its sign kept), the record's length (`span`, in periods or
+/// seconds), the frame rate, and the plate (true and told) cut 1.5 × as long from the same sheet.
+fn under_experiment(x: Option<super::advice::Experiment>, phi0_deg: &mut f64, span: &mut f64, rate_hz: &mut f64, plates: [&mut Params; 2]) {
+    use super::advice::Experiment;
+    match x {
+        Some(Experiment::LargerRelease { release_deg }) => *phi0_deg = release_deg.abs() * phi0_deg.signum(),
+        Some(Experiment::LongerRecord { factor }) => *span *= factor,
+        Some(Experiment::HigherFrameRate { factor }) => *rate_hz *= factor,
+        Some(Experiment::SecondLength { factor }) => {
+            for q in plates {
+                q.length_m *= factor;
+                q.mass_kg *= factor;
+            }
+        }
+        None => {}
     }
 }
 
@@ -299,7 +331,14 @@ fn draw_realistic(rng: &mut ChaCha8Rng, effect: Option<Effect>, p: &mut Params, 
 /// the cases a hand that holds the pendulum at rest, lifts it and holds it before letting go.
 /// The hidden effects cycle as in [`generate`].
 pub fn generate_realistic(seed: u64, index: usize) -> Case {
-    generate_realistic_at(seed, index, 1.0, None)
+    generate_realistic_at(seed, index, 1.0, None, None)
+}
+
+/// [`generate_realistic`]'s case `index` made again under the experiment `x` (a larger release,
+/// a longer record, a higher frame rate, a longer plate from the same sheet): the same plate, C,
+/// hidden effect and magnitude, sampling style and noise level; the advice check uses it.
+pub fn generate_realistic_under(seed: u64, index: usize, x: super::advice::Experiment) -> Case {
+    generate_realistic_at(seed, index, 1.0, None, Some(x))
 }
 
 /// [`generate_realistic`]'s case `index` with `effect` set to `value` (SI) in the true model:
@@ -307,7 +346,7 @@ pub fn generate_realistic(seed: u64, index: usize) -> Case {
 /// without a hidden effect (index a multiple of [`cycle`]) this is the same record with one
 /// effect injected; the detection-limit proof uses it.
 pub fn generate_realistic_with(seed: u64, index: usize, effect: Effect, value: f64) -> Case {
-    generate_realistic_at(seed, index, 1.0, Some((effect, value)))
+    generate_realistic_at(seed, index, 1.0, Some((effect, value)), None)
 }
 
 /// The calibration series: [`generate_realistic`]'s case with its hidden effect at a strength
@@ -316,18 +355,18 @@ pub fn generate_realistic_with(seed: u64, index: usize, effect: Effect, value: f
 pub fn generate_calibration(seed: u64, index: usize) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xCA11_B4A7_u64 ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let strength = 10f64.powf(-1.5 * rng.r#gen::<f64>());
-    generate_realistic_at(seed, index, strength, None)
+    generate_realistic_at(seed, index, strength, None, None)
 }
 
-fn generate_realistic_at(seed: u64, index: usize, strength: f64, inject: Option<(Effect, f64)>) -> Case {
+fn generate_realistic_at(seed: u64, index: usize, strength: f64, inject: Option<(Effect, f64)>, under: Option<super::advice::Experiment>) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xA5A5_5A5A_u64 ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-    let (geometry, mut p, c) = draw_plate(&mut rng);
+    let (mut geometry, mut p, c) = draw_plate(&mut rng);
     let effect = effect_for(index);
     let sign = if rng.r#gen::<bool>() { 1.0 } else { -1.0 };
     let cycles = (8f64.ln() + rng.gen_range(0.0..1.0) * (80f64 / 8.0).ln()).exp();
     let period = p.small_angle_period_s();
-    let record_s = cycles * period;
-    let phi0_deg: f64 = rng.gen_range(20.0..90.0) * sign;
+    let mut record_s = cycles * period;
+    let mut phi0_deg: f64 = rng.gen_range(20.0..90.0) * sign;
     let mut value = draw_realistic(&mut rng, effect, &mut p, sign, phi0_deg, record_s, strength);
     let mut effect = effect;
     if let Some((e, v)) = inject {
@@ -336,7 +375,7 @@ fn generate_realistic_at(seed: u64, index: usize, strength: f64, inject: Option<
         (effect, value) = (Some(e), v);
     }
     let video = rng.gen_range(0.0..1.0) < 0.7;
-    let (rate_hz, noise_deg, quant_deg, jitter_s, drop) = if video {
+    let (mut rate_hz, noise_deg, quant_deg, jitter_s, drop) = if video {
         let rate = [12.0, 15.0, 24.0, 25.0, 30.0, 50.0, 60.0][rng.gen_range(0..7usize)];
         let jitter = if rng.r#gen::<bool>() { rng.gen_range(0.0..0.003) } else { 0.0 };
         let drop = if rng.gen_range(0.0..1.0) < 0.4 { rng.gen_range(0.0..0.03) } else { 0.0 };
@@ -344,6 +383,7 @@ fn generate_realistic_at(seed: u64, index: usize, strength: f64, inject: Option<
     } else {
         (1000.0, rng.gen_range(0.0..0.02), 0.09, 0.0, 0.0)
     };
+    under_experiment(under, &mut phi0_deg, &mut record_s, &mut rate_hz, [&mut p, &mut geometry]);
     let lead = if rng.gen_range(0.0..1.0) < 1.0 / 3.0 { Some((rng.gen_range(0.3..1.5), rng.gen_range(0.8..2.0), rng.gen_range(0.1..0.8))) } else { None };
     let skip_s = if lead.is_some() { 0.0 } else { rng.gen_range(0.0..0.5) };
     let t_origin = if rng.r#gen::<bool>() { 0.0 } else { rng.gen_range(1.0..40.0) };
@@ -798,6 +838,147 @@ impl LimitsProof {
                 if t.found_at_half { "FOUND" } else { "not found" }
             );
         }
+        s
+    }
+}
+
+/// One piece of advice put to the test: a tie between the verdict's effect and a rival, the
+/// experiment the advice expects to separate them best, and whether it did when the case was
+/// made again under it.
+#[derive(Clone, Debug, Serialize)]
+pub struct AdviceTrial {
+    /// The case.
+    pub index: usize,
+    /// The truth.
+    pub truth: String,
+    /// The verdict's effect and the rival tied with it.
+    pub verdict: String,
+    pub rival: String,
+    /// The experiment, and the ΔBIC it was expected to put between them.
+    pub experiment: String,
+    pub expected_delta_bic: f64,
+    /// The verdict on the new record (with its tied set).
+    pub new_verdict: String,
+    /// The tie resolved: the new verdict names one of the two and not the other.
+    pub resolved: bool,
+    /// …and the one it names is the truth.
+    pub resolved_to_truth: bool,
+}
+
+/// The advice check over many cases.
+#[derive(Clone, Debug, Serialize)]
+pub struct AdviceProof {
+    /// Series seed.
+    pub seed: u64,
+    /// The realistic series (else the classic one).
+    pub realistic: bool,
+    /// Cases diagnosed.
+    pub cases: usize,
+    /// Tied pairs (the verdict's effect and one rival) among them.
+    pub tied_pairs: usize,
+    /// Every pair whose best experiment was expected to separate it (ΔBIC ≥ 10), followed.
+    pub trials: Vec<AdviceTrial>,
+    /// Fraction of those the experiment resolved (target ≥ 0.8).
+    pub resolved: f64,
+    /// Total wall time, ms.
+    pub total_ms: f64,
+}
+
+/// What a diagnosis of `case` says, if it succeeds.
+fn verdict_of(case: &Case) -> Option<super::Verdict> {
+    let m = import_csv(case.csv.as_bytes(), &ImportOptions::default()).ok()?;
+    diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, no_limits: true, lumped: case.lumped, ..DiagnoseOptions::default() })
+        .ok()
+        .map(|d| d.verdict)
+}
+
+/// Check the advice on `count` cases of the series `seed` (the classic one, or with `realistic`
+/// the realistic one): for every tie between the
+/// verdict's effect and a rival whose best experiment is expected to separate them by ΔBIC ≥ 10
+/// (the claim threshold), make the case again under that experiment
+/// ([`generate_realistic_under`]) and diagnose the new record alone.
+pub fn advice_proof(seed: u64, count: usize, realistic: bool, now_ms: &dyn Fn() -> f64, mut progress: impl FnMut(usize, usize)) -> AdviceProof {
+    let t0 = now_ms();
+    let (mut trials, mut tied_pairs) = (vec![], 0);
+    let make = |index: usize, x: Option<super::advice::Experiment>| match (realistic, x) {
+        (true, None) => generate_realistic(seed, index),
+        (true, Some(x)) => generate_realistic_under(seed, index, x),
+        (false, None) => generate(seed, index),
+        (false, Some(x)) => generate_under(seed, index, x),
+    };
+    for index in 0..count {
+        let case = make(index, None);
+        if let Some(v) = verdict_of(&case) {
+            for rival in &v.ambiguous_with {
+                tied_pairs += 1;
+                let best =
+                    v.advice.iter().filter_map(|a| a.against.iter().find(|s| &s.effect == rival).map(|s| (a, s.delta_bic))).max_by(|p, q| p.1.total_cmp(&q.1));
+                let Some((a, expected)) = best.filter(|b| b.1 >= -super::CLAIM_DELTA_BIC) else { continue };
+                let again = make(index, Some(a.change));
+                let nv = verdict_of(&again);
+                let names =
+                    |e: &str| nv.as_ref().is_some_and(|n| n.effect == e || n.ambiguous_with.iter().any(|x| x == e) || n.combined_with.as_deref() == Some(e));
+                let (one, other) = (names(&v.effect), names(rival));
+                let named = if one { v.effect.as_str() } else { rival.as_str() };
+                let new_verdict = nv.as_ref().map_or("error".to_string(), |n| {
+                    if n.ambiguous_with.is_empty() { n.effect.clone() } else { format!("{} (tied: {})", n.effect, n.ambiguous_with.join(", ")) }
+                });
+                trials.push(AdviceTrial {
+                    index,
+                    truth: case.truth.effect.clone(),
+                    verdict: v.effect.clone(),
+                    rival: rival.clone(),
+                    experiment: a.experiment.clone(),
+                    expected_delta_bic: expected,
+                    new_verdict,
+                    resolved: one != other,
+                    resolved_to_truth: one != other && named == case.truth.effect,
+                });
+            }
+        }
+        progress(index + 1, count);
+    }
+    let n = trials.len().max(1) as f64;
+    AdviceProof {
+        seed,
+        realistic,
+        cases: count,
+        tied_pairs,
+        resolved: trials.iter().filter(|t| t.resolved).count() as f64 / n,
+        trials,
+        total_ms: now_ms() - t0,
+    }
+}
+
+impl AdviceProof {
+    /// Every trial and the totals.
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        for t in &self.trials {
+            let _ = writeln!(
+                s,
+                "{} case {:>4}: truth {:<16} tie {} / {}: {} (expected ΔBIC {:.0}) → {}",
+                if t.resolved { "ok " } else { "NOT" },
+                t.index,
+                t.truth,
+                t.verdict,
+                t.rival,
+                t.experiment,
+                t.expected_delta_bic,
+                t.new_verdict
+            );
+        }
+        let _ = writeln!(
+            s,
+            "\n{} cases, {} tied pairs; {} with an experiment expected to separate them (ΔBIC ≥ 10), followed: resolved {:.1} % (target ≥ 80 %), to the truth {:.1} %; {:.1} s",
+            self.cases,
+            self.tied_pairs,
+            self.trials.len(),
+            self.resolved * 100.0,
+            self.trials.iter().filter(|t| t.resolved_to_truth).count() as f64 / self.trials.len().max(1) as f64 * 100.0,
+            self.total_ms / 1e3
+        );
         s
     }
 }

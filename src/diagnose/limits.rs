@@ -114,7 +114,7 @@ fn off_columns(jac: &[f64], q: usize, j: &[f64]) -> Vec<f64> {
 }
 
 /// The detection limits of a diagnosis still to compute: what they need, taken from it by
-/// [`super::diagnose_staged`].
+/// [`super::diagnose_staged`] (part of its [`super::FollowUp`]).
 #[derive(Clone, Debug)]
 pub struct LimitsJob {
     /// The record as fitted.
@@ -133,13 +133,6 @@ impl LimitsJob {
     /// The limits and the simulations they took.
     pub fn run(&self) -> (Vec<Limit>, usize) {
         detection_limits(&self.data, &self.reference, &self.effects, self.n_eff, self.period_s)
-    }
-
-    /// Compute the limits into `d` (its `limits` and `simulations`).
-    pub fn run_into(&self, d: &mut super::Diagnosis) {
-        let (limits, sims) = self.run();
-        d.limits = limits;
-        d.simulations += sims;
     }
 }
 

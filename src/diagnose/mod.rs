@@ -20,6 +20,7 @@
 //! autocorrelation ρ₁ of the baseline residual: quantised or oversampled records have correlated
 //! errors, and counting them as independent would make every tiny improvement look significant.
 
+pub mod advice;
 pub mod blind;
 pub mod gap;
 pub mod limits;
@@ -174,6 +175,9 @@ pub struct Verdict {
     pub shrink_pct: f64,
     /// What measurement would tell the tied effects apart.
     pub separate_by: Option<String>,
+    /// For a tie: candidate experiments with the ΔBIC each is expected to put between the
+    /// verdict's effect and its tied rivals, best first ([`advice`]); empty without a tie.
+    pub advice: Vec<advice::Advice>,
     /// For a damping verdict: the loss it adds to, e.g. "the paper's quadratic drag (62 % …)".
     pub on_top_of: Option<String>,
     /// The probability that the truth is what the verdict claims ([`verdict_probability`]);
@@ -379,16 +383,52 @@ pub fn separating_measurement(a: Effect, b: Effect) -> String {
 /// its gravity is used.
 pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<Diagnosis, FitError> {
     let (mut d, job) = diagnose_staged(m, params, opts)?;
-    if let Some(job) = job.filter(|_| !opts.no_limits) {
-        job.run_into(&mut d);
+    if let Some(job) = job {
+        job.run_into(&mut d, !opts.no_limits);
     }
     Ok(d)
 }
 
-/// [`diagnose`] without the detection limits, and what computing them needs (`None` without a
-/// baseline): the page shows the verdict first and fills the limits in when
-/// [`limits::LimitsJob::run_into`] is done.
-pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<(Diagnosis, Option<limits::LimitsJob>), FitError> {
+/// What a diagnosis leaves to compute after its verdict: the detection limits and, for a tie,
+/// the advice ([`diagnose_staged`]).
+#[derive(Clone, Debug)]
+pub struct FollowUp {
+    pub limits: limits::LimitsJob,
+    pub advice: Option<advice::AdviceJob>,
+}
+
+/// What a [`FollowUp`] found.
+#[derive(Clone, Debug, Serialize)]
+pub struct FollowUpResult {
+    /// The diagnosis' `limits`.
+    pub limits: Vec<limits::Limit>,
+    /// Its `verdict.advice`.
+    pub advice: Vec<advice::Advice>,
+    /// Simulations run.
+    pub simulations: usize,
+}
+
+impl FollowUp {
+    /// The limits (unless `with_limits` is false) and the advice.
+    pub fn run(&self, with_limits: bool) -> FollowUpResult {
+        let (limits, s1) = if with_limits { self.limits.run() } else { (vec![], 0) };
+        let (advice, s2) = self.advice.as_ref().map(advice::AdviceJob::run).unwrap_or_default();
+        FollowUpResult { limits, advice, simulations: s1 + s2 }
+    }
+
+    /// [`FollowUp::run`] into `d`: its `limits`, `verdict.advice` and `simulations`.
+    pub fn run_into(&self, d: &mut Diagnosis, with_limits: bool) {
+        let r = self.run(with_limits);
+        d.limits = r.limits;
+        d.verdict.advice = r.advice;
+        d.simulations += r.simulations;
+    }
+}
+
+/// [`diagnose`] up to its verdict, and what is left to compute (`None` without a baseline):
+/// the page shows the verdict first and fills the limits and the advice in when
+/// [`FollowUp::run`] is done.
+pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<(Diagnosis, Option<FollowUp>), FitError> {
     let data = prepare(m, opts.t_start_s)?;
     let init = initial_state(&data);
     let (_, k_est, _, _) = swing_estimates(&data);
@@ -580,6 +620,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
             baseline_rms_deg: base_rms,
             shrink_pct: (1.0 - r.rms_deg / base_rms) * 100.0,
             separate_by: tied.first().map(|&t| separating_measurement(reports[best].2, t)),
+            advice: vec![],
             on_top_of: None,
             probability: f64::NAN,
             confidence: "high",
@@ -639,6 +680,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
             baseline_rms_deg: base_rms,
             shrink_pct: 0.0,
             separate_by: None,
+            advice: vec![],
             on_top_of: None,
             probability: f64::NAN,
             confidence: "high",
@@ -669,6 +711,14 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
             reports.iter().filter(|r| !named.contains(&r.2.name())).map(|r| (r.2, (on_base && r.0.phase_locked).then_some(r.1.rss))).collect();
         limits::LimitsJob { data: data.clone(), reference: verdict_fit.clone().unwrap_or_else(|| base.clone()), effects, n_eff, period_s: period }
     };
+    // A tie: the verdict's effect against each tied rival, under the candidate experiments.
+    let advice_job = (!verdict.ambiguous_with.is_empty() && verdict.combined_with.is_none())
+        .then(|| {
+            let of = |name: &str| reports.iter().find(|r| r.2.name() == name).map(|r| (r.2, r.1.clone()));
+            let rivals: Vec<(Effect, Fit)> = verdict.ambiguous_with.iter().filter_map(|n| of(n)).collect();
+            of(&verdict.effect).map(|v| advice::AdviceJob { data: data.clone(), verdict: v, rivals, n_eff, release_rad })
+        })
+        .flatten();
 
     // The damping law: the loss budget of the verdict's model (the baseline's for `none` or an
     // effect that does not touch the damping), term by term against the regression.
@@ -739,7 +789,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         simulations: sims,
         curves,
     };
-    Ok((d, Some(limits_job)))
+    Ok((d, Some(FollowUp { limits: limits_job, advice: advice_job })))
 }
 
 /// Optimiser settings of every fit in a diagnosis: the relative cost change of 1e-7 that stops
@@ -994,6 +1044,7 @@ fn failed_baseline(data: &Prepared, locked: &LockedFit, lumped: bool, start: &Sw
             baseline_rms_deg: base_rms,
             shrink_pct: f64::NAN,
             separate_by: None,
+            advice: vec![],
             on_top_of: None,
             probability: f64::NAN,
             confidence: "none",
@@ -1170,6 +1221,13 @@ impl Diagnosis {
         }
         if let Some(sep) = &self.verdict.separate_by {
             let _ = writeln!(s, "To separate them: {sep}");
+        }
+        if !self.verdict.advice.is_empty() {
+            let _ = writeln!(s, "To settle the tie (expected ΔBIC between {} and the closest of its rivals, simulated):", self.verdict.effect);
+            for a in &self.verdict.advice {
+                let each: Vec<String> = a.against.iter().map(|x| format!("{} {:.0}", x.effect, x.delta_bic)).collect();
+                let _ = writeln!(s, "  {}: ΔBIC ≈ {:.0} ({})", a.experiment, a.delta_bic, each.join(", "));
+            }
         }
         if !self.limits.is_empty() {
             let on = if self.verdict.effect == "none" { "the baseline".to_string() } else { format!("the verdict's model ({})", self.verdict.effect) };

@@ -219,6 +219,41 @@ test('mystery measurement: generate, guess, reveal the diagnosis and the truth',
   }
 });
 
+// A tie and its advice: classic series 1, case 33 hides a hinge that the record ties with a clock
+// error and a pivot offset; a larger release is expected to separate them (`pendulum blind
+// --advice --seed 1` follows that advice and finds the hinge).
+test('a tie comes with the experiment that would settle it, after the verdict', async () => {
+  const { page, log } = await openApp(env.browser, env.server.url);
+  try {
+    await page.evaluate(() => {
+      const real = crypto.getRandomValues.bind(crypto);
+      crypto.getRandomValues = (a) => (a instanceof Uint32Array && a.length === 2 ? Object.assign(a, [1, 33]) : real(a));
+    });
+    await page.click('#mystery-new');
+    assert.equal(await compareOutcome(page), 'done', await text(page, '#status'));
+    await page.selectOption('#mystery-guess', 'hinge_stiffness');
+    await page.click('#mystery-reveal');
+    assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
+    await page.waitForFunction(() => ['done', 'error'].includes(document.documentElement.dataset.limits), null, { timeout: 60000 });
+    assert.equal(await attr(page, 'limits'), 'done');
+    assert.match(await text(page, '#diagnose-verdict'), /the data cannot tell it from/, 'a tied verdict');
+    assert.equal(await page.isVisible('#diagnose-advice'), true, 'the advice is shown for a tie');
+    const caption = await text(page, '#advice-caption');
+    assert.match(caption, /^To settle the tie: a release from \d+° would separate hinge_stiffness from .+ by ΔBIC ≈ \d+/, caption);
+    const items = await page.$$eval('#advice-list li', (ls) => ls.map((l) => ({ kind: l.dataset.experiment, text: l.textContent })));
+    assert.ok(items.length >= 3, JSON.stringify(items));
+    assert.equal(items[0].kind, 'larger_release');
+    const dbic = items.map((i) => Number(i.text.match(/ΔBIC ≈ (-?\d+)/)[1]));
+    for (let i = 1; i < dbic.length; i++) assert.ok(dbic[i] <= dbic[i - 1], `best first: ${JSON.stringify(items)}`);
+    assert.match(await text(page, '#limits-table caption'), /^What this record rules out: the smallest magnitude/, 'the caption follows the limits');
+    assert.match(await text(page, '#diagnose-elapsed'), /detection limits and advice in/);
+    await page.locator('#diagnose-advice').screenshot({ path: join(SCREENSHOTS, 'diagnose-advice.png') });
+    clean(log);
+  } finally {
+    await page.close();
+  }
+});
+
 // The raw export of a rotary-arm encoder (tests/fixtures/import/raw/, MIT, see SOURCES.md there):
 // a settings header (sample_rate 1000) over one angle column, opened with no choices.
 test('a raw rotary-arm export: imported as saved, diagnosed in lumped mode: coulomb_friction, the loss budget names it dominant', async () => {
