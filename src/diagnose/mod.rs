@@ -1228,6 +1228,13 @@ impl Diagnosis {
                 let each: Vec<String> = a.against.iter().map(|x| format!("{} {:.0}", x.effect, x.delta_bic)).collect();
                 let _ = writeln!(s, "  {}: ΔBIC ≈ {:.0} ({})", a.experiment, a.delta_bic, each.join(", "));
             }
+            if self.verdict.advice[0].delta_bic < -CLAIM_DELTA_BIC {
+                let _ = writeln!(
+                    s,
+                    "  none is expected to settle it (ΔBIC ≥ {}): an independent measurement is needed (see \"To separate them\")",
+                    -CLAIM_DELTA_BIC
+                );
+            }
         }
         if !self.limits.is_empty() {
             let on = if self.verdict.effect == "none" { "the baseline".to_string() } else { format!("the verdict's model ({})", self.verdict.effect) };

@@ -6,7 +6,7 @@
 // click → verdict on screen, and click → detection limits on screen (a second worker job). Prints a Markdown table (copied into docs/web.md) with the gzipped
 // wasm size and writes out/perf-realdata.json.
 import { mkdir, readdir, readFile, writeFile } from 'node:fs/promises';
-import { gzipSync } from 'node:zlib';
+import { execFileSync } from 'node:child_process';
 import { loadavg, cpus } from 'node:os';
 import { join } from 'node:path';
 import { ROOT, startServer, launchBrowser, openApp, importFile, compareOutcome, diagnosisOutcome } from './helpers.mjs';
@@ -42,7 +42,9 @@ for (const name of files) {
   await page.close();
 }
 const wasm = await readFile(join(ROOT, 'www', 'pkg', 'pendulum_web_bg.wasm'));
-out.wasm_bytes = { raw: wasm.length, gzip9: gzipSync(wasm, { level: 9 }).length };
+// GNU gzip -9, as scripts/build-web.sh measures the budget (zlib's level 9 differs by ~2 %).
+const gz = execFileSync('gzip', ['-9c', join(ROOT, 'www', 'pkg', 'pendulum_web_bg.wasm')], { maxBuffer: 1 << 26 }).length;
+out.wasm_bytes = { raw: wasm.length, gzip9: gz };
 out.loadavg_after = loadavg();
 await browser.close();
 await server.close();
