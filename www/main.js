@@ -587,10 +587,12 @@ function showSure(d) {
     li.append(label, bar, value);
     return li;
   }));
-  const verdict = d.verdict.effect === 'none' ? 'the baseline' : `the verdict's model (${d.verdict.effect})`;
+  const v = d.verdict;
+  const verdict = v.effect === 'none' ? 'the baseline' : `the verdict's model (${[v.effect, v.combined_with].filter(Boolean).join(' + ')})`;
+  const misfit = v.rms_deg > 3 * d.noise_deg ? `; the residual is ${(v.rms_deg / d.noise_deg).toFixed(0)} × the noise, so they are set by what the model misses` : '';
   const pending = document.documentElement.dataset.limits === 'running';
   $('limits-table').caption.textContent = pending ? 'What this record rules out: computing the detection limits…'
-    : d.limits.length ? `What this record rules out: the smallest magnitude of each effect it would have detected (ΔBIC −10) on top of ${verdict}`
+    : d.limits.length ? `What this record rules out: the smallest magnitude of each effect it would have detected (ΔBIC −10) on top of ${verdict}${misfit}`
       : 'What this record rules out: every candidate effect is in the verdict';
   $('limits-table').tBodies[0].replaceChildren(...d.limits.map((l) => {
     const m = l.magnitude;

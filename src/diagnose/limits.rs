@@ -75,8 +75,11 @@ fn sig2(x: f64) -> String {
     crate::data::significant(x, 2, 1e-2, 1e4)
 }
 
-/// "no {label} above {m} {unit} ({measure} {what})", from the effect's descriptor.
-pub fn limit_words(e: Effect, magnitude: Option<f64>, scale: &crate::model::Scale) -> String {
+/// "no {label} above {m} {unit} ({measure} {what})", from the effect's descriptor. In lumped
+/// mode (`lumped`) an SI value measured against the plate (a torque, a damping) belongs to the
+/// model's virtual plate, so the measure leads:
+/// "no {label} above {measure} {what} ({m} {unit} on the lumped model's virtual plate)".
+pub fn limit_words(e: Effect, magnitude: Option<f64>, scale: &crate::model::Scale, lumped: bool) -> String {
     let info = e.info();
     let unit = if info.si_unit == "1" { String::new() } else { format!(" {}", info.si_unit) };
     match magnitude {
@@ -84,7 +87,19 @@ pub fn limit_words(e: Effect, magnitude: Option<f64>, scale: &crate::model::Scal
             let measure = (info.typical.measure)(info.neutral + m, scale);
             let mu = info.typical.measure_unit;
             let sep = if mu.starts_with('°') { "" } else { " " };
-            format!("no {} above {}{unit} ({}{sep}{mu})", info.label, sig2(m), sig2(measure))
+            // Does the SI value depend on the plate? (Its measure changes with a plate twice as big.)
+            let bigger = crate::model::Scale {
+                inertia_kgm2: 2.0 * scale.inertia_kgm2,
+                gravity_stiffness_nm_per_rad: 2.0 * scale.gravity_stiffness_nm_per_rad,
+                length_m: 2.0 * scale.length_m,
+                ..*scale
+            };
+            let plate_bound = ((info.typical.measure)(info.neutral + m, &bigger) - measure).abs() > 1e-9 * measure.abs();
+            if lumped && plate_bound {
+                format!("no {} above {}{sep}{mu} ({}{unit} on the lumped model's virtual plate)", info.label, sig2(measure), sig2(m))
+            } else {
+                format!("no {} above {}{unit} ({}{sep}{mu})", info.label, sig2(m), sig2(measure))
+            }
         }
         None => format!("{}: this record cannot detect it anywhere in its fit range", info.label),
     }
@@ -271,9 +286,9 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
         direction,
         unit: info.si_unit,
         words: if done.is_some() {
-            limit_words(e, Some(m_last), &scale)
+            limit_words(e, Some(m_last), &scale, reference.setup.lumped.is_some())
         } else {
-            format!("{} (an upper bound: the search did not settle)", limit_words(e, Some(m_last), &scale))
+            format!("{} (an upper bound: the search did not settle)", limit_words(e, Some(m_last), &scale, reference.setup.lumped.is_some()))
         },
         linear_magnitude: linear,
         delta_bic_at_limit: last_dbic,
@@ -312,10 +327,12 @@ mod tests {
     #[test]
     fn words_carry_both_units() {
         let s = crate::model::Scale::of(&crate::model::Params::default());
-        let w = limit_words(Effect::CoulombFriction, Some(2.1e-4), &s);
+        let w = limit_words(Effect::CoulombFriction, Some(2.1e-4), &s, false);
         assert!(w.starts_with("no pivot friction τ_f above 2.1e-4 N·m ("), "{w}");
         assert!(w.contains("° lost per half-swing)"), "{w}");
-        let w = limit_words(Effect::TimeScale, Some(0.003), &s);
+        let w = limit_words(Effect::TimeScale, Some(0.003), &s, false);
         assert_eq!(w, "no clock scale s above 3.0e-3 (0.30 % clock error)");
+        let w = limit_words(Effect::CoulombFriction, Some(2.1e-4), &s, true);
+        assert!(w.starts_with("no pivot friction τ_f above ") && w.ends_with("(2.1e-4 N·m on the lumped model's virtual plate)"), "{w}");
     }
 }

@@ -1237,8 +1237,22 @@ impl Diagnosis {
             }
         }
         if !self.limits.is_empty() {
-            let on = if self.verdict.effect == "none" { "the baseline".to_string() } else { format!("the verdict's model ({})", self.verdict.effect) };
+            let v = &self.verdict;
+            let on = match (&v.combined_with, v.effect.as_str()) {
+                (_, "none") => "the baseline".to_string(),
+                (Some(o), e) => format!("the verdict's model ({e} + {o})"),
+                (None, e) => format!("the verdict's model ({e})"),
+            };
             let _ = writeln!(s, "\nRuled out (the smallest magnitude this record would have detected, at ΔBIC {CLAIM_DELTA_BIC}, on top of {on}):");
+            // Limits scale with the residual: where the model leaves far more than the noise, it
+            // is the misfit that hides an effect, and a better model would rule out more.
+            if v.rms_deg > 3.0 * self.noise_deg {
+                let _ = writeln!(
+                    s,
+                    "  (the residual is {:.0} × the noise, so these limits are set by what the model misses, not by the noise)",
+                    v.rms_deg / self.noise_deg.max(1e-12)
+                );
+            }
             for l in &self.limits {
                 let _ = writeln!(s, "  {}", l.words);
             }
