@@ -134,8 +134,6 @@ pub struct Separation {
 /// What computing the advice needs, taken from a diagnosis by [`super::diagnose_staged`].
 #[derive(Clone, Debug)]
 pub struct AdviceJob {
-    /// The record as fitted.
-    pub data: Prepared,
     /// The verdict's effect and its fit.
     pub verdict: (Effect, Fit),
     /// Each tied rival and its fit.
@@ -147,16 +145,17 @@ pub struct AdviceJob {
 }
 
 impl AdviceJob {
-    /// The candidate experiments, best first (largest expected ΔBIC), and the simulations run.
-    pub fn run(&self) -> (Vec<Advice>, usize) {
+    /// The candidate experiments for the record `data` (as fitted), best first (largest
+    /// expected ΔBIC), and the simulations run.
+    pub fn run(&self, data: &Prepared) -> (Vec<Advice>, usize) {
         let (_, a) = &self.verdict;
-        let n = self.data.t_s.len();
+        let n = data.t_s.len();
         let sigma2 = a.rss / n as f64;
         let ratio = (self.n_eff / n as f64).min(1.0);
         let experiments = Experiment::candidates(self.release_rad, a.setup.lumped.is_none());
         let jobs: Vec<(Experiment, usize)> = experiments.iter().flat_map(|&x| (0..self.rivals.len()).map(move |k| (x, k))).collect();
         let out = par_map(&jobs, |&(x, k)| {
-            let second = self.simulate(x)?;
+            let second = self.simulate(data, x)?;
             let b = &self.rivals[k].1;
             let f = fit_with(&second, &x.setup(&b.setup), &b.free, &ADVICE_OPTIONS).ok()?;
             let n2 = second.t_s.len() as f64;
@@ -184,12 +183,12 @@ impl AdviceJob {
     }
 
     /// The new record under `x`, noise-free, from the verdict's fitted model.
-    fn simulate(&self, x: Experiment) -> Option<Prepared> {
+    fn simulate(&self, data: &Prepared, x: Experiment) -> Option<Prepared> {
         let (_, a) = &self.verdict;
-        let t = x.times(&self.data.t_s);
+        let t = x.times(&data.t_s);
         let truth = x.setup(&a.setup);
-        let samples = truth.predict(&t, truth.rtol_for(self.data.rtol, &a.free)).ok()?;
-        let mut d = self.data.clone();
+        let samples = truth.predict(&t, truth.rtol_for(data.rtol, &a.free)).ok()?;
+        let mut d = data.clone();
         d.rate_rad_s = if d.observable == Observable::AngularVelocity { samples.omega_rad_s } else { vec![] };
         d.phi_rad = samples.phi_rad;
         d.t_s = t;

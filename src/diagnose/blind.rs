@@ -483,12 +483,16 @@ pub struct BlindReport {
 }
 
 /// Diagnose one case and score it. `now_ms` is a clock (ms); pass `|| 0.0` where none exists.
+/// The diagnosis of a case's record as the blind tests run it: imported from its CSV, no
+/// forecasts and, unless `limits`, no detection limits.
+fn diagnosed(case: &Case, limits: bool) -> Result<super::Diagnosis, String> {
+    let m = import_csv(case.csv.as_bytes(), &ImportOptions::default()).map_err(|e| e.to_string())?;
+    diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, no_limits: !limits, lumped: case.lumped, ..DiagnoseOptions::default() }).map_err(|e| e.0)
+}
+
 pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
     let t0 = now_ms();
-    let outcome = import_csv(case.csv.as_bytes(), &ImportOptions::default()).map_err(|e| e.to_string()).and_then(|m| {
-        diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, no_limits: true, lumped: case.lumped, ..DiagnoseOptions::default() })
-            .map_err(|e| e.to_string())
-    });
+    let outcome = diagnosed(&case, false);
     let millis = now_ms() - t0;
     match outcome {
         Err(e) => CaseResult {
@@ -505,7 +509,7 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
         Ok(d) => {
             let v = &d.verdict;
             let truth = &case.truth.effect;
-            let correct = &v.effect == truth || v.ambiguous_with.iter().any(|a| a == truth) || v.combined_with.as_deref() == Some(truth.as_str());
+            let correct = v.names(truth);
             let param_error_pct = truth.parse::<Effect>().ok().and_then(|effect| {
                 let key = effect.param_name();
                 let neutral = effect.info().neutral;
@@ -720,26 +724,14 @@ pub struct LimitsProof {
 /// phase locked), or the verdict names it? Does the verdict name it (effect, partner or tied
 /// set)? And the verdict in words (`error: …` on a failure).
 fn finds(case: &Case, effect: Effect) -> (bool, bool, String) {
-    let d = import_csv(case.csv.as_bytes(), &ImportOptions::default()).map_err(|e| e.to_string()).and_then(|m| {
-        diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, no_limits: true, lumped: case.lumped, ..DiagnoseOptions::default() })
-            .map_err(|e| e.0)
-    });
-    let d = match d {
+    let d = match diagnosed(case, false) {
         Ok(d) => d,
         Err(e) => return (false, false, format!("error: {e}")),
     };
-    let v = &d.verdict;
     let name = effect.name();
-    let named = v.effect == name || v.combined_with.as_deref() == Some(name) || v.ambiguous_with.iter().any(|a| a == name);
+    let named = d.verdict.names(name);
     let claimed = d.effects.iter().any(|r| r.effect == name && r.delta_bic <= super::CLAIM_DELTA_BIC && r.possible && r.phase_locked);
-    let mut words = v.effect.clone();
-    if let Some(p) = &v.combined_with {
-        words.push_str(&format!(" + {p}"));
-    }
-    if !v.ambiguous_with.is_empty() {
-        words.push_str(&format!(" (tied: {})", v.ambiguous_with.join(", ")));
-    }
-    (claimed || named, named, words)
+    (claimed || named, named, d.verdict.short())
 }
 
 /// Prove the detection limits on `count` base cases of the realistic series `seed` (its cases
@@ -753,10 +745,7 @@ pub fn limits_proof(seed: u64, count: usize, now_ms: &dyn Fn() -> f64, mut progr
     for i in 0..count {
         let index = i * cycle();
         let base = generate_realistic(seed, index);
-        let diag = import_csv(base.csv.as_bytes(), &ImportOptions::default())
-            .ok()
-            .and_then(|m| diagnose(&m, &base.geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).ok());
-        match diag.filter(|d| d.verdict.effect == "none") {
+        match diagnosed(&base, true).ok().filter(|d| d.verdict.effect == "none") {
             None => skipped += 1,
             Some(d) => {
                 for l in &d.limits {
@@ -884,14 +873,6 @@ pub struct AdviceProof {
     pub total_ms: f64,
 }
 
-/// What a diagnosis of `case` says, if it succeeds.
-fn verdict_of(case: &Case) -> Option<super::Verdict> {
-    let m = import_csv(case.csv.as_bytes(), &ImportOptions::default()).ok()?;
-    diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, no_limits: true, lumped: case.lumped, ..DiagnoseOptions::default() })
-        .ok()
-        .map(|d| d.verdict)
-}
-
 /// Check the advice on `count` cases of the series `seed` (the classic one, or with `realistic`
 /// the realistic one): for every tie between the
 /// verdict's effect and a rival whose best experiment is expected to separate them by ΔBIC ≥ 10
@@ -908,21 +889,18 @@ pub fn advice_proof(seed: u64, count: usize, realistic: bool, now_ms: &dyn Fn() 
     };
     for index in 0..count {
         let case = make(index, None);
-        if let Some(v) = verdict_of(&case) {
+        if let Ok(v) = diagnosed(&case, false).map(|d| d.verdict) {
             for rival in &v.ambiguous_with {
                 tied_pairs += 1;
                 let best =
                     v.advice.iter().filter_map(|a| a.against.iter().find(|s| &s.effect == rival).map(|s| (a, s.delta_bic))).max_by(|p, q| p.1.total_cmp(&q.1));
                 let Some((a, expected)) = best.filter(|b| b.1 >= -super::CLAIM_DELTA_BIC) else { continue };
                 let again = make(index, Some(a.change));
-                let nv = verdict_of(&again);
-                let names =
-                    |e: &str| nv.as_ref().is_some_and(|n| n.effect == e || n.ambiguous_with.iter().any(|x| x == e) || n.combined_with.as_deref() == Some(e));
+                let nv = diagnosed(&again, false).map(|d| d.verdict);
+                let names = |e: &str| nv.as_ref().is_ok_and(|n| n.names(e));
                 let (one, other) = (names(&v.effect), names(rival));
                 let named = if one { v.effect.as_str() } else { rival.as_str() };
-                let new_verdict = nv.as_ref().map_or("error".to_string(), |n| {
-                    if n.ambiguous_with.is_empty() { n.effect.clone() } else { format!("{} (tied: {})", n.effect, n.ambiguous_with.join(", ")) }
-                });
+                let new_verdict = nv.as_ref().map_or_else(|e| format!("error: {e}"), |n| n.short());
                 trials.push(AdviceTrial {
                     index,
                     truth: case.truth.effect.clone(),

@@ -132,8 +132,6 @@ fn off_columns(jac: &[f64], q: usize, j: &[f64]) -> Vec<f64> {
 /// [`super::diagnose_staged`] (part of its [`super::FollowUp`]).
 #[derive(Clone, Debug)]
 pub struct LimitsJob {
-    /// The record as fitted.
-    pub data: Prepared,
     /// The verdict's fit (the baseline's for `none`).
     pub reference: Fit,
     /// The effects to rule out, each with its RSS fitted on top of `reference` where known.
@@ -145,9 +143,9 @@ pub struct LimitsJob {
 }
 
 impl LimitsJob {
-    /// The limits and the simulations they took.
-    pub fn run(&self) -> (Vec<Limit>, usize) {
-        detection_limits(&self.data, &self.reference, &self.effects, self.n_eff, self.period_s)
+    /// The limits on the record `data` (as fitted) and the simulations they took.
+    pub fn run(&self, data: &Prepared) -> (Vec<Limit>, usize) {
+        detection_limits(data, &self.reference, &self.effects, self.n_eff, self.period_s)
     }
 }
 

@@ -393,6 +393,8 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
 /// the advice ([`diagnose_staged`]).
 #[derive(Clone, Debug)]
 pub struct FollowUp {
+    /// The record as fitted (both jobs use it).
+    pub data: Prepared,
     pub limits: limits::LimitsJob,
     pub advice: Option<advice::AdviceJob>,
 }
@@ -411,8 +413,8 @@ pub struct FollowUpResult {
 impl FollowUp {
     /// The limits (unless `with_limits` is false) and the advice.
     pub fn run(&self, with_limits: bool) -> FollowUpResult {
-        let (limits, s1) = if with_limits { self.limits.run() } else { (vec![], 0) };
-        let (advice, s2) = self.advice.as_ref().map(advice::AdviceJob::run).unwrap_or_default();
+        let (limits, s1) = if with_limits { self.limits.run(&self.data) } else { (vec![], 0) };
+        let (advice, s2) = self.advice.as_ref().map(|a| a.run(&self.data)).unwrap_or_default();
         FollowUpResult { limits, advice, simulations: s1 + s2 }
     }
 
@@ -703,20 +705,18 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
 
     // What the record rules out, on top of the verdict's model: prepared here, run by the caller.
     let limits_job = {
-        let named: Vec<&str> =
-            std::iter::once(verdict.effect.as_str()).chain(verdict.combined_with.as_deref()).chain(verdict.ambiguous_with.iter().map(String::as_str)).collect();
         // On the baseline (a `none` verdict) each effect's own fit gives the RSS with it fitted.
         let on_base = verdict_fit.is_none();
         let effects: Vec<(Effect, Option<f64>)> =
-            reports.iter().filter(|r| !named.contains(&r.2.name())).map(|r| (r.2, (on_base && r.0.phase_locked).then_some(r.1.rss))).collect();
-        limits::LimitsJob { data: data.clone(), reference: verdict_fit.clone().unwrap_or_else(|| base.clone()), effects, n_eff, period_s: period }
+            reports.iter().filter(|r| !verdict.names(r.2.name())).map(|r| (r.2, (on_base && r.0.phase_locked).then_some(r.1.rss))).collect();
+        limits::LimitsJob { reference: verdict_fit.clone().unwrap_or_else(|| base.clone()), effects, n_eff, period_s: period }
     };
     // A tie: the verdict's effect against each tied rival, under the candidate experiments.
     let advice_job = (!verdict.ambiguous_with.is_empty() && verdict.combined_with.is_none())
         .then(|| {
             let of = |name: &str| reports.iter().find(|r| r.2.name() == name).map(|r| (r.2, r.1.clone()));
             let rivals: Vec<(Effect, Fit)> = verdict.ambiguous_with.iter().filter_map(|n| of(n)).collect();
-            of(&verdict.effect).map(|v| advice::AdviceJob { data: data.clone(), verdict: v, rivals, n_eff, release_rad })
+            of(&verdict.effect).map(|v| advice::AdviceJob { verdict: v, rivals, n_eff, release_rad })
         })
         .flatten();
 
@@ -789,7 +789,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         simulations: sims,
         curves,
     };
-    Ok((d, Some(FollowUp { limits: limits_job, advice: advice_job })))
+    Ok((d, Some(FollowUp { data, limits: limits_job, advice: advice_job })))
 }
 
 /// Optimiser settings of every fit in a diagnosis: the relative cost change of 1e-7 that stops
@@ -940,9 +940,8 @@ pub fn verdict_probability(v: &Verdict, effects: &[EffectReport], pairs: &[Effec
     if v.effect == "none" {
         return p_none;
     }
-    let named: Vec<&str> = std::iter::once(v.effect.as_str()).chain(v.ambiguous_with.iter().map(String::as_str)).chain(v.combined_with.as_deref()).collect();
-    let singles: f64 = effects.iter().filter(|e| named.contains(&e.effect.as_str())).map(|e| e.probability).sum();
-    let with_one: f64 = pairs.iter().filter(|q| q.effect.split('+').any(|e| named.contains(&e))).map(|q| q.probability).sum();
+    let singles: f64 = effects.iter().filter(|e| v.names(&e.effect)).map(|e| e.probability).sum();
+    let with_one: f64 = pairs.iter().filter(|q| q.effect.split('+').any(|e| v.names(e))).map(|q| q.probability).sum();
     (singles + with_one).min(1.0)
 }
 
@@ -1101,6 +1100,25 @@ fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64, unit: &s
         s.push_str(&format!("; the data cannot tell it from {} (within ΔBIC {TIE_DELTA_BIC})", v.ambiguous_with.join(", ")));
     }
     s
+}
+
+impl Verdict {
+    /// Does the verdict name `effect` — as its effect, its pair partner or in its tied set?
+    pub fn names(&self, effect: &str) -> bool {
+        self.effect == effect || self.combined_with.as_deref() == Some(effect) || self.ambiguous_with.iter().any(|a| a == effect)
+    }
+
+    /// Its effect, partner and tied set in a few words: "a + b", "a (tied: b, c)".
+    pub fn short(&self) -> String {
+        let mut s = self.effect.clone();
+        if let Some(p) = &self.combined_with {
+            s.push_str(&format!(" + {p}"));
+        }
+        if !self.ambiguous_with.is_empty() {
+            s.push_str(&format!(" (tied: {})", self.ambiguous_with.join(", ")));
+        }
+        s
+    }
 }
 
 impl Diagnosis {
