@@ -578,6 +578,7 @@ function showSure(d) {
     const label = document.createElement('span');
     label.className = 'label';
     label.textContent = h.name;
+    label.title = h.name;
     const bar = document.createElement('span');
     bar.className = 'bar';
     bar.style.width = `${Math.max(0.5, h.p * 100).toFixed(1)}%`; // CSSOM: allowed by the CSP
