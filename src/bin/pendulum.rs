@@ -554,35 +554,30 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
     }
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
-    if a.limits {
-        let proof = blind::limits_proof(a.seed, a.count, &now, |i, n| {
+    // A proof's progress on stderr, then its JSON or its text on stdout.
+    let progress = |what: &'static str| {
+        move |i: usize, n: usize| {
             if !a.json {
-                eprint!("\rbase case {i}/{n}");
+                eprint!("\r{what} {i}/{n}");
             }
-        });
+        }
+    };
+    let emit = |json: serde_json::Result<String>, text: &dyn Fn() -> String| -> Result<(), CliError> {
         if a.json {
-            return write_out(&None, &format!("{}\n", serde_json::to_string(&proof).map_err(|e| CliError::Run(e.to_string()))?));
+            return write_out(&None, &format!("{}\n", json.map_err(|e| CliError::Run(e.to_string()))?));
         }
         eprintln!();
-        return write_out(&None, &proof.to_text());
+        write_out(&None, &text())
+    };
+    if a.limits {
+        let proof = blind::limits_proof(a.seed, a.count, &now, progress("base case"));
+        return emit(serde_json::to_string(&proof), &|| proof.to_text());
     }
     if a.advice {
-        let proof = blind::advice_proof(a.seed, a.count, a.realistic, &now, |i, n| {
-            if !a.json {
-                eprint!("\rcase {i}/{n}");
-            }
-        });
-        if a.json {
-            return write_out(&None, &format!("{}\n", serde_json::to_string(&proof).map_err(|e| CliError::Run(e.to_string()))?));
-        }
-        eprintln!();
-        return write_out(&None, &proof.to_text());
+        let proof = blind::advice_proof(a.seed, a.count, a.realistic, &now, progress("case"));
+        return emit(serde_json::to_string(&proof), &|| proof.to_text());
     }
-    let report = blind::run_styled(a.seed, a.count, style, &now, |i, n| {
-        if !a.json {
-            eprint!("\rcase {i}/{n}");
-        }
-    });
+    let report = blind::run_styled(a.seed, a.count, style, &now, progress("case"));
     if !a.json {
         eprintln!();
     }
