@@ -9,17 +9,17 @@ fn diagnosed(case: &blind::Case) -> Diagnosis {
 }
 
 /// Followed, the best experiment resolves the tie it was expected to separate (ΔBIC ≥ 10) in
-/// ≥ 80 % of the trials: 100 cases of the classic series, each tie's advice followed by making the
-/// case again under it and diagnosing the new record alone. Measured (`pendulum blind --advice
-/// --seed 1 --count 400`): 31 trials, 96.8 % resolved, 90.3 % to the truth; at 100 cases, 8 of 8.
+/// ≥ 80 % of the trials: 100 cases of the classic series, each tie's best experiment followed by
+/// making the case again under it and diagnosing the new record alone. Measured: see
+/// docs/diagnosis.md, "The measurement that would settle a tie".
 #[test]
 fn followed_advice_resolves_ties() {
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
     let proof = blind::advice_proof(1, 100, false, &now, |_, _| {});
-    assert!(proof.trials.len() >= 5, "{}", proof.to_text());
+    assert!(proof.expected_to_settle >= 5, "{}", proof.to_text());
     assert!(proof.resolved >= 0.8, "{}", proof.to_text());
-    assert!(proof.trials.iter().all(|t| t.expected_delta_bic >= 10.0));
+    assert!(proof.trials.len() * 10 >= proof.tied_pairs * 9, "nearly every tie has advice to follow: {} of {}", proof.trials.len(), proof.tied_pairs);
 }
 
 /// The advice of a tie: every candidate experiment once, best first, each with the ΔBIC against

@@ -865,10 +865,15 @@ pub struct AdviceProof {
     pub cases: usize,
     /// Tied pairs (the verdict's effect and one rival) among them.
     pub tied_pairs: usize,
-    /// Every pair whose best experiment was expected to separate it (ΔBIC ≥ 10), followed.
+    /// Every tied pair, its best experiment followed.
     pub trials: Vec<AdviceTrial>,
-    /// Fraction of those the experiment resolved (target ≥ 0.8).
+    /// Fraction of the trials expected to separate (ΔBIC ≥ 10) that were resolved (target ≥ 0.8).
     pub resolved: f64,
+    /// Trials expected to separate, of all.
+    pub expected_to_settle: usize,
+    /// Fraction of the other trials (expected ΔBIC < 10, the advice says "not enough") resolved
+    /// all the same.
+    pub resolved_unexpected: f64,
     /// Total wall time, ms.
     pub total_ms: f64,
 }
@@ -894,7 +899,9 @@ pub fn advice_proof(seed: u64, count: usize, realistic: bool, now_ms: &dyn Fn() 
                 tied_pairs += 1;
                 let best =
                     v.advice.iter().filter_map(|a| a.against.iter().find(|s| &s.effect == rival).map(|s| (a, s.delta_bic))).max_by(|p, q| p.1.total_cmp(&q.1));
-                let Some((a, expected)) = best.filter(|b| b.1 >= -super::CLAIM_DELTA_BIC) else { continue };
+                // Every tie's best experiment is followed; the target is on those it was expected
+                // to settle (ΔBIC ≥ 10), the others show what the advice's "not enough" means.
+                let Some((a, expected)) = best else { continue };
                 let again = make(index, Some(a.change));
                 let nv = diagnosed(&again, false).map(|d| d.verdict);
                 let names = |e: &str| nv.as_ref().is_ok_and(|n| n.names(e));
@@ -916,15 +923,19 @@ pub fn advice_proof(seed: u64, count: usize, realistic: bool, now_ms: &dyn Fn() 
         }
         progress(index + 1, count);
     }
-    let n = trials.len().max(1) as f64;
+    let settles = |t: &&AdviceTrial| t.expected_delta_bic >= -super::CLAIM_DELTA_BIC;
+    let (yes, no): (Vec<&AdviceTrial>, Vec<&AdviceTrial>) = trials.iter().partition(settles);
+    let frac = |v: &[&AdviceTrial]| v.iter().filter(|t| t.resolved).count() as f64 / v.len().max(1) as f64;
     AdviceProof {
         seed,
         realistic,
         cases: count,
         tied_pairs,
-        resolved: trials.iter().filter(|t| t.resolved).count() as f64 / n,
-        trials,
+        resolved: frac(&yes),
+        expected_to_settle: yes.len(),
+        resolved_unexpected: frac(&no),
         total_ms: now_ms() - t0,
+        trials,
     }
 }
 
@@ -933,7 +944,7 @@ impl AdviceProof {
     pub fn to_text(&self) -> String {
         use std::fmt::Write;
         let mut s = String::new();
-        for t in &self.trials {
+        for t in self.trials.iter().filter(|t| t.expected_delta_bic >= -super::CLAIM_DELTA_BIC) {
             let _ = writeln!(
                 s,
                 "{} case {:>4}: truth {:<16} tie {} / {}: {} (expected ΔBIC {:.0}) → {}",
@@ -949,12 +960,16 @@ impl AdviceProof {
         }
         let _ = writeln!(
             s,
-            "\n{} cases, {} tied pairs; {} with an experiment expected to separate them (ΔBIC ≥ 10), followed: resolved {:.1} % (target ≥ 80 %), to the truth {:.1} %; {:.1} s",
+            "\n{} cases, {} tied pairs, each followed under its best experiment.\n{} expected to be separated (ΔBIC ≥ 10): resolved {:.1} % (target ≥ 80 %), to the truth {:.1} %.\n{} with the advice \"not enough\" (ΔBIC < 10): resolved all the same {:.1} %.\n{:.1} s",
             self.cases,
             self.tied_pairs,
-            self.trials.len(),
+            self.expected_to_settle,
             self.resolved * 100.0,
-            self.trials.iter().filter(|t| t.resolved_to_truth).count() as f64 / self.trials.len().max(1) as f64 * 100.0,
+            self.trials.iter().filter(|t| t.expected_delta_bic >= -super::CLAIM_DELTA_BIC && t.resolved_to_truth).count() as f64
+                / self.expected_to_settle.max(1) as f64
+                * 100.0,
+            self.trials.len() - self.expected_to_settle,
+            self.resolved_unexpected * 100.0,
             self.total_ms / 1e3
         );
         s
