@@ -1,6 +1,7 @@
 //! Speed of the comparison and the diagnosis (issue 5, benchmark report): `fit::compare` and
 //! `diagnose::diagnose` on a 10-cycle, 60 Hz synthetic record (C = 0.4 simulated with
-//! `sim::simulate`, 0.2° of noise). Target: diagnose < 0.3 s median, native.
+//! `sim::simulate`, 0.2° of noise). Target: diagnose < 0.3 s median, native; with its detection
+//! limits (and, for the tied variant, its advice) within 3× of the verdict alone (issue 9).
 //!
 //! Run: `cargo bench --bench fit` (about 40 s after the build on 2 cores); `scripts/bench-report.sh`
 //! runs it with every other benchmark and writes `docs/benchmarks.md`. With
@@ -30,6 +31,9 @@ fn bench_fit(c: &mut Criterion) {
     g.sample_size(10);
     g.measurement_time(Duration::from_secs(8));
     g.bench_function("diagnose_10cycles_60hz", |b| b.iter(|| diagnose_record(black_box(&m))));
+    // Issue 9's budget: everything (limits, a tie's advice) within 3× of the verdict alone.
+    g.bench_function("diagnose_10cycles_60hz_verdict_only", |b| b.iter(|| diagnose_record_verdict_only(black_box(&m))));
+    g.bench_function("diagnose_10cycles_60hz_tied", |b| b.iter(|| diagnose_record_tied(black_box(&m))));
     g.finish();
 }
 

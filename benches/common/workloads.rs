@@ -76,3 +76,16 @@ pub fn compare_record(m: &Measurement) -> Comparison {
 pub fn diagnose_record(m: &Measurement) -> Diagnosis {
     diagnose(m, &Params::default(), &DiagnoseOptions::default()).expect("diagnose runs")
 }
+
+/// The same diagnosis up to its verdict only: no detection limits (what the diagnosis was before
+/// issue 9's limits; a tie's advice would still run, this record has none).
+pub fn diagnose_record_verdict_only(m: &Measurement) -> Diagnosis {
+    diagnose(m, &Params::default(), &DiagnoseOptions { no_limits: true, ..DiagnoseOptions::default() }).expect("diagnose runs")
+}
+
+/// The same record with the wrong plate (0.5 m × 0.1 m, 0.25 kg): the period is off, the verdict
+/// a tie of a clock error with a hinge, so the advice runs too.
+pub fn diagnose_record_tied(m: &Measurement) -> Diagnosis {
+    let wrong = Params { length_m: 0.5, width_m: 0.1, mass_kg: 0.25, ..Params::default() };
+    diagnose(m, &wrong, &DiagnoseOptions::default()).expect("diagnose runs")
+}
