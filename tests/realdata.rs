@@ -1,4 +1,4 @@
-//! The measured records in data/realdata (MIT-licensed, see data/realdata/SOURCES.md): what the
+//! The measured records in data/realdata (MIT- or Apache-licensed, see data/realdata/SOURCES.md): what the
 //! diagnosis must find on each, as their provenance notes describe them. All are diagnosed in
 //! lumped mode (none is the paper's plate).
 
@@ -145,4 +145,42 @@ fn a_record_the_model_cannot_follow_gets_no_baseline_and_says_where() {
     assert!(d.baseline.phase.at_t_s > 14.0, "{}", d.baseline.phase.summary);
     assert!(d.verdict.summary.contains("phase lost"), "{}", d.verdict.summary);
     assert!(d.to_text().contains("no diagnosis"), "{}", d.to_text());
+}
+
+/// The PASCO rotary sensor with a paper baffle (a real plate in air, 40 cycles, 0.18° encoder
+/// steps, lifted and held by hand before the release): its provenance regression finds no dry
+/// friction and a linear loss as large as the quadratic drag near 30°. The verdict is viscous
+/// damping on top of the paper's quadratic drag; friction is not named.
+#[test]
+fn pasco_paper_baffle_is_viscous_damping_on_top_of_quadratic_drag() {
+    let name = "pasco_rotary_sensor_paper_baffle_20Hz.csv";
+    let d = lumped(name);
+    assert_locked(name, &d);
+    assert_eq!(d.verdict.effect, "viscous_damping", "{}", d.verdict.summary);
+    assert!(!d.verdict.names("coulomb_friction"), "{}", d.verdict.summary);
+    assert!(d.verdict.probability > 0.9, "{}", d.verdict.probability);
+    // Released at about 3.57 s, after the hand lift and hold.
+    assert!((3.4..3.8).contains(&d.t_start_s), "{}", d.t_start_s);
+    let loss = d.loss.as_ref().unwrap();
+    let share = |t: &str| loss.terms.iter().find(|x| x.term == t).map_or(0.0, |x| x.share_pct);
+    assert!(share("viscous_damping") > 25.0 && share("quadratic_drag") > 25.0, "{}", loss.summary);
+    assert!(d.verdict.on_top_of.as_deref().unwrap_or("").contains("quadratic drag"), "{:?}", d.verdict.on_top_of);
+}
+
+/// The two raw Tracker exports, as their authors saved them (units rows, uncertainty columns),
+/// get the verdicts of their converted twins.
+#[test]
+fn raw_tracker_exports_are_diagnosed_as_their_converted_twins() {
+    for (raw_name, converted) in
+        [("jlefebvre_q2_data.csv", "tracker_heavy_bob_80deg_375s.csv"), ("yyzcr_pendulum_data_from_tracker.txt", "tracker_string_86deg_371s.csv")]
+    {
+        let path = format!("{}/tests/fixtures/import/raw/{raw_name}", env!("CARGO_MANIFEST_DIR"));
+        let m = import_csv(&std::fs::read(&path).unwrap(), &ImportOptions::default()).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
+        let r = diagnose(&m, &Params::default(), &opts).unwrap();
+        let c = lumped(converted);
+        assert_locked(raw_name, &r);
+        assert_eq!(r.verdict.short(), c.verdict.short(), "{raw_name}: {} vs {}", r.verdict.summary, c.verdict.summary);
+        assert_eq!(r.loss.as_ref().unwrap().dominant, "quadratic_drag", "{raw_name}");
+    }
 }

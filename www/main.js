@@ -4,10 +4,10 @@
 // Served (scripts/serve.sh): this module loads ./pkg/pendulum_web_bg.wasm next to the glue.
 // Single file (dist/pendulum.html, scripts/make-single-html.mjs): the modules come as blob: URLs
 // and the wasm as base64 from globalThis.PENDULUM_BUNDLE.
-import init, { Session, version, diagnosis_effects } from './pkg/pendulum_web.js';
+import init, { Session, version, diagnosis_effects, effect_table } from './pkg/pendulum_web.js';
 import { PlateView } from './anim.js';
 import { Plots, download } from './plots.js';
-import { buildFields, formToQuery, queryToForm, inputFor } from './state.js';
+import { buildFields, formToQuery, queryToForm, inputFor, setEffects } from './state.js';
 import { Work } from './work.js';
 
 const t0 = performance.now();
@@ -20,6 +20,7 @@ if (bundle) {
 } else {
   await init();
 }
+setEffects(effect_table());
 
 const session = new Session();
 const form = $('settings');

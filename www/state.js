@@ -51,19 +51,21 @@ const SWITCHED = [
 ];
 const controlFields = (kind) => (CONTROL_FIELDS[kind] === 'switched' ? SWITCHED : CONTROL_FIELDS[kind] ?? []);
 
-/** Unmodelled effects, in pendulum::model::Effect::ALL order: label, CLI unit, CLI range, step, neutral value
- * (the labels, units and ranges of the descriptor table in src/model/effect.rs). */
-export const EFFECTS = [
-  ['viscous_damping', 'viscous damping β', 'N·m·s/rad', 0, 1000, 0.0001, 0],
-  ['coulomb_friction', 'pivot friction τ_f', 'N·m', 0, 1000, 0.0001, 0],
-  ['hinge_stiffness', 'hinge stiffness k_h', 'N·m/rad', -10000, 10000, 0.001, 0],
-  ['added_inertia', 'added inertia ΔJ', 'kg·m²', -1000, 1000, 0.00001, 0],
-  ['angle_offset', 'sensor angle offset δ', 'deg', -90, 90, 0.1, 0],
-  ['time_scale', 'clock scale s', '0.5…2', 0.5, 2, 0.001, 1],
-  ['pivot_offset', 'pivot below top edge d', 'm', 0, 1000, 0.001, 0],
-  ['background_draft', 'background draft', 'm/s', -500, 500, 0.01, 0],
-  ['zero_drift', 'sensor zero drift ε', 'deg/s', -10, 10, 0.001, 0],
-];
+/** Unmodelled effects, in pendulum::model::Effect::ALL order: the wasm's `effect_table()` rows
+ * `{ name, label, unit, min, max, step, neutral, sensor }` (values in CLI units), set once after init. */
+export let EFFECTS = [];
+export function setEffects(rows) {
+  EFFECTS = rows;
+}
+/** An effect's field; a sensor effect (one kind of record only) says which sensor, e.g. "(angle sensor)". */
+function effectField({ name, label, unit, min, max, step, neutral, sensor }) {
+  const lab = field('effect', [name, label, unit, min, max, step, neutral]);
+  if (sensor) {
+    const note = Object.assign(document.createElement('span'), { className: 'muted', textContent: `(${sensor.replace('_', ' ')} sensor) ` });
+    lab.insertBefore(note, lab.querySelector('.unit, input'));
+  }
+  return lab;
+}
 
 /** One labelled input (number, text for lists, or select for a list of choices). */
 function field(prefix, [key, label, unit, min, max, step, def]) {
@@ -107,7 +109,7 @@ export function buildFields(form) {
     box.dataset.kind = kind;
   }
   const fx = form.querySelector('#effect-fields');
-  if (!fx.childElementCount) fx.replaceChildren(...EFFECTS.map((f) => field('effect', f)));
+  if (!fx.childElementCount) fx.replaceChildren(...EFFECTS.map(effectField));
 }
 
 const PLAIN = ['L', 'B', 'm', 'rho', 'C', 'g', 'phi0', 'omega0', 't_end', 'dt', 'rtol', 'c', 'b', 'torque', 'cref'];
@@ -125,7 +127,7 @@ export function formToQuery(form) {
       .map((i) => `${i.name.slice(what.length + 1)}=${i.value.trim()}`);
     put(what, kv.length ? `${kind}:${kv.join(',')}` : kind);
   }
-  for (const [name, , , , , , neutral] of EFFECTS) {
+  for (const { name, neutral } of EFFECTS) {
     const v = el[`effect.${name}`].value.trim();
     if (v !== '' && Number(v) !== neutral) put('effect', `${name}=${v}`);
   }
@@ -162,7 +164,7 @@ export function queryToForm(form, query) {
     }
   }
   const fx = Object.fromEntries(p.getAll('effect').map((e) => parseSpec(`x:${e}`)[1]).flatMap(Object.entries));
-  for (const [name, , , , , , neutral] of EFFECTS) el[`effect.${name}`].value = fx[name] ?? String(neutral);
+  for (const { name, neutral } of EFFECTS) el[`effect.${name}`].value = fx[name] ?? String(neutral);
 }
 
 /** The form element a settings key belongs to (for marking an error). */

@@ -13,7 +13,9 @@
 //! - free functions [`compare_record`], [`diagnose_record`], [`diagnosis_follow_up`] and
 //!   [`sweep_row`]: the heavy work, called from the Web Worker (or from the main thread when no
 //!   worker can start). Reports cross as JSON-shaped objects; no JSON text is written or parsed
-//!   in the wasm.
+//!   in the wasm;
+//! - [`effect_table`] and [`diagnosis_effects`]: the page's tables of effects, from the core's
+//!   descriptor table (the page keeps no copy).
 
 pub mod charts;
 pub mod diagnosis;
@@ -25,7 +27,7 @@ use wasm_bindgen::prelude::*;
 
 use pendulum::data::{AngleUnit, ImportError, ImportOptions, ImportReport, Measurement, TimeUnit, import_csv};
 use pendulum::fit::{CompareOptions, Comparison, compare};
-use pendulum::model::Params;
+use pendulum::model::{Effect, Observable, Params, Scale};
 use pendulum::sim::{SimOptions, Trajectory, simulate};
 
 use charts::{Data, SweepView};
@@ -619,6 +621,62 @@ pub fn diagnosis_effects() -> Vec<String> {
     pendulum::diagnose::candidates(false).iter().map(|e| e.to_string()).collect()
 }
 
+/// One unmodelled effect as the page's form shows it ([`effect_table`]): the effect's row of the
+/// core's descriptor table (`Effect::info`), with values in its CLI unit (the unit of
+/// `effect=name=value` in the page's query string, as of `--effect`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EffectRow {
+    /// Its name, the key of `effect=name=value`.
+    pub name: &'static str,
+    /// The form field's label.
+    pub label: &'static str,
+    /// The CLI unit (empty for the clock ratio).
+    pub unit: &'static str,
+    /// The accepted CLI range (inclusive): smallest value…
+    pub min: f64,
+    /// … and largest.
+    pub max: f64,
+    /// The input's step, in the CLI unit: the table has none, so it is the power of ten at or
+    /// below the fit's start scale (`EffectInfo::fit`) for the default plate, the size at which
+    /// the effect starts to show (e.g. 1e-4 N·m·s/rad for viscous damping, 0.1° for the angle
+    /// offset).
+    pub step: f64,
+    /// The value meaning "absent", in the CLI unit (a field at it is left out of the query).
+    pub neutral: f64,
+    /// The one kind of record it shows in (`angle`, `angular_velocity`), `None` for any record.
+    pub sensor: Option<Observable>,
+}
+
+/// The page's effect fields, one row per effect in `Effect::ALL` order (see [`effect_table`]).
+pub fn effect_rows() -> Vec<EffectRow> {
+    let plate = Scale::of(&Params::default());
+    Effect::ALL
+        .iter()
+        .map(|e| {
+            let i = e.info();
+            let start = i.cli.from_si((i.fit)(&plate).0).abs();
+            EffectRow {
+                name: i.name,
+                label: i.label,
+                unit: i.cli_unit,
+                min: i.cli_range.0,
+                max: i.cli_range.1,
+                step: 10f64.powi(start.log10().floor() as i32),
+                neutral: i.cli.from_si(i.neutral),
+                sensor: i.sensor,
+            }
+        })
+        .collect()
+}
+
+/// The unmodelled effects of the model form, from the core's descriptor table: an array of
+/// `{ name, label, unit, min, max, step, neutral, sensor }` ([`EffectRow`], `sensor` null for an
+/// effect that shows in any record). The page builds its effect fields from it.
+#[wasm_bindgen]
+pub fn effect_table() -> Result<JsValue, JsValue> {
+    to_plain_js(&effect_rows())
+}
+
 /// One row of a (b, c) sweep: the mean generator power [W] over [settle_s, t_end] for each `b` at
 /// spring `c`, with the model of `query` and output every `dt_out_s` (NaN where a run failed).
 /// Runs in the worker, row by row, so that it can report progress.
@@ -664,6 +722,32 @@ mod tests {
         let ms = import(csv.as_bytes(), &ImportChoice { time_unit: Some("ms".into()), ..ImportChoice::default() }).unwrap();
         let last = |m: &Measurement| *m.t_s.last().unwrap();
         assert!((last(&auto) - 0.995).abs() < 1e-9 && (last(&ms) - 995.0).abs() < 1e-6, "{} {}", last(&auto), last(&ms));
+    }
+
+    #[test]
+    fn effect_table_has_every_effect_in_order() {
+        let rows = effect_rows();
+        let names: Vec<&str> = rows.iter().map(|r| r.name).collect();
+        assert_eq!(names, Effect::ALL.map(Effect::name), "one row per Effect::ALL entry, in order");
+        assert!(names.contains(&"gyro_bias"), "{names:?}");
+        for r in &rows {
+            assert!(r.min <= r.neutral && r.neutral <= r.max && r.step > 0.0 && r.step < r.max - r.min, "{r:?}");
+            assert!(!r.label.is_empty(), "{r:?}");
+        }
+        let row = |n: &str| rows.iter().find(|r| r.name == n).unwrap();
+        // The steps the page's hand-written table had, where the derivation gives the same.
+        let steps = [("viscous_damping", 1e-4), ("coulomb_friction", 1e-4), ("hinge_stiffness", 1e-3), ("added_inertia", 1e-5), ("angle_offset", 0.1)];
+        for (n, step) in steps {
+            assert!((row(n).step / step - 1.0).abs() < 1e-12, "{n}: {:?}", row(n));
+        }
+        let g = row("gyro_bias");
+        assert_eq!(
+            (g.label, g.unit, g.min, g.max, g.neutral, g.sensor),
+            ("gyroscope bias b_g", "deg/s", -100.0, 100.0, 0.0, Some(Observable::AngularVelocity))
+        );
+        assert_eq!((row("time_scale").neutral, row("time_scale").unit), (1.0, ""));
+        assert_eq!(row("angle_offset").sensor, Some(Observable::Angle));
+        assert_eq!(row("viscous_damping").sensor, None);
     }
 
     #[test]

@@ -112,18 +112,22 @@
 mod columns;
 mod content;
 mod decode;
+mod finish;
 mod meta;
+mod rows;
 mod sniff;
+mod source;
 
 use std::borrow::Cow;
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use columns::{Column, Kind};
+use columns::Column;
 pub(crate) use content::significant;
 pub use content::{CircleFit, fit_circle};
-use sniff::{Cell, Delim, LineKind};
+use sniff::{Delim, LineKind};
+use source::{Source, TimeSource};
 
 /// How many skipped rows are listed individually in [`ImportReport::skipped`].
 pub const MAX_SKIPPED_LISTED: usize = 20;
@@ -602,127 +606,27 @@ fn read_header(preamble: &[(usize, &str)], delim: Delim) -> Header {
     Header { names: last_fields, units: None, short: None, used: 1 }
 }
 
-/// One data row's fields, with the decimal-comma pairing undone.
-struct Row<'r> {
-    fields: &'r [&'r str],
-    paired: bool,
+/// The decoded text as sniffed: where the data start, the settings above them, the delimiter and
+/// the header.
+struct Text<'a> {
+    layout: Layout<'a>,
+    meta: meta::Meta,
+    delim: Delim,
+    /// The modal field count of the sample data lines.
+    width: usize,
+    header: Header,
+    /// The header's column names, an Excel text marker removed (empty when the file has none).
+    names: Vec<String>,
+    /// The sample data lines split at the delimiter.
+    sample_rows: Vec<Vec<String>>,
+    /// The text from the first data line on (tabs made spaces under a whitespace delimiter).
+    body: Cow<'a, str>,
 }
 
-impl<'r> Row<'r> {
-    fn get(&self, j: usize) -> Option<Cow<'r, str>> {
-        if self.paired {
-            let a = self.fields.get(j.checked_mul(2)?)?;
-            let b = self.fields.get(j.checked_mul(2)?.checked_add(1)?)?;
-            Some(Cow::Owned(format!("{}.{}", a.trim(), b.trim())))
-        } else {
-            self.fields.get(j).map(|s| Cow::Borrowed(*s))
-        }
-    }
-    fn width(&self) -> usize {
-        if self.paired { self.fields.len() / 2 } else { self.fields.len() }
-    }
-    fn all_text(&self) -> bool {
-        self.fields.iter().all(|f| matches!(sniff::parse_cell(f, true), Cell::Bad | Cell::Missing("empty cell")))
-    }
-}
-
-/// Skipped-row bookkeeping.
-#[derive(Default)]
-struct Skips {
-    count: usize,
-    listed: Vec<(usize, String)>,
-    kinds: Vec<(String, usize)>,
-}
-
-impl Skips {
-    fn add(&mut self, line: usize, kind: &str, reason: String) {
-        self.count += 1;
-        if self.listed.len() < MAX_SKIPPED_LISTED {
-            self.listed.push((line, reason));
-        }
-        match self.kinds.iter_mut().find(|(k, _)| k == kind) {
-            Some((_, n)) => *n += 1,
-            None => self.kinds.push((kind.to_owned(), 1)),
-        }
-    }
-}
-
-/// Which columns feed the record.
-#[derive(Clone, Copy, Debug)]
-enum Source {
-    Angle(usize),
-    /// An (x, y) track; `pivot: None` = fitted.
-    Track {
-        x: usize,
-        y: usize,
-        pivot: Option<(f64, f64)>,
-    },
-    /// Angular velocity only: the column and its factor to rad/s.
-    Omega {
-        col: usize,
-        factor: f64,
-    },
-}
-
-impl Source {
-    fn columns(self) -> Vec<usize> {
-        match self {
-            Source::Angle(a) | Source::Omega { col: a, .. } => vec![a],
-            Source::Track { x, y, .. } => vec![x, y],
-        }
-    }
-}
-
-/// Where the time comes from.
-#[derive(Clone, Debug)]
-enum TimeSource {
-    Column(usize),
-    /// t = row index / rate, the rate stated above the data.
-    Rate(meta::Rate),
-}
-
-/// The first [`content::PROFILE_ROWS`] data rows, column by column (NaN where a cell is missing
-/// or not a number), for the decisions made from the content.
-fn profile_rows(body: &[u8], delim: Delim, paired: bool, dec_comma: bool, ncols: usize) -> Vec<Vec<f64>> {
-    let mut out = vec![Vec::new(); ncols];
-    let mut rdr = sniff::reader(body, delim);
-    let mut rec = csv::StringRecord::new();
-    let mut rows = 0usize;
-    while rows < content::PROFILE_ROWS {
-        match rdr.read_record(&mut rec) {
-            Ok(true) => {}
-            _ => break,
-        }
-        let mut fields: Vec<&str> = rec.iter().collect();
-        if delim == Delim::Whitespace {
-            fields.retain(|f| !f.is_empty());
-        }
-        while fields.last().is_some_and(|f| f.trim().is_empty()) {
-            fields.pop();
-        }
-        if fields.is_empty() {
-            continue;
-        }
-        let row = Row { fields: &fields, paired };
-        for (j, col) in out.iter_mut().enumerate() {
-            col.push(match row.get(j).map(|s| sniff::parse_cell(&s, dec_comma)) {
-                Some(Cell::Value(v)) => v,
-                _ => f64::NAN,
-            });
-        }
-        rows += 1;
-    }
-    out
-}
-
-/// Imports a record. See the module documentation for every rule applied.
-pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, ImportError> {
-    if bytes.len() > opts.max_bytes {
-        return Err(ImportError::TooLarge { bytes: bytes.len(), max: opts.max_bytes });
-    }
-    let decoded = decode::decode(bytes)?;
-    let mut notes = decoded.notes.clone();
-    let text = decoded.text.as_str();
+/// Stage 1, the text: takes the decoded text; returns where the data start, the settings above
+/// them, the delimiter, the header and the column names. Notes the settings and a removed Excel
+/// text marker; [`ImportError::Empty`] or [`ImportError::NoData`] when no line holds data.
+fn sniff_text<'a>(text: &'a str, notes: &mut Vec<String>) -> Result<Text<'a>, ImportError> {
     let layout = locate(text)?;
     // Settings above the data; a settings line right above the data is not a line of names.
     let meta = meta::Meta::parse(&layout.preamble);
@@ -741,13 +645,31 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
             *n = s.trim().to_owned();
         }
     }
+    let sample_rows = layout.sample.iter().map(|l| sniff::split_line(l, delim)).collect();
+    let body_str = text.get(layout.data_offset..).unwrap_or("");
+    let body = if delim == Delim::Whitespace && body_str.contains('\t') { Cow::Owned(body_str.replace('\t', " ")) } else { Cow::Borrowed(body_str) };
+    Ok(Text { layout, meta, delim, width, header, names, sample_rows, body })
+}
 
-    // Decimal mark, and the comma-delimited decimal-comma case.
-    let sample_rows: Vec<Vec<String>> = layout.sample.iter().map(|l| sniff::split_line(l, delim)).collect();
-    let h = names.len();
+/// How the numbers are written.
+#[derive(Clone, Copy, Debug)]
+struct Mark {
+    /// The comma is both the delimiter and the decimal mark: every value is two fields, re-joined.
+    paired: bool,
+    /// Decimal comma (always so when `paired`).
+    dec_comma: bool,
+}
+
+/// Stage 2, the decimal mark: takes the sniffed text; returns the decimal mark and whether a comma
+/// delimiter splits every value in two. Notes either choice when it is not the plain one;
+/// [`ImportError::AmbiguousDecimalComma`] when the rows hold more fields than there are names,
+/// mostly integers, and not exactly paired.
+fn decimal_mark(text: &Text<'_>, notes: &mut Vec<String>) -> Result<Mark, ImportError> {
+    let (sample_rows, width) = (&text.sample_rows, text.width);
+    let h = text.names.len();
     let mut paired = false;
     let wider = sample_rows.iter().filter(|r| r.len() > h).count();
-    if delim == Delim::Comma && h >= 1 && wider > 0 {
+    if text.delim == Delim::Comma && h >= 1 && wider > 0 {
         let ok = sample_rows
             .iter()
             .filter(|r| {
@@ -766,28 +688,54 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
                 .fold((0usize, 0usize), |(i, t), f| (i + usize::from(f.trim().bytes().all(|b| b.is_ascii_digit() || b == b'-' || b == b'+')), t + 1));
             if ints * 2 > total {
                 let fields = sample_rows.iter().map(Vec::len).max().unwrap_or(width);
-                return Err(ImportError::AmbiguousDecimalComma { line: layout.data_line, fields, names: h });
+                return Err(ImportError::AmbiguousDecimalComma { line: text.layout.data_line, fields, names: h });
             }
         }
     }
-    let (dec_comma, mixed) = if paired { (true, false) } else { sniff::decimal_comma(&sample_rows) };
+    let (dec_comma, mixed) = if paired { (true, false) } else { sniff::decimal_comma(sample_rows) };
     if mixed {
         notes.push("both decimal commas and decimal points seen; commas read as decimal marks".to_owned());
     }
+    Ok(Mark { paired, dec_comma })
+}
 
-    // Columns.
-    let data_width = if paired { width / 2 } else { width };
-    let ncols = names.len().max(data_width).max(1);
+/// The columns as understood from the header.
+struct Table {
+    cols: Vec<Column>,
+    /// Each column's name ("column 3" where the file has none), as reported.
+    names: Vec<String>,
+    /// Values per data row (the modal field count, halved when fields are re-paired).
+    data_width: usize,
+    /// The file has no column names.
+    unnamed: bool,
+}
+
+impl Table {
+    /// Number of columns.
+    fn ncols(&self) -> usize {
+        self.cols.len()
+    }
+    /// Column `j`'s name, for notes and messages.
+    fn name_of(&self, j: usize) -> String {
+        self.cols.get(j).map_or_else(|| format!("column {}", j + 1), |c| c.name.clone())
+    }
+}
+
+/// Stage 3, the columns: takes the sniffed text and its decimal mark; returns every column (as many
+/// as there are names or values per row, whichever is more) classified by its name and unit.
+/// [`ImportError::ColumnOutOfRange`] when `time_column` or `angle_column` is past the last one.
+fn classify_columns(text: &Text<'_>, mark: Mark, opts: &ImportOptions) -> Result<Table, ImportError> {
+    let data_width = if mark.paired { text.width / 2 } else { text.width };
+    let ncols = text.names.len().max(data_width).max(1);
     let cols: Vec<Column> = (0..ncols)
         .map(|j| {
-            let name = names.get(j).filter(|n| !n.is_empty()).cloned().unwrap_or_else(|| format!("column {}", j + 1));
-            let unit = header.units.as_ref().and_then(|u| u.get(j)).map(String::as_str);
-            let short: Vec<&str> = header.short.as_ref().and_then(|s| s.get(j)).map(String::as_str).into_iter().collect();
+            let name = text.names.get(j).filter(|n| !n.is_empty()).cloned().unwrap_or_else(|| format!("column {}", j + 1));
+            let unit = text.header.units.as_ref().and_then(|u| u.get(j)).map(String::as_str);
+            let short: Vec<&str> = text.header.short.as_ref().and_then(|s| s.get(j)).map(String::as_str).into_iter().collect();
             columns::classify(&name, unit, &short)
         })
         .collect();
-    let col_names: Vec<String> = cols.iter().map(|c| c.name.clone()).collect();
-    let name_of = |j: usize| cols.get(j).map_or_else(|| format!("column {}", j + 1), |c| c.name.clone());
+    let names: Vec<String> = cols.iter().map(|c| c.name.clone()).collect();
     for (opt, v) in [("time_column", opts.time_column), ("angle_column", opts.angle_column)] {
         if let Some(index) = v
             && index >= ncols
@@ -795,589 +743,59 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
             return Err(ImportError::ColumnOutOfRange { option: opt, index, columns: ncols });
         }
     }
+    Ok(Table { cols, names, data_width, unnamed: text.names.is_empty() })
+}
 
-    // The content: a bounded profile of every column.
-    let body_str = text.get(layout.data_offset..).unwrap_or("");
-    let body: Cow<'_, str> =
-        if delim == Delim::Whitespace && body_str.contains('\t') { Cow::Owned(body_str.replace('\t', " ")) } else { Cow::Borrowed(body_str) };
-    let body_bytes = body.as_bytes();
-    let profile = profile_rows(body_bytes, delim, paired, dec_comma, ncols.min(content::PROFILE_COLS));
-    let stats: Vec<content::Stats> = profile.iter().map(|c| content::stats(c)).collect();
-    let steady = |j: usize| stats.get(j).and_then(|s| s.steady_step);
-    let rate = meta.sample_rate();
-    let first_increasing = {
-        let mut last = f64::NEG_INFINITY;
-        let mut n = 0usize;
-        let mut ok = true;
-        for r in &sample_rows {
-            let refs: Vec<&str> = r.iter().map(String::as_str).collect();
-            let row = Row { fields: &refs, paired };
-            if let Some(Cell::Value(v)) = row.get(0).map(|s| sniff::parse_cell(&s, dec_comma)) {
-                ok &= v > last;
-                last = v;
-                n += 1;
-            }
-        }
-        ok && n >= 2
-    };
-    // The time, avoiding the columns in `exclude` (those of the angle).
-    let pick_time = |exclude: &[usize], notes: &mut Vec<String>| -> Result<TimeSource, ImportError> {
-        if let Some(t) = opts.time_column {
-            return Ok(TimeSource::Column(t));
-        }
-        if let Some(t) = cols.iter().position(|c| matches!(c.kind, Kind::Time(_))).filter(|t| !exclude.contains(t)) {
-            return Ok(TimeSource::Column(t));
-        }
-        if let Some(r) = rate.as_ref().filter(|_| data_width <= 1) {
-            return Ok(TimeSource::Rate(r.clone()));
-        }
-        if first_increasing && !exclude.contains(&0) && ncols > 1 {
-            notes.push(format!("no column is marked as time; using the first column '{}' because it increases", name_of(0)));
-            return Ok(TimeSource::Column(0));
-        }
-        if let Some((t, step)) = (0..ncols).filter(|j| !exclude.contains(j)).find_map(|j| steady(j).map(|s| (j, s))) {
-            notes.push(format!("no column is marked as time; using '{}' because it rises by a steady step ({})", name_of(t), num(step)));
-            return Ok(TimeSource::Column(t));
-        }
-        if let Some(r) = &rate {
-            return Ok(TimeSource::Rate(r.clone()));
-        }
-        Err(ImportError::NoTimeColumn { columns: col_names.clone() })
-    };
-    // Columns the content may assign: not marked as something else by their name or unit.
-    let unmarked = |j: usize| cols.get(j).is_some_and(|c| matches!(c.kind, Kind::Other | Kind::X | Kind::Y));
-    let by_content = |cands: &[usize], notes: &mut Vec<String>| -> Result<Source, ImportError> {
-        match content::decide(cands, &stats, &profile, &name_of, notes) {
-            content::Decision::Angle(a) => Ok(Source::Angle(a)),
-            content::Decision::Track { x, y } => Ok(Source::Track { x, y, pivot: opts.pivot_xy }),
-            content::Decision::Unclear(candidates) => Err(ImportError::NoAngleColumn { columns: col_names.clone(), candidates }),
-        }
-    };
-
-    // Angle source.
-    let first_of = |k: &Kind| cols.iter().position(|c| &c.kind == k);
-    let xy = match (first_of(&Kind::X), first_of(&Kind::Y)) {
-        (Some(x), Some(y)) => Some((x, y)),
-        _ => None,
-    };
-    let rank = |c: &Column| match c.kind {
-        Kind::Angle { unit: Some(_), named: true } => Some(0),
-        Kind::Angle { unit: None, named: true } => Some(1),
-        Kind::Angle { .. } => Some(2),
-        Kind::Counts => Some(3),
-        _ => None,
-    };
-    let mut ranked: Vec<(u8, usize)> =
-        cols.iter().enumerate().filter(|(j, _)| Some(*j) != opts.time_column).filter_map(|(j, c)| rank(c).map(|r| (r, j))).collect();
-    ranked.sort_unstable();
-    let mut candidates: Vec<usize> = ranked.iter().map(|&(_, j)| j).collect();
-    // An angle column with no values, or one value throughout (within the profile).
-    let dead = |j: usize| {
-        stats
-            .get(j)
-            .map(|s| {
-                if s.n == 0 {
-                    "empty"
-                } else if s.live() {
-                    ""
-                } else {
-                    "constant"
-                }
-            })
-            .filter(|s| !s.is_empty())
-    };
-    let mut early_time: Option<TimeSource> = None;
-    let source = if let Some(a) = opts.angle_column {
-        if opts.pivot_xy.is_some() {
-            notes.push("pivot_xy ignored: angle_column was given".to_owned());
-        }
-        Source::Angle(a)
-    } else if let (Some(p), Some((x, y))) = (opts.pivot_xy, xy) {
-        Source::Track { x, y, pivot: Some(p) }
-    } else if let Some((x, y, t, step)) = xy.and_then(|(x, y)| steady(x).map(|s| (x, y, x, s)).or_else(|| steady(y).map(|s| (x, y, y, s)))) {
-        // Misleading names: one of "x" and "y" is a time.
-        notes.push(format!(
-            "the header names '{}' and '{}' like an (x, y) track, but '{}' rises by a steady step ({}): read as the time, the other columns decided from their content; set time_column, angle_column (--time-column, --angle-column) or give the pivot (--pivot X,Y) to override",
-            name_of(x),
-            name_of(y),
-            name_of(t),
-            num(step)
-        ));
-        let time = opts.time_column.unwrap_or(t);
-        early_time = Some(TimeSource::Column(time));
-        let cands: Vec<usize> = (0..ncols).filter(|&j| j != time && unmarked(j)).collect();
-        candidates.clear();
-        by_content(&cands, &mut notes)?
-    } else if let Some(&a) = candidates.first().filter(|&&a| xy.is_none() || dead(a).is_none()) {
-        Source::Angle(a)
-    } else if let Some((x, y)) = xy {
-        if let Some(&a) = candidates.first() {
-            notes.push(format!(
-                "angle column '{}' is {}: the angle is taken from the (x, y) track '{}', '{}' instead",
-                name_of(a),
-                dead(a).unwrap_or("unusable"),
-                name_of(x),
-                name_of(y)
-            ));
-        }
-        candidates.clear();
-        Source::Track { x, y, pivot: None }
-    } else if let Some(src) = omega_source(&cols, &stats, opts, &mut notes)? {
-        src
-    } else {
-        // No names, or names that say nothing: the content decides.
-        let time = pick_time(&[], &mut notes)?;
-        let tcol = match time {
-            TimeSource::Column(t) => Some(t),
-            TimeSource::Rate(_) => None,
-        };
-        early_time = Some(time);
-        let cands: Vec<usize> = (0..ncols).filter(|&j| Some(j) != tcol && unmarked(j)).collect();
-        match cands.as_slice() {
-            [c] if names.is_empty() => {
-                notes.push(format!("no column names; {} taken as the angle", name_of(*c)));
-                Source::Angle(*c)
-            }
-            _ => by_content(&cands, &mut notes)?,
-        }
-    };
-    if opts.pivot_xy.is_some() && matches!(source, Source::Angle(_)) && opts.angle_column.is_none() {
-        notes.push("pivot_xy ignored: no columns named x and y".to_owned());
+/// Imports a record. See the module documentation for every rule applied.
+pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, ImportError> {
+    if bytes.len() > opts.max_bytes {
+        return Err(ImportError::TooLarge { bytes: bytes.len(), max: opts.max_bytes });
     }
-    if candidates.len() < 2 {
-        candidates.clear();
-    }
-
-    // Time.
-    let angle_cols = source.columns();
-    let time_src = match early_time {
-        Some(t) => t,
-        None => pick_time(&angle_cols, &mut notes)?,
-    };
-    let tcol = match &time_src {
-        TimeSource::Column(t) => Some(*t),
-        TimeSource::Rate(_) => None,
-    };
-    if let Some(t) = tcol
-        && angle_cols.contains(&t)
-    {
-        return Err(ImportError::SameColumn { index: t, name: name_of(t) });
-    }
-    let time_name = tcol.map(name_of).unwrap_or_default();
-    let (t_scale, t_unit) = match &time_src {
-        TimeSource::Rate(r) => {
-            notes.push(format!("no time column: t = row index / {} Hz, from the settings' {} (line {})", num(r.hz), r.said, r.line));
-            if opts.time_unit.is_some() {
-                notes.push("time_unit ignored: the time comes from the sample rate".to_owned());
-            }
-            (1.0, "s")
-        }
-        TimeSource::Column(t) => {
-            if let Some(r) = &rate {
-                notes.push(format!("the settings' {} (line {}) is not used: the time comes from column '{}'", r.said, r.line, time_name));
-            }
-            let header_unit = match cols.get(*t).map(|c| &c.kind) {
-                Some(Kind::Time(Some((f, u)))) => Some((*f, *u)),
-                _ => None,
-            };
-            match (opts.time_unit, header_unit) {
-                (Some(u), h) => {
-                    if let Some((_, hu)) = h.filter(|(_, hu)| *hu != u.label()) {
-                        notes.push(format!("time unit set to {} by the caller; the header says {hu}", u.label()));
-                    }
-                    (u.factor(), u.label())
-                }
-                (None, Some(h)) => h,
-                (None, None) => match stats.get(*t).and_then(content::integer_time_unit) {
-                    Some(Ok(g)) if g.unit != TimeUnit::S => {
-                        notes.push(format!(
-                            "'{}' has no unit and holds whole numbers stepping by {} (median): read as {}, i.e. {} Hz over {} s (a pendulum is sampled at 1 Hz–10 kHz); set time_unit (--time-unit s|ms|us) to override",
-                            time_name,
-                            thousands(g.step as usize),
-                            g.unit.label(),
-                            content::sig(g.rate_hz),
-                            content::sig(g.duration_s)
-                        ));
-                        (g.unit.factor(), g.unit.label())
-                    }
-                    Some(Err(step)) => return Err(ImportError::TimeUnitUnclear { column: time_name, step }),
-                    _ => {
-                        notes.push(format!("no time unit for '{time_name}'; seconds assumed"));
-                        (1.0, "s")
-                    }
-                },
-            }
-        }
-    };
-
-    // Angle unit (before reading, except for the value-range rule).
-    let mut unit_from_values = false;
-    let angle_unit = match source {
-        Source::Track { .. } | Source::Omega { .. } => AngleUnit::Rad,
-        Source::Angle(a) => {
-            let c = cols.get(a);
-            let header_unit = match c.map(|c| &c.kind) {
-                Some(Kind::Angle { unit: Some(u), .. }) => Some(*u),
-                _ => None,
-            };
-            let is_counts = c.is_some_and(|c| c.kind == Kind::Counts);
-            if is_counts && opts.angle_unit.is_none() {
-                return Err(ImportError::CountsNeedUnit { column: name_of(a) });
-            }
-            match (opts.angle_unit, header_unit) {
-                (Some(u), h) => {
-                    if is_counts {
-                        notes.push(format!("column '{}' holds encoder counts; read as {} as requested", name_of(a), u.name()));
-                    } else if h.is_some_and(|h| h != u) {
-                        notes.push(format!("angle unit set to {} by the caller; the header says {}", u.name(), h.map_or("", AngleUnit::name)));
-                    }
-                    u
-                }
-                (None, Some(u)) => u,
-                (None, None) if c.is_some_and(|c| c.greek_no_unit) => {
-                    notes.push(format!("'{}' has no unit; read as degrees (Tracker's default); set angle_unit to override", name_of(a)));
-                    AngleUnit::Deg
-                }
-                (None, None) => {
-                    unit_from_values = true;
-                    AngleUnit::Rad
-                }
-            }
-        }
-    };
-    if let Source::Angle(a) = source
-        && cols.get(a).is_some_and(|c| matches!(c.kind, Kind::AngularRate | Kind::Derived))
-    {
-        notes.push(format!("column '{}' does not look like a measured angle, but was chosen", name_of(a)));
-    }
-
-    // Read all rows.
-    let mut rdr = sniff::reader(body_bytes, delim);
-    let mut rec = csv::StringRecord::new();
-    let mut skips = Skips::default();
-    let mut rows_read = 0usize;
-    let (mut t_s, mut raw, mut raw_y) = (Vec::new(), Vec::new(), Vec::new());
-    let mut last: Option<(f64, usize)> = None;
-    let mut first_disorder: Option<(usize, f64, usize, f64)> = None;
-    let mut disorder = 0usize;
-    let mut max_step: Option<(f64, usize)> = None;
-    loop {
-        match rdr.read_record(&mut rec) {
-            Ok(true) => {}
-            Ok(false) => break,
-            Err(e) => {
-                let line = e.position().map_or(layout.data_line, |p| layout.data_line + p.line() as usize);
-                return Err(ImportError::NotText { line, detail: e.to_string() });
-            }
-        }
-        let line = rec.position().map_or(layout.data_line, |p| {
-            let blank = body_bytes.get(p.byte() as usize..).map_or(0, |b| b.iter().take_while(|&&c| c == b'\n').count());
-            layout.data_line + (p.line() as usize).saturating_sub(1) + blank
-        });
-        let mut fields: Vec<&str> = rec.iter().collect();
-        if delim == Delim::Whitespace {
-            fields.retain(|f| !f.is_empty());
-        }
-        while fields.last().is_some_and(|f| f.trim().is_empty()) {
-            fields.pop();
-        }
-        if fields.is_empty() {
-            continue;
-        }
-        rows_read += 1;
-        if paired && !sniff::row_pairs_ok(&fields, h) {
-            skips.add(line, "ambiguous decimal comma", format!("{} fields under {h} names: cannot pair decimal commas", fields.len()));
-            continue;
-        }
-        let row = Row { fields: &fields, paired };
-        let needed: [Option<usize>; 3] = match source {
-            Source::Angle(a) | Source::Omega { col: a, .. } => [tcol, Some(a), None],
-            Source::Track { x, y, .. } => [tcol, Some(x), Some(y)],
-        };
-        let mut vals = [0.0f64; 3];
-        let mut skip: Option<(&str, String)> = None;
-        for (slot, j) in vals.iter_mut().zip(needed) {
-            let Some(j) = j else { continue };
-            let name = name_of(j);
-            match row.get(j) {
-                None => skip = Some(("short row", format!("{} only, no column '{name}'", plural(row.width(), "field", "fields")))),
-                Some(s) => match sniff::parse_cell(&s, dec_comma) {
-                    Cell::Value(v) => *slot = v,
-                    Cell::Missing(what) => skip = Some((what, format!("{what} in column '{name}'"))),
-                    Cell::Infinite => skip = Some(("infinite value", format!("infinite value in column '{name}'"))),
-                    Cell::Bad if row.all_text() => skip = Some(("text line", "a text line inside the data".to_owned())),
-                    Cell::Bad => return Err(ImportError::NotANumber { line, column: name, text: excerpt(&s, 40) }),
-                },
-            }
-            if skip.is_some() {
-                break;
-            }
-        }
-        if let Some((kind, why)) = skip {
-            skips.add(line, kind, why);
-            continue;
-        }
-        let [tv, a, b] = vals;
-        let t = match &time_src {
-            TimeSource::Rate(r) => (rows_read - 1) as f64 / r.hz,
-            TimeSource::Column(_) => tv * t_scale,
-        };
-        if !t.is_finite() {
-            // A finite number of minutes can still overflow when turned into seconds.
-            skips.add(line, "infinite value", format!("time {} {t_unit} in column '{time_name}' is too large to express in seconds", num(tv)));
-            continue;
-        }
-        if let Some((prev_t, prev_line)) = last {
-            if t <= prev_t || t.is_nan() {
-                disorder += 1;
-                if first_disorder.is_none() {
-                    first_disorder = Some((line, t, prev_line, prev_t));
-                }
-                let (kind, verb) = if t == prev_t { ("duplicate time", "repeats") } else { ("time going backwards", "goes back from") };
-                skips.add(line, kind, format!("time {verb} {} s (line {prev_line}) to {} s", num(prev_t), num(t)));
-                continue;
-            }
-            let step = t - prev_t;
-            if max_step.is_none_or(|(m, _)| step > m) {
-                max_step = Some((step, line));
-            }
-        }
-        last = Some((t, line));
-        t_s.push(t);
-        raw.push(a);
-        if let Source::Track { .. } = source {
-            raw_y.push(b);
-        }
-    }
-
-    if disorder > (rows_read / 100).max(2) {
-        let (line, t, prev_line, prev_t) = first_disorder.unwrap_or((layout.data_line, f64::NAN, layout.data_line, f64::NAN));
-        return Err(ImportError::TimeNotIncreasing { line, column: time_name, t, prev_line, prev_t, out_of_order: disorder });
-    }
-    if t_s.len() < 2 {
-        if rows_read == 0 {
-            return Err(ImportError::NoData { header_lines: layout.preamble.len(), last_line: layout.data_line.saturating_sub(1) });
-        }
-        return Err(ImportError::TooFewRows { rows: t_s.len(), rows_read, line: layout.data_line, first_skip: skips.listed.first().cloned() });
-    }
-
-    // Angle unit from the values, if the header did not say.
-    let angle_unit = if unit_from_values {
-        let max = raw.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let name = match source {
-            Source::Angle(a) => name_of(a),
-            _ => String::new(),
-        };
-        if max > 3.3 {
-            notes.push(format!("'{name}' has no unit; values reach {}, beyond π, so read as degrees; set angle_unit to override", num(max)));
-            AngleUnit::Deg
-        } else {
-            notes.push(format!("'{name}' has no unit; values stay within ±{}, so read as radians; set angle_unit if they are degrees", num(max)));
-            AngleUnit::Rad
-        }
-    } else {
-        angle_unit
-    };
-
-    // The record, and notes on how it was made.
-    let mut pivot = None;
-    let mut circle = None;
-    let (phi_rad, omega_rad_s): (Vec<f64>, Vec<f64>) = match source {
-        Source::Angle(_) => (raw.iter().map(|&v| angle_unit.to_rad(v)).collect(), Vec::new()),
-        Source::Omega { factor, .. } => (Vec::new(), raw.iter().map(|&v| v * factor).collect()),
-        Source::Track { x, y, pivot: Some((px, py)) } => {
-            pivot = Some((px, py));
-            notes.push(format!(
-                "angle computed from the (x, y) track '{}', '{}' about pivot ({}, {}): φ = atan2(x − px, −(y − py)), positive toward +x, y axis up",
-                name_of(x),
-                name_of(y),
-                num(px),
-                num(py)
-            ));
-            let above = raw_y.iter().filter(|&&b| b > py).count();
-            if above * 2 > t_s.len() {
-                notes.push(
-                    "most points lie above the pivot: if the y axis points down (image coordinates), negate y; the angle is otherwise off by π".to_owned(),
-                );
-            }
-            (raw.iter().zip(&raw_y).map(|(&a, &b)| (a - px).atan2(-(b - py))).collect(), Vec::new())
-        }
-        Source::Track { x, y, pivot: None } => {
-            let fail = |why: String| ImportError::PivotNeeded { x: name_of(x), y: name_of(y), why };
-            let f = content::fit_circle(&raw, &raw_y).map_err(fail)?;
-            f.judge().map_err(fail)?;
-            let (px, py) = f.centre;
-            pivot = Some(f.centre);
-            circle = Some(f);
-            let (formula, sign) = if f.y_down {
-                ("φ = atan2(x − px, y − py): the points lie below the pivot only if the y axis points down (image coordinates)", 1.0)
-            } else {
-                ("φ = atan2(x − px, −(y − py)), y axis up", -1.0)
-            };
-            notes.push(format!(
-                "no pivot given: found by fitting the circle the track '{}', '{}' moves on (Kåsa, then Gauss–Newton on the distances): pivot ({}, {}) ± {}, radius {} with scatter {} RMS ({} % of the radius) over {} points spanning {:.1}°; {formula}, positive toward +x; give pivot_xy (--pivot X,Y) to override",
-                name_of(x),
-                name_of(y),
-                content::sig(px),
-                content::sig(py),
-                content::sig(f.centre_se),
-                content::sig(f.radius),
-                content::sig(f.rms),
-                content::sig(100.0 * f.rms / f.radius),
-                f.points,
-                f.span_deg
-            ));
-            (raw.iter().zip(&raw_y).map(|(&a, &b)| (a - px).atan2(sign * (b - py))).collect(), Vec::new())
-        }
-    };
-    if matches!(source, Source::Track { .. }) && opts.angle_unit.is_some() {
-        notes.push("angle_unit ignored for an (x, y) track".to_owned());
-    }
-    if let (TimeSource::Rate(r), Some((d, said))) = (&time_src, meta.duration_s()) {
-        let span = rows_read as f64 / r.hz;
-        let verdict = if (span - d).abs() <= 0.01 * d + 1.5 / r.hz { "as the settings' " } else { "but the settings say " };
-        notes.push(format!("{} at {} Hz last {} s, {verdict}{said}", plural(rows_read, "row", "rows"), num(r.hz), num(span), said = said));
-    }
-    if let Some(&t0) = t_s.first()
-        && t0 != 0.0
-    {
-        notes.push(format!("time starts at {} s; kept as recorded (not shifted to zero)", num(t0)));
-    }
-    if let (Some((big, big_line)), true) = (max_step, t_s.len() >= 3) {
-        let mut steps: Vec<f64> = t_s
-            .windows(2)
-            .map(|w| match w {
-                [a, b] => b - a,
-                _ => 0.0,
-            })
-            .collect();
-        let mid = steps.len() / 2;
-        let (_, median, _) = steps.select_nth_unstable_by(mid, f64::total_cmp);
-        let median = *median;
-        if big > 1.5 * median {
-            notes.push(format!(
-                "uneven time steps: median {} s, largest {} s before line {big_line} (dropped frames or a paused clock?)",
-                num(median),
-                num(big)
-            ));
-        }
-    }
-    let skipped_above = layout.preamble.iter().rev().skip(header.used).filter(|(ln, _)| !meta.lines.contains(ln)).count();
-    if let Some(&(ln, first)) = layout.preamble.iter().find(|(ln, _)| !meta.lines.contains(ln))
-        && skipped_above > 0
-    {
-        notes.push(format!("{} above the column names skipped, first: line {ln} '{}'", plural(skipped_above, "line", "lines"), excerpt(first, 40)));
-    }
-
-    let mark = match (paired, dec_comma) {
-        (true, _) => "decimal comma (the comma also delimits: fields re-paired)",
-        (false, true) => "decimal comma",
-        (false, false) => "decimal point",
-    };
-    let mut dialect = vec![delim.describe().to_owned(), mark.to_owned()];
-    if decoded.encoding != "UTF-8" {
-        dialect.push(decoded.encoding.to_owned());
-    }
-    if !decoded.line_ends.is_empty() {
-        dialect.push(decoded.line_ends.to_owned());
-    }
-    dialect.push(if layout.preamble.is_empty() { "no header".to_owned() } else { plural(layout.preamble.len(), "header line", "header lines") });
+    // The stages, in order; each adds its notes, and the first error ends the import.
+    let decoded = decode::decode(bytes)?;
+    let mut notes = decoded.notes.clone();
+    let text = sniff_text(&decoded.text, &mut notes)?;
+    let mark = decimal_mark(&text, &mut notes)?;
+    let table = classify_columns(&text, mark, opts)?;
+    let profile = rows::profile(&text, mark, table.ncols());
+    let decider = source::Decider { opts, table: &table, profile: &profile, rate: text.meta.sample_rate() };
+    let choice = decider.choose_source(&mut notes)?;
+    let time = decider.choose_time(choice.source, choice.early_time, &mut notes)?;
+    let header_unit = decider.header_angle_unit(choice.source, &mut notes)?;
+    let rows = rows::read_rows(&text, &rows::Plan { mark, source: choice.source, time: &time, table: &table })?;
+    let angle_unit = finish::angle_unit(header_unit, choice.source, &rows, &table, &mut notes);
+    let record = finish::record(choice.source, &rows, angle_unit, &table, opts, &mut notes)?;
+    finish::closing_notes(&text, &time, &rows, &mut notes);
 
     let report = ImportReport {
-        rows_read,
-        rows_skipped: skips.count,
-        skipped: skips.listed,
-        skip_kinds: skips.kinds,
-        dialect: dialect.join(", "),
-        column_units: cols.iter().map(|c| c.unit.clone().unwrap_or_default()).collect(),
-        columns: col_names,
-        time_column: time_name,
-        angle_column: match source {
+        rows_read: rows.rows_read,
+        rows_skipped: rows.skips.count,
+        skipped: rows.skips.listed,
+        skip_kinds: rows.skips.kinds,
+        dialect: finish::dialect(&text, mark, &decoded),
+        column_units: table.cols.iter().map(|c| c.unit.clone().unwrap_or_default()).collect(),
+        angle_column: match choice.source {
             Source::Omega { .. } => String::new(),
-            _ => angle_cols.iter().map(|&j| name_of(j)).collect::<Vec<_>>().join(", "),
+            _ => choice.source.columns().iter().map(|&j| table.name_of(j)).collect::<Vec<_>>().join(", "),
         },
-        omega_column: match source {
-            Source::Omega { col, .. } => Some(name_of(col)),
+        omega_column: match choice.source {
+            Source::Omega { col, .. } => Some(table.name_of(col)),
             _ => None,
         },
-        time_rate_hz: match &time_src {
+        columns: table.names,
+        time_column: time.name,
+        time_rate_hz: match &time.source {
             TimeSource::Rate(r) => Some(r.hz),
             TimeSource::Column(_) => None,
         },
         angle_unit,
-        time_unit: t_unit.to_owned(),
-        candidates,
-        pivot,
-        circle,
+        time_unit: time.unit.to_owned(),
+        candidates: choice.candidates,
+        pivot: record.pivot,
+        circle: record.circle,
         notes,
     };
-    Ok(Measurement { t_s, phi_rad, omega_rad_s, report })
-}
-
-/// An angular-velocity-only record (phyphox's gyroscope): the axis that oscillates most (largest
-/// variance about its mean, in rad/s), magnitudes (`Absolute`) and never-negative columns beside
-/// signed ones left out. `Ok(None)` when there is no angular velocity column;
-/// [`ImportError::AngularVelocityOnly`] when there is only a magnitude.
-fn omega_source(cols: &[Column], stats: &[content::Stats], opts: &ImportOptions, notes: &mut Vec<String>) -> Result<Option<Source>, ImportError> {
-    type Rate = (usize, Option<(f64, &'static str)>, bool);
-    let rates: Vec<Rate> = cols
-        .iter()
-        .enumerate()
-        .filter(|(j, _)| Some(*j) != opts.time_column)
-        .filter_map(|(j, c)| columns::angular_velocity(c).map(|(f, m)| (j, f, m)))
-        .collect();
-    if rates.is_empty() {
-        return Ok(None);
-    }
-    let name = |j: usize| cols.get(j).map_or_else(String::new, |c| c.name.clone());
-    let magnitudes: Vec<usize> = rates.iter().filter(|r| r.2).map(|r| r.0).collect();
-    let axes: Vec<(usize, Option<(f64, &'static str)>)> = rates.iter().filter(|r| !r.2).map(|r| (r.0, r.1)).collect();
-    if axes.is_empty() {
-        return Err(ImportError::AngularVelocityOnly { columns: magnitudes.iter().map(|&j| name(j)).collect() });
-    }
-    let signed = |j: usize| stats.get(j).is_some_and(|s| s.min < 0.0 && s.max > 0.0);
-    let any_signed = axes.iter().any(|a| signed(a.0));
-    let mut unsigned = Vec::new();
-    let mut scored: Vec<(usize, f64, f64, &'static str)> = Vec::new();
-    for &(j, unit) in &axes {
-        if any_signed && !signed(j) {
-            unsigned.push(j);
-            continue;
-        }
-        let (factor, label) = match (unit, opts.angle_unit) {
-            (Some(u), _) => u,
-            (None, Some(AngleUnit::Deg)) => (std::f64::consts::PI / 180.0, "°/s"),
-            (None, Some(AngleUnit::Rad)) => (1.0, "rad/s"),
-            (None, None) if cols.get(j).is_some_and(|c| c.name.contains('ω')) => (std::f64::consts::PI / 180.0, "°/s"),
-            (None, None) => (1.0, "rad/s"),
-        };
-        let var = stats.get(j).map_or(0.0, |s| (s.sd * factor).powi(2));
-        scored.push((j, factor, if var.is_finite() { var } else { 0.0 }, label));
-    }
-    let Some(&(col, factor, var, label)) = scored.iter().max_by(|a, b| a.2.total_cmp(&b.2)) else {
-        return Ok(None);
-    };
-    let others: Vec<String> = scored.iter().filter(|s| s.0 != col).map(|s| format!("'{}' {}", name(s.0), content::sig(s.2))).collect();
-    let mut n = format!(
-        "angular velocity only, no angle: '{}' (read in {label}) used, the axis that oscillates most: variance about its mean {} (rad/s)²",
-        name(col),
-        content::sig(var)
-    );
-    if !others.is_empty() {
-        n.push_str(&format!(" against {}", others.join(", ")));
-    }
-    if !magnitudes.is_empty() {
-        n.push_str(&format!(
-            "; {} not considered (a magnitude, never negative)",
-            magnitudes.iter().map(|&j| format!("'{}'", name(j))).collect::<Vec<_>>().join(", ")
-        ));
-    }
-    if !unsigned.is_empty() {
-        n.push_str(&format!("; {} not considered (never changes sign)", unsigned.iter().map(|&j| format!("'{}'", name(j))).collect::<Vec<_>>().join(", ")));
-    }
-    n.push_str("; the angle is left empty (not integrated: the start angle is unknown and an integral drifts); set angle_column (--angle-column) to choose another axis");
-    notes.push(n);
-    Ok(Some(Source::Omega { col, factor }))
+    Ok(Measurement { t_s: rows.t_s, phi_rad: record.phi_rad, omega_rad_s: record.omega_rad_s, report })
 }
 
 #[cfg(test)]

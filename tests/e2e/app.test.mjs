@@ -286,6 +286,50 @@ test('model settings round-trip through the URL; a bad URL parameter is reported
   }
 });
 
+test('the effect fields are the wasm’s effect table (gyro_bias included); the link keeps effect=name=value', async () => {
+  const { page, log } = await openApp(env.browser, env.server.url);
+  try {
+    // The page's own (already initialised) glue module: the same instance main.js uses.
+    const table = await page.evaluate(async () => (await import(new URL('www/pkg/pendulum_web.js', document.baseURI).href)).effect_table());
+    const names = table.map((r) => r.name);
+    assert.ok(names.includes('gyro_bias'), `gyro_bias in the wasm's table: ${names}`);
+    const fields = await page.$$eval('#effect-fields label', (ls) => ls.map((l) => {
+      const i = l.querySelector('input');
+      return { name: i.name, text: l.textContent, min: i.min, max: i.max, value: i.value };
+    }));
+    assert.deepEqual(fields.map((f) => f.name), names.map((n) => `effect.${n}`), 'one field per effect, in the table’s order');
+    for (const [i, r] of table.entries()) {
+      const f = fields[i];
+      assert.ok(f.text.startsWith(r.label), `${r.name}: label "${f.text}"`);
+      if (r.unit) assert.ok(f.text.includes(`[${r.unit}]`), `${r.name}: unit in "${f.text}"`);
+      assert.deepEqual([f.min, f.max, f.value], [String(r.min), String(r.max), String(r.neutral)], r.name);
+    }
+    assert.match(fields[names.indexOf('gyro_bias')].text, /^gyroscope bias b_g \(angular velocity sensor\) \[deg\/s\]/);
+    assert.match(fields[names.indexOf('angle_offset')].text, /\(angle sensor\)/);
+    await page.locator('#effect-fields').screenshot({ path: join(SCREENSHOTS, 'effect-fields.png') });
+    // Neutral values stay out of the link; a set one is `effect=name=value`, as before.
+    assert.doesNotMatch(page.url(), /effect=/);
+    await page.fill('[name="effect.gyro_bias"]', '0.5');
+    await page.fill('[name="effect.time_scale"]', '1.01');
+    await page.waitForFunction(() => location.hash.includes('gyro_bias'));
+    await statusMatches(page, /^Simulated/);
+    assert.match(page.url(), /&effect=time_scale=1\.01&effect=gyro_bias=0\.5(&|$)/);
+    const query = await page.evaluate(async () => (await import(new URL('www/state.js', document.baseURI).href)).formToQuery(document.getElementById('settings')));
+    assert.match(query, /&control=constant&effect=time_scale=1\.01&effect=gyro_bias=0\.5$/, 'the form’s own query (state.js formToQuery)');
+    const again = await openApp(env.browser, page.url());
+    try {
+      assert.equal(await again.page.inputValue('[name="effect.gyro_bias"]'), '0.5');
+      assert.equal(await again.page.inputValue('[name="effect.time_scale"]'), '1.01');
+      clean(again.log);
+    } finally {
+      await again.page.close();
+    }
+    clean(log);
+  } finally {
+    await page.close();
+  }
+});
+
 test('compare a 60 Hz record with C = 0.25, C = 0.5 and the best fit; manual time shift', async (t) => {
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
