@@ -34,8 +34,8 @@ fn advice_is_ranked_and_exact_twins_stay_tied() {
         let case = blind::generate(1, index);
         let d = diagnosed(&case);
         let v = &d.verdict;
-        if v.ambiguous_with.is_empty() {
-            assert!(v.advice.is_empty(), "case {index}: advice without a tie");
+        if v.ambiguous_with.is_empty() || v.combined_with.is_some() {
+            assert!(v.advice.is_empty(), "case {index}: advice without twins (or for a pair)");
             continue;
         }
         checked_any = true;
@@ -53,9 +53,16 @@ fn advice_is_ranked_and_exact_twins_stay_tied() {
             let min = a.against.iter().map(|s| s.delta_bic).fold(f64::INFINITY, f64::min);
             assert_eq!(a.delta_bic, min, "the smallest separation is the advice's");
         }
-        let named: Vec<&str> = std::iter::once(v.effect.as_str()).chain(v.ambiguous_with.iter().map(String::as_str)).collect();
-        if named.contains(&"time_scale") && named.contains(&"added_inertia") && (v.effect == "time_scale" || v.effect == "added_inertia") {
-            let twin = if v.effect == "time_scale" { "added_inertia" } else { "time_scale" };
+        use pendulum::model::Effect::{AddedInertia, TimeScale};
+        let main = if v.effect.contains(TimeScale) {
+            Some(TimeScale)
+        } else if v.effect.contains(AddedInertia) {
+            Some(AddedInertia)
+        } else {
+            None
+        };
+        if let Some(main) = main.filter(|_| v.names(TimeScale) && v.names(AddedInertia)) {
+            let twin = if main == TimeScale { AddedInertia } else { TimeScale };
             for a in &v.advice {
                 let s = a.against.iter().find(|s| s.effect == twin).unwrap();
                 assert!(s.delta_bic.abs() < 2.0, "case {index}: {} separates the exact twins by {:.1}", a.experiment, s.delta_bic);

@@ -29,24 +29,32 @@ fn stated_probabilities_are_calibrated_on_300_blind_cases() {
     assert!(tested >= 200, "the bins with 20 or more verdicts hold only {tested} of 300");
 }
 
-/// Posteriors: they sum to one over none, the effects and the pairs; an impossible fit or one
-/// that lost the phase gets 0; the verdict's probability is its effect's (with its tied set).
+/// Posteriors: they sum to one over none, the effects and the pairs (every pair is fitted); an
+/// impossible fit gets 0; the verdict's probability is its class' (the members' sum).
 #[test]
 fn posteriors_sum_to_one_and_exclude_impossible_fits() {
     let case = blind::generate(20261213, 1); // viscous_damping
     let m = pendulum::data::import_csv(case.csv.as_bytes(), &Default::default()).unwrap();
     let d = pendulum::diagnose::diagnose(&m, &case.geometry, &Default::default()).unwrap();
-    let total = d.none_probability + d.effects.iter().chain(&d.pairs).map(|e| e.probability).sum::<f64>();
-    assert!((total - 1.0).abs() < 1e-9, "sum {total}");
-    for e in d.effects.iter().chain(&d.pairs) {
+    let hyps: Vec<_> = d.effects.iter().chain(&d.pairs).collect();
+    let physical = pendulum::diagnose::candidates(false).iter().filter(|e| e.info().sensor.is_none()).count();
+    assert_eq!(d.effects.len(), physical);
+    assert_eq!(d.pairs.len(), physical * (physical - 1) / 2, "every pair");
+    let effects_total: f64 = hyps.iter().map(|e| e.probability).sum();
+    // none's own share is what the effects leave; its class may hold effects the record
+    // cannot tell from it.
+    assert!(effects_total <= 1.0 + 1e-9 && effects_total + d.none_probability >= 1.0 - 1e-9, "{effects_total} + {}", d.none_probability);
+    for e in &hyps {
         assert!((0.0..=1.0).contains(&e.probability));
-        if !e.possible || !e.phase_locked {
+        if !e.possible {
             assert_eq!(e.probability, 0.0, "{}", e.effect);
         }
     }
-    assert_eq!(d.verdict.effect, "viscous_damping");
-    let v = d.effects.iter().filter(|e| e.effect == d.verdict.effect || d.verdict.ambiguous_with.contains(&e.effect)).map(|e| e.probability).sum::<f64>();
-    assert!(d.verdict.probability >= v - 1e-12 && d.verdict.probability > 0.9, "{} vs {v}", d.verdict.probability);
+    assert_eq!(d.verdict.effect.to_string(), "viscous_damping");
+    let v: f64 = hyps.iter().filter(|e| d.verdict.class.contains(&e.effect)).map(|e| e.probability).sum();
+    assert!((d.verdict.probability - v).abs() < 1e-12 && d.verdict.probability > 0.9, "{} vs {v}", d.verdict.probability);
     let json = serde_json::to_value(&d).unwrap();
     assert!(json["verdict"]["probability"].is_number() && json["none_probability"].is_number() && json["effects"][0]["probability"].is_number());
+    assert_eq!(json["verdict"]["effect"], "viscous_damping");
+    assert!(json["verdict"]["class"][0].is_string() && json["verdict"]["confidence"].is_string());
 }

@@ -30,7 +30,7 @@ fn blind_diagnosis_meets_its_accuracy_contract() {
         .results
         .iter()
         .filter(|r| {
-            ["angle_offset", "viscous_damping", "coulomb_friction", "background_draft"].contains(&r.case.truth.effect.as_str())
+            ["angle_offset", "viscous_damping", "coulomb_friction", "background_draft"].contains(&r.case.truth.effect.to_string().as_str())
                 && r.correct
                 && r.ambiguous_with.is_empty()
         })
@@ -47,7 +47,7 @@ fn the_generator_cycles_through_none_and_all_effects() {
         assert!(effects.contains(&Some(e)));
     }
     for (i, e) in effects.iter().enumerate() {
-        assert_eq!(blind::generate(1, i).truth.effect, e.map_or("none", Effect::name));
+        assert_eq!(blind::generate(1, i).truth.effect.to_string(), e.map_or("none", Effect::name));
     }
     // Same seed, same case.
     assert_eq!(blind::generate(5, 3).csv, blind::generate(5, 3).csv);
@@ -67,7 +67,9 @@ fn diagnosis_json_has_the_contract_fields() {
     assert!(v["paper"][1]["rms_deg"].is_number());
     assert!(v["gap"].is_object() && v["gap"]["summary"].is_string());
     let effects = v["effects"].as_array().unwrap();
-    assert_eq!(effects.len(), blind::angle_effects().len());
+    let physical = blind::angle_effects().into_iter().filter(|e| e.info().sensor.is_none()).count();
+    assert_eq!(effects.len(), physical, "every physical effect (the sensor's terms are fitted in each)");
+    assert_eq!(v["pairs"].as_array().unwrap().len(), physical * (physical - 1) / 2, "every pair");
     for e in effects {
         assert!(e["effect"].is_string() && e["rms_deg"].is_number() && e["delta_bic"].is_number() && e["params"].is_array());
         assert!(e["possible"].is_boolean() && e["phase_locked"].is_boolean() && e["plausibility"].is_string());
@@ -77,8 +79,14 @@ fn diagnosis_json_has_the_contract_fields() {
     assert_eq!(with_forecast, 3, "forecasts of the three best");
     assert!(effects[3..].iter().all(|e| e["forecast_rms_deg"].is_null()));
     let verdict = &v["verdict"];
-    assert_eq!(verdict["effect"], "angle_offset");
-    assert!(verdict["ambiguous_with"].is_array() && verdict["rms_deg"].is_number() && verdict["shrink_pct"].as_f64().unwrap() > 10.0);
+    // An offset is the sensor's: the physics verdict is none, the offset on the sensor line, and
+    // the gap map (of the paper's model as it stands) shows it.
+    assert_eq!(verdict["effect"], "none");
+    assert_eq!(verdict["sensor"][0]["effect"], "angle_offset");
+    assert!(verdict["sensor"][0]["value"].is_number() && verdict["sensor"][0]["words"].is_string());
+    assert!(v["gap"]["summary"].as_str().unwrap().contains("oscillation centre offset"), "{}", v["gap"]["summary"]);
+    assert!(verdict["ambiguous_with"].is_array() && verdict["rms_deg"].is_number() && verdict["shrink_pct"].is_number());
+    assert!(verdict["class"].is_array() && verdict["probability"].is_number() && verdict["something_probability"].is_number());
     assert!(verdict["confidence"].is_string() && verdict["flags"].is_array());
     assert!(v["baseline"]["converged"] == true && v["baseline"]["phase"]["passed"] == true);
     assert!(v["loss"]["terms"].is_array() && v["loss"]["dominant"].is_string());
@@ -88,10 +96,10 @@ fn diagnosis_json_has_the_contract_fields() {
 #[test]
 fn a_clean_record_gets_none() {
     let case = blind::generate(3, 0);
-    assert_eq!(case.truth.effect, "none");
+    assert_eq!(case.truth.effect.to_string(), "none");
     let m = import_csv(case.csv.as_bytes(), &ImportOptions::default()).unwrap();
     let d = diagnose(&m, &case.geometry, &DiagnoseOptions::default()).unwrap();
-    assert_eq!(d.verdict.effect, "none", "{}", d.to_text());
+    assert_eq!(d.verdict.effect.to_string(), "none", "{}", d.to_text());
     assert!(d.verdict.summary.contains("already fits"), "{}", d.verdict.summary);
     // The fitted C is the true one within 3σ.
     assert!((d.baseline.c - case.interaction_c).abs() < 3.0 * d.baseline.c_sigma + 0.01, "{} ± {} vs {}", d.baseline.c, d.baseline.c_sigma, case.interaction_c);
@@ -102,28 +110,30 @@ fn a_clean_record_gets_none() {
 #[test]
 fn added_inertia_and_time_scale_are_reported_as_tied() {
     let case = blind::generate(20261213, 4);
-    assert_eq!(case.truth.effect, "added_inertia");
+    assert_eq!(case.truth.effect.to_string(), "added_inertia");
     let m = import_csv(case.csv.as_bytes(), &ImportOptions::default()).unwrap();
     let d = diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).unwrap();
     let v = &d.verdict;
-    let set: Vec<&str> = std::iter::once(v.effect.as_str()).chain(v.ambiguous_with.iter().map(|s| s.as_str())).collect();
-    assert!(set.contains(&"added_inertia") && set.contains(&"time_scale"), "{set:?}");
+    assert!(v.names(Effect::AddedInertia) && v.names(Effect::TimeScale), "{}", v.summary);
+    assert!(v.class.len() >= 2, "one class: {:?}", v.class);
     assert!(v.separate_by.is_some());
 }
 
-/// A drifting sensor zero: the blind generator's zero_drift case is diagnosed as such, its rate
-/// comes back, and the gap map sees the centre trend.
+/// A drifting sensor zero: the blind generator's zero_drift case is named as the sensor's (a
+/// nuisance fitted in every hypothesis, not the physics verdict), its rate comes back, and the
+/// gap map sees the centre trend.
 #[test]
 fn a_drifting_zero_is_diagnosed_as_zero_drift() {
     let index = (0..).find(|&i| effect_for(i) == Some(Effect::ZeroDrift)).unwrap();
     let case = blind::generate(20261213, index);
-    assert_eq!(case.truth.effect, "zero_drift");
+    assert_eq!(case.truth.effect.to_string(), "zero_drift");
     let m = import_csv(case.csv.as_bytes(), &ImportOptions::default()).unwrap();
     let d = diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).unwrap();
     let text = d.to_text();
     eprintln!("{text}");
-    assert_eq!(d.verdict.effect, "zero_drift", "{text}");
-    let fitted = d.effects.iter().find(|e| e.effect == "zero_drift").and_then(|e| e.params.iter().find(|p| p.name == "zero_drift_rad_s")).unwrap();
+    assert_eq!(d.verdict.effect, pendulum::diagnose::Hypothesis::None, "{text}");
+    let fitted = d.verdict.sensor.iter().find(|s| s.effect == Effect::ZeroDrift).expect("the sensor's drift");
+    assert!(text.contains("Sensor (fitted in every hypothesis, not physics): sensor zero drifting"), "{text}");
     assert!((fitted.value / case.truth.value - 1.0).abs() < 0.3, "{} vs {}", fitted.value, case.truth.value);
     let trend_true = case.truth.value.to_degrees() * 60.0;
     assert!(d.gap.offset_trend_deg_per_min.signum() == trend_true.signum(), "{} vs {trend_true} °/min", d.gap.offset_trend_deg_per_min);
@@ -191,5 +201,5 @@ fn a_release_from_170_degrees_gets_a_locked_baseline() {
     let d = diagnose(&m, &p, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).unwrap();
     assert!(d.baseline.converged && d.baseline.phase.passed, "{}", d.baseline.phase.summary);
     assert!((d.baseline.c - 0.5).abs() < 0.05, "C {}", d.baseline.c);
-    assert_eq!(d.verdict.effect, "none", "{}", d.verdict.summary);
+    assert_eq!(d.verdict.effect.to_string(), "none", "{}", d.verdict.summary);
 }

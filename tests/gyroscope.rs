@@ -29,13 +29,13 @@ fn gyroscope_blind_series_meets_its_contract() {
     assert!(report.none_accuracy >= 0.95, "none accuracy {}", report.none_accuracy);
     assert!(report.wrong_untied <= 0.05, "wrong without a tie {}", report.wrong_untied);
     // Every damping law and every bias is found, and measured.
-    for r in report.results.iter().filter(|r| ["viscous_damping", "coulomb_friction", "gyro_bias"].contains(&r.case.truth.effect.as_str())) {
+    for r in report.results.iter().filter(|r| ["viscous_damping", "coulomb_friction", "gyro_bias"].contains(&r.case.truth.effect.to_string().as_str())) {
         if r.correct {
             let e = r.param_error_pct.unwrap_or(f64::INFINITY);
             assert!(e < 15.0, "case {}: {} recovered to {e:.1} %", r.case.index, r.case.truth.effect);
         }
     }
-    let biases: Vec<_> = report.results.iter().filter(|r| r.case.truth.effect == "gyro_bias").collect();
+    let biases: Vec<_> = report.results.iter().filter(|r| r.case.truth.effect.to_string() == "gyro_bias").collect();
     assert!(
         biases.iter().filter(|r| r.correct).count() >= biases.len() - 1,
         "gyro_bias found in {} of {}",
@@ -56,15 +56,16 @@ fn a_gyroscope_bias_is_found_and_measured() {
     let d = diagnose(&m, &Params::default(), &lumped()).unwrap();
     assert_eq!(d.observable, Observable::AngularVelocity);
     assert!(d.baseline.phase.passed, "{}", d.baseline.phase.summary);
-    assert_eq!(d.verdict.effect, "gyro_bias", "{}", d.to_text());
-    let b = d.effects.iter().find(|e| e.effect == "gyro_bias").and_then(|e| e.params.iter().find(|p| p.name == "gyro_bias_rad_s")).unwrap();
+    // A bias is the sensor's: fitted in every hypothesis and named on the sensor line.
+    assert_eq!(d.verdict.effect, pendulum::diagnose::Hypothesis::None, "{}", d.to_text());
+    let b = d.verdict.sensor.iter().find(|s| s.effect == Effect::GyroBias).expect("the gyroscope's bias");
     assert!((b.value / case.truth.value - 1.0).abs() < 0.1, "bias {} rad/s, truth {}", b.value, case.truth.value);
     let text = d.to_text();
     assert!(text.contains("fitted on the angular velocity") && text.contains("°/s"), "{text}");
     assert!(d.notes.iter().any(|n| n.contains("model's φ̇ is fitted to the measured rate")), "{:?}", d.notes);
     assert!(d.gap.summary.contains("gyroscope bias"), "the gap map shows the bias's signature: {}", d.gap.summary);
     // Angle-sensor effects are not tried on a rate record; the bias is not tried on an angle record.
-    assert!(d.effects.iter().all(|e| e.effect != "angle_offset" && e.effect != "zero_drift"));
+    assert!(d.effects.iter().all(|e| e.effect.to_string() != "angle_offset" && e.effect.to_string() != "zero_drift"));
     assert!(pendulum::diagnose::candidates(true).iter().all(|&e| e != Effect::GyroBias));
 }
 
@@ -73,15 +74,15 @@ fn a_gyroscope_bias_is_found_and_measured() {
 #[test]
 fn a_clean_rate_record_gets_none_and_friction_is_friction() {
     let case = blind::generate_gyroscope(3, 0);
-    assert_eq!(case.truth.effect, "none");
+    assert_eq!(case.truth.effect.to_string(), "none");
     let m = import_csv(case.csv.as_bytes(), &ImportOptions::default()).unwrap();
     let d = diagnose(&m, &Params::default(), &lumped()).unwrap();
-    assert_eq!(d.verdict.effect, "none", "{}", d.to_text());
+    assert_eq!(d.verdict.effect.to_string(), "none", "{}", d.to_text());
     let index = (0..).find(|&i| Style::Gyroscope.effect_for(i) == Some(Effect::CoulombFriction)).unwrap();
     let case = blind::generate_gyroscope(3, index);
     let m = import_csv(case.csv.as_bytes(), &ImportOptions::default()).unwrap();
     let d = diagnose(&m, &Params::default(), &lumped()).unwrap();
-    assert_eq!(d.verdict.effect, "coulomb_friction", "{}", d.to_text());
+    assert_eq!(d.verdict.effect.to_string(), "coulomb_friction", "{}", d.to_text());
     assert!(d.rest.is_none(), "where a rate record rests is not measured");
 }
 

@@ -736,18 +736,13 @@ fn hostile_fit_problems(what: &str, m: &Measurement, limit: Duration) -> (String
         }
         Ok(Ok(d)) => {
             let v = &d.verdict;
-            // Without a baseline there is no verdict RMS and no shrink (null in JSON): the report
-            // must then say what failed instead.
-            let no_baseline = v.effect == pendulum::diagnose::NO_BASELINE;
-            if no_baseline && !(v.summary.contains("no diagnosis") && d.effects.is_empty() && d.baseline.rms_deg.is_finite()) {
-                bad.push(format!("{what}: no baseline, but the report does not say so: {}", v.summary));
-            }
+            // A diagnosis is never refused once the record holds a swing: every figure is a number.
             let finite = v.rms_deg.is_finite()
                 && v.baseline_rms_deg.is_finite()
                 && v.shrink_pct.is_finite()
                 && d.baseline.rms_deg.is_finite()
                 && d.noise_deg.is_finite();
-            if !no_baseline && !finite {
+            if !finite {
                 bad.push(format!(
                     "{what}: diagnose returned Ok, but verdict RMS {}°, baseline {}°, shrink {} %, noise {}°",
                     v.rms_deg, v.baseline_rms_deg, v.shrink_pct, d.noise_deg

@@ -36,16 +36,20 @@ fn angle_offset_limit_matches_the_closed_form() {
     let (csv, geometry) = clean_record(noise_deg, 100.0, 10.0);
     let m = import_csv(csv.as_bytes(), &ImportOptions::default()).unwrap();
     let d = diagnose(&m, &geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).unwrap();
-    assert_eq!(d.verdict.effect, "none", "{}", d.verdict.summary);
-    // A `none` verdict rules out every candidate it tried.
-    assert_eq!(d.limits.len(), d.effects.len());
+    assert_eq!(d.verdict.effect.to_string(), "none", "{}", d.verdict.summary);
+    // A `none` verdict rules out every candidate it tried and every sensor term it did not keep.
+    let sensor_terms = Effect::ALL.iter().filter(|e| e.info().sensor == Some(pendulum::model::Observable::Angle)).count();
+    assert!(d.verdict.sensor.is_empty(), "{:?}", d.verdict.sensor);
+    assert_eq!(d.limits.len(), d.effects.len() + sensor_terms);
     let l = d.limits.iter().find(|l| l.effect == Effect::AngleOffset).expect("an angle-offset limit");
     assert!(l.converged, "{l:?}");
     assert!((l.delta_bic_at_limit - CLAIM_DELTA_BIC).abs() < 2.5, "ΔBIC at the limit {}", l.delta_bic_at_limit);
     let sigma = d.noise_deg.to_radians();
     let m_star = sigma * ((10.0 + d.n_eff.ln()) / d.n_eff).sqrt();
-    let offset = d.effects.iter().find(|e| e.effect == "angle_offset").unwrap();
-    let delta_hat = offset.params.iter().find(|p| p.name == "angle_offset_rad").unwrap().value;
+    // The record's own offset reading: the mean of the baseline's residual (the offset column
+    // is nearly orthogonal to the oscillating ones).
+    let c = &d.curves;
+    let delta_hat = c.data_rad.iter().zip(&c.baseline_rad).map(|(x, m)| x - m).sum::<f64>() / c.data_rad.len() as f64;
     let expected = m_star + delta_hat.abs();
     let got = l.magnitude.unwrap();
     assert!((got / expected - 1.0).abs() < 0.1, "limit {got:.3e} rad, closed form {expected:.3e} rad (m* {m_star:.3e}, δ̂ {delta_hat:.3e})");
@@ -76,7 +80,7 @@ fn friction_limit_scales_with_the_noise() {
         let (csv, geometry) = clean_record(noise, 100.0, 10.0);
         let m = import_csv(csv.as_bytes(), &ImportOptions::default()).unwrap();
         let d = diagnose(&m, &geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).unwrap();
-        assert_eq!(d.verdict.effect, "none", "{}", d.verdict.summary);
+        assert_eq!(d.verdict.effect.to_string(), "none", "{}", d.verdict.summary);
         d.limits.iter().find(|l| l.effect == Effect::CoulombFriction).and_then(|l| l.magnitude).expect("a friction limit")
     };
     let (a, b) = (limit(0.05), limit(0.2));

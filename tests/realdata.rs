@@ -1,10 +1,11 @@
-//! The measured records in data/realdata (MIT- or Apache-licensed, see data/realdata/SOURCES.md): what the
-//! diagnosis must find on each, as their provenance notes describe them. All are diagnosed in
-//! lumped mode (none is the paper's plate).
+//! The measured records in data/realdata (MIT- and Apache-licensed, see data/realdata/SOURCES.md)
+//! and the three raw originals in tests/fixtures/import/raw: what the diagnosis must find on each,
+//! as their provenance notes describe them; none is refused. All are diagnosed in lumped mode
+//! (none is the paper's plate with a known geometry).
 
 use pendulum::data::{ImportOptions, Measurement, import_csv};
-use pendulum::diagnose::{DiagnoseOptions, Diagnosis, NO_BASELINE, diagnose};
-use pendulum::model::Params;
+use pendulum::diagnose::{Confidence, DiagnoseOptions, Diagnosis, Hypothesis, diagnose};
+use pendulum::model::{Effect, Params};
 
 fn load(name: &str) -> Measurement {
     let path = format!("{}/data/realdata/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -29,9 +30,28 @@ fn assert_locked(name: &str, d: &Diagnosis) {
     assert!(b.phase.crossings_checked >= 10, "{name}: {}", b.phase.summary);
 }
 
-fn names(d: &Diagnosis) -> Vec<String> {
+fn raw(name: &str) -> Diagnosis {
+    let path = format!("{}/tests/fixtures/import/raw/{name}", env!("CARGO_MANIFEST_DIR"));
+    let m = import_csv(&std::fs::read(&path).unwrap(), &ImportOptions::default()).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
+    let d = diagnose(&m, &Params::default(), &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
+    eprintln!("==== raw {name}\n{}", d.to_text());
+    d
+}
+
+/// Every sentence of the report follows from its numbers: the confidence word from the
+/// probability, no "within noise" over a misfit, none only at P(none) ≥ 0.5.
+fn assert_words_follow_numbers(name: &str, d: &Diagnosis) {
     let v = &d.verdict;
-    std::iter::once(v.effect.clone()).chain(v.combined_with.clone()).collect()
+    assert_eq!(v.confidence, Confidence::of(v.probability), "{name}");
+    assert_eq!(v.effect == Hypothesis::None, d.none_probability >= 0.5, "{name}: {}", v.summary);
+    if d.baseline.rms_deg > 3.0 * d.noise_deg {
+        assert!(!d.gap.summary.contains("within noise"), "{name}: {}", d.gap.summary);
+        assert!(d.gap.summary.contains("the model leaves"), "{name}: {}", d.gap.summary);
+    }
+    let text = d.to_text();
+    assert!(text.contains(&format!("Confidence: {}", v.confidence)), "{name}");
+    assert!(!text.contains("no diagnosis"), "{name}: refused");
 }
 
 /// A rotary-encoder arm hand-released from about 63°: the amplitude falls by a near-constant
@@ -42,7 +62,9 @@ fn encoder_63deg_is_dry_friction_of_two_degrees_per_half_swing() {
     let name = "rotary_arm_encoder_1kHz_63deg.csv";
     let d = lumped(name);
     assert_locked(name, &d);
-    assert_eq!(d.verdict.effect, "coulomb_friction", "{}", d.verdict.summary);
+    assert_words_follow_numbers(name, &d);
+    assert_eq!(d.verdict.effect, Hypothesis::One(Effect::CoulombFriction), "{}", d.verdict.summary);
+    assert_eq!(d.verdict.confidence, Confidence::High);
     let loss = d.loss.as_ref().expect("a loss budget");
     let friction = loss.terms.iter().find(|t| t.term == "coulomb_friction").unwrap();
     assert!((2.0..=2.5).contains(&friction.model_deg), "{} ° per half-swing", friction.model_deg);
@@ -59,6 +81,7 @@ fn tracker_heavy_bob_375s_locks_and_quadratic_drag_dominates() {
     let name = "tracker_heavy_bob_80deg_375s.csv";
     let d = lumped(name);
     assert_locked(name, &d);
+    assert_words_follow_numbers(name, &d);
     assert!(d.baseline.rms_deg < 6.0 * d.noise_deg, "{} vs noise {}", d.baseline.rms_deg, d.noise_deg);
     assert!(d.verdict.rms_deg < 2.0 * d.noise_deg, "{}", d.verdict.summary);
     assert_eq!(d.loss.as_ref().unwrap().dominant, "quadratic_drag", "{}", d.loss.as_ref().unwrap().summary);
@@ -75,8 +98,10 @@ fn tracker_string_371s_locks_and_its_drifting_centre_is_found() {
     assert_locked(name, &d);
     assert!(d.baseline.rms_deg < 10.0 * d.noise_deg, "{} vs noise {}", d.baseline.rms_deg, d.noise_deg);
     assert_eq!(d.loss.as_ref().unwrap().dominant, "quadratic_drag", "{}", d.loss.as_ref().unwrap().summary);
-    assert!(names(&d).iter().any(|n| n == "zero_drift"), "{}", d.verdict.summary);
-    let drift = d.pairs.iter().chain(&d.effects).flat_map(|e| &e.params).find(|p| p.name == "zero_drift_rad_s").unwrap();
+    assert_words_follow_numbers(name, &d);
+    // The drift is the sensor's (camera or track), fitted in every hypothesis, not the physics.
+    assert!(d.verdict.names(Effect::ZeroDrift) && !d.verdict.effect.contains(Effect::ZeroDrift), "{}", d.verdict.summary);
+    let drift = d.verdict.sensor.iter().find(|s| s.effect == Effect::ZeroDrift).unwrap();
     let total_deg = drift.value.to_degrees() * 371.0;
     assert!((-3.0..=-1.0).contains(&total_deg), "drift over the record {total_deg}°");
 }
@@ -87,7 +112,8 @@ fn opencv_string_pendulum_keeps_its_offset_verdict() {
     let name = "opencv_simple_L065.csv";
     let d = lumped(name);
     assert_locked(name, &d);
-    assert!(names(&d).iter().any(|n| n == "angle_offset"), "{}", d.verdict.summary);
+    assert_words_follow_numbers(name, &d);
+    assert!(d.verdict.sensor.iter().any(|s| s.effect == Effect::AngleOffset), "{}", d.verdict.summary);
     assert_eq!(d.loss.as_ref().unwrap().dominant, "quadratic_drag");
 }
 
@@ -97,8 +123,8 @@ fn opencv_string_pendulum_keeps_its_offset_verdict() {
 fn rotary_arm_90deg_first_swing_is_honestly_unexplained() {
     let name = "rotary_arm_encoder_1kHz_90deg.csv";
     let d = lumped(name);
-    assert_ne!(d.verdict.effect, NO_BASELINE);
-    assert_eq!(d.verdict.effect, "none", "{}", d.verdict.summary);
+    assert_words_follow_numbers(name, &d);
+    assert_eq!(d.verdict.effect, Hypothesis::None, "{}", d.verdict.summary);
     assert!(d.verdict.summary.contains("not in the effect library"), "{}", d.verdict.summary);
     // The record starts after the trigger while the arm is still being pushed out (it gains
     // energy to −136°): the model starts at that turning point, and the report says why.
@@ -117,16 +143,19 @@ fn raw_encoder_export_is_diagnosed_as_saved() {
     let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
     let d = diagnose(&m, &Params::default(), &opts).unwrap();
     assert_locked("raw 63°", &d);
+    assert_words_follow_numbers("raw 63°", &d);
     assert!((0.1..0.16).contains(&d.t_start_s), "{}", d.t_start_s);
-    assert_eq!(d.verdict.effect, "coulomb_friction", "{}", d.verdict.summary);
+    assert_eq!(d.verdict.effect.to_string(), "coulomb_friction", "{}", d.verdict.summary);
     let friction = d.loss.as_ref().unwrap().terms.iter().find(|t| t.term == "coulomb_friction").unwrap().model_deg;
     assert!((2.0..=2.5).contains(&friction), "{friction}");
 }
 
 /// A record the model cannot follow (the pendulum's length changes half-way: period 1.0 s, then
-/// 1.4 s): the baseline fails its phase check, and no effect is compared against it.
+/// 1.4 s): no refusal. The baseline's phase drift is reported as information (where it is lost),
+/// every hypothesis is weighed, and no verdict is stated with high confidence (nothing in the
+/// library is a length that changes).
 #[test]
-fn a_record_the_model_cannot_follow_gets_no_baseline_and_says_where() {
+fn a_record_the_model_cannot_follow_is_diagnosed_with_its_drift_reported() {
     let (mut t, mut phi) = (vec![], vec![]);
     let mut phase = 0.0;
     for i in 0..3000 {
@@ -139,27 +168,28 @@ fn a_record_the_model_cannot_follow_gets_no_baseline_and_says_where() {
     let m = Measurement { t_s: t, phi_rad: phi, ..Measurement::default() };
     let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
     let d = diagnose(&m, &Params::default(), &opts).unwrap();
-    assert_eq!(d.verdict.effect, NO_BASELINE, "{}", d.verdict.summary);
-    assert!(!d.baseline.converged && !d.baseline.phase.passed);
-    assert!(d.effects.is_empty() && d.pairs.is_empty(), "nothing compared against a failed baseline");
+    assert_words_follow_numbers("length change", &d);
+    assert!(!d.baseline.phase.passed);
     assert!(d.baseline.phase.at_t_s > 14.0, "{}", d.baseline.phase.summary);
-    assert!(d.verdict.summary.contains("phase lost"), "{}", d.verdict.summary);
-    assert!(d.to_text().contains("no diagnosis"), "{}", d.to_text());
+    assert!(!d.effects.is_empty() && !d.pairs.is_empty(), "every hypothesis is weighed");
+    assert!(d.notes.iter().any(|n| n.contains("the baseline does not hold the phase")), "{:?}", d.notes);
+    assert!(d.to_text().contains("phase lost"), "{}", d.to_text());
 }
 
 /// The PASCO rotary sensor with a paper baffle (a real plate in air, 40 cycles, 0.18° encoder
-/// steps, lifted and held by hand before the release): its provenance regression finds no dry
-/// friction and a linear loss as large as the quadratic drag near 30°. The verdict is viscous
-/// damping on top of the paper's quadratic drag; friction is not named.
+/// steps): its provenance regression finds no dry friction and a linear loss as large as the
+/// quadratic drag near 30°. The verdict is viscous damping on top of the paper's quadratic drag,
+/// stated with high confidence; friction is not named.
 #[test]
 fn pasco_paper_baffle_is_viscous_damping_on_top_of_quadratic_drag() {
     let name = "pasco_rotary_sensor_paper_baffle_20Hz.csv";
     let d = lumped(name);
     assert_locked(name, &d);
-    assert_eq!(d.verdict.effect, "viscous_damping", "{}", d.verdict.summary);
-    assert!(!d.verdict.names("coulomb_friction"), "{}", d.verdict.summary);
+    assert_words_follow_numbers(name, &d);
+    assert_eq!(d.verdict.effect, Hypothesis::One(Effect::ViscousDamping), "{}", d.verdict.summary);
+    assert!(!d.verdict.names(Effect::CoulombFriction), "{}", d.verdict.summary);
     assert!(d.verdict.probability > 0.9, "{}", d.verdict.probability);
-    // Released at about 3.57 s, after the hand lift and hold.
+    // Released at about 3.57 s after a hand lift and hold.
     assert!((3.4..3.8).contains(&d.t_start_s), "{}", d.t_start_s);
     let loss = d.loss.as_ref().unwrap();
     let share = |t: &str| loss.terms.iter().find(|x| x.term == t).map_or(0.0, |x| x.share_pct);
@@ -167,19 +197,15 @@ fn pasco_paper_baffle_is_viscous_damping_on_top_of_quadratic_drag() {
     assert!(d.verdict.on_top_of.as_deref().unwrap_or("").contains("quadratic drag"), "{:?}", d.verdict.on_top_of);
 }
 
-/// The two raw Tracker exports, as their authors saved them (units rows, uncertainty columns),
-/// get the verdicts of their converted twins.
+/// The two raw Tracker exports, as their authors saved them, get the verdicts of their
+/// converted twins.
 #[test]
 fn raw_tracker_exports_are_diagnosed_as_their_converted_twins() {
     for (raw_name, converted) in
         [("jlefebvre_q2_data.csv", "tracker_heavy_bob_80deg_375s.csv"), ("yyzcr_pendulum_data_from_tracker.txt", "tracker_string_86deg_371s.csv")]
     {
-        let path = format!("{}/tests/fixtures/import/raw/{raw_name}", env!("CARGO_MANIFEST_DIR"));
-        let m = import_csv(&std::fs::read(&path).unwrap(), &ImportOptions::default()).unwrap_or_else(|e| panic!("{path}: {e}"));
-        let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
-        let r = diagnose(&m, &Params::default(), &opts).unwrap();
-        let c = lumped(converted);
-        assert_locked(raw_name, &r);
+        let (r, c) = (raw(raw_name), lumped(converted));
+        assert_words_follow_numbers(raw_name, &r);
         assert_eq!(r.verdict.short(), c.verdict.short(), "{raw_name}: {} vs {}", r.verdict.summary, c.verdict.summary);
         assert_eq!(r.loss.as_ref().unwrap().dominant, "quadratic_drag", "{raw_name}");
     }

@@ -401,7 +401,7 @@ let diagnosisQuery = null;
 let diagSeq = 0;
 const mystery = { open: false, revealed: false };
 const DIAG_CHARTS = ['diag-fit', 'diag-residual', 'diag-gap'];
-const DIAG_TEXTS = ['diagnose-error', 'diagnose-confidence', 'diagnose-separate', 'diagnose-stale', 'diagnose-baseline', 'diagnose-check',
+const DIAG_TEXTS = ['diagnose-error', 'diagnose-confidence', 'diagnose-sensor', 'diagnose-separate', 'diagnose-stale', 'diagnose-baseline', 'diagnose-check',
   'diagnose-release', 'diagnose-gap', 'diagnose-damping', 'diagnose-rest', 'diagnose-pairs', 'diagnose-elapsed', 'loss-summary'];
 const EFFECTS = diagnosis_effects();
 $('mystery-guess').append(...EFFECTS.map((e) => new Option(e, e)));
@@ -419,7 +419,6 @@ function clearDiagnosis() {
   diagnosisQuery = null;
   for (const id of DIAG_TEXTS) setText(id, '');
   $('diagnose-verdict').hidden = true;
-  $('diagnose-verdict').classList.remove('no-baseline');
   $('diagnose-table').tBodies[0].replaceChildren();
   $('loss-table').tBodies[0].replaceChildren();
   $('diagnose-loss').hidden = true;
@@ -464,13 +463,12 @@ async function runDiagnosis() {
     session.set_diagnosis(r.charts);
     diagnosisData = { ...r.diagnosis, import: r.import };
     diagnosisQuery = query;
-    if (r.view.no_baseline) delete document.documentElement.dataset.limits;
-    else document.documentElement.dataset.limits = 'running';
+    document.documentElement.dataset.limits = 'running';
     showDiagnosis(r.view, r.ms);
     setText('diagnose-elapsed', `diagnosed in ${(r.ms / 1000).toFixed(2)} s (${work.mode})`);
     globalThis.__pendulumDiagnoseMs = r.ms;
     document.documentElement.dataset.diagnose = 'done';
-    if (!r.view.no_baseline) fillLimits(seq, r.ms);
+    fillLimits(seq, r.ms);
     return r.view;
   } catch (e) {
     if (seq !== diagSeq) return null;
@@ -569,7 +567,7 @@ function showSure(d) {
   if (!d) return;
   const hyps = [{ name: 'none', p: d.none_probability },
     ...d.effects.map((e) => ({ name: e.effect, p: e.probability })),
-    ...d.pairs.map((e) => ({ name: e.effect.replace('+', ' + '), p: e.probability }))]
+    ...d.pairs.map((e) => ({ name: e.effect, p: e.probability }))]
     .filter((h) => Number.isFinite(h.p)).sort((a, b) => b.p - a.p);
   // The ranked head: every hypothesis above 0.1 %, at least the best three.
   const shown = hyps.filter((h, i) => i < 3 || h.p >= 1e-3);
@@ -614,7 +612,7 @@ function showAdvice(v) {
   if (!best) return;
   const settles = best.delta_bic >= 10;
   $('advice-caption').textContent = settles
-    ? `To settle the tie: ${best.experiment} would separate ${v.effect} from ${v.ambiguous_with.join(' and ')} by ΔBIC ≈ ${best.delta_bic.toFixed(0)} (expected, simulated with the fitted models; diagnose the new record on its own):`
+    ? `To tell the twins apart: ${best.experiment} would separate ${v.effect} from ${v.ambiguous_with.join(' and ')} by ΔBIC ≈ ${best.delta_bic.toFixed(0)} (expected, simulated with the fitted models; diagnose the new record on its own):`
     : `No candidate experiment is expected to settle the tie (best: ${best.experiment}, ΔBIC ≈ ${best.delta_bic.toFixed(0)}); an independent measurement is needed.`;
   $('advice-list').replaceChildren(...v.advice.map((a) => {
     const li = document.createElement('li');
@@ -627,18 +625,18 @@ function showAdvice(v) {
 /** Places the view's text (bindings/src/diagnosis.rs formats every number). */
 function showDiagnosis(v, ms) {
   $('diagnose-results').hidden = false;
-  const verdict = $('diagnose-verdict');
-  verdict.hidden = false;
-  verdict.classList.toggle('no-baseline', v.no_baseline);
+  $('diagnose-verdict').hidden = false;
   setText('diagnose-verdict', v.verdict_text);
   setText('diagnose-confidence', v.confidence_text);
-  $('diagnose-confidence').dataset.level = v.verdict.confidence;
-  setText('diagnose-separate', v.verdict.separate_by ? `To separate them: ${v.verdict.separate_by}.` : '');
+  const verdict = diagnosisData.verdict; // the core's verdict, as the diagnosis JSON has it
+  $('diagnose-confidence').dataset.level = verdict.confidence;
+  setText('diagnose-sensor', v.sensor_text);
+  setText('diagnose-separate', verdict.separate_by ? `To separate them: ${verdict.separate_by}.` : '');
   setText('diagnose-baseline', v.baseline);
   setText('diagnose-check', v.baseline_check);
   setText('diagnose-release', v.release);
-  setText('diagnose-gap', v.no_baseline ? '' : `Where the gap lies: ${v.gap_summary}`);
-  setText('diagnose-damping', `Damping-law evidence${v.no_baseline ? ' (from the data alone)' : ''}: ${v.damping_summary}`);
+  setText('diagnose-gap', `Where the gap lies: ${v.gap_summary}`);
+  setText('diagnose-damping', `Damping-law evidence: ${v.damping_summary}`);
   setText('diagnose-rest', v.rest);
   setText('diagnose-stale', '');
   $('diagnose-loss').hidden = !v.loss;
@@ -650,8 +648,6 @@ function showDiagnosis(v, ms) {
     return tr;
   }));
   setText('loss-summary', v.loss ? `Loss budget: ${v.loss.summary}.` : '');
-  // No baseline: no effects were refitted; the message above says why (no empty table).
-  $('diagnose-effects').hidden = v.no_baseline;
   const on = new Set(session.overlay());
   // RMS and forecast columns: ° for an angle record, °/s for an angular-velocity record.
   const head = $('diagnose-table').tHead.rows[0].cells;
@@ -659,12 +655,12 @@ function showDiagnosis(v, ms) {
   head[5].textContent = `Forecast RMS [${v.unit}]`;
   $('diagnose-table').tBodies[0].replaceChildren(...v.effects.map((e) => effectRow(e, on)));
   setText('diagnose-pairs', v.pairs_text);
-  showSure(v.no_baseline ? null : diagnosisData);
+  showSure(diagnosisData);
   $('diagnose-advice').hidden = true;
   $('diagnose-notes').replaceChildren(...v.notes.map((n) => { const li = document.createElement('li'); li.textContent = n; return li; }));
   $('export-diagnosis').disabled = false;
   plots.redraw(DIAG_CHARTS);
-  status(`Diagnosed in ${ms.toFixed(0)} ms (${work.mode}): ${v.no_baseline ? 'no diagnosis (the baseline lost the phase)' : v.verdict.effect}.`);
+  status(`Diagnosed in ${ms.toFixed(0)} ms (${work.mode}): ${verdict.effect}.`);
 }
 
 $('diagnose-table').addEventListener('change', (e) => {

@@ -8,6 +8,7 @@ use plotters::prelude::{DrawingBackend, IntoDrawingArea};
 use serde::Serialize;
 
 use pendulum::data::Measurement;
+use pendulum::diagnose::Hypothesis;
 use pendulum::fit::{Comparison, Curve};
 use pendulum::plot::{HeatMap, LineChart, PALETTE, PlotError, PlotFrame, Series, SeriesStyle, draw_heat_map, draw_line_chart, draw_stack};
 use pendulum::sim::Trajectory;
@@ -69,7 +70,7 @@ pub struct Data<'a> {
     pub sweep: Option<&'a SweepView>,
     /// The diagnosis' series, and the effects whose improved fit is overlaid.
     pub diagnosis: Option<&'a DiagCharts>,
-    pub overlay: &'a [String],
+    pub overlay: &'a [Hypothesis],
     /// Backing-store pixels per layout pixel (devicePixelRatio × zoom); charts are laid out in
     /// the backend's size divided by this.
     pub scale: f64,
@@ -133,7 +134,7 @@ struct Owned {
     resid_deg: Vec<Vec<f64>>,
     /// Diagnosis: the baseline's residual and each overlaid effect's (name, residual).
     base_resid: Vec<f64>,
-    effect_resid: Vec<(String, Vec<f64>)>,
+    effect_resid: Vec<(Hypothesis, Vec<f64>)>,
 }
 
 impl Owned {
@@ -149,7 +150,7 @@ impl Owned {
                 if let Some(g) = d.diagnosis {
                     let minus = |m: &[f64]| g.data_deg.iter().zip(m).map(|(a, b)| a - b).collect::<Vec<f64>>();
                     o.base_resid = minus(&g.baseline_deg);
-                    o.effect_resid = overlaid(g, d.overlay).map(|(n, v)| (n.to_string(), minus(v))).collect();
+                    o.effect_resid = overlaid(g, d.overlay).map(|(n, v)| (n, minus(v))).collect();
                 }
             }
             _ => {}
@@ -159,12 +160,12 @@ impl Owned {
 }
 
 /// The overlaid effects that the diagnosis has a curve for, in the table's order.
-fn overlaid<'a>(g: &'a DiagCharts, overlay: &'a [String]) -> impl Iterator<Item = (&'a str, &'a [f64])> {
-    g.effects.iter().filter(|(n, _)| overlay.iter().any(|o| o == n)).map(|(n, v)| (n.as_str(), &v[..]))
+fn overlaid<'a>(g: &'a DiagCharts, overlay: &'a [Hypothesis]) -> impl Iterator<Item = (Hypothesis, &'a [f64])> {
+    g.effects.iter().filter(|(n, _)| overlay.contains(n)).map(|(n, v)| (*n, &v[..]))
 }
 
-fn effect_line(name: &str) -> SeriesStyle {
-    SeriesStyle::Line { color: effect_color(name), width: 2, dashed: false }
+fn effect_line(h: Hypothesis) -> SeriesStyle {
+    SeriesStyle::Line { color: effect_color(h), width: 2, dashed: false }
 }
 
 /// The charts for `which`; one, or several for a stack.
@@ -259,7 +260,7 @@ fn build<'a>(which: &str, d: &Data<'a>, o: &'a Owned) -> Result<Vec<LineChart<'a
                     let label = if g.lumped { "lumped model" } else { "paper's model" };
                     let mut s = vec![Series { label: label.into(), x: &g.t_s, y: &o.base_resid, style: base }];
                     for (n, v) in &o.effect_resid {
-                        s.push(Series { label: format!("with {n}"), x: &g.t_s, y: v, style: effect_line(n) });
+                        s.push(Series { label: format!("with {n}"), x: &g.t_s, y: v, style: effect_line(*n) });
                     }
                     let y = range(s.iter().flat_map(|s| s.y.iter().copied()).chain([0.0]), 0.06);
                     Ok(vec![chart("Residual, data − model", "t [s]", if g.rate { "residual [deg/s]" } else { "residual [deg]" }, s, tx, y)])
@@ -322,7 +323,7 @@ pub fn draw<B: DrawingBackend>(backend: B, measure: Option<web_sys::CanvasRender
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pendulum::model::{Initial, Params};
+    use pendulum::model::{Effect, Initial, Params};
     use pendulum::sim::{SimOptions, simulate};
     use plotters_backend::{BackendColor, BackendCoord, DrawingErrorKind};
 
@@ -388,7 +389,10 @@ mod tests {
         let base: Vec<f64> = t.iter().map(|t| 30.0 * (-0.05 * t).exp() * (5.8 * t).cos()).collect();
         let swings: Vec<f64> = (0..20).map(|k| k as f64 * 0.54).collect();
         DiagCharts {
-            effects: vec![("angle_offset".into(), data.clone()), ("hinge_stiffness".into(), base.iter().map(|v| v + 0.3).collect())],
+            effects: vec![
+                (Hypothesis::One(Effect::AngleOffset), data.clone()),
+                (Hypothesis::One(Effect::HingeStiffness), base.iter().map(|v| v + 0.3).collect()),
+            ],
             amp_gap_deg: swings.iter().map(|_| 0.1).collect(),
             half_period_gap_pct: swings.iter().enumerate().map(|(i, _)| if i == 19 { f64::NAN } else { -0.5 }).collect(),
             swing_t_s: swings,
@@ -402,14 +406,14 @@ mod tests {
     #[test]
     fn diagnosis_charts_overlay_the_toggled_effects() {
         let g = small_diagnosis();
-        let overlay = vec!["hinge_stiffness".to_string(), "not_tried".to_string()];
+        let overlay = vec![Hypothesis::One(Effect::HingeStiffness), Hypothesis::One(Effect::PivotOffset)];
         let d = Data { diagnosis: Some(&g), overlay: &overlay, scale: 1.0, ..Data::default() };
         for (which, n) in [("diag-fit", 1), ("diag-residual", 1), ("diag-gap", 2)] {
             let l = draw(Null(900, 450), None, which, &d).unwrap();
             assert_eq!(l.len(), n, "{which}");
             assert_eq!((l[0].x0, l[0].x1), (0.0, g.t_s[299]), "{which}: the record's time range");
         }
-        let series = |which: &str, overlay: &[String]| {
+        let series = |which: &str, overlay: &[Hypothesis]| {
             let d = Data { diagnosis: Some(&g), overlay, scale: 1.0, ..Data::default() };
             let o = Owned::new(which, &d);
             let c = build(which, &d, &o).unwrap();
@@ -417,7 +421,7 @@ mod tests {
         };
         assert_eq!(series("diag-fit", &[]), ["measured", "paper's model, C fitted"]);
         assert_eq!(series("diag-fit", &overlay), ["measured", "paper's model, C fitted", "with hinge_stiffness"]);
-        let both = vec!["hinge_stiffness".to_string(), "angle_offset".to_string()];
+        let both = vec![Hypothesis::One(Effect::HingeStiffness), Hypothesis::One(Effect::AngleOffset)];
         // In the table's order, whatever the toggling order.
         assert_eq!(series("diag-residual", &both), ["paper's model", "with angle_offset", "with hinge_stiffness"]);
         // The residual of angle_offset (a perfect fit here) is zero.

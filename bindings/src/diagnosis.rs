@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use pendulum::data::Measurement;
 use pendulum::diagnose::loss::LossBudget;
-use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, FollowUp, NO_BASELINE, blind, diagnose_staged};
+use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, FollowUp, Hypothesis, Verdict, blind, diagnose_staged};
 use pendulum::model::{Effect, Params};
 
 /// Line colour of each effect's improved fit, in [`Effect::ALL`] order (the paper's model is
@@ -33,8 +33,11 @@ pub const EFFECT_COLORS: [(u8, u8, u8); Effect::ALL.len()] = [
 pub const BASELINE_COLOR: (u8, u8, u8) = (31, 119, 180);
 
 /// The colour of effect `name` (grey for an unknown name).
-pub fn effect_color(name: &str) -> (u8, u8, u8) {
-    name.parse::<Effect>().map(|e| EFFECT_COLORS[e as usize]).unwrap_or((100, 100, 100))
+pub fn effect_color(h: Hypothesis) -> (u8, u8, u8) {
+    match h {
+        Hypothesis::One(e) => EFFECT_COLORS[e as usize],
+        _ => (100, 100, 100),
+    }
 }
 
 /// `#rrggbb`.
@@ -43,15 +46,10 @@ pub fn hex(c: (u8, u8, u8)) -> String {
 }
 
 /// How an effect's parameter is shown: symbol, unit, and the factor from the core's SI value
-/// (rad → °, m → mm), from the effect's descriptor (empty for an unknown name).
-pub fn display_unit(effect: &str) -> (&'static str, &'static str, f64) {
-    match effect.parse::<Effect>() {
-        Ok(e) => {
-            let info = e.info();
-            (info.symbol, info.page_unit.0, info.page_unit.1)
-        }
-        Err(_) => ("", "", 1.0),
-    }
+/// (rad → °, m → mm), from the effect's descriptor.
+pub fn display_unit(e: Effect) -> (&'static str, &'static str, f64) {
+    let info = e.info();
+    (info.symbol, info.page_unit.0, info.page_unit.1)
 }
 
 /// Minus sign instead of hyphen (for formatted numbers).
@@ -109,7 +107,7 @@ pub fn value_pm(v: f64, s: Option<f64>) -> String {
 }
 
 /// An effect's value as the page shows it: `k_h = (1.186 ± 0.004)·10⁻² N·m/rad`.
-pub fn param_text(effect: &str, value: f64, sigma: Option<f64>) -> String {
+pub fn param_text(effect: Effect, value: f64, sigma: Option<f64>) -> String {
     let (sym, unit, f) = display_unit(effect);
     let unit = match unit {
         "" => String::new(),
@@ -119,15 +117,10 @@ pub fn param_text(effect: &str, value: f64, sigma: Option<f64>) -> String {
     format!("{sym} = {}{unit}", value_pm(value * f, sigma.map(|s| s * f)))
 }
 
-/// The core's parameter name of an effect (`hinge_stiffness_nm_per_rad`).
-fn key(effect: &str) -> String {
-    effect.parse::<Effect>().map(Effect::param_name).unwrap_or_default()
-}
-
 /// One row of the ranked effects table (every number formatted).
 #[derive(Clone, Debug, Serialize)]
 pub struct EffectRow {
-    pub effect: String,
+    pub effect: Hypothesis,
     /// Line colour of its overlay, `#rrggbb` (empty for pairs, which have no curve).
     pub color: String,
     /// The effect's parameter(s) ± uncertainty with unit.
@@ -170,13 +163,16 @@ fn status(e: &EffectReport) -> (&'static str, String) {
 }
 
 fn row(e: &EffectReport) -> EffectRow {
-    let names: Vec<&str> = e.effect.split('+').collect();
-    let param =
-        names.iter().filter_map(|n| e.params.iter().find(|p| p.name == key(n)).map(|p| param_text(n, p.value, Some(p.sigma)))).collect::<Vec<_>>().join("; ");
+    let param = e
+        .effect
+        .effects()
+        .filter_map(|n| e.params.iter().find(|p| p.name == n.param_name()).map(|p| param_text(n, p.value, Some(p.sigma))))
+        .collect::<Vec<_>>()
+        .join("; ");
     let (status, why) = status(e);
     EffectRow {
-        effect: e.effect.clone(),
-        color: if names.len() == 1 { hex(effect_color(&e.effect)) } else { String::new() },
+        effect: e.effect,
+        color: if e.effect.size() == 1 { hex(effect_color(e.effect)) } else { String::new() },
         param,
         rms: fixed(Some(e.rms_deg), 3),
         delta_bic: fixed(Some(e.delta_bic), 1),
@@ -249,44 +245,49 @@ fn loss_view(l: &LossBudget) -> LossView {
     }
 }
 
-/// The verdict as the page needs it.
+/// What the main thread keeps of the verdict (inside [`DiagCharts`], which crosses back from
+/// the worker): the overlay's start and the mystery reveal. The panel shows the core's
+/// [`Verdict`] itself ([`DiagnosisView::verdict`]).
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct VerdictView {
-    pub effect: String,
-    pub combined_with: Option<String>,
-    pub ambiguous_with: Vec<String>,
-    pub summary: String,
-    pub separate_by: Option<String>,
-    pub on_top_of: Option<String>,
-    /// `high`, `reduced` or `none`.
-    pub confidence: String,
-    /// What lowers the confidence.
-    pub flags: Vec<String>,
-    pub rms_deg: f64,
-    pub baseline_rms_deg: f64,
-    pub shrink_pct: f64,
+pub struct VerdictNames {
+    /// The verdict's effect, or `none`.
+    pub effect: Hypothesis,
+    pub combined_with: Option<Effect>,
+    /// Every effect it names: its effect, partner, twins and sensor terms ([`Verdict::names`]).
+    pub named: Vec<Effect>,
+    /// In words, for the reveal: "hinge_stiffness (twins: time_scale)", "none, with the sensor's
+    /// angle_offset".
+    pub said: String,
 }
 
-impl VerdictView {
-    /// Whether the verdict names `truth`: its effect, its pair partner, or one of the effects it
-    /// says it cannot tell apart (`none` only as the verdict itself).
-    pub fn names(&self, truth: &str) -> bool {
-        self.effect == truth || self.combined_with.as_deref() == Some(truth) || self.ambiguous_with.iter().any(|a| a == truth)
+impl VerdictNames {
+    pub fn of(v: &Verdict) -> VerdictNames {
+        let mut said = v.short();
+        if !v.sensor.is_empty() {
+            said.push_str(&format!(", with the sensor's {}", v.sensor.iter().map(|s| s.effect.name()).collect::<Vec<_>>().join(", ")));
+        }
+        VerdictNames { effect: v.effect, combined_with: v.combined_with, named: Effect::ALL.into_iter().filter(|&e| v.names(e)).collect(), said }
+    }
+
+    /// Whether the verdict names `truth` (`none` only as the verdict itself).
+    pub fn names(&self, truth: Hypothesis) -> bool {
+        match truth {
+            Hypothesis::One(e) => self.named.contains(&e),
+            _ => self.effect == truth,
+        }
     }
 }
 
 /// Everything the diagnosis panel shows, formatted.
 #[derive(Clone, Debug, Serialize)]
 pub struct DiagnosisView {
-    pub verdict: VerdictView,
     /// The unit of the RMS and forecast figures: "°", or "°/s" for an angular-velocity record.
     pub unit: &'static str,
-    /// The verdict line: "Verdict: coulomb_friction explains the gap, on top of …: RMS …", or
-    /// "No diagnosis: …" when the baseline failed its phase check.
+    /// The verdict line: "Verdict: coulomb_friction explains the gap (P = …), on top of …: RMS …".
     pub verdict_text: String,
-    /// The baseline failed its phase check: no effects, no verdict, only this message.
-    pub no_baseline: bool,
-    /// "Confidence: reduced: …" (empty without a baseline).
+    /// "Sensor (fitted in every hypothesis, not physics): …", empty without sensor terms.
+    pub sensor_text: String,
+    /// "Confidence: high (probability that the verdict is right: 0.990): notes."
     pub confidence_text: String,
     /// "Baseline (paper's model, C fitted): C = … , RMS …°" and the paper's two C values.
     pub baseline: String,
@@ -304,9 +305,7 @@ pub struct DiagnosisView {
     pub notes: Vec<String>,
     /// Best first (by ΔBIC), as the core ranks them.
     pub effects: Vec<EffectRow>,
-    /// Pairs tried, if any.
-    pub pairs: Vec<EffectRow>,
-    /// The pairs in one sentence (empty when none were tried).
+    /// Every pair in one sentence, best first.
     pub pairs_text: String,
     pub noise_deg: f64,
     pub n: usize,
@@ -355,23 +354,16 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
         format!("Release: the model starts at the first sample (t = {:.3} s); no hold or lead-in before the release was found.", d.t_start_s)
     });
     let v = &d.verdict;
-    let no_baseline = v.effect == NO_BASELINE;
     let mut summary = v.summary.clone();
     if let Some(o) = v.on_top_of.as_deref().filter(|o| !summary.contains(*o)) {
         summary.push_str(&format!(" (on top of {o})"));
     }
-    let verdict_text = if no_baseline {
-        // The page's control for the CLI's flag.
-        let summary = summary.replace("(--t-start)", "(untick “automatic time alignment” above and type the data time)");
-        let s = summary.strip_prefix("no diagnosis").map(|r| format!("No diagnosis{r}")).unwrap_or(summary);
-        format!("{s}.")
+    let verdict_text = format!("Verdict: {summary}");
+    let sensor_text = if v.sensor.is_empty() { String::new() } else { format!("{}.", v.sensor_line()) };
+    let confidence_text = if v.flags.is_empty() {
+        format!("Confidence: {} (probability that the verdict is right: {:.3}).", v.confidence, v.probability)
     } else {
-        format!("Verdict: {summary}")
-    };
-    let confidence_text = match (no_baseline, v.flags.is_empty()) {
-        (true, _) => String::new(),
-        (false, true) => format!("Confidence: {} (probability that the verdict is right: {:.3}).", v.confidence, v.probability),
-        (false, false) => format!("Confidence: {} (probability that the verdict is right: {:.3}): {}.", v.confidence, v.probability, v.flags.join("; ")),
+        format!("Confidence: {} (probability that the verdict is right: {:.3}); keep in mind: {}.", v.confidence, v.probability, v.flags.join("; "))
     };
     let pairs_text = if d.pairs.is_empty() {
         String::new()
@@ -390,25 +382,12 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
                 )
             })
             .collect();
-        format!("Pairs tried (no single effect closed the gap): {}.", p.join("; "))
+        format!("Every pair of candidates, best first: {}.", p.join("; "))
     };
     DiagnosisView {
         unit: u,
-        verdict: VerdictView {
-            effect: v.effect.clone(),
-            combined_with: v.combined_with.clone(),
-            ambiguous_with: v.ambiguous_with.clone(),
-            summary: v.summary.clone(),
-            separate_by: v.separate_by.clone(),
-            on_top_of: v.on_top_of.clone(),
-            confidence: v.confidence.to_string(),
-            flags: v.flags.clone(),
-            rms_deg: v.rms_deg,
-            baseline_rms_deg: v.baseline_rms_deg,
-            shrink_pct: v.shrink_pct,
-        },
         verdict_text: minus_numbers(&verdict_text),
-        no_baseline,
+        sensor_text: minus_numbers(&sensor_text),
         confidence_text: minus_numbers(&confidence_text),
         baseline,
         baseline_check: minus_numbers(&baseline_check),
@@ -419,7 +398,6 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
         rest: d.rest.as_ref().map(|r| minus_numbers(&format!("At the end: {}.", r.summary))),
         notes: d.notes.iter().filter(|n| !is_release_note(n)).cloned().collect(),
         effects: d.effects.iter().map(row).collect(),
-        pairs: d.pairs.iter().map(row).collect(),
         pairs_text: minus_numbers(&pairs_text),
         noise_deg: d.noise_deg,
         n: d.n,
@@ -438,14 +416,14 @@ pub struct DiagCharts {
     /// The paper's model with C fitted.
     pub baseline_deg: Vec<f64>,
     /// Each effect's improved fit (best first, as the table).
-    pub effects: Vec<(String, Vec<f64>)>,
+    pub effects: Vec<(Hypothesis, Vec<f64>)>,
     /// Per half-swing: time of the data's extremum, s; amplitude data − model, °; half-period
     /// (data/model − 1) × 100, %.
     pub swing_t_s: Vec<f64>,
     pub amp_gap_deg: Vec<f64>,
     pub half_period_gap_pct: Vec<f64>,
-    /// For the mystery reveal.
-    pub verdict: VerdictView,
+    /// For the overlay and the mystery reveal.
+    pub verdict: VerdictNames,
     /// The baseline is the lumped model (natural frequency and drag fitted), not the paper's.
     #[serde(default)]
     pub lumped: bool,
@@ -464,22 +442,22 @@ impl DiagCharts {
             t_s: c.t_s.clone(),
             data_deg: deg(&c.data_rad),
             baseline_deg: deg(&c.baseline_rad),
-            effects: c.effect_rad.iter().map(|(n, v)| (n.clone(), deg(v))).collect(),
+            effects: c.effect_rad.iter().map(|(n, v)| (*n, deg(v))).collect(),
             swing_t_s: sw.iter().map(|s| s.t_s).collect(),
             amp_gap_deg: sw.iter().map(|s| s.amp_data_deg - s.amp_model_deg).collect(),
             half_period_gap_pct: sw
                 .iter()
                 .map(|s| if s.half_period_model_s > 0.0 { (s.half_period_data_s / s.half_period_model_s - 1.0) * 100.0 } else { f64::NAN })
                 .collect(),
-            verdict: view(d).verdict,
+            verdict: VerdictNames::of(&d.verdict),
             lumped: d.baseline.mode == "lumped",
             rate: d.observable == pendulum::model::Observable::AngularVelocity,
         }
     }
 
     /// The improved fit of `effect`, if it was tried.
-    pub fn effect(&self, effect: &str) -> Option<&[f64]> {
-        self.effects.iter().find(|(n, _)| n == effect).map(|(_, v)| &v[..])
+    pub fn effect(&self, effect: Hypothesis) -> Option<&[f64]> {
+        self.effects.iter().find(|(n, _)| *n == effect).map(|(_, v)| &v[..])
     }
 }
 
@@ -528,12 +506,12 @@ pub struct MysteryRecord {
 #[derive(Clone, Debug, Serialize)]
 pub struct Reveal {
     /// The hidden effect (`none` or an effect name).
-    pub truth: String,
+    pub truth: Hypothesis,
     /// "hinge_stiffness: k_h = 1.23·10⁻² N·m/rad" (or "none: no hidden effect").
     pub truth_text: String,
     pub guess: String,
     pub guess_right: bool,
-    /// The verdict names the truth (see [`VerdictView::names`]).
+    /// The verdict names the truth (see [`VerdictNames::names`]).
     pub diagnoser_right: bool,
     /// The whole outcome in one sentence.
     pub summary: String,
@@ -562,17 +540,16 @@ impl Mystery {
     }
 
     /// The truth against `guess` and the diagnosis' verdict.
-    pub fn reveal(&self, guess: &str, verdict: &VerdictView) -> Reveal {
+    /// `guess` is the name the page's guess list holds (`none` or an effect's), read here once.
+    pub fn reveal(&self, guess: &str, verdict: &VerdictNames) -> Reveal {
         let t = &self.case.truth;
-        let truth_text =
-            if t.effect == "none" { "none: no hidden effect".to_string() } else { format!("{}: {}", t.effect, param_text(&t.effect, t.value, None)) };
-        let guess_right = guess == t.effect;
-        let diagnoser_right = verdict.names(&t.effect);
-        let said = match (&verdict.combined_with, verdict.ambiguous_with.is_empty()) {
-            (Some(o), _) => format!("{} with {}", verdict.effect, o),
-            (None, true) => verdict.effect.clone(),
-            (None, false) => format!("{} (tied with {})", verdict.effect, verdict.ambiguous_with.join(", ")),
+        let truth_text = match t.effect {
+            Hypothesis::One(e) => format!("{e}: {}", param_text(e, t.value, None)),
+            _ => "none: no hidden effect".to_string(),
         };
+        let guess_right = guess.parse::<Hypothesis>().is_ok_and(|g| g == t.effect);
+        let diagnoser_right = verdict.names(t.effect);
+        let said = &verdict.said;
         let summary = format!(
             "The hidden effect was {truth_text}. Your guess, {guess}, was {}. The diagnoser said {said}: {}.",
             if guess_right { "right" } else { "wrong" },
@@ -590,15 +567,7 @@ impl Mystery {
             if c.quant_deg > 0.0 { format!(", {}° steps", c.quant_deg) } else { String::new() },
             c.skip_s
         );
-        Reveal {
-            truth: t.effect.clone(),
-            truth_text,
-            guess: guess.to_string(),
-            guess_right,
-            diagnoser_right,
-            summary: minus(summary),
-            conditions: minus(conditions),
-        }
+        Reveal { truth: t.effect, truth_text, guess: guess.to_string(), guess_right, diagnoser_right, summary: minus(summary), conditions: minus(conditions) }
     }
 }
 
@@ -616,10 +585,10 @@ mod tests {
         assert_eq!(value_pm(2.5, None), "2.500");
         assert_eq!(value_pm(-3.0e-4, None), "−3.000·10⁻⁴");
         assert_eq!(value_pm(f64::NAN, Some(1.0)), "–");
-        assert_eq!(param_text("angle_offset", 0.01, Some(0.001)), "δ = 0.573 ± 0.057°");
-        assert_eq!(param_text("pivot_offset", 0.0525, None), "d = 52.50 mm");
-        assert_eq!(param_text("zero_drift", 0.001, None), "ε = 0.05730°/s");
-        assert_eq!(hex(effect_color("added_inertia")), "#9467bd");
+        assert_eq!(param_text(Effect::AngleOffset, 0.01, Some(0.001)), "δ = 0.573 ± 0.057°");
+        assert_eq!(param_text(Effect::PivotOffset, 0.0525, None), "d = 52.50 mm");
+        assert_eq!(param_text(Effect::ZeroDrift, 0.001, None), "ε = 0.05730°/s");
+        assert_eq!(hex(effect_color(Hypothesis::One(Effect::AddedInertia))), "#9467bd");
         assert_eq!(minus_numbers("off by -0.12° at a half-swing (-3 s), x-2"), "off by −0.12° at a half-swing (−3 s), x-2");
         assert_eq!((fixed(Some(-1.26), 1), fixed(None, 3), fixed(Some(f64::NAN), 2)), ("−1.3".to_string(), "–".to_string(), "–".to_string()));
         let mut seen = EFFECT_COLORS.to_vec();
@@ -631,17 +600,22 @@ mod tests {
 
     #[test]
     fn verdict_names_its_effect_partner_and_ties() {
-        let v = VerdictView { effect: "added_inertia".into(), ambiguous_with: vec!["time_scale".into()], ..VerdictView::default() };
-        assert!(v.names("added_inertia") && v.names("time_scale") && !v.names("none") && !v.names("hinge_stiffness"));
-        let v = VerdictView { effect: "angle_offset".into(), combined_with: Some("hinge_stiffness".into()), ..VerdictView::default() };
-        assert!(v.names("hinge_stiffness"));
+        use Effect::*;
+        let one = Hypothesis::One;
+        let names = |effect: Hypothesis, named: Vec<Effect>| VerdictNames { effect, named, ..VerdictNames::default() };
+        let v = names(one(AddedInertia), vec![AddedInertia, TimeScale]);
+        assert!(v.names(one(AddedInertia)) && v.names(one(TimeScale)) && !v.names(Hypothesis::None) && !v.names(one(HingeStiffness)));
+        let v = names(one(ViscousDamping), vec![ViscousDamping, HingeStiffness, AngleOffset]);
+        assert!(v.names(one(HingeStiffness)) && v.names(one(AngleOffset)) && !v.names(one(ZeroDrift)));
+        let v = names(Hypothesis::None, vec![AngleOffset]);
+        assert!(v.names(Hypothesis::None) && v.names(one(AngleOffset)));
     }
 
     #[test]
     fn a_mystery_case_is_diagnosed_and_revealed() {
         // Case 5 of any series hides an angle offset (effects cycle with the index).
         let m = Mystery::new(20261213, 5);
-        assert_eq!(m.case.truth.effect, "angle_offset");
+        assert_eq!(m.case.truth.effect, Hypothesis::One(Effect::AngleOffset));
         let r = m.record();
         assert_eq!(r.name, "mystery measurement");
         assert!(r.csv.starts_with("t_s,phi_deg\n") && r.rows > 100, "{} rows", r.rows);
@@ -651,12 +625,16 @@ mod tests {
         let meas = import_csv(r.csv.as_bytes(), &ImportOptions::default()).unwrap();
         let (d, view, charts, job) = run(&meas, &m.case.geometry, false, None).unwrap();
         assert!(d.limits.is_empty() && job.is_some(), "the limits are left to compute");
-        assert_eq!(view.verdict.effect, "angle_offset", "{}", view.verdict.summary);
-        assert_eq!(view.effects.len(), Effect::ALL.len() - 1, "every effect an angle record can show");
+        // An offset is the sensor's, not physics: fitted in every hypothesis and named there.
+        assert_eq!(d.verdict.effect, Hypothesis::None, "{}", d.verdict.summary);
+        assert_eq!(d.verdict.sensor.iter().map(|s| s.effect).collect::<Vec<_>>(), vec![Effect::AngleOffset], "{}", view.sensor_text);
+        assert!(view.sensor_text.contains("sensor zero off by"), "{}", view.sensor_text);
+        let physical = Effect::ALL.iter().filter(|e| e.info().sensor.is_none()).count();
+        assert_eq!(view.effects.len(), physical, "every physical effect");
         assert!(view.effects.iter().all(|e| !e.param.is_empty() && e.color.starts_with('#')), "{:?}", view.effects);
-        assert_eq!(charts.effects.len(), Effect::ALL.len() - 1);
+        assert_eq!(charts.effects.len(), physical);
         assert_eq!(charts.t_s.len(), charts.data_deg.len());
-        assert!(charts.effect("angle_offset").is_some_and(|v| v.len() == charts.t_s.len()));
+        assert!(charts.effect(Hypothesis::One(Effect::ViscousDamping)).is_some_and(|v| v.len() == charts.t_s.len()));
         assert!(!charts.swing_t_s.is_empty() && charts.swing_t_s.len() == charts.amp_gap_deg.len());
 
         let rv = m.reveal("angle_offset", &charts.verdict);

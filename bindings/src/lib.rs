@@ -26,6 +26,7 @@ use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use pendulum::data::{AngleUnit, ImportError, ImportOptions, ImportReport, Measurement, TimeUnit, import_csv};
+use pendulum::diagnose::Hypothesis;
 use pendulum::fit::{CompareOptions, Comparison, compare};
 use pendulum::model::{Effect, Observable, Params, Scale};
 use pendulum::sim::{SimOptions, Trajectory, simulate};
@@ -275,7 +276,7 @@ pub struct Session {
     sweep: Option<SweepView>,
     diagnosis: Option<DiagCharts>,
     /// Effects whose improved fit is overlaid on the diagnosis charts.
-    overlay: Vec<String>,
+    overlay: Vec<Hypothesis>,
     mystery: Option<Mystery>,
 }
 
@@ -488,7 +489,7 @@ impl Session {
     pub fn set_diagnosis(&mut self, charts: JsValue) -> Result<(), JsValue> {
         let g: DiagCharts = serde_wasm_bindgen::from_value(charts).map_err(|e| js_error(&format!("diagnosis: {e}"), &[]))?;
         let v = &g.verdict;
-        self.overlay = std::iter::once(v.effect.clone()).chain(v.combined_with.clone()).filter(|e| g.effect(e).is_some()).collect();
+        self.overlay = std::iter::once(v.effect).chain(v.combined_with.map(Hypothesis::One)).filter(|&e| g.effect(e).is_some()).collect();
         self.diagnosis = Some(g);
         Ok(())
     }
@@ -502,12 +503,13 @@ impl Session {
     /// The effects whose improved fit the diagnosis charts overlay (names the diagnosis did not
     /// try are kept but draw nothing).
     pub fn set_overlay(&mut self, effects: Vec<String>) {
-        self.overlay = effects;
+        // Read once here, at the edge: a name the core does not know draws nothing.
+        self.overlay = effects.iter().filter_map(|n| n.parse().ok()).collect();
     }
 
     /// The overlaid effects.
     pub fn overlay(&self) -> Vec<String> {
-        self.overlay.clone()
+        self.overlay.iter().map(|h| h.to_string()).collect()
     }
 
     /// A new mystery measurement: case `index` of the blind generator's series `seed` (one

@@ -202,37 +202,40 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     let q = format!("L={}&B={}&m={}&rho={}", num(&r, "length_m"), num(&r, "width_m"), num(&r, "mass_kg"), num(&r, "density_kg_m3"));
     let out = diagnose_record(csv.as_bytes(), JsValue::UNDEFINED, &q, false, None).unwrap_or_else(|e| panic!("{}", message(&e)));
     let view = get(&out, "view");
-    let verdict = get(&view, "verdict");
-    assert_eq!(string(&verdict, "effect"), "angle_offset", "{}", string(&verdict, "summary"));
+    // An offset is the sensor's: the physics verdict is none, the offset on the sensor line.
+    let verdict = get(&get(&out, "diagnosis"), "verdict");
+    assert_eq!(string(&verdict, "effect"), "none", "{}", string(&verdict, "summary"));
+    assert!(string(&view, "sensor_text").contains("sensor zero off by"), "{}", string(&view, "sensor_text"));
+    let physical = pendulum::diagnose::blind::angle_effects().iter().filter(|e| e.info().sensor.is_none()).count();
     let effects: js_sys::Array = get(&view, "effects").dyn_into().unwrap();
-    assert_eq!(effects.length() as usize, pendulum::diagnose::blind::angle_effects().len());
+    assert_eq!(effects.length() as usize, physical);
     assert!(string(&effects.get(0), "probability").starts_with("0.") || string(&effects.get(0), "probability").starts_with("1."));
-    assert!(string(&effects.get(0), "param").starts_with("δ = "));
+    assert!(string(&effects.get(0), "param").contains(" = "));
     assert!(["typical", "unusual", "impossible", "phase lost"].contains(&string(&effects.get(0), "status").as_str()));
-    assert!(string(&view, "verdict_text").starts_with("Verdict: angle_offset"), "{}", string(&view, "verdict_text"));
+    assert!(string(&view, "verdict_text").starts_with("Verdict: none"), "{}", string(&view, "verdict_text"));
     assert!(string(&view, "baseline_check").starts_with("Baseline check: "));
     assert!(string(&view, "confidence_text").starts_with("Confidence: "));
-    assert_eq!(get(&view, "no_baseline").as_bool(), Some(false));
     // The core's diagnosis as a JSON-shaped object: what the page exports with JSON.stringify.
     let json: String = js_sys::JSON::stringify(&get(&out, "diagnosis")).unwrap().into();
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert_eq!(v["verdict"]["effect"], "angle_offset", "the core's JSON");
+    assert_eq!(v["verdict"]["sensor"][0]["effect"], "angle_offset", "the core's JSON");
     assert_eq!(v["limits"], serde_json::json!([]), "the limits come in a second call");
     assert!(v["verdict"]["combined_with"].is_null(), "None as null, as the CLI's --json writes it");
     assert!(string(&out, "import").contains("rows"));
-    // The detection limits of that diagnosis: one per candidate but the verdict's, once.
+    // The detection limits of that diagnosis, once: every physical candidate and the sensor term
+    // it did not keep (the drift), not the offset it kept.
     let limits = diagnosis_follow_up().unwrap_or_else(|e| panic!("{}", message(&e)));
     let text: String = js_sys::JSON::stringify(&limits).unwrap().into();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let list = v["limits"].as_array().unwrap();
-    assert_eq!(list.len(), pendulum::diagnose::blind::angle_effects().len() - 1, "{text}");
+    assert_eq!(list.len(), physical + 1, "{text}");
     assert!(list.iter().all(|l| l["effect"] != "angle_offset" && l["words"].as_str().is_some_and(|w| !w.is_empty())), "{text}");
     assert!(v["simulations"].as_u64().unwrap() > 0);
     assert_eq!(v["advice"], serde_json::json!([]), "no tie, no advice");
     assert!(diagnosis_follow_up().is_err(), "computed once: nothing is waiting any more");
 
     s.set_diagnosis(get(&out, "charts")).unwrap();
-    assert_eq!(s.overlay(), vec!["angle_offset".to_string()], "the verdict's effect is overlaid");
+    assert!(s.overlay().is_empty(), "a none verdict has no curve of its own to overlay");
     let reveal = s.mystery_reveal("angle_offset").unwrap();
     assert_eq!(string(&reveal, "truth"), "angle_offset");
     assert_eq!(get(&reveal, "guess_right").as_bool(), Some(true));
@@ -251,7 +254,11 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     };
     let gap: js_sys::Array = s.draw(canvas.clone(), "diag-gap", 1.0).unwrap().dyn_into().unwrap();
     assert_eq!(gap.length(), 2, "amplitude and half-period");
+    let without = pixels(&s, "diag-fit");
+    s.set_overlay(vec!["hinge_stiffness".to_string(), "no_such_effect".to_string()]);
+    assert_eq!(s.overlay(), vec!["hinge_stiffness".to_string()], "a name the core does not know is dropped");
     let with = pixels(&s, "diag-fit");
+    assert_ne!(without, with);
     s.set_overlay(vec![]);
     assert_ne!(pixels(&s, "diag-fit"), with);
 

@@ -127,7 +127,7 @@ pub struct Advice {
 /// The expected ΔBIC between the verdict's effect and one rival.
 #[derive(Clone, Debug, Serialize)]
 pub struct Separation {
-    pub effect: String,
+    pub effect: Effect,
     pub delta_bic: f64,
 }
 
@@ -173,7 +173,7 @@ impl AdviceJob {
             if per.len() < self.rivals.len() {
                 continue;
             }
-            let against: Vec<Separation> = per.iter().map(|&(k, d)| Separation { effect: self.rivals[k].0.to_string(), delta_bic: d }).collect();
+            let against: Vec<Separation> = per.iter().map(|&(k, d)| Separation { effect: self.rivals[k].0, delta_bic: d }).collect();
             if let Some(&(k, d)) = per.iter().min_by(|p, q| p.1.total_cmp(&q.1)) {
                 advice.push(Advice { experiment: x.words(), change: x, delta_bic: d, weakest_against: self.rivals[k].0.to_string(), against });
             }

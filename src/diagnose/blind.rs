@@ -18,7 +18,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::{DiagnoseOptions, diagnose};
+use super::{DiagnoseOptions, Hypothesis, diagnose};
 use crate::data::{ImportOptions, import_csv};
 use crate::model::{Effect, Initial, Observable, Params, Scale};
 use crate::sim::{SimOptions, simulate};
@@ -26,8 +26,8 @@ use crate::sim::{SimOptions, simulate};
 /// The hidden truth of a case.
 #[derive(Clone, Debug, Serialize)]
 pub struct Truth {
-    /// Effect name or `none`.
-    pub effect: String,
+    /// The hidden effect, or `none` (serialised as its name).
+    pub effect: Hypothesis,
     /// Its value in SI (the unit of its descriptor's `si_suffix`); NaN for `none`.
     pub value: f64,
 }
@@ -173,7 +173,7 @@ fn generate_at(seed: u64, index: usize, under: Option<super::advice::Experiment>
         truth_params: p,
         geometry,
         lumped: false,
-        truth: Truth { effect: effect.map_or("none", Effect::name).to_string(), value },
+        truth: Truth { effect: effect.map_or(Hypothesis::None, Hypothesis::One), value },
         interaction_c: c,
         phi0_deg,
         rate_hz,
@@ -295,7 +295,7 @@ pub fn generate_gyroscope(seed: u64, index: usize) -> Case {
         truth_params: p,
         geometry,
         lumped: true,
-        truth: Truth { effect: effect.map_or("none", Effect::name).to_string(), value },
+        truth: Truth { effect: effect.map_or(Hypothesis::None, Hypothesis::One), value },
         interaction_c: c,
         phi0_deg,
         rate_hz,
@@ -421,7 +421,7 @@ fn generate_realistic_at(seed: u64, index: usize, strength: f64, inject: Option<
         truth_params: p,
         geometry,
         lumped: false,
-        truth: Truth { effect: effect.map_or("none", Effect::name).to_string(), value },
+        truth: Truth { effect: effect.map_or(Hypothesis::None, Hypothesis::One), value },
         interaction_c: c,
         phi0_deg,
         rate_hz,
@@ -437,13 +437,15 @@ fn generate_realistic_at(seed: u64, index: usize, strength: f64, inject: Option<
 pub struct CaseResult {
     /// The case.
     pub case: Case,
-    /// The verdict's effect.
-    pub verdict: String,
-    /// Effects tied with it.
-    pub ambiguous_with: Vec<String>,
+    /// The verdict's effect (`none` on an error: see `error`).
+    pub verdict: Hypothesis,
+    /// Its twins (the other members of its class).
+    pub ambiguous_with: Vec<Effect>,
     /// A pair partner, if any.
-    pub combined_with: Option<String>,
-    /// True when the truth is the verdict, or in its tied set or pair.
+    pub combined_with: Option<Effect>,
+    /// The sensor terms the diagnosis kept.
+    pub sensor: Vec<Effect>,
+    /// True when the truth is the verdict, in its class or pair, or a sensor term it kept.
     pub correct: bool,
     /// Relative error of the truth effect's fitted parameter (its own fit), percent.
     pub param_error_pct: Option<f64>,
@@ -497,9 +499,10 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
     match outcome {
         Err(e) => CaseResult {
             case,
-            verdict: "error".into(),
+            verdict: Hypothesis::None,
             ambiguous_with: vec![],
             combined_with: None,
+            sensor: vec![],
             correct: false,
             param_error_pct: None,
             millis,
@@ -508,12 +511,24 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
         },
         Ok(d) => {
             let v = &d.verdict;
-            let truth = &case.truth.effect;
-            let correct = v.names(truth);
-            let param_error_pct = truth.parse::<Effect>().ok().and_then(|effect| {
+            let truth = case.truth.effect;
+            let correct = match truth {
+                Hypothesis::One(e) => v.names(e),
+                _ => v.effect == Hypothesis::None,
+            };
+            let truth_effect = match truth {
+                Hypothesis::One(e) => Some(e),
+                _ => None,
+            };
+            let param_error_pct = truth_effect.and_then(|effect| {
                 let key = effect.param_name();
                 let neutral = effect.info().neutral;
-                let report = d.effects.iter().find(|e| &e.effect == truth)?;
+                // A sensor term is in every fit, and the plate does not scale it: the verdict's value.
+                if effect.info().sensor.is_some() {
+                    let s = v.sensor.iter().find(|s| s.effect == effect)?;
+                    return Some(((s.value - case.truth.value) / (case.truth.value - neutral)).abs() * 100.0);
+                }
+                let report = d.effects.iter().find(|e| e.effect == truth)?;
                 let p = report.params.iter().find(|p| p.name == key)?;
                 let (fitted, true_v) = if case.lumped {
                     // A lumped fit's SI values belong to its virtual plate: compare the measure
@@ -533,10 +548,11 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
                 Some(((fitted - true_v) / true_v).abs() * 100.0)
             });
             CaseResult {
-                verdict: v.effect.clone(),
+                verdict: v.effect,
                 probability: v.probability,
                 ambiguous_with: v.ambiguous_with.clone(),
-                combined_with: v.combined_with.clone(),
+                combined_with: v.combined_with,
+                sensor: v.sensor.iter().map(|s| s.effect).collect(),
                 correct,
                 param_error_pct,
                 millis,
@@ -563,13 +579,18 @@ pub fn run_styled(seed: u64, count: usize, style: Style, now_ms: &dyn Fn() -> f6
     let total_ms = now_ms() - t0;
     let n = results.len().max(1) as f64;
     let accuracy = results.iter().filter(|r| r.correct).count() as f64 / n;
-    let nones: Vec<&CaseResult> = results.iter().filter(|r| r.case.truth.effect == "none").collect();
-    let none_accuracy = if nones.is_empty() { f64::NAN } else { nones.iter().filter(|r| r.verdict == "none").count() as f64 / nones.len() as f64 };
+    let nones: Vec<&CaseResult> = results.iter().filter(|r| r.case.truth.effect == Hypothesis::None).collect();
+    let none_accuracy = if nones.is_empty() {
+        f64::NAN
+    } else {
+        nones.iter().filter(|r| r.error.is_none() && r.verdict == Hypothesis::None).count() as f64 / nones.len() as f64
+    };
     let with_param: Vec<f64> = results.iter().filter_map(|r| r.param_error_pct).collect();
     let param_within_30pct = if with_param.is_empty() { f64::NAN } else { with_param.iter().filter(|e| **e <= 30.0).count() as f64 / with_param.len() as f64 };
     let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
     for r in &results {
-        *confusion.entry(r.case.truth.effect.clone()).or_default().entry(r.verdict.clone()).or_default() += 1;
+        let said = if r.error.is_some() { "error".to_string() } else { r.verdict.to_string() };
+        *confusion.entry(r.case.truth.effect.to_string()).or_default().entry(said).or_default() += 1;
     }
     let mut ms: Vec<f64> = results.iter().map(|r| r.millis).collect();
     ms.sort_by(f64::total_cmp);
@@ -638,11 +659,15 @@ impl BlindReport {
             }
             let _ = writeln!(s);
         }
-        let _ = writeln!(s, "\n(a verdict counts as right when the truth is its effect, its pair partner, or in its tied set)");
+        let _ = writeln!(s, "\n(a verdict counts as right when the truth is its effect, its pair partner, one of its twins, or a sensor term it kept)");
         for r in &self.results {
             let mark = if r.correct { "ok " } else { "BAD" };
-            let extra = if r.ambiguous_with.is_empty() { String::new() } else { format!(" (tied: {})", r.ambiguous_with.join(", ")) };
-            let pair = r.combined_with.as_ref().map(|c| format!(" + {c}")).unwrap_or_default();
+            let list = super::names_joined;
+            let mut extra = if r.ambiguous_with.is_empty() { String::new() } else { format!(" (twins: {})", list(&r.ambiguous_with)) };
+            if !r.sensor.is_empty() {
+                extra.push_str(&format!(" [sensor: {}]", list(&r.sensor)));
+            }
+            let pair = r.combined_with.map(|c| format!(" + {c}")).unwrap_or_default();
             let pe = r.param_error_pct.map(|e| format!(", parameter error {e:.1} %")).unwrap_or_default();
             let err = r.error.as_ref().map(|e| format!(" error: {e}")).unwrap_or_default();
             let _ = writeln!(
@@ -728,9 +753,8 @@ fn finds(case: &Case, effect: Effect) -> (bool, bool, String) {
         Ok(d) => d,
         Err(e) => return (false, false, format!("error: {e}")),
     };
-    let name = effect.name();
-    let named = d.verdict.names(name);
-    let claimed = d.effects.iter().any(|r| r.effect == name && r.delta_bic <= super::CLAIM_DELTA_BIC && r.possible && r.phase_locked);
+    let named = d.verdict.names(effect);
+    let claimed = d.effects.iter().any(|r| r.effect == Hypothesis::One(effect) && r.delta_bic <= super::CLAIM_DELTA_BIC && r.possible);
     (claimed || named, named, d.verdict.short())
 }
 
@@ -745,7 +769,7 @@ pub fn limits_proof(seed: u64, count: usize, now_ms: &dyn Fn() -> f64, mut progr
     for i in 0..count {
         let index = i * cycle();
         let base = generate_realistic(seed, index);
-        match diagnosed(&base, true).ok().filter(|d| d.verdict.effect == "none") {
+        match diagnosed(&base, true).ok().filter(|d| d.verdict.effect == Hypothesis::None) {
             None => skipped += 1,
             Some(d) => {
                 for l in &d.limits {
@@ -839,10 +863,10 @@ pub struct AdviceTrial {
     /// The case.
     pub index: usize,
     /// The truth.
-    pub truth: String,
-    /// The verdict's effect and the rival tied with it.
-    pub verdict: String,
-    pub rival: String,
+    pub truth: Hypothesis,
+    /// The verdict's effect and the twin tied with it.
+    pub verdict: Effect,
+    pub rival: Effect,
     /// The experiment, and the ΔBIC it was expected to put between them.
     pub experiment: String,
     pub expected_delta_bic: f64,
@@ -894,30 +918,32 @@ pub fn advice_proof(seed: u64, count: usize, realistic: bool, now_ms: &dyn Fn() 
     };
     for index in 0..count {
         let case = make(index, None);
-        if let Ok(v) = diagnosed(&case, false).map(|d| d.verdict) {
-            for rival in &v.ambiguous_with {
+        if let Ok(v) = diagnosed(&case, false).map(|d| d.verdict)
+            && let Hypothesis::One(main) = v.effect
+        {
+            for &rival in &v.ambiguous_with {
                 tied_pairs += 1;
                 let best =
-                    v.advice.iter().filter_map(|a| a.against.iter().find(|s| &s.effect == rival).map(|s| (a, s.delta_bic))).max_by(|p, q| p.1.total_cmp(&q.1));
+                    v.advice.iter().filter_map(|a| a.against.iter().find(|s| s.effect == rival).map(|s| (a, s.delta_bic))).max_by(|p, q| p.1.total_cmp(&q.1));
                 // Every tie's best experiment is followed; the target is on those it was expected
                 // to settle (ΔBIC ≥ 10), the others show what the advice's "not enough" means.
                 let Some((a, expected)) = best else { continue };
                 let again = make(index, Some(a.change));
                 let nv = diagnosed(&again, false).map(|d| d.verdict);
-                let names = |e: &str| nv.as_ref().is_ok_and(|n| n.names(e));
-                let (one, other) = (names(&v.effect), names(rival));
-                let named = if one { v.effect.as_str() } else { rival.as_str() };
+                let names = |e: Effect| nv.as_ref().is_ok_and(|n| n.names(e));
+                let (one, other) = (names(main), names(rival));
+                let named = if one { main } else { rival };
                 let new_verdict = nv.as_ref().map_or_else(|e| format!("error: {e}"), |n| n.short());
                 trials.push(AdviceTrial {
                     index,
-                    truth: case.truth.effect.clone(),
-                    verdict: v.effect.clone(),
-                    rival: rival.clone(),
+                    truth: case.truth.effect,
+                    verdict: main,
+                    rival,
                     experiment: a.experiment.clone(),
                     expected_delta_bic: expected,
                     new_verdict,
                     resolved: one != other,
-                    resolved_to_truth: one != other && named == case.truth.effect,
+                    resolved_to_truth: one != other && case.truth.effect == Hypothesis::One(named),
                 });
             }
         }

@@ -201,12 +201,30 @@ pub fn gap_map(data: &Prepared, fit: &Fit) -> Gap {
             if trend_sig { format!(", changing by {period_trend:+.2} % per cycle") } else { " from the first cycle on".into() }
         ));
     } else {
-        words.push("period matches within noise".into());
+        words.push(format!("no period error beyond its uncertainty (± {:.2} %)", 2.0 * period_error_sigma_pct));
     }
+    // Swing by swing, the amplitude data − model, degrees (where the swing is above the noise).
+    let amp_gaps: Vec<(f64, f64)> = swings
+        .iter()
+        .filter(|s| s.amp_data_deg > 3.0 * band.to_degrees() && s.amp_model_deg > 0.0)
+        .map(|s| (s.t_s, s.amp_data_deg - s.amp_model_deg))
+        .collect();
+    let amp_gap_rms = (amp_gaps.iter().map(|g| g.1 * g.1).sum::<f64>() / amp_gaps.len().max(1) as f64).sqrt();
+    let noise_deg = data.fit_noise.to_degrees();
+    let misfit = super::MISFIT_RATIO * noise_deg;
     if decay.is_finite() && decay.abs() > 2.0 * decay_sigma && decay.abs() > 0.2 {
         words.push(format!("measured amplitude decays {} than the model's by {:.2} % per cycle", if decay < 0.0 { "faster" } else { "slower" }, decay.abs()));
+    } else if amp_gap_rms > misfit && !rate_record {
+        let worst = amp_gaps.iter().copied().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs())).unwrap_or((f64::NAN, f64::NAN));
+        words.push(format!(
+            "measured amplitudes depart from the model's swing by swing without a steady rate (RMS {amp_gap_rms:.3}°, {:+.3}° at t = {:.1} s, against {noise_deg:.3}° of noise): the decay has another shape, another damping law",
+            worst.1, worst.0
+        ));
     } else {
-        words.push("decay matches within noise".into());
+        words.push(format!(
+            "no decay mismatch beyond its uncertainty (± {:.2} % per cycle), swing amplitudes within {amp_gap_rms:.3}° RMS of the model's",
+            2.0 * decay_sigma
+        ));
     }
     if offset_deg.is_finite() && offset_deg.abs() > 2.0 * offset_sigma_deg && offset_deg.abs() > 0.5 * band.to_degrees() {
         words.push(format!("oscillation centre offset by {offset_deg:+.3}°"));
@@ -222,6 +240,11 @@ pub fn gap_map(data: &Prepared, fit: &Fit) -> Gap {
     if startup_rms_deg.is_finite() && later_rms_deg.is_finite() && startup_rms_deg > 2.0 * later_rms_deg && startup_rms_deg > 3.0 * data.fit_noise.to_degrees()
     {
         words.push(format!("start-up misfit: first-cycle RMS {startup_rms_deg:.3}{u} against {later_rms_deg:.3}{u} later"));
+    }
+    // Whatever the clauses found, the whole record's misfit is stated when it is one.
+    let rms_deg = fit.rms_rad.to_degrees();
+    if rms_deg > misfit {
+        words.push(format!("the model leaves {rms_deg:.3}{u} RMS against {noise_deg:.3}{u} of noise over the record"));
     }
     Gap {
         swings,

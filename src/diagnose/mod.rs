@@ -7,22 +7,25 @@
 //! 2. **Gap map** ([`gap`]): per half-swing, data against the baseline — amplitude, half-period,
 //!    oscillation centre — decomposed into period, decay, offset and start-up parts, in numbers
 //!    and words; and the damping-law evidence (decrement regressed on amplitude).
-//! 3. **Effects**: each unmodelled effect of the model layer is added in turn and the model
-//!    refitted; reported are its parameter ± uncertainty in physical units, RMS, ΔBIC against
-//!    the baseline, a forecast error (fit the first 60 % of the record, predict the rest) and
-//!    whether the fitted magnitude is physically plausible for this geometry.
-//! 4. **Verdict**: the effect with the lowest BIC if it beats the baseline by more than
-//!    [`CLAIM_DELTA_BIC`]; otherwise `none`. Effects within [`TIE_DELTA_BIC`] of the best are
-//!    reported as tied (at most three), with what measurement would separate them. When the best
-//!    single effect leaves the residual well above the noise, pairs are tried.
+//! 3. **Sensor terms** (zero offset and drift, a gyroscope's bias): decided once on the
+//!    baseline ([`sensor_terms`]), then fitted in every hypothesis as nuisance parameters.
+//! 4. **Effects**: each physical effect of the model layer, and every pair of them, is added
+//!    and the model refitted; reported are its parameter ± uncertainty in physical units, RMS,
+//!    ΔBIC against the baseline, a forecast error (fit the first 60 % of the record, predict the
+//!    rest) and whether the fitted magnitude is physically plausible for this geometry.
+//! 5. **Verdict** ([`hypothesis`]): posteriors from the BICs under a prior on model size, twins
+//!    merged into classes, `none` while its class holds P ≥ 0.5, else the most probable class;
+//!    the confidence words from its probability alone.
 //!
-//! BIC uses an effective number of samples n_eff = n(1 − ρ₁)/(1 + ρ₁) from the lag-1
-//! autocorrelation ρ₁ of the baseline residual: quantised or oversampled records have correlated
-//! errors, and counting them as independent would make every tiny improvement look significant.
+//! BIC uses an effective number of samples n_eff = n/τ, τ the integrated autocorrelation time
+//! of the best fit's residual ([`effective_n`]): quantised or oversampled records have
+//! correlated errors, and a misfit that no hypothesis removes is correlated over a swing;
+//! counting either as independent samples would make every small improvement look decisive.
 
 pub mod advice;
 pub mod blind;
 pub mod gap;
+pub mod hypothesis;
 pub mod limits;
 pub mod loss;
 pub mod plots;
@@ -32,17 +35,20 @@ use serde::Serialize;
 
 use crate::data::Measurement;
 use crate::fit::lm::LmOptions;
-use crate::fit::robust::{LockedFit, PhaseCheck, SwingStart, fit_locked, phase_check, swing_start, window};
+use crate::fit::robust::{LockedFit, PhaseCheck, fit_locked, phase_check, swing_start, window};
 use crate::fit::{Fit, FitError, Free, Prepared, Setup, fit_seeded, fit_with, initial_state, median, prepare, swing_estimates};
 use crate::model::{Effect, Initial, Observable, Params};
 
 pub use gap::{DampingEvidence, Gap};
+pub use hypothesis::{Confidence, Hypothesis};
 
-/// An effect is claimed when its BIC is at least this much below the baseline's.
+/// "Very strong" evidence (Kass & Raftery): a sensor term is kept, a detection limit is drawn
+/// and an experiment is said to settle twins at a ΔBIC this far below zero.
 pub const CLAIM_DELTA_BIC: f64 = -10.0;
-/// Effects within this much of the best BIC are tied with it ("positive" evidence bound).
+/// Two hypotheses whose fitted predictions the record could separate by less than this ΔBIC
+/// are twins ([`hypothesis::twins`]; the bound of "positive" evidence).
 pub const TIE_DELTA_BIC: f64 = 6.0;
-/// At most this many effects in a tied set (a verdict that ties everything says nothing).
+/// The blind tests' bound on a verdict's twins (a verdict that twins everything says nothing).
 pub const MAX_TIED: usize = 3;
 /// Fraction of the record used to fit before forecasting the rest.
 pub const FORECAST_FRACTION: f64 = 0.6;
@@ -129,8 +135,9 @@ pub struct PaperFit {
 /// One candidate effect, refitted.
 #[derive(Clone, Debug, Serialize)]
 pub struct EffectReport {
-    /// Effect name (`viscous_damping`, …), or two joined by `+` for a pair.
-    pub effect: String,
+    /// The hypothesis: one effect (`viscous_damping`, …) or a pair (serialised as the two names
+    /// joined by `+`).
+    pub effect: Hypothesis,
     /// RMS residual, degrees.
     pub rms_deg: f64,
     /// BIC − baseline BIC (negative: better).
@@ -154,41 +161,59 @@ pub struct EffectReport {
     /// True when the optimiser converged.
     pub converged: bool,
     /// Posterior probability that this hypothesis is the truth, among none, every single effect
-    /// and every pair tried ([`posteriors`]); 0 for an impossible fit or one that lost the phase.
+    /// and every pair ([`hypothesis::posteriors`]); 0 for an impossible fit.
     pub probability: f64,
 }
 
 /// The conclusion.
 #[derive(Clone, Debug, Serialize)]
 pub struct Verdict {
-    /// The effect that explains the gap, or `none`.
-    pub effect: String,
+    /// The effect that explains the gap, or `none` (serialised as its name).
+    pub effect: Hypothesis,
     /// A second effect needed with it (pairs), if any.
-    pub combined_with: Option<String>,
-    /// Effects the data cannot separate from `effect` (within ΔBIC 6), at most two.
-    pub ambiguous_with: Vec<String>,
+    pub combined_with: Option<Effect>,
+    /// Effects the record cannot tell from the verdict's (its class' other members: their
+    /// fitted predictions differ by less than the record can show, [`hypothesis::twins`]).
+    pub ambiguous_with: Vec<Effect>,
+    /// Every hypothesis in the verdict's class, most probable first.
+    pub class: Vec<Hypothesis>,
     /// RMS after adding the effect, degrees (the baseline's for `none`).
     pub rms_deg: f64,
     /// RMS of the baseline, degrees.
     pub baseline_rms_deg: f64,
     /// (1 − rms/baseline) × 100.
     pub shrink_pct: f64,
-    /// What measurement would tell the tied effects apart.
+    /// What measurement would tell the twins apart.
     pub separate_by: Option<String>,
-    /// For a tie: candidate experiments with the ΔBIC each is expected to put between the
-    /// verdict's effect and its tied rivals, best first ([`advice`]); empty without a tie.
+    /// For twins: candidate experiments with the ΔBIC each is expected to put between the
+    /// verdict's effect and its twins, best first ([`advice`]); empty without twins.
     pub advice: Vec<advice::Advice>,
     /// For a damping verdict: the loss it adds to, e.g. "the paper's quadratic drag (62 % …)".
     pub on_top_of: Option<String>,
-    /// The probability that the truth is what the verdict claims ([`verdict_probability`]);
-    /// null without a baseline.
+    /// The posterior probability of the verdict's class ([`hypothesis::decide`]).
     pub probability: f64,
-    /// `high`, `reduced` (see `flags`), or `none` when there is no baseline.
-    pub confidence: &'static str,
-    /// What lowers the confidence, in words.
+    /// The probability that something beyond the paper's model is at work: 1 − P(none).
+    pub something_probability: f64,
+    /// `high` (P ≥ 0.9), `moderate` (≥ 0.6) or `low`, from the probability alone.
+    pub confidence: Confidence,
+    /// What to keep in mind with it, in words (does not change the confidence).
     pub flags: Vec<String>,
+    /// The sensor's own terms the record needs (fitted in every hypothesis, never the verdict).
+    pub sensor: Vec<SensorTerm>,
     /// The verdict in words.
     pub summary: String,
+}
+
+/// A sensor term: nuisance, not physics.
+#[derive(Clone, Debug, Serialize)]
+pub struct SensorTerm {
+    pub effect: Effect,
+    /// Fitted value in the verdict's model, SI (the unit is the effect's parameter suffix).
+    pub value: f64,
+    /// Its standard uncertainty.
+    pub sigma: f64,
+    /// In words, e.g. "sensor zero off by 0.46° (plausible below 5°)".
+    pub words: String,
 }
 
 /// The full report.
@@ -208,9 +233,9 @@ pub struct Diagnosis {
     pub rest: Option<loss::RestAtEnd>,
     /// Every candidate effect, best first.
     pub effects: Vec<EffectReport>,
-    /// Posterior probability of `none`: the baseline alone ([`posteriors`]); null without one.
+    /// Posterior probability of `none`'s class ([`hypothesis::decide`]).
     pub none_probability: f64,
-    /// Pairs tried (when no single effect closed the gap).
+    /// Every pair of candidate effects, best first.
     pub pairs: Vec<EffectReport>,
     /// The conclusion.
     pub verdict: Verdict,
@@ -228,6 +253,9 @@ pub struct Diagnosis {
     pub n: usize,
     /// Effective independent samples.
     pub n_eff: f64,
+    /// The power of the tempered likelihood the posteriors use ([`tempering`]): 1, or below it
+    /// when even the best fit leaves more than 3 × the noise.
+    pub tempering: f64,
     /// Data time at which the model starts, s.
     pub t_start_s: f64,
     /// Remarks.
@@ -249,7 +277,9 @@ pub struct Curves {
     /// Baseline model, rad.
     pub baseline_rad: Vec<f64>,
     /// Each effect's improved model (same order as `effects`), rad.
-    pub effect_rad: Vec<(String, Vec<f64>)>,
+    pub effect_rad: Vec<(Hypothesis, Vec<f64>)>,
+    /// The verdict's model (none for a `none` verdict), rad.
+    pub verdict_rad: Option<(Hypothesis, Vec<f64>)>,
 }
 
 /// Map `f` over `items`, in order. Natively the work is shared between two threads (the effect
@@ -283,20 +313,40 @@ pub fn bic(rss: f64, n: usize, p: usize, n_eff: f64) -> f64 {
     n_eff * (rss / n).max(1e-300).ln() + p as f64 * n_eff.max(2.0).ln()
 }
 
-/// Effective number of independent samples from the lag-1 autocorrelation of a residual.
+/// Lags summed at most by [`effective_n`] (a misfit correlated longer than this is counted as
+/// correlated over this many samples: fewer samples than that would be too soft).
+const MAX_ACF_LAG: usize = 4000;
+
+/// Effective number of independent samples of a residual: n/τ, with τ = 1 + 2 Σₖ ρₖ its
+/// integrated autocorrelation time, summed by Geyer's initial positive sequence (lags taken in
+/// pairs, ρ₂ₘ + ρ₂ₘ₊₁, while the pair sums stay positive; Geyer 1992, "Practical Markov chain
+/// Monte Carlo", Statist. Sci. 7). White noise gives n; a quantised or oversampled record, or a
+/// misfit that no model removes and that is correlated over a swing, gives the few independent
+/// pieces of evidence it holds. Hand-written: an autocovariance over a bounded number of lags,
+/// no crate needed.
 pub fn effective_n(residual: &[f64]) -> f64 {
     let n = residual.len();
     if n < 3 {
         return n as f64;
     }
     let mean = residual.iter().sum::<f64>() / n as f64;
-    let var: f64 = residual.iter().map(|r| (r - mean).powi(2)).sum();
-    if var <= 0.0 {
+    let d: Vec<f64> = residual.iter().map(|r| r - mean).collect();
+    let c0: f64 = d.iter().map(|x| x * x).sum();
+    if c0 <= 0.0 {
         return n as f64;
     }
-    let cov: f64 = residual.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum();
-    let rho = (cov / var).clamp(0.0, 0.99);
-    (n as f64 * (1.0 - rho) / (1.0 + rho)).max(10.0)
+    let rho = |k: usize| d[..n - k].iter().zip(&d[k..]).map(|(a, b)| a * b).sum::<f64>() / c0;
+    let mut tau = -1.0;
+    let mut m = 0;
+    while 2 * m + 1 < (n / 2).min(MAX_ACF_LAG) {
+        let g = if m == 0 { 1.0 + rho(1) } else { rho(2 * m) + rho(2 * m + 1) };
+        if g <= 0.0 {
+            break;
+        }
+        tau += 2.0 * g;
+        m += 1;
+    }
+    (n as f64 / tau.max(1.0)).clamp(10.0_f64.min(n as f64), n as f64)
 }
 
 fn params_of(f: &Fit) -> Vec<Param> {
@@ -505,14 +555,22 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
             }
         }
     }
-    if !locked.check.passed && reference.is_none() {
-        return Ok((failed_baseline(&data, &locked, lumped, &start, sims), None));
-    }
-    let base = locked.fit.clone();
+    // No gate: a baseline that cannot hold the phase is the best the paper's model does on this
+    // record, and its drift is part of the gap (the baseline check says where it is lost); every
+    // hypothesis is still fitted and weighed against it.
+    let mut free = free;
+    let mut base = locked.fit.clone();
     let n = base.n;
-    let n_eff = effective_n(&base.residual_rad);
-    let base_bic = bic(base.rss, n, free.len(), n_eff);
     let release_rad = (data.phi_rad[0] - median(&data.phi_rad)).abs().max(base.setup.init.phi_rad.abs());
+
+    // 1b. The sensor's own terms (zero offset and drift, a gyroscope's bias): nuisance
+    // parameters, decided once on the baseline and then fitted in every hypothesis.
+    let (sensor, sensor_alone, s_sims) = sensor_terms(&data, &base);
+    sims += s_sims;
+    if let Some(f) = sensor.fit {
+        free = f.free.clone();
+        base = f;
+    }
 
     // The paper's two C values (plate geometry as given).
     let mut paper = vec![];
@@ -529,16 +587,16 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         }
     }
 
-    // 2. Gap map, damping evidence, a rest at the end.
-    let gap = gap::gap_map(&data, &base);
+    // 2. Gap map (of the paper's model as it stands, so that it shows what the sensor terms
+    // take up too), damping evidence, a rest at the end.
+    let gap = gap::gap_map(&data, &locked.fit);
     let damping = gap::damping_evidence(&data, &base.setup);
     // Where a rate record's pendulum rests is not measured (its angle is known only up to a constant).
     let rest = if data.observable == Observable::Angle { loss::rest_at_end(&data, &base.setup, period) } else { None };
 
-    // 3. Each effect, refitted from the locked baseline.
+    // 3. Each physical effect (and the clock), refitted from the baseline.
     let (dec_x, dec_y) = gap::decrements(&data);
-    let candidates = Effect::candidates(lumped, data.observable);
-    let mut reports: Vec<(EffectReport, Fit, Effect)> = vec![];
+    let candidates: Vec<Effect> = Effect::candidates(lumped, data.observable).into_iter().filter(|e| e.info().sensor.is_none()).collect();
     let effect_fits = par_map(&candidates, |&e| {
         let mut s = base.setup.clone();
         s.set(Free::Effect(e), e.info().neutral);
@@ -589,116 +647,156 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
             let evals = f.evals + g.evals;
             let mut g = if g.fit.rss < f.rss { g.fit } else { f };
             g.evals = evals;
-            return Some((e, fr.len(), g));
+            return Some((e, g));
         }
-        Some((e, fr.len(), f))
+        Some((e, f))
     });
-    for (e, p, f) in effect_fits.into_iter().flatten() {
-        sims += f.evals;
-        let d_bic = bic(f.rss, n, p, n_eff) - base_bic;
-        let report = effect_report(e.to_string(), &[e], &f, d_bic, &data, period, lumped, release_rad);
-        reports.push((report, f, e));
-    }
-    reports.sort_by(|a, b| a.0.delta_bic.total_cmp(&b.0.delta_bic));
+    let singles: Vec<(Effect, Fit)> = effect_fits.into_iter().flatten().collect();
+    sims += singles.iter().map(|(_, f)| f.evals).sum::<usize>();
 
-    // 4. Verdict: the best claimable effect (ΔBIC ≤ −10, physically possible, phase locked);
-    // a magnitude outside its typical range is flagged and lowers the confidence, never vetoes.
-    let base_rms = base.rms_rad.to_degrees();
-    let noise_deg = data.fit_noise.to_degrees();
-    let claims: Vec<usize> = (0..reports.len()).filter(|&i| claimable(&reports[i].0)).collect();
-    let mut pairs = vec![];
-    let mut verdict_fit: Option<Fit> = None;
-    let mut verdict = if let Some(&best) = claims.first() {
-        let best_bic = reports[best].0.delta_bic;
-        let tied: Vec<Effect> =
-            claims.iter().skip(1).filter(|&&i| reports[i].0.delta_bic - best_bic <= TIE_DELTA_BIC).take(MAX_TIED - 1).map(|&i| reports[i].2).collect();
-        let r = &reports[best].0;
-        verdict_fit = Some(reports[best].1.clone());
-        let mut v = Verdict {
-            effect: r.effect.clone(),
-            combined_with: None,
-            ambiguous_with: tied.iter().map(|t| t.to_string()).collect(),
-            rms_deg: r.rms_deg,
-            baseline_rms_deg: base_rms,
-            shrink_pct: (1.0 - r.rms_deg / base_rms) * 100.0,
-            separate_by: tied.first().map(|&t| separating_measurement(reports[best].2, t)),
-            advice: vec![],
-            on_top_of: None,
-            probability: f64::NAN,
-            confidence: "high",
-            flags: vec![],
-            summary: String::new(),
-        };
-        // Pairs, when the best single effect leaves the residual well above the noise: the
-        // three best possible effects, two at a time.
-        let resid_ratio = reports[best].1.rms_rad / data.fit_noise.max(1e-12);
-        if resid_ratio > 1.5 {
-            let top: Vec<usize> = (0..reports.len()).filter(|&i| reports[i].0.possible && reports[i].0.delta_bic < 0.0).take(3).collect();
-            let mut jobs = vec![];
-            for a in 0..top.len() {
-                for b in a + 1..top.len() {
-                    jobs.push((top[a], top[b]));
+    // 3b. Every pair of candidates, each from the better of its two single fits (the other
+    // effect added at its neutral value).
+    let single_of = |e: Effect| singles.iter().find(|(x, _)| *x == e).map(|(_, f)| f);
+    let mut jobs = vec![];
+    for (i, &a) in candidates.iter().enumerate() {
+        for &b in &candidates[i + 1..] {
+            let (fa, fb) = (single_of(a), single_of(b));
+            let (first, second, seed) = match (fa, fb) {
+                (Some(x), Some(y)) if y.rss < x.rss => (b, a, y),
+                (Some(x), _) => (a, b, x),
+                (None, Some(y)) => (b, a, y),
+                (None, None) => continue,
+            };
+            jobs.push((first, second, seed));
+        }
+    }
+    let n_pairs_space = candidates.len() * candidates.len().saturating_sub(1) / 2;
+    let pair_fits = par_map(&jobs, |&(a, b, seed)| {
+        let mut fr = free.clone();
+        fr.push(Free::Effect(a));
+        fr.push(Free::Effect(b));
+        let mut s = seed.setup.clone();
+        s.set(Free::Effect(b), b.info().neutral);
+        fit_seeded(&data, &s, &fr, &PAIR_OPTIONS, Some(seed)).ok().map(|f| (Hypothesis::pair(a, b), f))
+    });
+    let pair_list: Vec<(Hypothesis, Fit)> = pair_fits.into_iter().flatten().collect();
+    sims += pair_list.iter().map(|(_, f)| f.evals).sum::<usize>();
+
+    // 4. Scores on one effective sample count: that of the best fit's residual (its
+    // integrated autocorrelation time), so that a misfit no hypothesis removes, correlated over
+    // a swing, counts as the few independent pieces of evidence it is.
+    // Plain loops over the fits here and below: each `collect` over its own iterator is another
+    // copy of the collecting code in the page's wasm, which has a size budget.
+    let mut fitted: Vec<(Hypothesis, Fit)> = Vec::with_capacity(singles.len() + pair_list.len());
+    for (e, f) in singles {
+        fitted.push((Hypothesis::One(e), f));
+    }
+    fitted.extend(pair_list);
+    let best_rss = fitted.iter().map(|(_, f)| f.rss).fold(base.rss, f64::min);
+    let best_fit = fitted.iter().map(|(_, f)| f).find(|f| f.rss == best_rss).unwrap_or(&base);
+    let n_eff = effective_n(&best_fit.residual_rad);
+    let sigma2 = best_rss / n as f64;
+    // Where even the best fit leaves more than the noise, the record holds physics no hypothesis
+    // has: the evidence between hypotheses is tempered ([`tempering`]).
+    let eta = tempering(best_fit.rms_rad, data.fit_noise);
+    let base_bic = bic(base.rss, n, free.len(), n_eff);
+    let mut reports: Vec<(EffectReport, Fit, Hypothesis)> = Vec::with_capacity(fitted.len());
+    let mut scores = vec![hypothesis::Score { hypothesis: Hypothesis::None, delta_bic: 0.0, possible: true }];
+    for (h, f) in fitted {
+        let d_bic = bic(f.rss, n, f.free.len(), n_eff) - base_bic;
+        let r = effect_report(h, &f, d_bic, &data, period, lumped, release_rad);
+        scores.push(hypothesis::Score { hypothesis: h, delta_bic: eta * d_bic, possible: r.possible });
+        reports.push((r, f, h));
+    }
+    let post = hypothesis::posteriors(&scores, candidates.len(), n_pairs_space);
+    for ((r, _, _), p) in reports.iter_mut().zip(&post[1..]) {
+        r.probability = *p;
+    }
+    let prediction = |i: usize| if i == 0 { &base.model_observed } else { &reports[i - 1].1.model_observed };
+    let classes = hypothesis::classes(&scores, &post, |i, j| hypothesis::twins(prediction(i), prediction(j), sigma2, eta * n_eff));
+    let decision = hypothesis::decide(&scores, &classes).ok_or_else(|| FitError("no hypothesis could be scored on this record".into()))?;
+    let none_probability = decision.none_probability;
+    let class = &classes[decision.class];
+    let leader = scores[class.members[0]].hypothesis;
+    let fit_of = |h: Hypothesis| reports.iter().find(|r| r.2 == h);
+    let verdict_fit: Option<Fit> = (leader != Hypothesis::None).then(|| fit_of(leader).map(|r| r.1.clone())).flatten();
+    // The effect named first: a pair's member whose single fit scored better.
+    let single_bic = |e: Effect| fit_of(Hypothesis::One(e)).map_or(f64::INFINITY, |r| r.0.delta_bic);
+    let (main, partner) = match leader {
+        Hypothesis::None => (None, None),
+        Hypothesis::One(e) => (Some(e), None),
+        Hypothesis::Pair(a, b) if single_bic(b) < single_bic(a) => (Some(b), Some(a)),
+        Hypothesis::Pair(a, b) => (Some(a), Some(b)),
+    };
+    // Twins: the effects of the class' other members, except those of a member that only adds
+    // to a simpler member (a pair holding an effect that is in the class alone: the record does
+    // not show its second effect).
+    let mut in_class: Vec<Hypothesis> = Vec::with_capacity(class.members.len());
+    for &i in &class.members {
+        in_class.push(scores[i].hypothesis);
+    }
+    let mut twins_of: Vec<Effect> = vec![];
+    if main.is_some() {
+        for &h in &in_class[1..] {
+            if in_class.iter().any(|m| m.size() < h.size() && m.effects().all(|e| h.contains(e))) {
+                continue;
+            }
+            for e in h.effects() {
+                if Some(e) != main && Some(e) != partner && !twins_of.contains(&e) {
+                    twins_of.push(e);
                 }
             }
-            let pair_fits = par_map(&jobs, |&(ia, ib)| {
-                let (ea, eb) = (reports[ia].2, reports[ib].2);
-                let mut fr = free.clone();
-                fr.push(Free::Effect(ea));
-                fr.push(Free::Effect(eb));
-                let mut s = reports[ia].1.setup.clone();
-                s.set(Free::Effect(eb), eb.info().neutral);
-                fit_seeded(&data, &s, &fr, &LmOptions { max_iter: 15, ..FIT_OPTIONS }, Some(&reports[ia].1)).ok().map(|f| (ea, eb, fr.len(), f))
-            });
-            let mut pair_fit_of = vec![];
-            for (ea, eb, p, f) in pair_fits.into_iter().flatten() {
-                sims += f.evals;
-                let d_bic = bic(f.rss, n, p, n_eff) - base_bic;
-                pairs.push(effect_report(format!("{ea}+{eb}"), &[ea, eb], &f, d_bic, &data, period, lumped, release_rad));
-                pair_fit_of.push(f);
-            }
-            let mut order: Vec<usize> = (0..pairs.len()).collect();
-            order.sort_by(|&a, &b| pairs[a].delta_bic.total_cmp(&pairs[b].delta_bic));
-            pairs = order.iter().map(|&i| pairs[i].clone()).collect();
-            let pair_fit_of: Vec<Fit> = order.iter().map(|&i| pair_fit_of[i].clone()).collect();
-            if let Some(p) = pairs.first().filter(|p| claimable(p) && p.delta_bic < best_bic + CLAIM_DELTA_BIC) {
-                let (a, b) = p.effect.split_once('+').unwrap_or((&p.effect, ""));
-                let (main, other) = if b == v.effect { (b, a) } else { (a, b) };
-                v.effect = main.to_string();
-                v.combined_with = Some(other.to_string());
-                v.ambiguous_with.clear();
-                v.separate_by = None;
-                v.rms_deg = p.rms_deg;
-                v.shrink_pct = (1.0 - p.rms_deg / base_rms) * 100.0;
-                verdict_fit = pair_fit_of.first().cloned();
-            }
         }
-        v
-    } else {
-        Verdict {
-            effect: "none".into(),
-            combined_with: None,
-            ambiguous_with: vec![],
-            rms_deg: base_rms,
-            baseline_rms_deg: base_rms,
-            shrink_pct: 0.0,
-            separate_by: None,
-            advice: vec![],
-            on_top_of: None,
-            probability: f64::NAN,
-            confidence: "high",
-            flags: vec![],
-            summary: String::new(),
-        }
+    }
+    let base_rms = base.rms_rad.to_degrees();
+    let noise_deg = data.fit_noise.to_degrees();
+    let rms_deg = verdict_fit.as_ref().map_or(base_rms, |f| f.rms_rad.to_degrees());
+    let sensor_fit = verdict_fit.as_ref().unwrap_or(&base);
+    let mut verdict = Verdict {
+        effect: main.map_or(Hypothesis::None, Hypothesis::One),
+        combined_with: partner,
+        ambiguous_with: twins_of.clone(),
+        class: in_class,
+        rms_deg,
+        baseline_rms_deg: base_rms,
+        shrink_pct: (1.0 - rms_deg / base_rms) * 100.0,
+        separate_by: main.zip(twins_of.first()).map(|(m, &t)| separating_measurement(m, t)),
+        advice: vec![],
+        on_top_of: None,
+        probability: decision.probability,
+        something_probability: 1.0 - none_probability,
+        confidence: Confidence::of(decision.probability),
+        flags: vec![],
+        sensor: vec![],
+        summary: String::new(),
     };
+    for &e in &sensor.effects {
+        verdict.sensor.push(sensor_term(e, sensor_fit, lumped));
+    }
+    // Best first: the singles keep their fits (forecasts, limits, advice, curves), the pairs
+    // only their reports.
+    let by_bic = hypothesis::order_by(&scores[1..].iter().map(|s| s.delta_bic).collect::<Vec<_>>());
+    let mut slots: Vec<Option<(EffectReport, Fit, Hypothesis)>> = Vec::with_capacity(reports.len());
+    for r in reports {
+        slots.push(Some(r));
+    }
+    let (mut singles_r, mut pairs) = (vec![], vec![]);
+    for i in by_bic {
+        match slots[i].take() {
+            Some(r) if r.2.size() == 1 => singles_r.push(r),
+            Some(r) => pairs.push(r.0),
+            None => {}
+        }
+    }
 
     // Forecasts (baseline and each effect).
     let mut base_forecast = None;
     if !opts.no_forecast {
         base_forecast = forecast(&data, &base);
         // The three best effects (the verdict is among them, and its flags use its forecast).
-        let k = reports.len().min(3);
-        let fc = par_map(&reports[..k], |(_, f, _)| forecast(&data, f));
-        for ((r, _, _), f) in reports.iter_mut().zip(fc) {
+        let k = singles_r.len().min(3);
+        let fc = par_map(&singles_r[..k], |(_, f, _)| forecast(&data, f));
+        for ((r, _, _), f) in singles_r.iter_mut().zip(fc) {
             r.forecast_rms_deg = f;
         }
     }
@@ -707,47 +805,62 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     let limits_job = {
         // On the baseline (a `none` verdict) each effect's own fit gives the RSS with it fitted.
         let on_base = verdict_fit.is_none();
-        let effects: Vec<(Effect, Option<f64>)> =
-            reports.iter().filter(|r| !verdict.names(r.2.name())).map(|r| (r.2, (on_base && r.0.phase_locked).then_some(r.1.rss))).collect();
+        let mut effects: Vec<(Effect, Option<f64>)> = vec![];
+        for (r, f, h) in &singles_r {
+            if let Hypothesis::One(e) = *h
+                && !verdict.names(e)
+            {
+                effects.push((e, (on_base && r.phase_locked).then_some(f.rss)));
+            }
+        }
+        // The sensor terms the record did not need.
+        for &(e, rss) in &sensor_alone {
+            if !verdict.names(e) {
+                effects.push((e, on_base.then_some(rss)));
+            }
+        }
         limits::LimitsJob { reference: verdict_fit.clone().unwrap_or_else(|| base.clone()), effects, n_eff, period_s: period }
     };
-    // A tie: the verdict's effect against each tied rival, under the candidate experiments.
+    // Twins: the verdict's effect against each, under the candidate experiments.
     let advice_job = (!verdict.ambiguous_with.is_empty() && verdict.combined_with.is_none())
         .then(|| {
-            let of = |name: &str| reports.iter().find(|r| r.2.name() == name).map(|r| (r.2, r.1.clone()));
-            let rivals: Vec<(Effect, Fit)> = verdict.ambiguous_with.iter().filter_map(|n| of(n)).collect();
-            of(&verdict.effect).map(|v| advice::AdviceJob { verdict: v, rivals, n_eff, release_rad })
+            let of = |e: Effect| singles_r.iter().find(|r| r.2 == Hypothesis::One(e)).map(|r| (e, r.1.clone()));
+            let rivals: Vec<(Effect, Fit)> = verdict.ambiguous_with.iter().filter_map(|&e| of(e)).collect();
+            main.and_then(of).map(|v| advice::AdviceJob { verdict: v, rivals, n_eff, release_rad })
         })
         .flatten();
 
     // The damping law: the loss budget of the verdict's model (the baseline's for `none` or an
     // effect that does not touch the damping), term by term against the regression.
-    let damping_verdict = [verdict.effect.as_str(), verdict.combined_with.as_deref().unwrap_or("")]
-        .iter()
-        .any(|e| matches!(e.parse::<Effect>(), Ok(Effect::CoulombFriction | Effect::ViscousDamping)));
+    let damping_verdict = [Effect::CoulombFriction, Effect::ViscousDamping].into_iter().any(|e| leader.contains(e));
     let budget_fit = if damping_verdict { verdict_fit.as_ref().unwrap_or(&base) } else { &base };
-    let label = if damping_verdict { verdict.effect.clone() } else { "baseline".to_string() };
+    let label = if damping_verdict { verdict.effect.to_string() } else { "baseline".to_string() };
     let loss = loss::loss_budget(&label, &budget_fit.setup, loss::reference_amplitude(&data), (&dec_x, &dec_y));
     if damping_verdict && let Some(q) = loss.terms.iter().find(|t| t.term == "quadratic_drag").filter(|t| t.share_pct >= 10.0) {
         verdict.on_top_of = Some(format!("the paper's quadratic drag ({:.0} % of the loss per half-swing at {:.0}°)", q.share_pct, loss.amplitude_deg));
     }
-    let none_probability = {
-        let mut singles: Vec<EffectReport> = reports.iter().map(|r| r.0.clone()).collect();
-        let p_none = posteriors(&mut singles, &mut pairs);
-        for (r, s) in reports.iter_mut().zip(singles) {
-            r.0.probability = s.probability;
+    let single_reports: Vec<EffectReport> = singles_r.iter().map(|r| r.0.clone()).collect();
+    verdict_flags(&mut verdict, &single_reports, &pairs, &loss, rest.as_ref(), base_forecast, noise_deg);
+    verdict.summary = verdict_words(&verdict, &single_reports, noise_deg, data.unit_deg());
+    let phase_note = (!locked.check.passed).then(|| {
+        let with = verdict_fit.as_ref().map(|f| phase_check(&data, &f.model_observed, period));
+        match with {
+            Some(w) => format!(
+                "the baseline does not hold the phase ({}); with {} the model {}",
+                locked.check.summary,
+                verdict.short(),
+                if w.passed { "does" } else { "does not either" }
+            ),
+            None => format!("the baseline does not hold the phase ({}), and no hypothesis in the library does better", locked.check.summary),
         }
-        p_none
-    };
-    verdict.probability = verdict_probability(&verdict, &reports.iter().map(|r| r.0.clone()).collect::<Vec<_>>(), &pairs, none_probability);
-    verdict_flags(&mut verdict, &reports, &pairs, &loss, rest.as_ref(), base_forecast, noise_deg);
-    verdict.summary = verdict_words(&verdict, &reports.iter().map(|r| r.0.clone()).collect::<Vec<_>>(), noise_deg, data.unit_deg());
+    });
 
     let curves = Curves {
         t_s: data.t_s.clone(),
         data_rad: data.observed().to_vec(),
         baseline_rad: base.model_observed.clone(),
-        effect_rad: reports.iter().map(|(r, f, _)| (r.effect.clone(), f.model_observed.clone())).collect(),
+        effect_rad: singles_r.iter().map(|(r, f, _)| (r.effect, f.model_observed.clone())).collect(),
+        verdict_rad: verdict_fit.as_ref().map(|f| (leader, f.model_observed.clone())),
     };
     // In lumped mode there is no C: report the drag factor's equivalent for the given plate.
     let (c, c_sigma) = if lumped { (f64::NAN, f64::NAN) } else { base.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN)) };
@@ -755,6 +868,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     if lumped {
         notes.push(lumped_note());
     }
+    notes.extend(phase_note);
     let d = Diagnosis {
         baseline: Baseline {
             c,
@@ -775,7 +889,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         damping,
         loss: Some(loss),
         rest,
-        effects: reports.into_iter().map(|r| r.0).collect(),
+        effects: single_reports,
         none_probability,
         pairs,
         verdict,
@@ -784,6 +898,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         noise_deg,
         n,
         n_eff,
+        tempering: eta,
         t_start_s: data.t_start_s,
         notes,
         simulations: sims,
@@ -850,12 +965,6 @@ fn damping_starts(e: Effect, base: &Setup, xs: &[f64], ys: &[f64]) -> Vec<Setup>
         .collect()
 }
 
-/// Can this fit be claimed as a verdict: better by ΔBIC ≤ −10, physically possible, its phase
-/// locked to the data.
-fn claimable(r: &EffectReport) -> bool {
-    r.delta_bic <= CLAIM_DELTA_BIC && r.possible && r.phase_locked
-}
-
 /// Why a fitted magnitude is physically impossible (not merely unusual), if it is: at a bound of
 /// the fit (so not determined by the data), friction that would have held the pendulum at its
 /// release angle, a fluid that removes inertia, a hinge that cancels gravity's restoring torque.
@@ -881,13 +990,12 @@ pub fn impossible(e: Effect, value: f64, sigma: f64, setup: &Setup, release_rad:
     }
 }
 
-/// The report of one fit with effects `effects` added.
-#[allow(clippy::too_many_arguments)]
-fn effect_report(name: String, effects: &[Effect], f: &Fit, delta_bic: f64, data: &Prepared, period: f64, lumped: bool, release_rad: f64) -> EffectReport {
+/// The report of one fit of hypothesis `h`.
+fn effect_report(h: Hypothesis, f: &Fit, delta_bic: f64, data: &Prepared, period: f64, lumped: bool, release_rad: f64) -> EffectReport {
     let mut typical = true;
     let mut words = vec![];
     let mut why_not = vec![];
-    for &e in effects {
+    for e in h.effects() {
         let (v, sg) = f.value(Free::Effect(e)).unwrap_or((f64::NAN, f64::NAN));
         if let Some(w) = impossible(e, v, sg, &f.setup, release_rad) {
             why_not.push(format!("{e}: {w}"));
@@ -898,7 +1006,7 @@ fn effect_report(name: String, effects: &[Effect], f: &Fit, delta_bic: f64, data
     }
     let check = phase_check(data, &f.model_observed, period);
     EffectReport {
-        effect: name,
+        effect: h,
         rms_deg: f.rms_rad.to_degrees(),
         delta_bic,
         params: params_of(f),
@@ -913,59 +1021,23 @@ fn effect_report(name: String, effects: &[Effect], f: &Fit, delta_bic: f64, data
     }
 }
 
-/// Posterior probabilities of the hypotheses the diagnosis weighs — `none` (the baseline), each
-/// single effect, each pair tried — from their BIC on the effective sample count: P(h) ∝
-/// exp(−ΔBIC_h/2), equal prior odds. BIC's e^(−BIC/2) approximates each model's marginal
-/// likelihood (Schwarz), which is what a posterior needs, from fits already made; a Laplace
-/// approximation would add the Hessian's determinant and a prior on every magnitude, which the
-/// effect library does not have. An impossible fit, or one that lost the phase, gets 0 (it is
-/// not a description of this record). Sets `probability` on every report; returns P(none).
-pub fn posteriors(effects: &mut [EffectReport], pairs: &mut [EffectReport]) -> f64 {
-    let admissible = |r: &EffectReport| r.possible && r.phase_locked && r.delta_bic.is_finite();
-    // Relative to the best, so that no weight overflows.
-    let best = effects.iter().chain(pairs.iter()).filter(|r| admissible(r)).map(|r| r.delta_bic).fold(0.0f64, f64::min);
-    let w = |d: f64| (-(d - best) / 2.0).exp();
-    let w_none = w(0.0);
-    let total = w_none + effects.iter().chain(pairs.iter()).filter(|r| admissible(r)).map(|r| w(r.delta_bic)).sum::<f64>();
-    for r in effects.iter_mut().chain(pairs.iter_mut()) {
-        r.probability = if admissible(r) { w(r.delta_bic) / total } else { 0.0 };
-    }
-    w_none / total
-}
-
-/// The probability that the truth is what `v` claims: that its effect, one of its tied set or,
-/// for a pair, its partner is at work — the posteriors of those single effects and of every pair
-/// tried that holds one of them; for `none`, P(none).
-pub fn verdict_probability(v: &Verdict, effects: &[EffectReport], pairs: &[EffectReport], p_none: f64) -> f64 {
-    if v.effect == "none" {
-        return p_none;
-    }
-    let singles: f64 = effects.iter().filter(|e| v.names(&e.effect)).map(|e| e.probability).sum();
-    let with_one: f64 = pairs.iter().filter(|q| q.effect.split('+').any(|e| v.names(e))).map(|q| q.probability).sum();
-    (singles + with_one).min(1.0)
-}
-
-/// What lowers the confidence in a verdict: a magnitude outside its typical range, a tie, a
-/// forecast worse than the baseline's, a loss budget the decrement regression does not confirm,
-/// a residual far above the noise, a rest off centre read as an offset.
+/// What to keep in mind with a verdict (listed with it; its confidence comes from its
+/// probability alone): a magnitude outside its typical range, twins the record cannot tell
+/// apart, a forecast worse than the baseline's, a loss budget the decrement regression does not
+/// confirm, a residual far above the noise, a rest off centre.
 fn verdict_flags(
     v: &mut Verdict,
-    effects: &[(EffectReport, Fit, Effect)],
+    effects: &[EffectReport],
     pairs: &[EffectReport],
     loss: &loss::LossBudget,
     rest: Option<&loss::RestAtEnd>,
     base_forecast: Option<f64>,
     noise_deg: f64,
 ) {
-    if v.effect == "none" {
+    let Some(&leader) = v.class.first().filter(|h| **h != Hypothesis::None) else {
         return;
-    }
-    let name = match &v.combined_with {
-        Some(o) => [format!("{}+{o}", v.effect), format!("{o}+{}", v.effect)],
-        None => [v.effect.clone(), v.effect.clone()],
     };
-    let report = effects.iter().map(|r| &r.0).chain(pairs).find(|r| name.contains(&r.effect));
-    if let Some(r) = report {
+    if let Some(r) = effects.iter().chain(pairs).find(|r| r.effect == leader) {
         if !r.plausible {
             v.flags.push(r.plausibility.clone());
         }
@@ -976,97 +1048,49 @@ fn verdict_flags(
         }
     }
     if !v.ambiguous_with.is_empty() {
-        v.flags.push(format!("tied with {}", v.ambiguous_with.join(", ")));
+        v.flags.push(format!("the record cannot tell it from {}", names_joined(&v.ambiguous_with)));
     }
     if loss.model != "baseline" && !loss.agrees {
         v.flags.push("the decrement regression does not confirm the fitted loss budget term by term".into());
     }
-    if v.rms_deg > 3.0 * noise_deg {
+    if v.rms_deg > MISFIT_RATIO * noise_deg {
         v.flags.push(format!("the residual stays at {:.1} × the noise: something else is at work too", v.rms_deg / noise_deg.max(1e-12)));
     }
     if let Some(r) = rest.filter(|r| r.off_centre)
-        && v.effect == "angle_offset"
-        && v.combined_with.is_none()
+        && v.sensor.iter().any(|s| s.effect == Effect::AngleOffset)
+        && !leader.contains(Effect::CoulombFriction)
     {
-        v.flags.push(format!("the pendulum comes to rest {:+.2}° off centre, which dry friction explains and an offset alone does not", r.offset_deg));
-    }
-    if !v.flags.is_empty() {
-        v.confidence = "reduced";
+        v.flags.push(format!("the pendulum comes to rest {:+.2}° off centre, which dry friction explains and a sensor offset alone does not", r.offset_deg));
     }
 }
 
-/// The report when the baseline could not be locked to the record's phase: what failed and
-/// where; no effect is compared against it.
-fn failed_baseline(data: &Prepared, locked: &LockedFit, lumped: bool, start: &SwingStart, sims: usize) -> Diagnosis {
-    let base = &locked.fit;
-    let damping = gap::damping_evidence(data, &base.setup);
-    let gap = gap::gap_map(data, base);
-    let base_rms = base.rms_rad.to_degrees();
-    let summary = format!(
-        "no diagnosis: the {} model could not be locked to this record ({}); nothing is compared against it. Set a later start (--t-start) past a disturbed beginning, or check the time column and its unit",
-        if lumped { "lumped" } else { "paper's" },
-        locked.check.summary
-    );
-    let mut notes = data.notes.clone();
-    if lumped {
-        notes.push(lumped_note());
-    }
-    let (c, c_sigma) = if lumped { (f64::NAN, f64::NAN) } else { base.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN)) };
-    Diagnosis {
-        baseline: Baseline {
-            c,
-            c_sigma,
-            rms_deg: base_rms,
-            bic: f64::NAN,
-            mode: if lumped { "lumped" } else { "plate" },
-            params: params_of(base),
-            forecast_rms_deg: None,
-            converged: false,
-            phase: locked.check.clone(),
-            reference_phase: None,
-            omega_n_start_rad_s: start.omega_n_rad_s,
-            windows_s: locked.windows_s.clone(),
-        },
-        paper: vec![],
-        gap,
-        damping,
-        loss: None,
-        rest: None,
-        effects: vec![],
-        none_probability: f64::NAN,
-        pairs: vec![],
-        verdict: Verdict {
-            effect: NO_BASELINE.into(),
-            combined_with: None,
-            ambiguous_with: vec![],
-            rms_deg: f64::NAN,
-            baseline_rms_deg: base_rms,
-            shrink_pct: f64::NAN,
-            separate_by: None,
-            advice: vec![],
-            on_top_of: None,
-            probability: f64::NAN,
-            confidence: "none",
-            flags: vec![locked.check.summary.clone()],
-            summary,
-        },
-        limits: vec![],
-        observable: data.observable,
-        noise_deg: data.fit_noise.to_degrees(),
-        n: base.n,
-        n_eff: f64::NAN,
-        t_start_s: data.t_start_s,
-        notes,
-        simulations: sims + locked.evals,
-        curves: Curves { t_s: data.t_s.clone(), data_rad: data.observed().to_vec(), baseline_rad: base.model_observed.clone(), effect_rad: vec![] },
-    }
+/// The power η of a tempered likelihood: 1 while the best fit's residual is within
+/// [`MISFIT_RATIO`] × the noise, else (MISFIT_RATIO · noise / residual)². Every hypothesis'
+/// ΔBIC (and the twin test's sample count) is multiplied by η before it becomes a posterior: a
+/// record that no hypothesis fits holds physics outside the library, and a misfit r times the
+/// noise makes the likelihood of each wrong model r² times too confident. This is the "power"
+/// or generalised posterior (Grünwald & van Ommen 2017, "Inconsistency of Bayesian inference for
+/// misspecified linear models, and a proposal for repairing it", Bayesian Anal. 12:1069), with the
+/// learning rate set from the misfit instead of by SafeBayes' search.
+pub fn tempering(best_rms: f64, noise: f64) -> f64 {
+    let r = best_rms / noise.max(1e-300);
+    if r.is_finite() && r > MISFIT_RATIO { (MISFIT_RATIO / r).powi(2) } else { 1.0 }
 }
 
-/// `verdict.effect` when the baseline failed its phase check.
-pub const NO_BASELINE: &str = "no_baseline";
+/// A residual above this many times the noise is a misfit: something beyond the fitted model
+/// is at work (the flag, the limits' caveat and the gap map's words use this one rule).
+pub const MISFIT_RATIO: f64 = 3.0;
 
+/// "a, b, c": effects by name.
+pub(crate) fn names_joined(effects: &[Effect]) -> String {
+    effects.iter().map(|e| e.name()).collect::<Vec<_>>().join(", ")
+}
+
+/// The verdict in words, each clause from its numbers: the class' probability sets how firmly
+/// it is said ([`Confidence::of`]), the residual against the noise whether the library explains
+/// all of the gap.
 fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64, unit: &str) -> String {
-    if v.effect == "none" {
+    let Hypothesis::One(main) = v.effect else {
         let best = effects
             .first()
             .map(|e| {
@@ -1077,48 +1101,133 @@ fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64, unit: &s
                 }
             })
             .unwrap_or_default();
-        if v.baseline_rms_deg > 2.0 * noise_deg {
+        let p = format!("P(none) = {:.3}", 1.0 - v.something_probability);
+        if v.baseline_rms_deg > MISFIT_RATIO * noise_deg {
             return format!(
-                "none of the candidate effects explains the gap: the model leaves {:.3}{unit} RMS against {:.3}{unit} of noise{best}; something not in the effect library is at work (see the gap map)",
+                "none of the candidate effects explains the gap ({p}): the model leaves {:.3}{unit} RMS against {:.3}{unit} of noise{best}; something not in the effect library is at work (see the gap map)",
                 v.baseline_rms_deg, noise_deg
             );
         }
         return format!(
-            "none: the paper's model with C fitted already fits to {:.3}{unit} RMS against {:.3}{unit} of noise{best}",
+            "none ({p}): the paper's model with C fitted already fits to {:.3}{unit} RMS against {:.3}{unit} of noise{best}",
             v.baseline_rms_deg, noise_deg
         );
-    }
-    let mut s = match &v.combined_with {
-        Some(o) => format!("{} together with {} explain the gap", v.effect, o),
-        None => format!("{} explains the gap", v.effect),
+    };
+    let what = match v.combined_with {
+        Some(o) => format!("{main} together with {o}"),
+        None => main.to_string(),
+    };
+    let verb = if v.combined_with.is_some() { "explain" } else { "explains" };
+    let mut s = match v.confidence {
+        Confidence::High => format!("{what} {verb} the gap (P = {:.3})", v.probability),
+        Confidence::Moderate => format!("{what} probably {verb} the gap (P = {:.3})", v.probability),
+        Confidence::Low => format!(
+            "something beyond the paper's model is at work (P = {:.3}), but the record cannot say what: the most probable is {what} (P = {:.3})",
+            v.something_probability, v.probability
+        ),
     };
     if let Some(base) = &v.on_top_of {
         s = format!("{s}, on top of {base}");
     }
     s.push_str(&format!(": RMS {:.3}{unit} → {:.3}{unit} ({:.0} % smaller; noise {:.3}{unit})", v.baseline_rms_deg, v.rms_deg, v.shrink_pct, noise_deg));
     if !v.ambiguous_with.is_empty() {
-        s.push_str(&format!("; the data cannot tell it from {} (within ΔBIC {TIE_DELTA_BIC})", v.ambiguous_with.join(", ")));
+        s.push_str(&format!(
+            "; the record cannot tell it from {} (their fitted predictions differ by less than ΔBIC {TIE_DELTA_BIC} can show)",
+            names_joined(&v.ambiguous_with)
+        ));
     }
     s
 }
 
 impl Verdict {
-    /// Does the verdict name `effect` — as its effect, its pair partner or in its tied set?
-    pub fn names(&self, effect: &str) -> bool {
-        self.effect == effect || self.combined_with.as_deref() == Some(effect) || self.ambiguous_with.iter().any(|a| a == effect)
+    /// Does the verdict name `effect` — as its effect, its pair partner, one of its twins or a
+    /// sensor term?
+    pub fn names(&self, effect: Effect) -> bool {
+        self.effect == Hypothesis::One(effect)
+            || self.combined_with == Some(effect)
+            || self.ambiguous_with.contains(&effect)
+            || self.sensor.iter().any(|s| s.effect == effect)
     }
 
-    /// Its effect, partner and tied set in a few words: "a + b", "a (tied: b, c)".
+    /// Its physics in a few words: "a + b", "a (twins: b, c)", "none".
     pub fn short(&self) -> String {
-        let mut s = self.effect.clone();
+        let mut s = self.effect.to_string();
         if let Some(p) = &self.combined_with {
             s.push_str(&format!(" + {p}"));
         }
         if !self.ambiguous_with.is_empty() {
-            s.push_str(&format!(" (tied: {})", self.ambiguous_with.join(", ")));
+            s.push_str(&format!(" (twins: {})", names_joined(&self.ambiguous_with)));
         }
         s
     }
+
+    /// The sensor line of the report: "Sensor (fitted in every hypothesis, not physics): sensor
+    /// zero off by 0.40° …; sensor zero drifting …", or "" without sensor terms (the text
+    /// report and the page say it in these words).
+    pub fn sensor_line(&self) -> String {
+        if self.sensor.is_empty() {
+            return String::new();
+        }
+        format!("Sensor (fitted in every hypothesis, not physics): {}", self.sensor.iter().map(|s| s.words.as_str()).collect::<Vec<_>>().join("; "))
+    }
+}
+
+/// A sensor term of the verdict's fit, in words.
+fn sensor_term(e: Effect, f: &Fit, lumped: bool) -> SensorTerm {
+    let (value, sigma) = f.value(Free::Effect(e)).unwrap_or((f64::NAN, f64::NAN));
+    let (_, words) = plausibility(e, value, &f.setup, lumped);
+    SensorTerm { effect: e, value, sigma, words }
+}
+
+/// Optimiser settings of a pair's fit (it starts at one of its singles' solutions).
+const PAIR_OPTIONS: LmOptions = LmOptions { max_iter: 15, ..FIT_OPTIONS };
+
+/// What the sensor adds: which of its terms (`angle_offset` and `zero_drift` on an angle,
+/// `gyro_bias` on a rate) the record needs, decided once on the baseline. The rule: each term is
+/// fitted alone on top of the baseline; in order of their gain, a term is kept when it lowers
+/// the BIC by at least 10 ([`CLAIM_DELTA_BIC`]) over the baseline with the terms kept before it.
+/// Returns the decision (with the baseline refitted with the kept terms), the RSS of every
+/// term's fit alone (for the limits of those not kept) and the simulations run.
+fn sensor_terms(data: &Prepared, base: &Fit) -> (SensorDecision, Vec<(Effect, f64)>, usize) {
+    let terms: Vec<Effect> = Effect::ALL.into_iter().filter(|e| e.info().sensor == Some(data.observable)).collect();
+    let mut sims = 0;
+    let n = base.n;
+    let with = |from: &Fit, e: Effect| {
+        let mut s = from.setup.clone();
+        s.set(Free::Effect(e), e.info().neutral);
+        let mut fr = from.free.clone();
+        fr.push(Free::Effect(e));
+        fit_seeded(data, &s, &fr, &FIT_OPTIONS, Some(from)).ok()
+    };
+    let alone: Vec<(Effect, Fit)> = par_map(&terms, |&e| with(base, e).map(|f| (e, f))).into_iter().flatten().collect();
+    sims += alone.iter().map(|(_, f)| f.evals).sum::<usize>();
+    let order: Vec<&(Effect, Fit)> = hypothesis::order_by(&alone.iter().map(|a| a.1.rss).collect::<Vec<_>>()).into_iter().map(|i| &alone[i]).collect();
+    let (mut kept, mut current): (Vec<Effect>, Option<Fit>) = (vec![], None);
+    for (e, f) in order {
+        let now = current.as_ref().unwrap_or(base);
+        let next = if current.is_none() {
+            Some(f.clone())
+        } else {
+            let g = with(now, *e);
+            sims += g.as_ref().map_or(0, |g| g.evals);
+            g
+        };
+        let Some(next) = next else { continue };
+        // On the effective sample count of the better fit's residual, as every score is.
+        let n_eff = effective_n(&next.residual_rad);
+        let gain = bic(next.rss, n, next.free.len(), n_eff) - bic(now.rss, n, now.free.len(), n_eff);
+        if gain <= CLAIM_DELTA_BIC {
+            kept.push(*e);
+            current = Some(next);
+        }
+    }
+    (SensorDecision { effects: kept, fit: current }, alone.into_iter().map(|(e, f)| (e, f.rss)).collect(), sims)
+}
+
+/// Which sensor terms a record needs, and the baseline refitted with them.
+struct SensorDecision {
+    effects: Vec<Effect>,
+    fit: Option<Fit>,
 }
 
 impl Diagnosis {
@@ -1172,11 +1281,6 @@ impl Diagnosis {
             b.omega_n_start_rad_s,
             b.windows_s.iter().map(|w| format!("{w:.1}")).collect::<Vec<_>>().join(", ")
         );
-        if !b.converged {
-            let _ = writeln!(s, "\nVerdict: {}", self.verdict.summary);
-            let _ = writeln!(s, "Damping-law evidence (from the data alone): {}", self.damping.summary);
-            return s;
-        }
         let _ = writeln!(s, "\nWhere the gap lies: {}", self.gap.summary);
         let _ = writeln!(s, "Damping-law evidence: {}", self.damping.summary);
         if let Some(l) = &self.loss {
@@ -1225,23 +1329,35 @@ impl Diagnosis {
                 e.impossible_because.as_deref().unwrap_or(&e.plausibility)
             );
         }
-        let _ = writeln!(s, "\nVerdict: {}", self.verdict.summary);
-        if self.verdict.effect != NO_BASELINE {
-            let _ = writeln!(
-                s,
-                "Probability that the verdict is right: {:.3} (BIC weights over none ({:.3}), every effect and every pair tried)",
-                self.verdict.probability, self.none_probability
-            );
-            let _ = writeln!(s, "Confidence: {}", self.verdict.confidence);
-            for f in &self.verdict.flags {
-                let _ = writeln!(s, "  flag: {f}");
+        let v = &self.verdict;
+        let _ = writeln!(s, "\nVerdict: {}", v.summary);
+        if !v.sensor.is_empty() {
+            let _ = writeln!(s, "{}", v.sensor_line());
+        }
+        let _ = writeln!(
+            s,
+            "Probability that the verdict is right: {:.3} (the posterior of its class{}; P(none) = {:.3}; {} hypotheses fitted: none, {} effects alone, {} pairs{})",
+            v.probability,
+            if v.class.len() > 1 { format!(": {}", v.class.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(", ")) } else { String::new() },
+            self.none_probability,
+            1 + self.effects.len() + self.pairs.len(),
+            self.effects.len(),
+            self.pairs.len(),
+            if self.tempering < 1.0 {
+                format!("; evidence tempered by η = {:.2}: even the best fit leaves {:.1} × the noise", self.tempering, MISFIT_RATIO / self.tempering.sqrt())
+            } else {
+                String::new()
             }
+        );
+        let _ = writeln!(s, "Confidence: {} (from the probability alone: high ≥ 0.9, moderate ≥ 0.6, low below)", v.confidence);
+        for f in &v.flags {
+            let _ = writeln!(s, "  note: {f}");
         }
         if let Some(sep) = &self.verdict.separate_by {
             let _ = writeln!(s, "To separate them: {sep}");
         }
         if !self.verdict.advice.is_empty() {
-            let _ = writeln!(s, "To settle the tie (expected ΔBIC between {} and the closest of its rivals, simulated):", self.verdict.effect);
+            let _ = writeln!(s, "To tell the twins apart (expected ΔBIC between {} and the closest of them, simulated):", self.verdict.effect);
             for a in &self.verdict.advice {
                 let each: Vec<String> = a.against.iter().map(|x| format!("{} {:.0}", x.effect, x.delta_bic)).collect();
                 let _ = writeln!(s, "  {}: ΔBIC ≈ {:.0} ({})", a.experiment, a.delta_bic, each.join(", "));
@@ -1256,15 +1372,15 @@ impl Diagnosis {
         }
         if !self.limits.is_empty() {
             let v = &self.verdict;
-            let on = match (&v.combined_with, v.effect.as_str()) {
-                (_, "none") => "the baseline".to_string(),
+            let on = match (v.combined_with, v.effect) {
+                (_, Hypothesis::None) => "the baseline".to_string(),
                 (Some(o), e) => format!("the verdict's model ({e} + {o})"),
                 (None, e) => format!("the verdict's model ({e})"),
             };
             let _ = writeln!(s, "\nRuled out (the smallest magnitude this record would have detected, at ΔBIC {CLAIM_DELTA_BIC}, on top of {on}):");
             // Limits scale with the residual: where the model leaves far more than the noise, it
             // is the misfit that hides an effect, and a better model would rule out more.
-            if v.rms_deg > 3.0 * self.noise_deg {
+            if v.rms_deg > MISFIT_RATIO * self.noise_deg {
                 let _ = writeln!(
                     s,
                     "  (the residual is {:.0} × the noise, so these limits are set by what the model misses, not by the noise)",

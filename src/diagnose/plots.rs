@@ -25,7 +25,7 @@ impl ChartData {
     pub fn new(d: &Diagnosis) -> ChartData {
         let c = &d.curves;
         let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
-        let best = c.effect_rad.iter().find(|(e, _)| *e == d.verdict.effect).map(|(e, v)| (e.clone(), deg(v)));
+        let best = c.verdict_rad.as_ref().map(|(h, v)| (h.to_string(), deg(v)));
         let data = deg(&c.data_rad);
         let base = deg(&c.baseline_rad);
         let res_base = data.iter().zip(&base).map(|(a, b)| a - b).collect();

@@ -25,7 +25,7 @@ use super::Params;
 use super::effects::theoretical_added_inertia;
 
 /// An unmodelled effect. Serialised (JSON, CLI, the page) as its snake_case name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Effect {
     /// Torque −β·φ̇.
@@ -568,6 +568,15 @@ impl FromStr for Effect {
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Effect::ALL.into_iter().find(|e| e.name() == s).ok_or_else(|| UnknownEffect(s.to_string()))
+    }
+}
+
+/// Read from its name, through [`FromStr`]: one reading of a name, and in the page's wasm one
+/// string path instead of serde's enum machinery.
+impl<'de> Deserialize<'de> for Effect {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        s.parse().map_err(serde::de::Error::custom)
     }
 }
 

@@ -37,7 +37,7 @@ async function watchProgress(page) {
   return () => page.evaluate(() => globalThis.__progressShown);
 }
 
-test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked effects, overlays toggle, export', async () => {
+test('diagnosis of a hidden-effect record: the verdict names the truth, 7 ranked physical effects, overlays toggle, export', async () => {
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
     const csp = await page.$eval('meta[http-equiv=Content-Security-Policy]', (m) => m.content);
@@ -57,18 +57,18 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked
     assert.equal(await page.isHidden('#diagnose-progress'), true, 'and gone afterwards');
 
     const verdict = await text(page, '#diagnose-verdict');
-    assert.match(verdict, /^Verdict: background_draft explains the gap: RMS [\d.]+° → [\d.]+° \(\d+ % smaller/, verdict);
+    assert.match(verdict, /^Verdict: background_draft explains the gap \(P = [\d.]+\): RMS [\d.]+° → [\d.]+° \(\d+ % smaller/, verdict);
     assert.match(await text(page, '#diagnose-gap'), /^Where the gap lies: /);
     assert.match(await text(page, '#diagnose-damping'), /^Damping-law evidence: /);
     assert.match(await text(page, '#diagnose-baseline'), /C = .* ± .*RMS/);
     assert.match(await text(page, '#diagnose-check'), /^Baseline check: .*phase locked/);
     assert.match(await text(page, '#diagnose-release'), /^Release: /);
-    assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|reduced)/);
+    assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|moderate|low) \(probability that the verdict is right: [\d.]+\)/);
     const rows = await rowsOf(page);
-    assert.equal(rows.length, 9, JSON.stringify(rows));
+    assert.equal(rows.length, 7, JSON.stringify(rows));
     assert.equal(rows[0].effect, TRUTH.effect, 'ranked first');
     assert.match(rows[0].cells[2], /^V_d = 0\.3\d+ ± 0\.0\d+ m\/s$/, `parameter with uncertainty and unit: ${rows[0].cells[2]}`);
-    assert.deepEqual(rows.map((r) => r.checked), [true, false, false, false, false, false, false, false, false], 'the verdict’s effect overlaid at first');
+    assert.deepEqual(rows.map((r) => r.checked), [true, false, false, false, false, false, false], 'the verdict’s effect overlaid at first');
     for (const r of rows) {
       assert.match(r.cells[3], /^\d+\.\d{3}$/, `RMS of ${r.effect}`);
       assert.match(r.cells[4], /^−?\d+\.\d$/, `ΔBIC of ${r.effect}`);
@@ -77,7 +77,7 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked
       assert.equal(r.status, r.cells[6].match(/^(typical|unusual|impossible|phase lost)/)[1]);
       assert.match(r.cells[7], /^\d\.\d{3}$/, `probability of ${r.effect}`);
     }
-    assert.equal(new Set(rows.map((r) => r.effect)).size, 9);
+    assert.equal(new Set(rows.map((r) => r.effect)).size, 7);
 
     // How sure: ranked probability bars (the verdict first, widths falling) and the limits table,
     // one row per effect the verdict does not name, each with an SI number and its words. The
@@ -129,7 +129,7 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked
     assert.equal(d.suggestedFilename(), 'pendulum-diagnosis.json');
     const json = JSON.parse(await readFile(await d.path(), 'utf8'));
     assert.equal(json.diagnosis.verdict.effect, TRUTH.effect);
-    assert.equal(json.diagnosis.effects.length, 9);
+    assert.equal(json.diagnosis.effects.length, 7);
     assert.equal(json.diagnosis.limits.length, 8, 'the exported JSON holds the limits computed after the verdict');
     assert.ok(json.diagnosis.baseline.rms_deg > json.diagnosis.verdict.rms_deg);
     assert.equal(json.measurement, 'blind_seed7_case8.csv');
@@ -155,7 +155,7 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 9 ranked
   }
 });
 
-test('lumped mode on a measured string pendulum: five candidate effects, the verdict in words', async () => {
+test('lumped mode on a measured string pendulum: three physical candidates, the sensor offset on its own line', async () => {
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await importFile(page, join(ROOT, 'data', 'realdata', 'opencv_simple_L065.csv'));
@@ -164,9 +164,10 @@ test('lumped mode on a measured string pendulum: five candidate effects, the ver
     await page.click('#diagnose-run');
     assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
     const rows = await rowsOf(page);
-    assert.deepEqual(rows.map((r) => r.effect).sort(), ['angle_offset', 'coulomb_friction', 'hinge_stiffness', 'viscous_damping', 'zero_drift']);
+    assert.deepEqual(rows.map((r) => r.effect).sort(), ['coulomb_friction', 'hinge_stiffness', 'viscous_damping']);
     assert.match(await text(page, '#diagnose-baseline'), /lumped .* ω_n = 3\.84\d+ ± /);
-    assert.match(await text(page, '#diagnose-verdict'), /^Verdict: angle_offset/);
+    assert.match(await text(page, '#diagnose-verdict'), /^Verdict: /);
+    assert.match(await text(page, '#diagnose-sensor'), /^Sensor \(fitted in every hypothesis, not physics\): sensor zero off by 0\.\d+°/);
     assert.match(await text(page, '#diagnose-notes'), /lumped mode/);
     clean(log);
   } finally {
@@ -201,13 +202,13 @@ test('mystery measurement: generate, guess, reveal the diagnosis and the truth',
     assert.match(result, /^The hidden effect was (none: no hidden effect|[a-z_]+: .+ = .+)\. Your guess, hinge_stiffness, was (right|wrong)\. The diagnoser said .+: (right|wrong)\.$/, result);
     assert.match(result, /^The hidden effect was hinge_stiffness: k_h = [\d.]+·10⁻³ N·m\/rad\. Your guess, hinge_stiffness, was right\./, result);
     const verdict = await text(page, '#diagnose-verdict');
-    assert.match(verdict, /^Verdict: [a-z_]+ explains the gap/);
+    assert.match(verdict, /^Verdict: ([a-z_]+( together with [a-z_]+)? (probably )?explains? the gap|something beyond the paper's model is at work)/);
     assert.match(result, /The diagnoser said .*hinge_stiffness.*: right\.$/, 'the verdict (or its tied set) names the truth');
     assert.match(await page.getAttribute('#mystery-result', 'class'), /\bright\b/);
     // Was its probability honest: the stated probability, the outcome, what it gave the truth.
     assert.match(await text(page, '#mystery-honesty'), /^How sure it was: [\d.]+ % that its verdict was right, and it was right.* It gave the truth, hinge_stiffness, a probability of [\d.]+ %\. One case cannot prove/);
     assert.match(await text(page, '#mystery-conditions'), /^Case 3 of series 7: C = [\d.]+, released from −?[\d.]+°, \d+ Hz, noise [\d.]+°/);
-    assert.equal((await rowsOf(page)).length, 9);
+    assert.equal((await rowsOf(page)).length, 7, 'the seven physical candidates (the sensor terms are fitted in each)');
     assert.equal(await page.isDisabled('#diagnose-run'), false, 'after the reveal the panel is free again');
     await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-mystery.png') });
     // Importing a file of one's own leaves the mystery mode.
@@ -219,15 +220,15 @@ test('mystery measurement: generate, guess, reveal the diagnosis and the truth',
   }
 });
 
-// A tie and its advice: classic series 1, case 33 hides a hinge that the record ties with a clock
-// error and a pivot offset; a larger release is expected to separate them (`pendulum blind
-// --advice --seed 1` follows that advice and finds the hinge).
+// Twins and their advice: classic series 1, case 3 hides a hinge that the record cannot tell from
+// a clock error and a pivot offset (`pendulum blind --seed 1` lists its twins); a larger release
+// is expected to separate them.
 test('a tie comes with the experiment that would settle it, after the verdict', async () => {
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await page.evaluate(() => {
       const real = crypto.getRandomValues.bind(crypto);
-      crypto.getRandomValues = (a) => (a instanceof Uint32Array && a.length === 2 ? Object.assign(a, [1, 33]) : real(a));
+      crypto.getRandomValues = (a) => (a instanceof Uint32Array && a.length === 2 ? Object.assign(a, [1, 3]) : real(a));
     });
     await page.click('#mystery-new');
     assert.equal(await compareOutcome(page), 'done', await text(page, '#status'));
@@ -236,10 +237,10 @@ test('a tie comes with the experiment that would settle it, after the verdict', 
     assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
     await page.waitForFunction(() => ['done', 'error'].includes(document.documentElement.dataset.limits), null, { timeout: 60000 });
     assert.equal(await attr(page, 'limits'), 'done');
-    assert.match(await text(page, '#diagnose-verdict'), /the data cannot tell it from/, 'a tied verdict');
-    assert.equal(await page.isVisible('#diagnose-advice'), true, 'the advice is shown for a tie');
+    assert.match(await text(page, '#diagnose-verdict'), /the record cannot tell it from/, 'a verdict with twins');
+    assert.equal(await page.isVisible('#diagnose-advice'), true, 'the advice is shown for twins');
     const caption = await text(page, '#advice-caption');
-    assert.match(caption, /^To settle the tie: a release from \d+° would separate hinge_stiffness from .+ by ΔBIC ≈ \d+/, caption);
+    assert.match(caption, /^To tell the twins apart: a release from \d+° would separate hinge_stiffness from .+ by ΔBIC ≈ \d+/, caption);
     const items = await page.$$eval('#advice-list li', (ls) => ls.map((l) => ({ kind: l.dataset.experiment, text: l.textContent })));
     assert.ok(items.length >= 3, JSON.stringify(items));
     assert.equal(items[0].kind, 'larger_release');
@@ -269,9 +270,9 @@ test('a raw rotary-arm export: imported as saved, diagnosed in lumped mode: coul
     assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
     await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-rotary-arm-lumped.png') });
     const verdict = await text(page, '#diagnose-verdict');
-    assert.match(verdict, /^Verdict: coulomb_friction explains the gap/, verdict);
+    assert.match(verdict, /^Verdict: coulomb_friction( together with [a-z_]+)? (probably )?explains? the gap/, verdict);
     assert.match(await text(page, '#diagnose-check'), /^Baseline check: phase locked/);
-    assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|reduced)/);
+    assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|moderate|low) \(probability that the verdict is right: [\d.]+\)/);
     assert.equal(await page.isVisible('#loss-table'), true, 'the loss budget is shown');
     assert.match(await text(page, '#loss-table caption'), /dominant: coulomb friction/);
     const loss = await lossRows(page);
@@ -285,7 +286,7 @@ test('a raw rotary-arm export: imported as saved, diagnosed in lumped mode: coul
       assert.match(r.cells[5], /^(yes|no)$/);
     }
     const rows = await rowsOf(page);
-    assert.equal(rows.length, 5, 'five lumped candidates');
+    assert.equal(rows.length, 3, 'the three physical lumped candidates (the sensor terms are fitted in each)');
     assert.ok(rows.every((r) => ['typical', 'unusual', 'impossible', 'phase lost'].includes(r.status)), JSON.stringify(rows));
     clean(log);
   } finally {
@@ -294,8 +295,9 @@ test('a raw rotary-arm export: imported as saved, diagnosed in lumped mode: coul
 });
 
 // tests/fixtures/e2e/period_jump_100hz.csv (make-period-jump.mjs): a cosine whose period jumps
-// from 1.0 s to 1.4 s half-way: no model holds its phase, so there is no baseline to compare with.
-test('a record no model can follow: "no diagnosis" shown prominently, no effects table, no NaN', async () => {
+// from 1.0 s to 1.4 s half-way: no model holds its phase. That drift is the gap, not a reason to
+// refuse: the record is diagnosed, the check says where the phase is lost, nothing is NaN.
+test('a record no model can follow: diagnosed, the phase drift reported, no NaN', async () => {
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await importFile(page, join(ROOT, 'tests', 'fixtures', 'e2e', 'period_jump_100hz.csv'));
@@ -303,19 +305,16 @@ test('a record no model can follow: "no diagnosis" shown prominently, no effects
     await compareOutcome(page);
     await page.click('#diagnose-run');
     assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
-    await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-no-baseline.png') });
+    await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-phase-drift.png') });
     const verdict = await text(page, '#diagnose-verdict');
-    assert.match(verdict, /^No diagnosis: .*phase lost/, verdict);
-    assert.equal(await page.isVisible('#diagnose-verdict'), true);
-    assert.match(await page.getAttribute('#diagnose-verdict', 'class'), /\bno-baseline\b/);
-    assert.match(await text(page, '#diagnose-check'), /^Baseline check failed: phase lost/);
-    assert.equal(await page.isHidden('#diagnose-table'), true, 'no effects table');
-    assert.equal((await rowsOf(page)).length, 0);
-    assert.equal(await page.isHidden('#loss-table'), true);
+    assert.match(verdict, /^Verdict: /, verdict);
+    assert.doesNotMatch(verdict, /no diagnosis/i);
+    assert.match(await text(page, '#diagnose-check'), /phase lost/);
+    assert.match(await text(page, '#diagnose-notes'), /the baseline does not hold the phase/);
+    assert.ok((await rowsOf(page)).length > 0, 'every hypothesis is weighed');
+    assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|moderate|low)/);
     const panel = await text(page, '.diagnose');
     assert.doesNotMatch(panel, /NaN|undefined|null/, 'no NaN, undefined or null on screen');
-    assert.equal(await text(page, '#diagnose-confidence'), '');
-    assert.match(await text(page, '#status'), /no diagnosis/);
     clean(log);
   } finally {
     await page.close();
