@@ -7,18 +7,25 @@ use pendulum::data::{ImportOptions, Measurement, import_csv};
 use pendulum::diagnose::{Confidence, DiagnoseOptions, Diagnosis, Hypothesis, diagnose};
 use pendulum::model::{Effect, Params};
 
-fn load(name: &str) -> Measurement {
-    let path = format!("{}/data/realdata/{name}", env!("CARGO_MANIFEST_DIR"));
+/// The lumped diagnosis of the file `name` in the folder `dir` of the project, as imported.
+fn diagnosed(dir: &str, name: &str) -> Diagnosis {
+    let path = format!("{}/{dir}/{name}", env!("CARGO_MANIFEST_DIR"));
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    import_csv(&bytes, &ImportOptions::default()).unwrap_or_else(|e| panic!("{path}: {e}"))
-}
-
-fn lumped(name: &str) -> Diagnosis {
-    let m = load(name);
+    let m = import_csv(&bytes, &ImportOptions::default()).unwrap_or_else(|e| panic!("{path}: {e}"));
     let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
     let d = diagnose(&m, &Params::default(), &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
-    eprintln!("==== {name}\n{}", d.to_text());
+    eprintln!("==== {dir}/{name}\n{}", d.to_text());
     d
+}
+
+/// A measured record of data/realdata.
+fn lumped(name: &str) -> Diagnosis {
+    diagnosed("data/realdata", name)
+}
+
+/// A raw original, as its author saved it.
+fn raw(name: &str) -> Diagnosis {
+    diagnosed("tests/fixtures/import/raw", name)
 }
 
 /// The baseline is locked: phase check passed over the whole record, every crossing within a
@@ -28,15 +35,6 @@ fn assert_locked(name: &str, d: &Diagnosis) {
     assert!(b.converged && b.phase.passed, "{name}: {}", b.phase.summary);
     assert!(b.phase.max_error_periods < 0.1, "{name}: {}", b.phase.summary);
     assert!(b.phase.crossings_checked >= 10, "{name}: {}", b.phase.summary);
-}
-
-fn raw(name: &str) -> Diagnosis {
-    let path = format!("{}/tests/fixtures/import/raw/{name}", env!("CARGO_MANIFEST_DIR"));
-    let m = import_csv(&std::fs::read(&path).unwrap(), &ImportOptions::default()).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
-    let d = diagnose(&m, &Params::default(), &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
-    eprintln!("==== raw {name}\n{}", d.to_text());
-    d
 }
 
 /// Every sentence of the report follows from its numbers: the confidence word from the
@@ -138,10 +136,7 @@ fn rotary_arm_90deg_first_swing_is_honestly_unexplained() {
 /// half-swing as for the converted record.
 #[test]
 fn raw_encoder_export_is_diagnosed_as_saved() {
-    let path = format!("{}/tests/fixtures/import/raw/rotary_arm_pendulum_free_swing_data_03.txt", env!("CARGO_MANIFEST_DIR"));
-    let m = import_csv(&std::fs::read(&path).unwrap(), &ImportOptions::default()).unwrap();
-    let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
-    let d = diagnose(&m, &Params::default(), &opts).unwrap();
+    let d = raw("rotary_arm_pendulum_free_swing_data_03.txt");
     assert_locked("raw 63°", &d);
     assert_words_follow_numbers("raw 63°", &d);
     assert!((0.1..0.16).contains(&d.t_start_s), "{}", d.t_start_s);
