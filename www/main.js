@@ -559,15 +559,14 @@ function effectRow(e, on) {
   return tr;
 }
 
-/** The hypotheses' probabilities as ranked bars and the detection limits as a table, from the
- * core's diagnosis JSON (`none_probability`, `effects[].probability`, `pairs[].probability`,
- * `limits`); hidden without a baseline. */
+/** Each hypothesis' own probability as ranked bars and the detection limits as a table, from the
+ * core's diagnosis JSON (`effects[].probability`, `pairs[].probability`, `limits`). `none`'s own
+ * share is what the others leave (`none_probability` is its class', which may hold twins). */
 function showSure(d) {
   $('diagnose-sure').hidden = !d;
   if (!d) return;
-  const hyps = [{ name: 'none', p: d.none_probability },
-    ...d.effects.map((e) => ({ name: e.effect, p: e.probability })),
-    ...d.pairs.map((e) => ({ name: e.effect, p: e.probability }))]
+  const others = [...d.effects, ...d.pairs].map((e) => ({ name: e.effect, p: e.probability }));
+  const hyps = [{ name: 'none', p: Math.max(0, 1 - others.reduce((s, h) => s + h.p, 0)) }, ...others]
     .filter((h) => Number.isFinite(h.p)).sort((a, b) => b.p - a.p);
   // The ranked head: every hypothesis above 0.1 %, at least the best three.
   const shown = hyps.filter((h, i) => i < 3 || h.p >= 1e-3);

@@ -1101,7 +1101,9 @@ fn verdict_words(v: &Verdict, effects: &[EffectReport], noise_deg: f64, unit: &s
                 }
             })
             .unwrap_or_default();
-        let p = format!("P(none) = {:.3}", 1.0 - v.something_probability);
+        let twins = v.class.len().saturating_sub(1);
+        let with = if twins > 0 { format!(", with the {twins} hypotheses the record cannot tell from it") } else { String::new() };
+        let p = format!("P(none) = {:.3}{with}", 1.0 - v.something_probability);
         if v.baseline_rms_deg > MISFIT_RATIO * noise_deg {
             return format!(
                 "none of the candidate effects explains the gap ({p}): the model leaves {:.3}{unit} RMS against {:.3}{unit} of noise{best}; something not in the effect library is at work (see the gap map)",
@@ -1186,6 +1188,7 @@ const PAIR_OPTIONS: LmOptions = LmOptions { max_iter: 15, ..FIT_OPTIONS };
 /// `gyro_bias` on a rate) the record needs, decided once on the baseline. The rule: each term is
 /// fitted alone on top of the baseline; in order of their gain, a term is kept when it lowers
 /// the BIC by at least 10 ([`CLAIM_DELTA_BIC`]) over the baseline with the terms kept before it.
+/// The gain is on the n_eff of the fit with the term and tempered by its misfit ([`tempering`]).
 /// Returns the decision (with the baseline refitted with the kept terms), the RSS of every
 /// term's fit alone (for the limits of those not kept) and the simulations run.
 fn sensor_terms(data: &Prepared, base: &Fit) -> (SensorDecision, Vec<(Effect, f64)>, usize) {
@@ -1213,9 +1216,10 @@ fn sensor_terms(data: &Prepared, base: &Fit) -> (SensorDecision, Vec<(Effect, f6
             g
         };
         let Some(next) = next else { continue };
-        // On the effective sample count of the better fit's residual, as every score is.
+        // On the effective sample count of the better fit's residual and tempered by its misfit,
+        // as every score is.
         let n_eff = effective_n(&next.residual_rad);
-        let gain = bic(next.rss, n, next.free.len(), n_eff) - bic(now.rss, n, now.free.len(), n_eff);
+        let gain = tempering(next.rms_rad, data.fit_noise) * (bic(next.rss, n, next.free.len(), n_eff) - bic(now.rss, n, now.free.len(), n_eff));
         if gain <= CLAIM_DELTA_BIC {
             kept.push(*e);
             current = Some(next);

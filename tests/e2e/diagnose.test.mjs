@@ -313,6 +313,10 @@ test('a record no model can follow: diagnosed, the phase drift reported, no NaN'
     assert.match(await text(page, '#diagnose-notes'), /the baseline does not hold the phase/);
     assert.ok((await rowsOf(page)).length > 0, 'every hypothesis is weighed');
     assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|moderate|low)/);
+    // Each bar is one hypothesis' own probability: together they are at most 100 %.
+    const shown = await page.$$eval('#prob-bars li .value', (vs) => vs.map((v) => v.textContent));
+    const total = shown.map((v) => (v.startsWith('<') ? 0 : Number(v.replace(' %', '')))).reduce((a, b) => a + b, 0);
+    assert.ok(shown.length >= 3 && total <= 100.5, `bars ${JSON.stringify(shown)} sum to ${total} %`);
     const panel = await text(page, '.diagnose');
     assert.doesNotMatch(panel, /NaN|undefined|null/, 'no NaN, undefined or null on screen');
     clean(log);
