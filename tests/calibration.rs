@@ -1,6 +1,7 @@
 //! The verdict's stated probability, checked against how often it is right on blind cases.
 
 use pendulum::diagnose::blind::{self, Style};
+use pendulum::diagnose::misspec;
 
 /// 300 cases of the calibration series (the realistic generator, hidden effects at 3–100 % of
 /// their drawn magnitude: from clearly visible to below the detection limit): in every bin of
@@ -57,4 +58,27 @@ fn posteriors_sum_to_one_and_exclude_impossible_fits() {
     assert!(json["verdict"]["probability"].is_number() && json["none_probability"].is_number() && json["effects"][0]["probability"].is_number());
     assert_eq!(json["verdict"]["effect"], "viscous_damping");
     assert!(json["verdict"]["class"][0].is_string() && json["verdict"]["confidence"].is_string());
+}
+
+/// The misspecified series (`pendulum blind --misspecified --calibration`): records from physics
+/// and sensors the diagnoser does not contain, one or two departures in every case. Held out:
+/// the discrepancy scale was chosen on seed 1; this is seed 2. Asserted: no record refused,
+/// accuracy, the verdicts stated at 0.9 or more right within 7 pp of what they state, and the
+/// bins below 0.9 populated (a tool that states 0.999 to everything fails). Not asserted, and
+/// open in docs/diagnosis.md: the bins at 0.5–0.7 are under-confident, and a conical swing is
+/// read as damping.
+#[test]
+fn misspecified_series_keeps_its_high_probabilities_honest() {
+    let start = std::time::Instant::now();
+    let now = move || start.elapsed().as_secs_f64() * 1e3;
+    let (report, _) = misspec::run(2, 200, &now, |_, _| {});
+    let refused: Vec<_> = report.results.iter().filter(|r| r.error.is_some()).map(|r| (r.case.index, r.error.clone())).collect();
+    assert!(refused.is_empty(), "refused: {refused:?}");
+    assert!(report.accuracy >= 0.85, "accuracy {:.3}", report.accuracy);
+    let bins = report.calibration(10);
+    let top = &bins[9];
+    let diff = (top.observed - top.stated) * 100.0;
+    assert!(top.count >= 20 && diff.abs() <= 7.0, "0.9–1.0: {} verdicts stated {:.3}, right {:.3} ({diff:+.1} pp)", top.count, top.stated, top.observed);
+    let below: usize = bins[..9].iter().map(|b| b.count).sum();
+    assert!(below >= 30, "only {below} of 200 verdicts below 0.9");
 }

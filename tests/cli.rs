@@ -668,3 +668,17 @@ fn paper_writes_the_figures_and_the_numbers() {
     let (out, _) = ok(&["paper", "--out-dir", d.to_str().unwrap()]);
     assert!(out.contains("1.0774"), "{out}");
 }
+
+/// `blind --misspecified`: the per-mechanism table and the wrong verdicts are printed; a case's
+/// record can be written and diagnosed in lumped mode.
+#[test]
+fn blind_misspecified_prints_its_mechanisms_and_writes_a_case() {
+    let (out, _) = ok(&["blind", "--misspecified", "--seed", "5", "--count", "4"]);
+    assert!(out.contains("per mechanism") && out.contains("accuracy") && out.contains("4 cases"), "{out}");
+    let path = scratch("misspecified").join("case.csv");
+    let p = path.to_str().unwrap();
+    let (_, err) = ok(&["blind", "--misspecified", "--seed", "5", "--case", "1", "--write-csv", p]);
+    assert!(err.contains("truth viscous_damping") && err.contains("mechanisms"), "{err}");
+    let (report, _) = ok(&["diagnose", p, "--lumped"]);
+    assert!(report.contains("Verdict"), "{report}");
+}

@@ -72,8 +72,10 @@ fn angle_offset_limit_matches_the_closed_form() {
     assert!(d.to_text().contains("Ruled out"));
 }
 
-/// Dry friction, friction-like: more noise, a higher limit (the same record at four times the
-/// noise must give a limit about four times larger, within 40 %: the refits differ).
+/// Dry friction, friction-like: more noise, a higher limit. The claim is made on the residual
+/// plus the model discrepancy (a fixed share of the swing), so the limit grows as
+/// √(noise² + discrepancy²): the same record at four times the noise must give a limit larger by
+/// that factor, within 25 % (the refits differ).
 #[test]
 fn friction_limit_scales_with_the_noise() {
     let limit = |noise: f64| {
@@ -81,10 +83,12 @@ fn friction_limit_scales_with_the_noise() {
         let m = import_csv(csv.as_bytes(), &ImportOptions::default()).unwrap();
         let d = diagnose(&m, &geometry, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).unwrap();
         assert_eq!(d.verdict.effect.to_string(), "none", "{}", d.verdict.summary);
-        d.limits.iter().find(|l| l.effect == Effect::CoulombFriction).and_then(|l| l.magnitude).expect("a friction limit")
+        let l = d.limits.iter().find(|l| l.effect == Effect::CoulombFriction).and_then(|l| l.magnitude).expect("a friction limit");
+        (l, d.noise_deg.hypot(d.discrepancy_deg))
     };
-    let (a, b) = (limit(0.05), limit(0.2));
-    assert!((b / a / 4.0 - 1.0).abs() < 0.4, "friction limits {a:.3e} and {b:.3e} N·m at 0.05° and 0.2° of noise");
+    let ((a, sa), (b, sb)) = (limit(0.05), limit(0.2));
+    assert!(sb / sa > 1.5, "the noise must matter: {sa:.3}° and {sb:.3}°");
+    assert!((b / a / (sb / sa) - 1.0).abs() < 0.25, "friction limits {a:.3e} and {b:.3e} N·m at a scale of {sa:.3}° and {sb:.3}°");
 }
 
 /// The proof: realistic blind records without a hidden effect; every limit a `none` verdict

@@ -124,6 +124,13 @@ struct BlindArgs {
     /// (10 bins) against how often they were right.
     #[arg(long, conflicts_with_all = ["realistic", "gyroscope"])]
     calibration: bool,
+    /// The misspecified series: lumped records made by physics and sensors the diagnoser does not
+    /// contain (Stribeck and Dahl friction, drag ∝ |φ̇|^1.5–1.9, a stretching string, a conical
+    /// start, lens distortion, a rolling shutter, dropped and doubled frames, a coarse encoder,
+    /// a hand that pushes, a wandering zero), the base effect at 3–100 % of a real-rig magnitude;
+    /// adds a table per mechanism. With --calibration, the reliability table of these cases.
+    #[arg(long, conflicts_with_all = ["realistic", "gyroscope"])]
+    misspecified: bool,
     /// With --calibration: also draw the reliability plot into this PNG.
     #[arg(long, value_name = "FILE", requires = "calibration")]
     plot: Option<PathBuf>,
@@ -545,6 +552,12 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
     } else {
         blind::Style::Classic
     };
+    if let (Some(path), Some(n), true) = (&a.write_csv, a.case, a.misspecified) {
+        let m = pendulum::diagnose::misspec::generate(a.seed, n);
+        write_out(&Some(path.clone()), &m.case.csv)?;
+        eprintln!("case {n}: truth {}; mechanisms {:?}; diagnose with --lumped", m.case.truth.effect, m.mechanisms);
+        return Ok(());
+    }
     if let (Some(path), Some(n)) = (&a.write_csv, a.case) {
         let c = blind::generate_styled(a.seed, n, style);
         write_out(&Some(path.clone()), &c.csv)?;
@@ -577,10 +590,23 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
         let proof = blind::advice_proof(a.seed, a.count, a.realistic, &now, progress("case"));
         return emit(serde_json::to_string(&proof), &|| proof.to_text());
     }
-    let report = blind::run_styled(a.seed, a.count, style, &now, progress("case"));
+    let (report, misspecified) = if a.misspecified {
+        let (r, cases) = pendulum::diagnose::misspec::run(a.seed, a.count, &now, progress("case"));
+        (r, Some(cases))
+    } else {
+        (blind::run_styled(a.seed, a.count, style, &now, progress("case")), None)
+    };
     if !a.json {
         eprintln!();
     }
+    let text = || {
+        let mut t = report.to_text();
+        if let Some(cases) = &misspecified {
+            t.push_str("\nper mechanism (a case with two counts in both rows):\n");
+            t.push_str(&pendulum::diagnose::misspec::by_mechanism(&report, cases));
+        }
+        t
+    };
     if a.calibration {
         let bins = report.calibration(10);
         if let Some(path) = &a.plot {
@@ -589,7 +615,7 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
         if a.json {
             return write_out(&None, &format!("{}\n", serde_json::to_string(&bins).map_err(|e| CliError::Run(e.to_string()))?));
         }
-        let mut t = format!("{}\nstated probability of the verdict against how often it was right ({} cases):\n", report.to_text(), report.results.len());
+        let mut t = format!("{}\nstated probability of the verdict against how often it was right ({} cases):\n", text(), report.results.len());
         t.push_str("bin        cases  stated  observed  difference\n");
         for b in &bins {
             let diff = (b.observed - b.stated) * 100.0;
@@ -608,7 +634,7 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
     if a.json {
         write_out(&None, &format!("{}\n", serde_json::to_string(&report).map_err(|e| CliError::Run(e.to_string()))?))
     } else {
-        write_out(&None, &report.to_text())
+        write_out(&None, &text())
     }
 }
 

@@ -53,7 +53,7 @@ pub(crate) struct Column {
 }
 
 pub(crate) fn unit_kind(unit: &str) -> UnitKind {
-    let u: String = unit.trim().to_lowercase().chars().filter(|c| !c.is_whitespace()).collect();
+    let u: String = lower(unit.trim()).chars().filter(|c| !c.is_whitespace()).collect();
     if u.is_empty() {
         return UnitKind::Unknown;
     }
@@ -80,7 +80,7 @@ pub(crate) fn unit_kind(unit: &str) -> UnitKind {
 /// An angular velocity unit: its factor to rad/s and its label (`rad/s` → 1, `°/s` or `deg/s` →
 /// π/180, `rpm` → 2π/60, `rev/s` → 2π). `None` for anything else (m/s², rad/s², …).
 pub(crate) fn angular_velocity_unit(unit: &str) -> Option<(f64, &'static str)> {
-    let u: String = unit.trim().to_lowercase().chars().filter(|c| !c.is_whitespace()).collect();
+    let u: String = lower(unit.trim()).chars().filter(|c| !c.is_whitespace()).collect();
     match u.as_str() {
         "rad/s" | "rad/sec" | "rads^-1" | "rads⁻¹" | "rad·s⁻¹" => Some((1.0, "rad/s")),
         "°/s" | "º/s" | "deg/s" | "deg/sec" | "degrees/s" | "°s^-1" | "°·s⁻¹" => Some((std::f64::consts::PI / 180.0, "°/s")),
@@ -111,9 +111,32 @@ pub(crate) fn angular_velocity(c: &Column) -> Option<(Option<(f64, &'static str)
     }
 }
 
+/// Lower case for matching names and units: the capitals of ASCII, Latin-1, Latin Extended-A,
+/// Greek and Cyrillic (the scripts of the words matched: "Módulo", "KĄT", "Θ", "ВРЕМЯ"), every
+/// other character as it is. Written out because `str::to_lowercase` brings all of Unicode's
+/// case tables into the page's wasm (8 KB of its gzipped size budget, with plotters' family
+/// parsing: see `plot::theme::FAMILY`) for letters no word here holds;
+/// `lower_matches_unicode_in_its_scripts` checks it against the standard one.
+pub(crate) fn lower(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            let u = c as u32;
+            let to = match u {
+                0x41..=0x5A | 0xC0..=0xD6 | 0xD8..=0xDE | 0x391..=0x3A1 | 0x3A3..=0x3AB | 0x410..=0x42F => u + 32,
+                0x400..=0x40F => u + 80,
+                0x100..=0x137 | 0x14A..=0x177 if u.is_multiple_of(2) => u + 1,
+                0x139..=0x148 | 0x179..=0x17E if !u.is_multiple_of(2) => u + 1,
+                0x178 => 0xFF,
+                _ => u,
+            };
+            char::from_u32(to).unwrap_or(c)
+        })
+        .collect()
+}
+
 /// Lower-cased tokens: runs of alphanumeric characters (θ, φ, ω, µ count as letters).
 pub(crate) fn tokens(s: &str) -> Vec<String> {
-    s.to_lowercase().split(|c: char| !c.is_alphanumeric()).filter(|t| !t.is_empty()).map(str::to_owned).collect()
+    lower(s).split(|c: char| !c.is_alphanumeric()).filter(|t| !t.is_empty()).map(str::to_owned).collect()
 }
 
 /// The unit in the last bracket group that holds a known unit: `Time (s)`, `Angle [deg]`,
@@ -228,6 +251,20 @@ pub(crate) fn is_units_line(fields: &[String]) -> bool {
 
 #[cfg(test)]
 mod tests {
+    /// The written-out lower case agrees with Unicode's on every letter of the scripts it covers.
+    #[test]
+    fn lower_matches_unicode_in_its_scripts() {
+        for u in (0x20..0x250).chain(0x370..0x400).chain(0x400..0x460) {
+            let Some(c) = char::from_u32(u) else { continue };
+            let s = c.to_string();
+            if u == 0x130 || (0x370..0x391).contains(&u) || (0x3CF..0x400).contains(&u) || (0x180..0x250).contains(&u) {
+                continue; // İ (two characters in Unicode) and the rare Greek and Latin letters are left as they are
+            }
+            assert_eq!(super::lower(&s), s.to_lowercase(), "U+{u:04X} {c}");
+        }
+        assert_eq!(super::lower("Módulo KĄT Θ ВРЕМЯ Ω"), "módulo kąt θ время ω");
+    }
+
     use super::*;
 
     fn kind(name: &str) -> Kind {

@@ -576,27 +576,34 @@ pub fn run_styled(seed: u64, count: usize, style: Style, now_ms: &dyn Fn() -> f6
         results.push(score(generate_styled(seed, i, style), now_ms));
         progress(i + 1, count);
     }
-    let total_ms = now_ms() - t0;
-    let n = results.len().max(1) as f64;
-    let accuracy = results.iter().filter(|r| r.correct).count() as f64 / n;
-    let nones: Vec<&CaseResult> = results.iter().filter(|r| r.case.truth.effect == Hypothesis::None).collect();
-    let none_accuracy = if nones.is_empty() {
-        f64::NAN
-    } else {
-        nones.iter().filter(|r| r.error.is_none() && r.verdict == Hypothesis::None).count() as f64 / nones.len() as f64
-    };
-    let with_param: Vec<f64> = results.iter().filter_map(|r| r.param_error_pct).collect();
-    let param_within_30pct = if with_param.is_empty() { f64::NAN } else { with_param.iter().filter(|e| **e <= 30.0).count() as f64 / with_param.len() as f64 };
-    let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
-    for r in &results {
-        let said = if r.error.is_some() { "error".to_string() } else { r.verdict.to_string() };
-        *confusion.entry(r.case.truth.effect.to_string()).or_default().entry(said).or_default() += 1;
+    BlindReport::of(seed, results, now_ms() - t0)
+}
+
+impl BlindReport {
+    /// The summary of scored cases: accuracy, confusion matrix, timing.
+    pub fn of(seed: u64, results: Vec<CaseResult>, total_ms: f64) -> BlindReport {
+        let n = results.len().max(1) as f64;
+        let accuracy = results.iter().filter(|r| r.correct).count() as f64 / n;
+        let nones: Vec<&CaseResult> = results.iter().filter(|r| r.case.truth.effect == Hypothesis::None).collect();
+        let none_accuracy = if nones.is_empty() {
+            f64::NAN
+        } else {
+            nones.iter().filter(|r| r.error.is_none() && r.verdict == Hypothesis::None).count() as f64 / nones.len() as f64
+        };
+        let with_param: Vec<f64> = results.iter().filter_map(|r| r.param_error_pct).collect();
+        let param_within_30pct =
+            if with_param.is_empty() { f64::NAN } else { with_param.iter().filter(|e| **e <= 30.0).count() as f64 / with_param.len() as f64 };
+        let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
+        for r in &results {
+            let said = if r.error.is_some() { "error".to_string() } else { r.verdict.to_string() };
+            *confusion.entry(r.case.truth.effect.to_string()).or_default().entry(said).or_default() += 1;
+        }
+        let mut ms: Vec<f64> = results.iter().map(|r| r.millis).collect();
+        ms.sort_by(f64::total_cmp);
+        let median_ms = if ms.is_empty() { f64::NAN } else { ms[ms.len() / 2] };
+        let wrong_untied = results.iter().filter(|r| !r.correct && r.ambiguous_with.is_empty()).count() as f64 / n;
+        BlindReport { seed, results, accuracy, none_accuracy, param_within_30pct, confusion, wrong_untied, median_ms, total_ms }
     }
-    let mut ms: Vec<f64> = results.iter().map(|r| r.millis).collect();
-    ms.sort_by(f64::total_cmp);
-    let median_ms = if ms.is_empty() { f64::NAN } else { ms[ms.len() / 2] };
-    let wrong_untied = results.iter().filter(|r| !r.correct && r.ambiguous_with.is_empty()).count() as f64 / n;
-    BlindReport { seed, results, accuracy, none_accuracy, param_within_30pct, confusion, wrong_untied, median_ms, total_ms }
 }
 
 /// One bin of a reliability table: verdicts whose stated probability lies in [lo, hi).

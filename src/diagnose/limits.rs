@@ -138,6 +138,9 @@ pub struct LimitsJob {
     pub effects: Vec<(Effect, Option<f64>)>,
     /// Effective samples of the diagnosis.
     pub n_eff: f64,
+    /// The model discrepancy's share of every RSS, rad² ([`super::discrepancy_floor`]): the
+    /// claim is made on RSS + floor, as the diagnosis scores every hypothesis.
+    pub floor_rss: f64,
     /// The swing's period, s.
     pub period_s: f64,
 }
@@ -145,29 +148,30 @@ pub struct LimitsJob {
 impl LimitsJob {
     /// The limits on the record `data` (as fitted) and the simulations they took.
     pub fn run(&self, data: &Prepared) -> (Vec<Limit>, usize) {
-        detection_limits(data, &self.reference, &self.effects, self.n_eff, self.period_s)
+        detection_limits(data, &self.reference, &self.effects, self.n_eff, self.floor_rss, self.period_s)
     }
 }
 
 /// The detection limit of each effect of `effects` on top of `reference` (the verdict's fit, or
-/// the baseline's for `none`) on the record `data` with `n_eff` effective samples and swings of
-/// period `period_s`. `known_rss`
+/// the baseline's for `none`) on the record `data` with `n_eff` effective samples, the model
+/// discrepancy's `floor_rss` added to every RSS, and swings of period `period_s`. `known_rss`
 /// gives, where the diagnosis has it, the RSS of `reference` with the effect fitted (its own
 /// effect fit when `reference` is the baseline). Also returns the simulations run.
 ///
 /// The excess RSS of an injection is measured against a control: the same refit, from the same
 /// start, on the record without an injection. A long record's fit stops at a relative cost change
 /// of 1e-5, which there can be worth a few units of BIC; against the control that slack cancels.
-pub fn detection_limits(data: &Prepared, reference: &Fit, effects: &[(Effect, Option<f64>)], n_eff: f64, period_s: f64) -> (Vec<Limit>, usize) {
+pub fn detection_limits(data: &Prepared, reference: &Fit, effects: &[(Effect, Option<f64>)], n_eff: f64, floor_rss: f64, period_s: f64) -> (Vec<Limit>, usize) {
     let control = fit_seeded(data, &reference.setup, &reference.free, &INJECT_OPTIONS, Some(reference)).ok();
     let mut sims = control.as_ref().map_or(0, |c| c.evals);
     let rss0 = control.as_ref().map_or(reference.rss, |c| c.rss.min(reference.rss));
-    let out = par_map(effects, |&(e, known)| limit_of(data, reference, rss0, e, known, n_eff, period_s));
+    let out = par_map(effects, |&(e, known)| limit_of(data, reference, rss0, e, known, n_eff, floor_rss, period_s));
     sims += out.iter().map(|(_, s)| s).sum::<usize>();
     (out.into_iter().map(|(l, _)| l).collect(), sims)
 }
 
-fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: Option<f64>, n_eff: f64, period_s: f64) -> (Limit, usize) {
+#[allow(clippy::too_many_arguments)]
+fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: Option<f64>, n_eff: f64, floor_rss: f64, period_s: f64) -> (Limit, usize) {
     let info = e.info();
     let scale = reference.setup.scale();
     let (h, lo, hi) = reference.setup.scale_and_bounds(Free::Effect(e));
@@ -210,7 +214,7 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
     // the RSS with it fitted.
     let e_hat = jp.iter().zip(observed.iter().zip(&base)).map(|(a, (d, b))| a * (d - b)).sum::<f64>() / q2;
     let rss_e = known_rss.unwrap_or(f64::INFINITY).min(rss0).min((rss0 - q2 * e_hat * e_hat).max(0.5 * rss0));
-    let target = target_excess(rss_e, n_eff);
+    let target = target_excess(rss_e + floor_rss, n_eff);
     // Claimed once the effect in the injected record, ê + v, reaches m* = √(target/‖j⊥‖²) in
     // size. The direction searched is the one against ê (the record hides more that way); a
     // one-sided effect (friction, damping, a pivot below the edge) has only the positive one.
@@ -251,7 +255,7 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
         }
         let without = refit.rss.max(rss_e);
         let excess = without - rss_e;
-        let dbic = delta_bic(rss_e, without, n_eff);
+        let dbic = delta_bic(rss_e + floor_rss, without + floor_rss, n_eff);
         if excess > 0.0 && (excess / target - 1.0).abs() < CONVERGED {
             done = Some((m, dbic));
             break;

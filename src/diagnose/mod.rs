@@ -28,6 +28,7 @@ pub mod gap;
 pub mod hypothesis;
 pub mod limits;
 pub mod loss;
+pub mod misspec;
 pub mod plots;
 pub mod realism;
 
@@ -256,6 +257,9 @@ pub struct Diagnosis {
     /// The power of the tempered likelihood the posteriors use ([`tempering`]): 1, or below it
     /// when even the best fit leaves more than 3 × the noise.
     pub tempering: f64,
+    /// The model discrepancy at the middle of its scale, degrees ([`DISCREPANCY`] × the best
+    /// model's swing RMS): added in quadrature to every hypothesis' residual.
+    pub discrepancy_deg: f64,
     /// Data time at which the model starts, s.
     pub t_start_s: f64,
     /// Remarks.
@@ -695,20 +699,34 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     let best_rss = fitted.iter().map(|(_, f)| f.rss).fold(base.rss, f64::min);
     let best_fit = fitted.iter().map(|(_, f)| f).find(|f| f.rss == best_rss).unwrap_or(&base);
     let n_eff = effective_n(&best_fit.residual_rad);
-    let sigma2 = best_rss / n as f64;
+    let swing_ss = discrepancy_floor(&best_fit.model_observed, 1.0);
+    let floor_at = |d: f64| d * d * swing_ss;
+    let floor = floor_at(discrepancy());
+    let sigma2 = (best_rss + floor) / n as f64;
     // Where even the best fit leaves more than the noise, the record holds physics no hypothesis
     // has: the evidence between hypotheses is tempered ([`tempering`]).
     let eta = tempering(best_fit.rms_rad, data.fit_noise);
-    let base_bic = bic(base.rss, n, free.len(), n_eff);
+    let dbic_at = |rss: f64, p: usize, floor: f64| bic(rss + floor, n, p, n_eff) - bic(base.rss + floor, n, free.len(), n_eff);
     let mut reports: Vec<(EffectReport, Fit, Hypothesis)> = Vec::with_capacity(fitted.len());
     let mut scores = vec![hypothesis::Score { hypothesis: Hypothesis::None, delta_bic: 0.0, possible: true }];
     for (h, f) in fitted {
-        let d_bic = bic(f.rss, n, f.free.len(), n_eff) - base_bic;
+        let d_bic = dbic_at(f.rss, f.free.len(), floor);
         let r = effect_report(h, &f, d_bic, &data, period, lumped, release_rad);
         scores.push(hypothesis::Score { hypothesis: h, delta_bic: eta * d_bic, possible: r.possible });
         reports.push((r, f, h));
     }
-    let post = hypothesis::posteriors(&scores, candidates.len(), n_pairs_space);
+    // The posteriors, averaged over the discrepancy's scale (log-uniform over DISCREPANCY_SCALES).
+    let mut post = vec![0.0; scores.len()];
+    let scales = discrepancy_scales();
+    for &d in &scales {
+        let mut at = scores.clone();
+        for (sc, (_, f, _)) in at[1..].iter_mut().zip(&reports) {
+            sc.delta_bic = eta * dbic_at(f.rss, f.free.len(), floor_at(d));
+        }
+        for (p, q) in post.iter_mut().zip(hypothesis::posteriors(&at, candidates.len(), n_pairs_space)) {
+            *p += q / scales.len() as f64;
+        }
+    }
     for ((r, _, _), p) in reports.iter_mut().zip(&post[1..]) {
         r.probability = *p;
     }
@@ -819,7 +837,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
                 effects.push((e, on_base.then_some(rss)));
             }
         }
-        limits::LimitsJob { reference: verdict_fit.clone().unwrap_or_else(|| base.clone()), effects, n_eff, period_s: period }
+        limits::LimitsJob { reference: verdict_fit.clone().unwrap_or_else(|| base.clone()), effects, n_eff, floor_rss: floor, period_s: period }
     };
     // Twins: the verdict's effect against each, under the candidate experiments.
     let advice_job = (!verdict.ambiguous_with.is_empty() && verdict.combined_with.is_none())
@@ -874,7 +892,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
             c,
             c_sigma,
             rms_deg: base_rms,
-            bic: base_bic,
+            bic: bic(base.rss + floor, n, free.len(), n_eff),
             mode: if lumped { "lumped" } else { "plate" },
             params: params_of(&base),
             forecast_rms_deg: base_forecast,
@@ -899,6 +917,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         n,
         n_eff,
         tempering: eta,
+        discrepancy_deg: (floor / n as f64).sqrt().to_degrees(),
         t_start_s: data.t_start_s,
         notes,
         simulations: sims,
@@ -1077,6 +1096,44 @@ pub fn tempering(best_rms: f64, noise: f64) -> f64 {
     if r.is_finite() && r > MISFIT_RATIO { (MISFIT_RATIO / r).powi(2) } else { 1.0 }
 }
 
+/// The model discrepancy's share of an RSS, rad²: n·(δ·s)², with s the RMS about its mean of
+/// the `model` prediction (the swing) and δ the discrepancy as a fraction of it.
+pub fn discrepancy_floor(model: &[f64], delta: f64) -> f64 {
+    let n = model.len().max(1) as f64;
+    let mean = model.iter().sum::<f64>() / n;
+    delta * delta * model.iter().map(|x| (x - mean).powi(2)).sum::<f64>()
+}
+
+/// The model discrepancy δ at the middle of its scale ([`DISCREPANCY`]).
+fn discrepancy() -> f64 {
+    DISCREPANCY
+}
+
+/// The scales the posteriors are averaged over: [`DISCREPANCY_SCALES`] values log-uniform from
+/// δ/[`DISCREPANCY_SPREAD`] to δ·[`DISCREPANCY_SPREAD`] (factors of √8 apart; written out, as
+/// `powf` would bring libm's `pow` into the page's wasm, 3 KB of its size budget).
+fn discrepancy_scales() -> [f64; DISCREPANCY_SCALES] {
+    const ROOT_SPREAD: f64 = 2.828_427_124_746_190_1;
+    [1.0 / DISCREPANCY_SPREAD, 1.0 / ROOT_SPREAD, 1.0, ROOT_SPREAD, DISCREPANCY_SPREAD].map(|f| f * DISCREPANCY)
+}
+
+/// The model discrepancy: no model in the library is exact, and a real record departs from the
+/// best of them by some fraction δ of its swing whatever the noise (a lens, a frame clock, a
+/// friction law, a string that stretches). Every hypothesis' likelihood carries it as variance
+/// (δ·swing RMS)² added to its residual's (Kennedy & O'Hagan 2001, "Bayesian calibration of
+/// computer models", J. R. Stat. Soc. B 63:425): differences between hypotheses smaller than
+/// the discrepancy are not evidence. The scale is not known, so the posteriors are averaged
+/// over a log-uniform prior on it ([`discrepancy_scales`]); the ΔBIC reported, the twin test
+/// and the detection limits use its middle. Chosen on the misspecified series (seed 1) and
+/// checked on seed 2 and on the calibration series (docs/diagnosis.md, "How sure").
+pub const DISCREPANCY: f64 = 0.01;
+
+/// The discrepancy's scale spans δ/8 to 8δ (0.125 % to 8 % of the swing's RMS).
+pub const DISCREPANCY_SPREAD: f64 = 8.0;
+
+/// Scales the posteriors are averaged over.
+pub const DISCREPANCY_SCALES: usize = 5;
+
 /// A residual above this many times the noise is a misfit: something beyond the fitted model
 /// is at work (the flag, the limits' caveat and the gap map's words use this one rule).
 pub const MISFIT_RATIO: f64 = 3.0;
@@ -1219,7 +1276,9 @@ fn sensor_terms(data: &Prepared, base: &Fit) -> (SensorDecision, Vec<(Effect, f6
         // On the effective sample count of the better fit's residual and tempered by its misfit,
         // as every score is.
         let n_eff = effective_n(&next.residual_rad);
-        let gain = tempering(next.rms_rad, data.fit_noise) * (bic(next.rss, n, next.free.len(), n_eff) - bic(now.rss, n, now.free.len(), n_eff));
+        let floor = discrepancy_floor(&next.model_observed, discrepancy());
+        let gain =
+            tempering(next.rms_rad, data.fit_noise) * (bic(next.rss + floor, n, next.free.len(), n_eff) - bic(now.rss + floor, n, now.free.len(), n_eff));
         if gain <= CLAIM_DELTA_BIC {
             kept.push(*e);
             current = Some(next);
@@ -1340,13 +1399,17 @@ impl Diagnosis {
         }
         let _ = writeln!(
             s,
-            "Probability that the verdict is right: {:.3} (the posterior of its class{}; P(none) = {:.3}; {} hypotheses fitted: none, {} effects alone, {} pairs{})",
+            "Probability that the verdict is right: {:.3} (the posterior of its class{}; P(none) = {:.3}; {} hypotheses fitted: none, {} effects alone, {} pairs; a model discrepancy of {:.2}° ({} % of the swing, its scale averaged over {}–{} %){})",
             v.probability,
             if v.class.len() > 1 { format!(": {}", v.class.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(", ")) } else { String::new() },
             self.none_probability,
             1 + self.effects.len() + self.pairs.len(),
             self.effects.len(),
             self.pairs.len(),
+            self.discrepancy_deg,
+            DISCREPANCY * 100.0,
+            DISCREPANCY * 100.0 / DISCREPANCY_SPREAD,
+            DISCREPANCY * 100.0 * DISCREPANCY_SPREAD,
             if self.tempering < 1.0 {
                 format!("; evidence tempered by η = {:.2}: even the best fit leaves {:.1} × the noise", self.tempering, MISFIT_RATIO / self.tempering.sqrt())
             } else {

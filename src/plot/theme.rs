@@ -11,7 +11,10 @@ pub(crate) const FRAME: RGBColor = RGBColor(110, 110, 110);
 pub(crate) const GRID: RGBColor = RGBColor(215, 215, 215);
 pub(crate) const GRID_MINOR: RGBColor = RGBColor(238, 238, 238);
 pub(crate) const MISSING: RGBColor = RGBColor(215, 215, 215);
-pub(crate) const FAMILY: &str = "sans-serif";
+/// The font family: sans-serif (the bundled DejaVu Sans natively, the browser's in the page).
+/// Named by its variant, not by the string "sans-serif": plotters parses a family name with
+/// `str::to_lowercase`, which brings Unicode's case tables into the page's wasm.
+pub(crate) const FAMILY: FontFamily<'static> = FontFamily::SansSerif;
 
 /// Length of tick marks; plotters puts labels at twice this distance from the axis.
 pub(crate) const TICK: i32 = 4;
