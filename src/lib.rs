@@ -9,7 +9,8 @@
 //! - [`data`]: importing measured records (phyphox, Tracker, Vernier, PASCO, plain CSV);
 //! - [`plot`]: drawing against any plotters backend (PNG, SVG, browser canvas);
 //! - [`integrate`]: one adaptive Dormand–Prince 5(4) solver with dense output and events;
-//! - [`sim`]: running a model into a sampled trajectory with energy bookkeeping.
+//! - [`sim`]: running a model into a sampled trajectory with energy bookkeeping;
+//! - [`track`]: tracking a bob in video frames to φ(t), and synthetic frames with a known truth.
 //!
 //! The crate knows nothing of the browser; the wasm bindings live in `bindings/`.
 
@@ -26,3 +27,4 @@ pub mod paper;
 pub mod plot;
 pub mod sim;
 pub mod sweep;
+pub mod track;

@@ -38,6 +38,14 @@ enum Command {
     /// accuracy and timing.
     #[command(allow_negative_numbers = true)]
     Blind(BlindArgs),
+    /// Track a bob in a folder of PNG/JPEG frames (name order) and write t_s,x_px,y_px,phi_deg,quality
+    /// (φ from the hanging vertical about the fitted or given pivot, positive to the image's right).
+    #[command(allow_negative_numbers = true)]
+    Track(TrackArgs),
+    /// Write synthetic PNG frames of a bob swinging as the simulator says, with times.txt and
+    /// truth.csv, to test `track`.
+    #[command(allow_negative_numbers = true)]
+    RenderFrames(RenderFramesArgs),
 }
 
 #[derive(Args)]
@@ -643,6 +651,8 @@ fn main() -> ExitCode {
         Command::Sweep(a) => sweep(a),
         Command::Diagnose(a) => diagnose(a),
         Command::Blind(a) => blind(a),
+        Command::Track(a) => track(a),
+        Command::RenderFrames(a) => render_frames(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -671,4 +681,212 @@ fn effect_help() -> String {
         "Unmodelled effect NAME=VALUE, repeatable: {}. gyro_bias acts on the gyroscope reading a fit to an angular-velocity record compares with, not on the φ̇ column written here, which is the true motion.",
         rows.join("; ")
     )
+}
+
+#[derive(Args)]
+struct TrackArgs {
+    /// Folder of frames (.png, .jpg, .jpeg), taken in file-name order (zero-pad the numbers).
+    frames_dir: PathBuf,
+    /// The bob's centre in the first frame, px from the left and from the top.
+    #[arg(long, value_name = "X,Y")]
+    bob: String,
+    /// The pivot, px from the left and from the top (default: fitted to the track's circle).
+    #[arg(long, value_name = "X,Y", allow_hyphen_values = true)]
+    pivot: Option<String>,
+    /// Frame rate: frame i is at i / N s.
+    #[arg(long, value_name = "N", conflicts_with = "times", required_unless_present = "times")]
+    fps: Option<f64>,
+    /// One time in seconds per line, one line per frame (the frames' timestamps).
+    #[arg(long, value_name = "FILE")]
+    times: Option<PathBuf>,
+    /// Half side of the square template, px (default: from the bob's size).
+    #[arg(long, value_name = "PX")]
+    template: Option<usize>,
+    /// Output CSV (default: standard output).
+    #[arg(short, long, value_name = "OUT.csv")]
+    output: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct RenderFramesArgs {
+    /// Folder to write frame_00000.png …, times.txt and truth.csv into (created).
+    out_dir: PathBuf,
+    /// Frame width, px.
+    #[arg(long, default_value_t = 1280)]
+    width: usize,
+    /// Frame height, px.
+    #[arg(long, default_value_t = 720)]
+    height: usize,
+    /// Frames per second.
+    #[arg(long, default_value_t = 60.0)]
+    fps: f64,
+    /// Length of the clip, s (the release is at t = 0).
+    #[arg(long, default_value_t = 5.0)]
+    seconds: f64,
+    /// Seed of the background texture, noise and flicker.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Sensor noise, grey levels RMS.
+    #[arg(long, default_value_t = 2.0)]
+    noise: f64,
+    /// Lighting flicker, relative RMS of the frame gain.
+    #[arg(long, default_value_t = 0.0)]
+    flicker: f64,
+    /// Camera tilt, degrees.
+    #[arg(long, default_value_t = 0.0)]
+    tilt: f64,
+}
+
+/// `X,Y` in pixels: two finite numbers.
+fn parse_xy(flag: &str, text: &str) -> Result<(f64, f64), CliError> {
+    let bad = || CliError::Input(format!("invalid {flag}: got '{text}', expected X,Y in px (two numbers, origin at the top left, e.g. 640,400)"));
+    let (a, b) = text.split_once(',').ok_or_else(bad)?;
+    let (a, b): (f64, f64) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+    if !(a.is_finite() && b.is_finite()) {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+/// The frame files of a folder in name order.
+fn frame_files(dir: &std::path::Path) -> Result<Vec<PathBuf>, CliError> {
+    let rd = std::fs::read_dir(dir).map_err(|e| CliError::Input(format!("cannot read the frames folder {}: {e}", dir.display())))?;
+    let mut files = Vec::new();
+    for e in rd {
+        let p = e.map_err(|e| CliError::Input(format!("cannot read the frames folder {}: {e}", dir.display())))?.path();
+        let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        if p.is_file() && matches!(ext.as_deref(), Some("png" | "jpg" | "jpeg")) {
+            files.push(p);
+        }
+    }
+    files.sort_by(|a, b| a.file_name().cmp(&b.file_name()));
+    if files.is_empty() {
+        return Err(CliError::Input(format!("no PNG or JPEG frames (.png, .jpg, .jpeg) in {}", dir.display())));
+    }
+    Ok(files)
+}
+
+/// One time in seconds per non-empty line.
+fn read_times(path: &std::path::Path) -> Result<Vec<f64>, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|e| CliError::Input(format!("cannot read the times file {}: {e}", path.display())))?;
+    let mut times = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.is_empty() {
+            continue;
+        }
+        match l.parse::<f64>() {
+            Ok(t) if t.is_finite() => times.push(t),
+            _ => return Err(CliError::Input(format!("{} line {}: '{l}' is not a time in seconds", path.display(), i + 1))),
+        }
+    }
+    Ok(times)
+}
+
+/// A decoded frame: bytes, size, channels (8-bit; 16-bit images are reduced to 8-bit RGB).
+fn load_frame(path: &std::path::Path) -> Result<(Vec<u8>, usize, usize, usize), CliError> {
+    use image::DynamicImage;
+    let img = image::open(path).map_err(|e| CliError::Input(format!("{}: cannot decode the frame: {e}", path.display())))?;
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    Ok(match img {
+        DynamicImage::ImageLuma8(b) => (b.into_raw(), w, h, 1),
+        DynamicImage::ImageLumaA8(b) => (b.into_raw(), w, h, 2),
+        DynamicImage::ImageRgb8(b) => (b.into_raw(), w, h, 3),
+        DynamicImage::ImageRgba8(b) => (b.into_raw(), w, h, 4),
+        other => (other.to_rgb8().into_raw(), w, h, 3),
+    })
+}
+
+fn track(a: &TrackArgs) -> Result<(), CliError> {
+    use pendulum::track::{Frame, TrackOptions, Tracker};
+    let bob = parse_xy("--bob", &a.bob)?;
+    let pivot = a.pivot.as_deref().map(|p| parse_xy("--pivot", p)).transpose()?;
+    if let Some(fps) = a.fps
+        && !(fps > 0.0 && fps.is_finite())
+    {
+        return Err(CliError::Input(format!("invalid --fps: got {fps}, expected a frame rate > 0")));
+    }
+    let files = frame_files(&a.frames_dir)?;
+    let times = match (&a.times, a.fps) {
+        (Some(p), _) => {
+            let t = read_times(p)?;
+            if t.len() != files.len() {
+                return Err(CliError::Input(format!(
+                    "{}: {} times for {} frames in {} (one time per frame)",
+                    p.display(),
+                    t.len(),
+                    files.len(),
+                    a.frames_dir.display()
+                )));
+            }
+            t
+        }
+        (None, Some(fps)) => (0..files.len()).map(|i| i as f64 / fps).collect(),
+        (None, None) => return Err(CliError::Input("give --fps N or --times FILE".to_owned())),
+    };
+    let opts = TrackOptions { template_half_px: a.template, ..TrackOptions::default() };
+    let frame = |i: usize, d: &(Vec<u8>, usize, usize, usize)| -> Result<(), CliError> {
+        Frame::new(d.1, d.2, d.3, &d.0).map(|_| ()).map_err(|e| CliError::Input(format!("{}: {e}", files[i].display())))
+    };
+    let first = load_frame(&files[0])?;
+    frame(0, &first)?;
+    let mut tracker = Tracker::new(&Frame { width: first.1, height: first.2, channels: first.3, data: &first.0 }, times[0], bob, &opts)
+        .map_err(|e| CliError::Input(format!("{}: {e}", files[0].display())))?;
+    let (w, h) = (first.1, first.2);
+    drop(first);
+    for (i, path) in files.iter().enumerate().skip(1) {
+        let d = load_frame(path)?;
+        frame(i, &d)?;
+        tracker
+            .push(&Frame { width: d.1, height: d.2, channels: d.3, data: &d.0 }, times[i])
+            .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+    }
+    let tr = tracker.finish(pivot).map_err(CliError::Input)?;
+    let low = tr.points.iter().filter(|p| !p.lost() && p.quality < 0.5).count();
+    let (px, py) = tr.pivot_px;
+    let how = match &tr.circle {
+        Some(c) => format!("fitted to the clean track (radius {:.2} px, scatter {:.2} px RMS)", c.radius, c.rms),
+        None => format!("given (median radius {:.2} px)", tr.radius_px),
+    };
+    eprintln!(
+        "tracked {} frames ({w} × {h} px, template {t} × {t} px): {} lost, {low} of quality below 0.5; pivot ({px:.2}, {py:.2}) px {how}",
+        tr.points.len(),
+        tr.lost_frames(),
+        t = tr.template_px
+    );
+    write_out(&a.output, &tr.to_csv())
+}
+
+fn render_frames(a: &RenderFramesArgs) -> Result<(), CliError> {
+    use pendulum::track::render::{Render, Scene};
+    if !(a.seconds > 0.0 && a.seconds <= 3600.0) {
+        return Err(CliError::Input(format!("invalid --seconds: got {}, expected 0 < s ≤ 3600", a.seconds)));
+    }
+    let sc = Scene { noise_grey: a.noise, flicker: a.flicker, tilt_deg: a.tilt, ..Scene::new(a.width, a.height, a.fps, a.seconds, a.seed) };
+    let r = Render::new(&sc).map_err(CliError::Input)?;
+    std::fs::create_dir_all(&a.out_dir).map_err(|e| CliError::Input(format!("cannot create {}: {e}", a.out_dir.display())))?;
+    let mut buf = Vec::new();
+    let mut times = String::new();
+    for i in 0..r.frames() {
+        r.frame(i, &mut buf);
+        let p = a.out_dir.join(format!("frame_{i:05}.png"));
+        image::save_buffer(&p, &buf, a.width as u32, a.height as u32, image::ColorType::L8)
+            .map_err(|e| CliError::Run(format!("cannot write {}: {e}", p.display())))?;
+        times.push_str(&format!("{}\n", r.times_s[i]));
+    }
+    write_out(&Some(a.out_dir.join("times.txt")), &times)?;
+    write_out(&Some(a.out_dir.join("truth.csv")), &r.truth_csv())?;
+    eprintln!(
+        "wrote {} frames ({} × {} px, {} fps) to {}, with times.txt and truth.csv; the bob starts at ({:.0}, {:.0}) px, the pivot is at ({:.1}, {:.1}) px",
+        r.frames(),
+        a.width,
+        a.height,
+        a.fps,
+        a.out_dir.display(),
+        r.bob_px[0].0,
+        r.bob_px[0].1,
+        sc.pivot_px.0,
+        sc.pivot_px.1
+    );
+    Ok(())
 }

@@ -1,0 +1,298 @@
+//! The video tracker against synthetic swings with a known truth (issue 15, "Proof"): φ(t) within
+//! 0.1° RMS at 720p, frame times exact, the pivot fitted to a few px, a hand over the bob marked
+//! lost rather than guessed, flicker and noise, the CLI end to end on PNG frames, and bad input
+//! refused with a message.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use pendulum::track::render::{Occluder, Render, Scene};
+use pendulum::track::{Frame, Track, TrackOptions, Tracker, track_frames};
+
+const BIN: &str = env!("CARGO_BIN_EXE_pendulum");
+
+/// Render every frame and track it, streaming (one frame held at a time).
+fn track_scene(sc: &Scene, pivot: Option<(f64, f64)>) -> (Render, Track) {
+    let r = Render::new(sc).expect("scene renders");
+    let mut buf = Vec::new();
+    r.frame(0, &mut buf);
+    let f = Frame::new(sc.width_px, sc.height_px, 1, &buf).unwrap();
+    // The click: the bob's centre, rounded as a user's click would be, and a pixel off.
+    let click = (r.bob_px[0].0.round() + 1.0, r.bob_px[0].1.round() - 1.0);
+    let mut t = Tracker::new(&f, r.times_s[0], click, &TrackOptions::default()).expect("tracker starts");
+    for i in 1..r.frames() {
+        r.frame(i, &mut buf);
+        let f = Frame::new(sc.width_px, sc.height_px, 1, &buf).unwrap();
+        t.push(&f, r.times_s[i]).expect("frame tracked");
+    }
+    let tr = t.finish(pivot).expect("track finished");
+    (r, tr)
+}
+
+/// RMS and worst |φ_tracked − φ_truth| over the frames not lost, degrees.
+fn phi_error(r: &Render, tr: &Track) -> (f64, f64, usize) {
+    let errs: Vec<f64> = tr.phi_deg.iter().zip(&r.phi_image_deg).filter(|(p, _)| p.is_finite()).map(|(p, t)| p - t).collect();
+    let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
+    let worst = errs.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    (rms, worst, errs.len())
+}
+
+fn report(name: &str, r: &Render, tr: &Track) -> (f64, f64) {
+    let (rms, worst, n) = phi_error(r, tr);
+    let (px, py) = tr.pivot_px;
+    let (tx, ty) = r.scene.pivot_px;
+    let min_q = tr.points.iter().map(|p| p.quality).fold(1.0f64, f64::min);
+    eprintln!(
+        "{name}: {n}/{} frames tracked, φ error {rms:.4}° RMS, {worst:.4}° worst; pivot ({px:.2}, {py:.2}) vs ({tx:.2}, {ty:.2}), radius {:.2} px vs {:.2}; lowest quality {min_q:.3}; template {} px",
+        tr.points.len(),
+        tr.radius_px,
+        r.scene.length_px,
+        tr.template_px
+    );
+    (rms, (px - tx).hypot(py - ty))
+}
+
+/// 720p, 4 s at 60 fps, blur over the 1/60 s shutter and mild noise: within 0.1° RMS, times
+/// exact, no frame lost, the pivot within 2 px.
+#[test]
+fn tracks_a_720p_swing_within_a_tenth_of_a_degree() {
+    let sc = Scene::new(1280, 720, 60.0, 4.0, 1);
+    let (r, tr) = track_scene(&sc, None);
+    let (rms, pivot_err) = report("720p", &r, &tr);
+    assert_eq!(tr.points.len(), 240);
+    for (p, t) in tr.points.iter().zip(&r.times_s) {
+        assert_eq!(p.t_s, *t, "frame times are passed through exactly");
+    }
+    assert_eq!(tr.lost_frames(), 0);
+    assert!(tr.pivot_fitted);
+    assert!(rms < 0.1, "φ error {rms}° RMS");
+    assert!(pivot_err < 2.0, "pivot off by {pivot_err} px");
+    assert!((tr.radius_px - sc.length_px).abs() < 2.0);
+    // The same with the pivot given: the same accuracy.
+    let (r, tr) = track_scene(&sc, Some(sc.pivot_px));
+    let (rms, _) = report("720p, pivot given", &r, &tr);
+    assert!(!tr.pivot_fitted && rms < 0.1, "φ error {rms}° RMS");
+}
+
+/// Flicker (3 % gain RMS per frame), strong sensor noise (6 grey levels RMS) and a camera tilted
+/// by 2°: still within 0.1° of the image angle φ + tilt.
+#[test]
+fn flicker_noise_and_tilt() {
+    let mut sc = Scene::new(1280, 720, 60.0, 3.0, 7);
+    sc.flicker = 0.03;
+    sc.noise_grey = 6.0;
+    sc.tilt_deg = 2.0;
+    let (r, tr) = track_scene(&sc, None);
+    let (rms, pivot_err) = report("720p flicker + noise + tilt", &r, &tr);
+    assert_eq!(tr.lost_frames(), 0);
+    assert!(rms < 0.1, "φ error {rms}° RMS");
+    assert!(pivot_err < 3.0, "pivot off by {pivot_err} px");
+}
+
+/// A hand passes over the bob for ~0.2 s: the frames where it covers most of the bob are lost or
+/// of low quality, never a confident wrong position; the track is taken again after it.
+#[test]
+fn a_hand_over_the_bob_is_marked_not_guessed() {
+    let mut sc = Scene::new(1280, 720, 60.0, 3.0, 11);
+    sc.occluder = Some(Occluder { t_start_s: 1.2, t_end_s: 1.45, radii_px: (40.0, 70.0), grey: 175.0 });
+    let (r, tr) = track_scene(&sc, None);
+    let (rms, _) = report("720p with a hand", &r, &tr);
+    let covered: Vec<usize> = (0..r.frames()).filter(|&i| r.occluded[i] > 0.5).collect();
+    assert!(covered.len() >= 4, "the hand covers the bob in {} frames", covered.len());
+    for &i in &covered {
+        let p = tr.points[i];
+        assert!(p.quality < 0.5, "frame {i}: {:.0} % covered, quality {:.3}", 100.0 * r.occluded[i], p.quality);
+    }
+    let lost = tr.lost_frames();
+    assert!(lost >= covered.len() / 2, "{lost} frames lost, {} covered", covered.len());
+    // Every frame kept with quality ≥ 0.5 is right.
+    for (i, (p, phi)) in tr.points.iter().zip(&tr.phi_deg).enumerate() {
+        if p.quality >= 0.5 {
+            let e = (phi - r.phi_image_deg[i]).abs();
+            assert!(e < 0.3, "frame {i}: quality {:.3} but φ off by {e:.3}°", p.quality);
+        }
+    }
+    // Taken again: the last second is all tracked.
+    assert!(tr.points[r.frames() - 60..].iter().all(|p| p.quality >= 0.5));
+    assert!(rms < 0.15, "φ error {rms}° RMS over the frames kept");
+}
+
+/// 1080p: the same accuracy (one swing, to keep the test short).
+#[test]
+fn tracks_a_1080p_swing() {
+    let sc = Scene::new(1920, 1080, 60.0, 1.5, 5);
+    let (r, tr) = track_scene(&sc, None);
+    let (rms, pivot_err) = report("1080p", &r, &tr);
+    assert_eq!(tr.lost_frames(), 0);
+    assert!(rms < 0.1, "φ error {rms}° RMS");
+    assert!(pivot_err < 3.0, "pivot off by {pivot_err} px");
+}
+
+/// RGB and RGBA frames track as their grey.
+#[test]
+fn colour_frames_track() {
+    let sc = Scene::new(640, 360, 60.0, 1.5, 2);
+    let r = Render::new(&sc).unwrap();
+    let mut grey = Vec::new();
+    let mut rgb: Vec<Vec<u8>> = Vec::new();
+    for i in 0..r.frames() {
+        r.frame(i, &mut grey);
+        rgb.push(grey.iter().flat_map(|&g| [g, g, g, 255]).collect());
+    }
+    let frames: Vec<Frame> = rgb.iter().map(|d| Frame::new(640, 360, 4, d).unwrap()).collect();
+    let tr = track_frames(&frames, &r.times_s, r.bob_px[0], None, &TrackOptions::default()).unwrap();
+    let (rms, _) = report("360p RGBA", &r, &tr);
+    assert!(rms < 0.2, "φ error {rms}° RMS");
+}
+
+/// Bad input: a message saying what is wrong, no panic.
+#[test]
+fn bad_input_is_refused_with_a_message() {
+    let d = vec![100u8; 64 * 48];
+    let f = Frame::new(64, 48, 1, &d).unwrap();
+    let o = TrackOptions::default();
+    let e = Tracker::new(&f, 0.0, (70.0, 10.0), &o).unwrap_err();
+    assert!(e.contains("outside the 64 × 48 px frame"), "{e}");
+    let e = Tracker::new(&f, 0.0, (-1.0, 10.0), &o).unwrap_err();
+    assert!(e.contains("outside"), "{e}");
+    let e = Tracker::new(&f, 0.0, (f64::NAN, 10.0), &o).unwrap_err();
+    assert!(e.contains("outside"), "{e}");
+    let e = Tracker::new(&f, 0.0, (30.0, 20.0), &o).unwrap_err();
+    assert!(e.contains("flat"), "{e}");
+    // A textured frame: too near the edge, sizes, times.
+    let sc = Scene::new(160, 120, 60.0, 0.1, 1);
+    let r = Render::new(&sc).unwrap();
+    let mut b = Vec::new();
+    r.frame(0, &mut b);
+    let f = Frame::new(160, 120, 1, &b).unwrap();
+    let e = Tracker::new(&f, 0.0, (1.0, 1.0), &TrackOptions { template_half_px: Some(8), ..o.clone() }).unwrap_err();
+    assert!(e.contains("too near the edge"), "{e}");
+    let mut t = Tracker::new(&f, 0.0, r.bob_px[0], &o).unwrap();
+    let small = Frame::new(64, 48, 1, &d).unwrap();
+    assert!(t.push(&small, 0.1).unwrap_err().contains("64 × 48 px, the first frame 160 × 120"));
+    let e = t.push(&f, 0.0).unwrap_err();
+    assert!(e.contains("not after frame 0"), "{e}");
+    assert!(t.push(&f, f64::NAN).is_err());
+    let e = track_frames(&[f, f], &[0.0], r.bob_px[0], None, &o).unwrap_err();
+    assert!(e.contains("2 frames but 1 times"), "{e}");
+    assert!(track_frames(&[], &[], (1.0, 1.0), None, &o).is_err());
+    // Too few points for a pivot.
+    let t = Tracker::new(&f, 0.0, r.bob_px[0], &o).unwrap();
+    let e = t.finish(None).unwrap_err();
+    assert!(e.contains("give the pivot"), "{e}");
+}
+
+// ---- The CLI, end to end on PNG frames. ----
+
+fn run(args: &[&str]) -> Output {
+    Command::new(BIN).args(args).output().expect("the pendulum binary runs")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("pendulum-track-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn read_csv(p: &Path) -> (String, Vec<Vec<f64>>) {
+    let s = std::fs::read_to_string(p).unwrap();
+    let mut lines = s.lines();
+    let header = lines.next().unwrap().to_owned();
+    let rows = lines.map(|l| l.split(',').map(|c| c.parse::<f64>().unwrap()).collect()).collect();
+    (header, rows)
+}
+
+/// `render-frames` writes PNGs, times and truth; `track` on them writes the exact header and meets
+/// the accuracy; `diagnose` reads the result.
+#[test]
+fn cli_renders_tracks_and_diagnoses() {
+    let d = temp("cli");
+    let frames = d.join("frames");
+    let o = run(&["render-frames", frames.to_str().unwrap(), "--seconds", "2", "--seed", "4"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (th, truth) = read_csv(&frames.join("truth.csv"));
+    assert!(th.starts_with("t_s,x_px,y_px,phi_deg"), "{th}");
+    assert_eq!(truth.len(), 120);
+    let bob = format!("{},{}", truth[0][1].round(), truth[0][2].round());
+    let out = d.join("track.csv");
+    let times = frames.join("times.txt");
+    let o = run(&["track", frames.to_str().unwrap(), "--bob", &bob, "--times", times.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("120 frames") && err.contains("0 lost") && err.contains("fitted"), "{err}");
+    let (h, rows) = read_csv(&out);
+    assert_eq!(h, "t_s,x_px,y_px,phi_deg,quality");
+    assert_eq!(rows.len(), 120);
+    let mut se = 0.0;
+    for (r, t) in rows.iter().zip(&truth) {
+        assert_eq!(r[0], t[0], "times from the file, exactly");
+        se += (r[3] - t[3]).powi(2);
+    }
+    let rms = (se / rows.len() as f64).sqrt();
+    eprintln!("CLI on PNG frames: φ error {rms:.4}° RMS");
+    assert!(rms < 0.1, "φ error {rms}° RMS");
+    // --fps gives i / fps; the same track.
+    let out2 = d.join("track-fps.csv");
+    let o = run(&["track", frames.to_str().unwrap(), "--bob", &bob, "--fps", "60", "-o", out2.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (_, rows2) = read_csv(&out2);
+    assert_eq!(rows2.len(), 120);
+    assert!((rows2[119][0] - 119.0 / 60.0).abs() < 1e-6);
+    // diagnose reads the track as it is: φ in degrees from phi_deg.
+    // The frames show the paper's plate's motion (the renderer's default): its geometry.
+    let o = run(&["diagnose", out.to_str().unwrap(), "--length", "0.4185", "--width", "0.10", "--mass", "0.0498", "--no-forecast", "--no-limits"]);
+    let so = String::from_utf8_lossy(&o.stdout).into_owned();
+    eprintln!("diagnose: {}\n{}", stderr(&o), so.lines().take(12).collect::<Vec<_>>().join("\n"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(so.contains("angle from 'phi_deg' in degrees"), "{so}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The CLI's bad input: an empty folder, a click outside the frame, a times file of the wrong
+/// length or with a bad line, a folder that does not exist; exit code 2 and a message.
+#[test]
+fn cli_bad_input() {
+    let d = temp("bad");
+    let empty = d.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = run(&["track", empty.to_str().unwrap(), "--bob", "1,1", "--fps", "30"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no PNG or JPEG frames"), "{}", stderr(&o));
+    let o = run(&["track", d.join("nope").to_str().unwrap(), "--bob", "1,1", "--fps", "30"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nope"), "{}", stderr(&o));
+    let frames = d.join("frames");
+    let o = run(&["render-frames", frames.to_str().unwrap(), "--width", "320", "--height", "180", "--seconds", "0.2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let f = frames.to_str().unwrap();
+    let o = run(&["track", f, "--bob", "400,20", "--fps", "60"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("outside the 320 × 180 px frame"), "{}", stderr(&o));
+    let o = run(&["track", f, "--bob", "abc", "--fps", "60"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--bob"), "{}", stderr(&o));
+    let short = d.join("short.txt");
+    std::fs::write(&short, "0\n0.1\n").unwrap();
+    let o = run(&["track", f, "--bob", "160,100", "--times", short.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("2 times for 12 frames"), "{}", stderr(&o));
+    let bad = d.join("bad.txt");
+    std::fs::write(&bad, "0\n0.1\nzero point two\n").unwrap();
+    let o = run(&["track", f, "--bob", "160,100", "--times", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("bad.txt line 3"), "{}", stderr(&o));
+    let o = run(&["track", f, "--bob", "160,100", "--fps", "-3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--fps"), "{}", stderr(&o));
+    // A file that is not an image, among the frames.
+    std::fs::write(frames.join("frame_00005.png"), b"not a png").unwrap();
+    let o = run(&["track", f, "--bob", "160,100", "--fps", "60"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("frame_00005.png"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&d);
+}
