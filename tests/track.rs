@@ -65,7 +65,9 @@ fn tracks_a_720p_swing_within_a_tenth_of_a_degree() {
     }
     assert_eq!(tr.lost_frames(), 0);
     assert!(tr.pivot_fitted);
-    assert!(rms < 0.1, "φ error {rms}° RMS");
+    // The target is 0.1°; the tracker does 0.011° here (docs/track.md): 0.05 catches a
+    // regression long before the target is missed.
+    assert!(rms < 0.05, "φ error {rms}° RMS");
     assert!(pivot_err < 2.0, "pivot off by {pivot_err} px");
     assert!((tr.radius_px - sc.length_px).abs() < 2.0);
     // The same with the pivot given: the same accuracy.
@@ -115,6 +117,20 @@ fn a_hand_over_the_bob_is_marked_not_guessed() {
     // Taken again: the last second is all tracked.
     assert!(tr.points[r.frames() - 60..].iter().all(|p| p.quality >= 0.5));
     assert!(rms < 0.15, "φ error {rms}° RMS over the frames kept");
+}
+
+/// Other backgrounds (seeds 2 and 5 were the hardest of seeds 1–7 in docs/track.md): within
+/// 0.1° RMS and the pivot within 2 px.
+#[test]
+fn other_backgrounds() {
+    for seed in [2, 5] {
+        let sc = Scene::new(1280, 720, 60.0, 3.0, seed);
+        let (r, tr) = track_scene(&sc, None);
+        let (rms, pivot_err) = report(&format!("720p seed {seed}"), &r, &tr);
+        assert_eq!(tr.lost_frames(), 0);
+        assert!(rms < 0.1, "seed {seed}: φ error {rms}° RMS");
+        assert!(pivot_err < 2.0, "seed {seed}: pivot off by {pivot_err} px");
+    }
 }
 
 /// 1080p: the same accuracy (one swing, to keep the test short).

@@ -699,7 +699,7 @@ struct TrackArgs {
     /// One time in seconds per line, one line per frame (the frames' timestamps).
     #[arg(long, value_name = "FILE")]
     times: Option<PathBuf>,
-    /// Half side of the square template, px (default: from the bob's size).
+    /// Radius of the disc template, px (default: the bob's radius plus a few px).
     #[arg(long, value_name = "PX")]
     template: Option<usize>,
     /// Output CSV (default: standard output).
@@ -849,7 +849,7 @@ fn track(a: &TrackArgs) -> Result<(), CliError> {
         None => format!("given (median radius {:.2} px)", tr.radius_px),
     };
     eprintln!(
-        "tracked {} frames ({w} × {h} px, template {t} × {t} px): {} lost, {low} of quality below 0.5; pivot ({px:.2}, {py:.2}) px {how}",
+        "tracked {} frames ({w} × {h} px, template disc {t} px across): {} lost, {low} of quality below 0.5; pivot ({px:.2}, {py:.2}) px {how}",
         tr.points.len(),
         tr.lost_frames(),
         t = tr.template_px

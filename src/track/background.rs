@@ -63,14 +63,17 @@ impl Background {
         let (w, h) = (first.width, first.height);
         let mut bg = Background { w, h, b: vec![0.0; w * h], ok: vec![false; w * h], row: vec![0.0; w], r_edge, beta: 0.0, exclusion_px: 2.0 * r_edge + 30.0 };
         let (mut s, mut n) = (0.0, 0usize);
+        let (e2, i2) = (bg.exclusion_px * bg.exclusion_px, 0.49 * r_edge * r_edge);
         for y in 0..h {
             first.row(y, 0, w, &mut bg.row);
+            let dy = y as f64 - bob.1;
             for x in 0..w {
-                let d = (x as f64 - bob.0).hypot(y as f64 - bob.1);
-                if d > bg.exclusion_px {
+                let dx = x as f64 - bob.0;
+                let d2 = dx * dx + dy * dy;
+                if d2 > e2 {
                     bg.b[y * w + x] = bg.row[x];
                     bg.ok[y * w + x] = true;
-                } else if d <= 0.7 * r_edge {
+                } else if d2 <= i2 {
                     s += bg.row[x] as f64;
                     n += 1;
                 }

@@ -7,30 +7,49 @@
 //! own [`fit_circle`]) and φ about it.
 //!
 //! # Method
-//! 1. **Template** from the first frame: a square of side 2h + 1 centred on the clicked bob, with
-//!    h from the bob's size (the radius where the ring-averaged brightness about the click changes
-//!    fastest, plus a margin of background) unless [`TrackOptions::template_half_px`] sets it.
+//! 1. **Template** from the first frame: a disc of radius h centred on the clicked bob, h from
+//!    the bob's size (the radius r where the ring-averaged brightness about the click changes
+//!    fastest, plus max(3, r/6) px of what is around it) unless
+//!    [`TrackOptions::template_half_px`] sets it. A disc, not a square: the square's corners
+//!    would hold background the bob leaves behind.
 //! 2. **Prediction** from the pendulum's own motion: the quadratic (constant acceleration) through
 //!    the last three good positions, extrapolated to the frame's time (linear with two, constant
 //!    with one). Frame times need not be uniform.
-//! 3. **Search**: normalised cross-correlation ([`ncc`], formula there) of the template over a
+//! 3. **Search**: normalised cross-correlation (formula in `ncc.rs`) of the template over a
 //!    window ±[`TrackOptions::search_margin_px`] about the prediction; when the best score lies on
 //!    the window's border, the window doubles (up to [`TrackOptions::max_margin_px`]) and the
-//!    search is repeated. The peak is refined to sub-pixel by a parabola through the scores of
-//!    the peak and its neighbours, in x and in y.
-//! 4. **Quality** in 0..1: q = clamp((NCC − NCC_lost) / (NCC_good − NCC_lost), 0, 1) ·
+//!    search is repeated. The peak is refined to sub-pixel by the least-squares quadratic through
+//!    the 5 × 5 scores about it ([`TrackOptions::subpixel_half`]; the parabola through the peak
+//!    and its two neighbours, in x and in y, where that fit has no maximum).
+//! 4. **Coverage centroid** ([`TrackOptions::background`], on by default; `background.rs`): the
+//!    fixed camera's background B is learned from the frames (each pixel from frames in which
+//!    the bob is far from it), and the position becomes the centroid of the bob's coverage
+//!    c = (I/g − B)/(β − B) (g the frame's gain, β the bob's grey) over the stadium that holds
+//!    its motion blur. NCC alone is pulled by up to ~1.5 px by a textured background seen
+//!    through a blurred bob (0.07° RMS at 720p, 0.2–0.4° at the worst frames); the centroid is
+//!    not (0.01–0.04° RMS). Frames where B is not yet known (about the starting position) are
+//!    kept as small crops and refined in [`Tracker::finish`].
+//! 5. **Quality** in 0..1: q_match = clamp((NCC − NCC_lost) / (NCC_good − NCC_lost), 0, 1) ·
 //!    clamp(sharpness / 0.01, 0, 1), sharpness being the peak's NCC minus the mean of its four
-//!    neighbours'. NCC below [`TrackOptions::lost_ncc`] (below [`TrackOptions::reacquire_ncc`]
-//!    while re-acquiring) marks the frame **lost**: quality 0, position NaN, no guess. After lost
-//!    frames the window widens with each frame lost, about the extrapolated motion.
-//! 5. **Template update without drift**: the template used is ½ (first-frame template) + ½
+//!    neighbours'. With the centroid, q = q_cov · (½ + ½ q_match), q_cov saying how far the
+//!    coverage Σc is from the recent frames' median (a hand over the bob lowers it); a coverage
+//!    that cannot be the bob's (pixels a mix of bob and background cannot give) halves q. NCC
+//!    below [`TrackOptions::lost_ncc`] marks the frame **lost**: quality 0, position NaN, no
+//!    guess. After lost frames the window widens about the extrapolated motion, then (after
+//!    three) waits at its widest about the last position seen, where a swinging bob returns; it
+//!    is taken again only at NCC ≥ [`TrackOptions::reacquire_ncc`] and, where the background is
+//!    known, a coverage that is the bob's.
+//! 6. **Template update without drift**: the template used is ½ (first-frame template) + ½
 //!    (running template); the running one blends in the patch at the sub-pixel match, with
 //!    weight [`TrackOptions::blend`], only on frames of quality ≥ 0.8. At least half the weight
 //!    always stays on the first frame, so errors cannot accumulate without bound.
-//! 6. **Pivot and φ**: the given pivot, or the centre of the circle fitted to the points of
+//! 7. **Pivot and φ**: the given pivot, or the centre of the circle fitted to the points of
 //!    quality ≥ [`TrackOptions::clean_quality`]; φ = atan2(x − p_x, y − p_y) in image
 //!    coordinates (origin top left, y down), degrees from the hanging vertical, positive toward
 //!    the image's right.
+//!
+//! Memory: one frame-sized background (4 bytes + 1 per pixel) and up to 600 small crops; the
+//! frames themselves are streamed ([`Tracker::push`] borrows each one).
 //!
 //! Every failure on input (a click outside the frame, frames of different sizes, times not
 //! increasing, too few clean points for the pivot) is an `Err` with a message; nothing panics.
@@ -127,7 +146,7 @@ fn bilinear(f: &Frame, x: f64, y: f64) -> f32 {
 /// Tuning of the tracker; the defaults suit bobs of ~10–60 px radius at 30–240 fps.
 #[derive(Clone, Debug)]
 pub struct TrackOptions {
-    /// Half side of the square template, px (None: from the bob's size in the first frame).
+    /// Radius of the disc template, px (None: from the bob's size in the first frame).
     pub template_half_px: Option<usize>,
     /// Search window about the predicted position, ± px.
     pub search_margin_px: usize,
@@ -209,7 +228,7 @@ pub struct Track {
     pub radius_px: f64,
     /// The circle fit when the pivot was fitted.
     pub circle: Option<CircleFit>,
-    /// Template side, px.
+    /// The template disc's diameter (2·radius + 1), px.
     pub template_px: usize,
 }
 
@@ -345,13 +364,13 @@ impl Tracker {
         let r_edge = edge_radius(first, bx, by, 64).unwrap_or(10);
         let half = match opts.template_half_px {
             Some(h) if h >= 2 => h,
-            Some(h) => return Err(format!("a template half side of {h} px is too small (at least 2)")),
+            Some(h) => return Err(format!("a template radius of {h} px is too small (at least 2)")),
             None => (r_edge + (r_edge / 6).max(3)).clamp(5, 72),
         };
         let (ix, iy) = (bx.round() as usize, by.round() as usize);
         if ix < half || iy < half || ix + half >= w || iy + half >= h {
             return Err(format!(
-                "the bob at ({bx}, {by}) px is too near the edge of the {w} × {h} px frame for the {s} × {s} px template (keep it {half} px inside, or set a smaller template)",
+                "the bob at ({bx}, {by}) px is too near the edge of the {w} × {h} px frame for the template disc {s} px across (keep it {half} px inside, or set a smaller template)",
                 s = 2 * half + 1
             ));
         }
@@ -386,7 +405,7 @@ impl Tracker {
         })
     }
 
-    /// Template side, px.
+    /// The template disc's diameter (2·radius + 1), px.
     pub fn template_px(&self) -> usize {
         2 * self.half + 1
     }
@@ -603,6 +622,22 @@ mod tests {
         let f = Frame::new(2, 1, 4, &[1, 1, 1, 9, 2, 2, 2, 9]).unwrap();
         f.row(0, 0, 2, &mut out[..2]);
         assert!((out[1] - 2.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn csv_has_the_header_and_nan_where_lost() {
+        let p = |t: f64, x: f64, q: f64| TrackPoint { t_s: t, x_px: x, y_px: 2.0 * x, quality: q, ncc: 0.9 };
+        let tr = Track {
+            points: vec![p(0.0, 10.0, 0.9), p(0.5, f64::NAN, 0.0)],
+            phi_deg: vec![1.25, f64::NAN],
+            pivot_px: (0.0, 0.0),
+            pivot_fitted: false,
+            radius_px: 1.0,
+            circle: None,
+            template_px: 9,
+        };
+        assert_eq!(tr.to_csv(), "t_s,x_px,y_px,phi_deg,quality\n0.000000,10.000,20.000,1.2500,0.900\n0.500000,NaN,NaN,NaN,0.000\n");
+        assert_eq!(tr.lost_frames(), 1);
     }
 
     #[test]

@@ -31,7 +31,10 @@
 //! δ = (s₋ − s₊) / (2 (s₋ − 2 s₀ + s₊)),   clamped to [−½, ½],
 //! ```
 //!
-//! and the position is the integer peak + δ, separately in x and y.
+//! and the position is the integer peak + δ, separately in x and y. By default the vertex of the
+//! least-squares quadratic s ≈ a + bx + cy + dx² + exy + fy² through the 5 × 5 scores about the
+//! peak replaces it ([`quadratic_vertex`]): it uses 25 scores instead of 3 and follows a peak
+//! whose axes are not x and y (a bob blurred along a slanted path).
 
 /// A template ready for matching: a disc of radius `half` px (the bob and a thin ring of what is
 /// around it), its zero-mean values and their norm. Only the disc is compared: the square's
@@ -339,10 +342,14 @@ pub(crate) fn search<L: Luma>(img: &L, tpl: &Template, cx: f64, cy: f64, margin_
         nsum += a + c;
     }
     let k = fit_half;
-    if k >= 1 && bu >= k && bu + k < nu && bv >= k && bv + k < nv {
-        if let Some((qx, qy)) = quadratic_vertex(|i, j| at((bu as i64 + i) as usize, (bv as i64 + j) as usize), k as i64) {
-            (dx, dy) = (qx, qy);
-        }
+    if k >= 1
+        && bu >= k
+        && bu + k < nu
+        && bv >= k
+        && bv + k < nv
+        && let Some((qx, qy)) = quadratic_vertex(|i, j| at((bu as i64 + i) as usize, (bv as i64 + j) as usize), k as i64)
+    {
+        (dx, dy) = (qx, qy);
     }
     // A border is only an edge when the window could have gone further (not the frame's border).
     let at_frame_x = (bu == 0 && u0 == half) || (bu + 1 == nu && u1 == w - 1 - half);
