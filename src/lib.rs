@@ -27,4 +27,8 @@ pub mod paper;
 pub mod plot;
 pub mod sim;
 pub mod sweep;
+// The tracker is pure Rust and builds for wasm32 (`--features track-wasm`), but stays out of the
+// page's main wasm, which must not grow: even unused, its presence changes how the shared code
+// is inlined (+42 bytes gzipped). The page's video part is to load it as its own module.
+#[cfg(any(not(target_arch = "wasm32"), feature = "track-wasm"))]
 pub mod track;
