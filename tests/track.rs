@@ -189,6 +189,10 @@ fn bad_input_is_refused_with_a_message() {
     let e = t.push(&f, 0.0).unwrap_err();
     assert!(e.contains("not after frame 0"), "{e}");
     assert!(t.push(&f, f64::NAN).is_err());
+    // A frame built field by field with too short a buffer.
+    let bad = Frame { width: 160, height: 120, channels: 1, data: &b[..100] };
+    assert!(t.push(&bad, 0.5).unwrap_err().contains("needs 19200 bytes"));
+    assert!(Tracker::new(&bad, 0.0, (5.0, 5.0), &o).unwrap_err().contains("the first frame"));
     let e = track_frames(&[f, f], &[0.0], r.bob_px[0], None, &o).unwrap_err();
     assert!(e.contains("2 frames but 1 times"), "{e}");
     assert!(track_frames(&[], &[], (1.0, 1.0), None, &o).is_err());
@@ -266,6 +270,34 @@ fn cli_renders_tracks_and_diagnoses() {
     eprintln!("diagnose: {}\n{}", stderr(&o), so.lines().take(12).collect::<Vec<_>>().join("\n"));
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(so.contains("angle from 'phi_deg' in degrees"), "{so}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// JPEG frames (quality 85, as a phone's stills): read and tracked, compression artefacts and all.
+#[test]
+fn cli_tracks_jpeg_frames() {
+    let d = temp("jpeg");
+    let png = d.join("png");
+    let o = run(&["render-frames", png.to_str().unwrap(), "--width", "640", "--height", "360", "--seconds", "1.5", "--seed", "3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let jpg = d.join("jpg");
+    std::fs::create_dir_all(&jpg).unwrap();
+    for i in 0..90 {
+        let img = image::open(png.join(format!("frame_{i:05}.png"))).unwrap().to_luma8();
+        let mut out = std::fs::File::create(jpg.join(format!("frame_{i:05}.jpg"))).unwrap();
+        image::codecs::jpeg::JpegEncoder::new_with_quality(&mut out, 85).encode_image(&img).unwrap();
+    }
+    let (_, truth) = read_csv(&png.join("truth.csv"));
+    let bob = format!("{},{}", truth[0][1].round(), truth[0][2].round());
+    let out = d.join("track.csv");
+    let o = run(&["track", jpg.to_str().unwrap(), "--bob", &bob, "--fps", "60", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, rows) = read_csv(&out);
+    assert_eq!(h, "t_s,x_px,y_px,phi_deg,quality");
+    assert_eq!(rows.len(), 90);
+    let rms = (rows.iter().zip(&truth).map(|(r, t)| (r[3] - t[3]).powi(2)).sum::<f64>() / 90.0).sqrt();
+    eprintln!("CLI on JPEG frames (360p, quality 85): φ error {rms:.4}° RMS; {}", stderr(&o).trim());
+    assert!(rms < 0.1, "φ error {rms}° RMS");
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -141,6 +141,10 @@ impl Background {
         let rho2 = rho * rho;
         let mut coverage = 0.0;
         for _ in 0..3 {
+            // The whole stadium must be in the frame (a clipped one would bias the centroid).
+            if !(cx - reach >= 0.0 && cy - reach >= 0.0 && cx + reach + 1.0 <= self.w as f64 && cy + reach + 1.0 <= self.h as f64) {
+                return Refine::Unknown;
+            }
             let (x0, y0, x1, y1) = self.square((cx, cy), reach);
             if !f.covers(x0, y0, x1, y1) {
                 return Refine::Unknown;

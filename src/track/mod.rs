@@ -96,6 +96,11 @@ impl<'a> Frame<'a> {
         }
         Ok(Frame { width, height, channels, data })
     }
+
+    /// The same checks for a frame built field by field.
+    fn check(&self) -> Result<(), String> {
+        Frame::new(self.width, self.height, self.channels, self.data).map(|_| ())
+    }
 }
 
 impl Luma for Frame<'_> {
@@ -350,6 +355,7 @@ impl Tracker {
     /// left). `Err` when the click is outside the frame, too near its edge for the template, or
     /// on a flat patch.
     pub fn new(first: &Frame, t_s: f64, bob_px: (f64, f64), opts: &TrackOptions) -> Result<Tracker, String> {
+        first.check().map_err(|e| format!("the first frame: {e}"))?;
         let (w, h) = (first.width, first.height);
         let (bx, by) = bob_px;
         if !t_s.is_finite() {
@@ -418,6 +424,7 @@ impl Tracker {
     /// Track the bob in the next frame, at time `t_s` (after the previous frame's).
     pub fn push(&mut self, frame: &Frame, t_s: f64) -> Result<TrackPoint, String> {
         let n = self.points.len();
+        frame.check().map_err(|e| format!("frame {n}: {e}"))?;
         if frame.width != self.width || frame.height != self.height {
             return Err(format!("frame {n} is {} × {} px, the first frame {} × {} px", frame.width, frame.height, self.width, self.height));
         }
