@@ -270,6 +270,8 @@ fn cli_renders_tracks_and_diagnoses() {
     eprintln!("diagnose: {}\n{}", stderr(&o), so.lines().take(12).collect::<Vec<_>>().join("\n"));
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(so.contains("angle from 'phi_deg' in degrees"), "{so}");
+    // The swing has no effect: the tracker's own error (0.01°, structured) is no evidence of one.
+    assert!(so.contains("Verdict: none"), "{so}");
     let _ = std::fs::remove_dir_all(&d);
 }
 
