@@ -487,7 +487,7 @@ pub struct BlindReport {
 /// Diagnose one case and score it. `now_ms` is a clock (ms); pass `|| 0.0` where none exists.
 /// The diagnosis of a case's record as the blind tests run it: imported from its CSV, no
 /// forecasts and, unless `limits`, no detection limits.
-fn diagnosed(case: &Case, limits: bool) -> Result<super::Diagnosis, String> {
+pub(super) fn diagnosed(case: &Case, limits: bool) -> Result<super::Diagnosis, String> {
     let m = import_csv(case.csv.as_bytes(), &ImportOptions::default()).map_err(|e| e.to_string())?;
     diagnose(&m, &case.geometry, &DiagnoseOptions { no_forecast: true, no_limits: !limits, lumped: case.lumped, ..DiagnoseOptions::default() }).map_err(|e| e.0)
 }
@@ -497,18 +497,7 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
     let outcome = diagnosed(&case, false);
     let millis = now_ms() - t0;
     match outcome {
-        Err(e) => CaseResult {
-            case,
-            verdict: Hypothesis::None,
-            ambiguous_with: vec![],
-            combined_with: None,
-            sensor: vec![],
-            correct: false,
-            param_error_pct: None,
-            millis,
-            error: Some(e),
-            probability: f64::NAN,
-        },
+        Err(e) => CaseResult::failed(case, millis, e),
         Ok(d) => {
             let v = &d.verdict;
             let truth = case.truth.effect;
@@ -547,18 +536,41 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
                 };
                 Some(((fitted - true_v) / true_v).abs() * 100.0)
             });
-            CaseResult {
-                verdict: v.effect,
-                probability: v.probability,
-                ambiguous_with: v.ambiguous_with.clone(),
-                combined_with: v.combined_with,
-                sensor: v.sensor.iter().map(|s| s.effect).collect(),
-                correct,
-                param_error_pct,
-                millis,
-                error: None,
-                case,
-            }
+            CaseResult::scored(case, v, correct, param_error_pct, millis)
+        }
+    }
+}
+
+impl CaseResult {
+    /// A case whose diagnosis failed with `error`.
+    pub fn failed(case: Case, millis: f64, error: String) -> CaseResult {
+        CaseResult {
+            case,
+            verdict: Hypothesis::None,
+            ambiguous_with: vec![],
+            combined_with: None,
+            sensor: vec![],
+            correct: false,
+            param_error_pct: None,
+            millis,
+            error: Some(error),
+            probability: f64::NAN,
+        }
+    }
+
+    /// A case diagnosed with the verdict `v`, scored `correct`.
+    pub fn scored(case: Case, v: &super::Verdict, correct: bool, param_error_pct: Option<f64>, millis: f64) -> CaseResult {
+        CaseResult {
+            verdict: v.effect,
+            probability: v.probability,
+            ambiguous_with: v.ambiguous_with.clone(),
+            combined_with: v.combined_with,
+            sensor: v.sensor.iter().map(|s| s.effect).collect(),
+            correct,
+            param_error_pct,
+            millis,
+            error: None,
+            case,
         }
     }
 }

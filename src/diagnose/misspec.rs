@@ -33,10 +33,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+use super::Hypothesis;
 use super::blind::{BlindReport, Case, CaseResult, Truth};
 use super::realism::{lead_in, normal};
-use super::{DiagnoseOptions, Hypothesis, diagnose};
-use crate::data::{ImportOptions, import_csv};
 use crate::model::{Effect, Params};
 
 /// Standard gravity for the string's tension, m/s².
@@ -549,40 +548,16 @@ pub fn visibility(m: &MisCase) -> Option<f64> {
 /// effects besides.
 pub fn score(m: &MisCase, now_ms: &dyn Fn() -> f64) -> CaseResult {
     let t0 = now_ms();
-    let outcome = import_csv(m.case.csv.as_bytes(), &ImportOptions::default()).map_err(|e| e.to_string()).and_then(|rec| {
-        diagnose(&rec, &m.case.geometry, &DiagnoseOptions { no_forecast: true, no_limits: true, lumped: true, ..DiagnoseOptions::default() }).map_err(|e| e.0)
-    });
+    let outcome = super::blind::diagnosed(&m.case, false);
     let millis = now_ms() - t0;
     let case = m.case.clone();
-    let visible = visibility(m).is_none_or(|v| v >= super::TIE_DELTA_BIC);
     match outcome {
-        Err(e) => CaseResult {
-            case,
-            verdict: Hypothesis::None,
-            ambiguous_with: vec![],
-            combined_with: None,
-            sensor: vec![],
-            correct: false,
-            param_error_pct: None,
-            millis,
-            error: Some(e),
-            probability: f64::NAN,
-        },
+        Err(e) => CaseResult::failed(case, millis, e),
         Ok(d) => {
+            let visible = visibility(m).is_none_or(|v| v >= super::TIE_DELTA_BIC);
             let v = &d.verdict;
-            let class = if v.class.is_empty() { vec![v.effect] } else { v.class.clone() };
-            CaseResult {
-                verdict: v.effect,
-                probability: v.probability,
-                ambiguous_with: v.ambiguous_with.clone(),
-                combined_with: v.combined_with,
-                sensor: v.sensor.iter().map(|s| s.effect).collect(),
-                correct: class.iter().any(|h| m.right(*h, visible)),
-                param_error_pct: None,
-                millis,
-                error: None,
-                case,
-            }
+            let correct = if v.class.is_empty() { m.right(v.effect, visible) } else { v.class.iter().any(|h| m.right(*h, visible)) };
+            CaseResult::scored(case, v, correct, None, millis)
         }
     }
 }

@@ -262,6 +262,10 @@ pub struct Diagnosis {
     pub discrepancy_deg: f64,
     /// Data time at which the model starts, s.
     pub t_start_s: f64,
+    /// Where the free decay ends before the record does (a hand, a knock, a second lift, rest,
+    /// a lost track): its time and why; the rest of the record is not fitted. `null` when the
+    /// record runs free to its end.
+    pub free_decay_end: Option<crate::fit::FreeDecayEnd>,
     /// Remarks.
     pub notes: Vec<String>,
     /// Simulations run.
@@ -919,6 +923,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         tempering: eta,
         discrepancy_deg: (floor / n as f64).sqrt().to_degrees(),
         t_start_s: data.t_start_s,
+        free_decay_end: data.end.clone(),
         notes,
         simulations: sims,
         curves,

@@ -252,6 +252,8 @@ pub struct Prepared {
     pub t_start_s: f64,
     /// True when a hold before release was detected.
     pub released_from_hold: bool,
+    /// Where the free decay ends before the record does ([`find_end`]), the rest cut.
+    pub end: Option<FreeDecayEnd>,
     /// Remarks for the report.
     pub notes: Vec<String>,
 }
@@ -394,6 +396,17 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
             notes.push(why);
         }
     }
+    // Where the free decay ends (a hand, a knock, a second lift, rest, a lost track): the rest
+    // is cut. Angle records only: a rate record's analysis angle is an integral.
+    let end =
+        if rate_only || n - start < 20 { None } else { find_end(&t[start..n], &phi[start..n], sigma).map(|e| FreeDecayEnd { index: start + e.index, ..e }) };
+    let n = match &end {
+        Some(e) => {
+            notes.push(format!("the free decay ends at t = {:.3} s: {}; the {:.1} s after it are cut", e.t_s, e.why, t[n - 1] - e.t_s));
+            e.index
+        }
+        None => n,
+    };
     // The swing count sets how densely a long record must be kept (≥ 24 samples a period).
     let rest = n - start;
     if rest < 20 {
@@ -444,6 +457,7 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
         rtol,
         t_start_s: t[start],
         released_from_hold,
+        end,
         notes,
     })
 }
@@ -570,6 +584,167 @@ pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
             phi[r].to_degrees()
         )),
     })
+}
+
+/// Where the free swing ends, and why: an index into the record (from the release) and words.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FreeDecayEnd {
+    /// Index of the first sample cut (into the record from the release).
+    #[serde(skip)]
+    pub index: usize,
+    /// Time of the first sample cut, s (the record's clock).
+    pub t_s: f64,
+    /// What ends the free decay there, in words.
+    pub why: String,
+}
+
+/// Find where the free decay of a record that starts at its release ends, as [`find_release`]
+/// finds where it starts. A pendulum left alone in still air can only lose amplitude, a little
+/// each swing, and goes on crossing its centre until friction holds it. So the free decay ends
+///
+/// - where the track is lost: φ moves faster than 3 × the swing's peak rate (taken from the
+///   first period) plus 8σ per sample interval;
+/// - where the swing stops crossing its centre for 1.5 periods and lies still (φ spreads no more
+///   than its noise over the period after the last half-swing's first half): stopped (by a hand or a catch)
+///   when its last amplitude was more than 5 × the typical loss per period and 5 × the
+///   crossing band, else at rest (friction holds it; one period of the rest is kept, where it
+///   stopped is part of the diagnosis);
+/// - where two successive amplitudes each exceed the one a period before by more than 4σ + 5 %
+///   (a push, a knock, a second lift: energy a free pendulum cannot gain; amplitudes are compared
+///   on one side of the centre, so an off-centre zero does not count, and two in a row, so one
+///   swing's tracking error at its peak does not);
+/// - where two successive amplitudes each fall, in one period, by more than 40 % and by more
+///   than 6 × the typical loss + 4σ (a hand slowing it).
+///
+/// The typical loss is the median loss per period before. `None` when the record runs free to
+/// its end (or holds fewer than four half-swings).
+pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
+    let n = t.len().min(phi.len());
+    if n < 20 {
+        return None;
+    }
+    // The centre and the noise from the start of the free swing (the record may end in a long
+    // hold or in garbage), refined once the period is known: the first three periods.
+    let at = |time: f64| t[..n].partition_point(|&x| x < time).min(n - 1);
+    let quarter = (n / 4).max(20).min(n);
+    let sigma = sigma.min(noise_rad(&phi[..quarter])).max(1e-12);
+    let band = (6.0 * sigma).max(0.2f64.to_radians());
+    let swings = |centre: f64| half_swings(&t[..n], &phi[..n], centre, band);
+    let period_of = |hs: &[HalfSwing]| {
+        let d: Vec<f64> = hs.iter().map(|h| h.duration_s).filter(|d| d.is_finite() && *d > 0.0).collect();
+        (d.len() >= 2).then(|| 2.0 * median(&d))
+    };
+    let period = period_of(&swings(median(&phi[..quarter])))?;
+    let centre = median(&phi[..at(t[0] + 3.0 * period).max(quarter.min(20))]);
+    let hs = swings(centre);
+    if hs.len() < 4 {
+        return None;
+    }
+    let period = period_of(&hs)?;
+    // Still: over a period, φ spreads no more than its noise (1.5σ RMS: a swing below the
+    // crossing band, which the half-swings cannot see, is not rest).
+    let still = |from: f64| {
+        let (i, j) = (at(from), at(from + period));
+        j > i + 4 && {
+            let m = median(&phi[i..j]);
+            (phi[i..j].iter().map(|x| (x - m).powi(2)).sum::<f64>() / (j - i) as f64).sqrt() < 1.5 * sigma
+        }
+    };
+    let cut = |time: f64, why: String| {
+        let i = at(time);
+        (i > 0 && i + 1 < n).then(|| FreeDecayEnd { index: i, t_s: t[i], why })
+    };
+    // A lost track: a step no swing of this record could make.
+    let first = at(t[0] + period);
+    let peak_rate = (1..=first).map(|i| ((phi[i] - phi[i - 1]) / (t[i] - t[i - 1]).max(1e-12)).abs()).fold(0.0, f64::max);
+    let lost = (1..n).find(|&i| {
+        let dt = (t[i] - t[i - 1]).max(1e-12);
+        (phi[i] - phi[i - 1]).abs() > 3.0 * peak_rate * dt + 8.0 * sigma
+    });
+    let amps: Vec<f64> = hs.iter().map(|h| h.peak_rad.abs()).collect();
+    let deg = |x: f64| x.to_degrees();
+    let typical = |k: usize| -> f64 {
+        let losses: Vec<f64> = (2..k).map(|j| amps[j - 2] - amps[j]).collect();
+        if losses.is_empty() { 0.0 } else { median(&losses).max(0.0) }
+    };
+    let mut found: Option<FreeDecayEnd> = None;
+    for k in 0..hs.len() {
+        // Half-swing k does not reach the next crossing within 1.5 periods, and lies still.
+        let began = if hs[k].t_start_s.is_finite() { hs[k].t_start_s } else { t[0] };
+        let next_start = hs.get(k + 1).map_or(t[n - 1], |h| h.t_start_s);
+        if next_start - began > 1.5 * period && still(began + 0.5 * period) {
+            // What it had left: its largest excursion before it lies still.
+            let left = phi[at(began)..=at(began + 0.5 * period)].iter().map(|x| (x - centre).abs()).fold(0.0, f64::max);
+            let loss = typical(k);
+            let before = if k > 0 { hs[k - 1].t_peak_s } else { began };
+            found = if left > 5.0 * loss.max(band) && left > 5.0 * band {
+                cut(
+                    before,
+                    format!(
+                        "the swing stops at t = {:.2} s with {:.1}° of amplitude left, far more than it loses in a period ({:.2}°): stopped by a hand or a catch, not by friction",
+                        began,
+                        deg(left),
+                        deg(loss)
+                    ),
+                )
+            } else {
+                cut(
+                    began + period,
+                    format!("the pendulum is at rest from t = {:.2} s (its last swing {:.2}°): one period of the rest is kept", began, deg(left)),
+                )
+            };
+            if found.is_some() {
+                break;
+            }
+        }
+        if k + 1 >= hs.len() || k < 2 {
+            continue;
+        }
+        // A change that lasts: this half-swing and the next, each against its own side a period
+        // before (one swing's amplitude can be off by a tracking error at its peak).
+        let (before, now) = (amps[k - 2], amps[k]);
+        let gains = |j: usize| amps[j] > amps[j - 2] + 4.0 * sigma + 0.05 * amps[j - 2];
+        let falls = |j: usize| amps[j - 2] - amps[j] > (0.4 * amps[j - 2]).max(6.0 * typical(k) + 4.0 * sigma);
+        if gains(k) && gains(k + 1) {
+            found = cut(
+                hs[k - 1].t_peak_s,
+                format!(
+                    "the swing gains amplitude ({:.2}° → {:.2}° in a period, at t = {:.2} s): a push, a knock or a second lift, which a free pendulum cannot do",
+                    deg(before),
+                    deg(now),
+                    hs[k].t_peak_s
+                ),
+            );
+            break;
+        }
+        if k >= 4 && falls(k) && falls(k + 1) {
+            found = cut(
+                hs[k - 1].t_peak_s,
+                format!(
+                    "the swing loses {:.0} % of its amplitude in one period ({:.2}° → {:.2}°, at t = {:.2} s; typically {:.2}°): slowed by a hand",
+                    (before - now) / before * 100.0,
+                    deg(before),
+                    deg(now),
+                    hs[k].t_peak_s,
+                    deg(typical(k))
+                ),
+            );
+            break;
+        }
+    }
+    match (lost, found) {
+        (Some(i), f) if f.as_ref().is_none_or(|f| i < f.index) && i > first => Some(FreeDecayEnd {
+            index: i,
+            t_s: t[i],
+            why: format!(
+                "the angle jumps by {:.1}° between t = {:.3} s and {:.3} s, faster than any swing of this record: the track is lost",
+                deg(phi[i] - phi[i - 1]),
+                t[i - 1],
+                t[i]
+            ),
+        }),
+        (_, f) => f,
+    }
 }
 
 /// Value and slope at the first sample from a least-squares quadratic over the first samples.
