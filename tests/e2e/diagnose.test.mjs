@@ -175,6 +175,26 @@ test('lumped mode on a measured string pendulum: three physical candidates, the 
   }
 });
 
+// tests/fixtures/e2e/lost_track_100hz.csv: `pendulum simulate --t-end 20 --dt-out 0.01` (the paper's
+// plate from 29.7°) with φ replaced from t = 9 s by a tracker that follows something else
+// (0.7 rad + a wiggle), and a deterministic 0.05° of noise.
+test('a record whose track is lost: the diagnosis cuts it there and says so in its notes', async () => {
+  const { page, log } = await openApp(env.browser, env.server.url);
+  try {
+    await importFile(page, join(ROOT, 'tests', 'fixtures', 'e2e', 'lost_track_100hz.csv'));
+    await compareOutcome(page);
+    await page.check('#diagnose-lumped');
+    await page.click('#diagnose-run');
+    assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
+    assert.match(await text(page, '#diagnose-notes'), /the free decay ends at t = 9\.000 s: the angle jumps by 45\.\d° .* the track is lost; the 11\.0 s after it are cut/);
+    assert.match(await text(page, '#diagnose-verdict'), /^Verdict: none/);
+    await page.locator('#diagnose-notes').screenshot({ path: join(SCREENSHOTS, 'diagnose-end-cut.png') });
+    clean(log);
+  } finally {
+    await page.close();
+  }
+});
+
 test('mystery measurement: generate, guess, reveal the diagnosis and the truth', async () => {
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
