@@ -13,6 +13,7 @@ fn stated_probabilities_are_calibrated_on_300_blind_cases() {
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
     let report = blind::run_styled(1, 300, Style::Calibration, &now, |_, _| {});
+    assert!(report.truth_unfitted().is_empty(), "the truth is not among the fitted hypotheses (issue 14 §3): {:?}", report.truth_unfitted());
     // A refusal ("the record shows no complete swing above the noise") states no probability;
     // there is none at this seed (case 173, 12 Hz on a 0.8 s pendulum, was one before the noise
     // estimate took a coarsely sampled swing's own second differences out).
@@ -72,6 +73,7 @@ fn misspecified_series_keeps_its_high_probabilities_honest() {
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
     let (report, _) = misspec::run(2, 200, &now, |_, _| {});
+    assert!(report.truth_unfitted().is_empty(), "the truth is not among the fitted hypotheses (issue 14 §3): {:?}", report.truth_unfitted());
     let refused: Vec<_> = report.results.iter().filter(|r| r.error.is_some()).map(|r| (r.case.index, r.error.clone())).collect();
     assert!(refused.is_empty(), "refused: {refused:?}");
     assert!(report.accuracy >= 0.85, "accuracy {:.3}", report.accuracy);

@@ -15,6 +15,7 @@ fn blind_diagnosis_meets_its_accuracy_contract() {
     let now = move || start.elapsed().as_secs_f64() * 1e3;
     let count = 4 * blind::cycle();
     let report = blind::run(20261213, count, &now, |_, _| {});
+    assert!(report.truth_unfitted().is_empty(), "the truth is not among the fitted hypotheses (issue 14 §3): {:?}", report.truth_unfitted());
     eprintln!("{}", report.to_text());
     assert_eq!(report.results.len(), 40);
     assert!(report.results.iter().all(|r| r.error.is_none()), "a diagnosis failed");
@@ -148,6 +149,7 @@ fn realistic_blind_series_meets_its_contract() {
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
     let report = blind::run_styled(1, 40, blind::Style::Realistic, &now, |_, _| {});
+    assert!(report.truth_unfitted().is_empty(), "the truth is not among the fitted hypotheses (issue 14 §3): {:?}", report.truth_unfitted());
     eprintln!("{}", report.to_text());
     assert!(report.results.iter().all(|r| r.error.is_none()), "a diagnosis failed");
     assert!(report.accuracy >= 0.95, "accuracy {}", report.accuracy);

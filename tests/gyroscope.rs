@@ -22,6 +22,7 @@ fn gyroscope_blind_series_meets_its_contract() {
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
     let report = blind::run_styled(1, 4 * Style::Gyroscope.cycle(), Style::Gyroscope, &now, |_, _| {});
+    assert!(report.truth_unfitted().is_empty(), "the truth is not among the fitted hypotheses (issue 14 §3): {:?}", report.truth_unfitted());
     eprintln!("{}", report.to_text());
     assert_eq!(Style::Gyroscope.effects(), [Effect::ViscousDamping, Effect::CoulombFriction, Effect::HingeStiffness, Effect::GyroBias]);
     assert!(report.results.iter().all(|r| r.error.is_none()), "a diagnosis failed");

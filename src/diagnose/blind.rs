@@ -447,6 +447,10 @@ pub struct CaseResult {
     pub sensor: Vec<Effect>,
     /// True when the truth is the verdict, in its class or pair, or a sensor term it kept.
     pub correct: bool,
+    /// True when the truth was among the hypotheses fitted (a physical effect with a fit of its
+    /// own, a sensor term of the record's kind; `none` always): every effect and pair is
+    /// fitted, so a false here is a fit that failed.
+    pub truth_fitted: bool,
     /// Relative error of the truth effect's fitted parameter (its own fit), percent.
     pub param_error_pct: Option<f64>,
     /// Wall time of the diagnosis, ms.
@@ -536,7 +540,7 @@ pub fn score(case: Case, now_ms: &dyn Fn() -> f64) -> CaseResult {
                 };
                 Some(((fitted - true_v) / true_v).abs() * 100.0)
             });
-            CaseResult::scored(case, v, correct, param_error_pct, millis)
+            CaseResult::scored(case, &d, correct, param_error_pct, millis)
         }
     }
 }
@@ -551,6 +555,7 @@ impl CaseResult {
             combined_with: None,
             sensor: vec![],
             correct: false,
+            truth_fitted: false,
             param_error_pct: None,
             millis,
             error: Some(error),
@@ -558,9 +563,16 @@ impl CaseResult {
         }
     }
 
-    /// A case diagnosed with the verdict `v`, scored `correct`.
-    pub fn scored(case: Case, v: &super::Verdict, correct: bool, param_error_pct: Option<f64>, millis: f64) -> CaseResult {
+    /// A case diagnosed as `d`, scored `correct`.
+    pub fn scored(case: Case, d: &super::Diagnosis, correct: bool, param_error_pct: Option<f64>, millis: f64) -> CaseResult {
+        let v = &d.verdict;
+        let truth_fitted = match case.truth.effect {
+            Hypothesis::One(e) if e.info().sensor.is_some() => e.info().sensor == Some(d.observable),
+            h @ (Hypothesis::One(_) | Hypothesis::Pair(..)) => d.effects.iter().chain(&d.pairs).any(|r| r.effect == h),
+            Hypothesis::None => true,
+        };
         CaseResult {
+            truth_fitted,
             verdict: v.effect,
             probability: v.probability,
             ambiguous_with: v.ambiguous_with.clone(),
@@ -592,6 +604,12 @@ pub fn run_styled(seed: u64, count: usize, style: Style, now_ms: &dyn Fn() -> f6
 }
 
 impl BlindReport {
+    /// The cases diagnosed whose truth was not among the hypotheses fitted (case index, truth):
+    /// empty when every effect and pair was fitted, as issue 14 §3 asks.
+    pub fn truth_unfitted(&self) -> Vec<(usize, Hypothesis)> {
+        self.results.iter().filter(|r| r.error.is_none() && !r.truth_fitted).map(|r| (r.case.index, r.case.truth.effect)).collect()
+    }
+
     /// The summary of scored cases: accuracy, confusion matrix, timing.
     pub fn of(seed: u64, results: Vec<CaseResult>, total_ms: f64) -> BlindReport {
         let n = results.len().max(1) as f64;

@@ -557,7 +557,7 @@ pub fn score(m: &MisCase, now_ms: &dyn Fn() -> f64) -> CaseResult {
             let visible = visibility(m).is_none_or(|v| v >= super::TIE_DELTA_BIC);
             let v = &d.verdict;
             let correct = if v.class.is_empty() { m.right(v.effect, visible) } else { v.class.iter().any(|h| m.right(*h, visible)) };
-            CaseResult::scored(case, v, correct, None, millis)
+            CaseResult::scored(case, &d, correct, None, millis)
         }
     }
 }
