@@ -158,3 +158,21 @@ fn the_diagnosis_reports_the_cut() {
     assert!(d.to_text().contains("the free decay ends at t ="), "{}", d.to_text());
     assert_eq!(d.verdict.effect.to_string(), "none", "{}", d.verdict.summary);
 }
+
+/// An end so early that too little free swing comes before it is not cut (the record is not
+/// refused for it): a note says what was seen. At 12.5 Hz, a swing at 30 % of its amplitude for
+/// its first period and then at full amplitude (a push at t ≈ 1 s) would be cut at 0.5 s,
+/// leaving 7 samples.
+#[test]
+fn an_end_too_early_to_cut_is_only_noted() {
+    let p = Params::default();
+    let (t, phi, _) = free(&p, Initial { phi_rad: 0.5, omega_rad_s: 0.0 }, 20.0);
+    let (t12, mut phi12): (Vec<f64>, Vec<f64>) = t.iter().zip(&phi).enumerate().filter(|(i, _)| i % 8 == 0).map(|(_, (a, b))| (*a, *b)).unzip();
+    let push = t12.partition_point(|&x| x < period(&p));
+    for x in phi12[..push].iter_mut() {
+        *x *= 0.3;
+    }
+    let d = prepare(&noisy(t12, phi12, 6), None).expect("not refused");
+    assert!(d.end.is_none(), "{:?}", d.end);
+    assert!(d.notes.iter().any(|n| n.contains("too little free swing")), "{:?}", d.notes);
+}

@@ -400,6 +400,15 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
     // is cut. Angle records only: a rate record's analysis angle is an integral.
     let end =
         if rate_only || n - start < 20 { None } else { find_end(&t[start..n], &phi[start..n], sigma).map(|e| FreeDecayEnd { index: start + e.index, ..e }) };
+    // A cut that would leave less than 20 samples or two crossings of free swing is not made:
+    // the record is fitted whole, and the note says what was seen.
+    let end = end.filter(|e| {
+        let enough = e.index - start >= 20 && crossings(&phi[start..e.index], sigma).len() >= 2;
+        if !enough {
+            notes.push(format!("at t = {:.3} s {}; too little free swing comes before it to cut there, so the whole record is fitted", e.t_s, e.why));
+        }
+        enough
+    });
     let n = match &end {
         Some(e) => {
             notes.push(format!("the free decay ends at t = {:.3} s: {}; the {:.1} s after it are cut", e.t_s, e.why, t[n - 1] - e.t_s));
