@@ -176,3 +176,38 @@ fn an_end_too_early_to_cut_is_only_noted() {
     assert!(d.end.is_none(), "{:?}", d.end);
     assert!(d.notes.iter().any(|n| n.contains("too little free swing")), "{:?}", d.notes);
 }
+
+/// A conical start seen from the side: its projected amplitude falls ever faster as the swing's
+/// plane turns, then grows back, with no energy gained. Never cut as a push: every conical case
+/// of the misspecified series' first 400 at seeds 1 and 2 (4–80° releases, ellipses up to 4 %).
+#[test]
+fn a_conical_swing_is_not_a_push() {
+    let mut cut = vec![];
+    let mut seen = 0;
+    for seed in [1, 2] {
+        for i in 0..400 {
+            let c = misspec::generate(seed, i);
+            if !c.mechanisms.contains(&misspec::Mechanism::Conical) {
+                continue;
+            }
+            seen += 1;
+            let m = import_csv(c.case.csv.as_bytes(), &ImportOptions::default()).unwrap();
+            if let Some(e) = prepare(&m, None).unwrap().end.filter(|e| !e.why.contains("at rest")) {
+                cut.push(format!("seed {seed} case {i} (release {:.0}°): {}", c.case.phi0_deg, e.why));
+            }
+        }
+    }
+    assert!(seen >= 40, "{seen} conical cases");
+    assert!(cut.is_empty(), "conical swings cut:\n{}", cut.join("\n"));
+}
+
+/// One bad sample (a tracker's mis-hit) is not a lost track: the record is kept whole.
+#[test]
+fn one_bad_sample_is_not_a_lost_track() {
+    let p = Params::default();
+    let (t, mut phi, _) = free(&p, Initial { phi_rad: 0.5, omega_rad_s: 0.0 }, 30.0);
+    let i = t.partition_point(|&x| x < 12.0);
+    phi[i] += 0.1;
+    let d = prepare(&noisy(t, phi, 7), None).unwrap();
+    assert!(d.end.is_none(), "{:?}", d.end);
+}

@@ -122,6 +122,7 @@ pub(crate) fn lower(s: &str) -> String {
         .map(|c| {
             let u = c as u32;
             let to = match u {
+                0x130 => u32::from(b'i'),
                 0x41..=0x5A | 0xC0..=0xD6 | 0xD8..=0xDE | 0x391..=0x3A1 | 0x3A3..=0x3AB | 0x410..=0x42F => u + 32,
                 0x400..=0x40F => u + 80,
                 0x100..=0x137 | 0x14A..=0x177 if u.is_multiple_of(2) => u + 1,
@@ -258,7 +259,7 @@ mod tests {
             let Some(c) = char::from_u32(u) else { continue };
             let s = c.to_string();
             if u == 0x130 || (0x370..0x391).contains(&u) || (0x3CF..0x400).contains(&u) || (0x180..0x250).contains(&u) {
-                continue; // İ (two characters in Unicode) and the rare Greek and Latin letters are left as they are
+                continue; // İ (i and a combining dot in Unicode; 'i' here) and the rare Greek and Latin letters (left as they are)
             }
             assert_eq!(super::lower(&s), s.to_lowercase(), "U+{u:04X} {c}");
         }

@@ -140,6 +140,9 @@ pub struct AdviceJob {
     pub rivals: Vec<(Effect, Fit)>,
     /// Effective samples of the record.
     pub n_eff: f64,
+    /// The model discrepancy's variance per sample, rad² ([`super::discrepancy_floor`] / n):
+    /// added to the noise the new record's ΔBIC is expected on, as in every score.
+    pub floor_per_sample: f64,
     /// Release angle of the record, rad.
     pub release_rad: f64,
 }
@@ -150,7 +153,7 @@ impl AdviceJob {
     pub fn run(&self, data: &Prepared) -> (Vec<Advice>, usize) {
         let (_, a) = &self.verdict;
         let n = data.t_s.len();
-        let sigma2 = a.rss / n as f64;
+        let sigma2 = a.rss / n as f64 + self.floor_per_sample;
         let ratio = (self.n_eff / n as f64).min(1.0);
         let experiments = Experiment::candidates(self.release_rad, a.setup.lumped.is_none());
         let jobs: Vec<(Experiment, usize)> = experiments.iter().flat_map(|&x| (0..self.rivals.len()).map(move |k| (x, k))).collect();

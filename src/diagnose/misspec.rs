@@ -25,8 +25,9 @@
 //! Two mechanisms have a library effect that is their nearest description, which the verdict may
 //! name besides the truth ([`Mechanism::allowed`]): a drag law between linear and quadratic is
 //! part viscous, and a stretching string changes the restoring torque with amplitude as a hinge
-//! does. A verdict is right when some hypothesis of its class contains the truth (none: is
-//! `none`) and names nothing else but allowed effects. This is stricter than the other series,
+//! does. A verdict is right when some hypothesis of its class contains the truth and names
+//! nothing else but allowed effects (for a `none` truth: allowed effects only, `none` among
+//! them). This is stricter than the other series,
 //! where a pair that contains the truth counts as right.
 
 use rand::{Rng, SeedableRng};
@@ -390,7 +391,11 @@ pub fn generate(seed: u64, index: usize) -> MisCase {
             pool.retain(|x| *x != Mechanism::Conical);
         }
         if m == Mechanism::Conical {
-            pool.retain(|x| *x != Mechanism::StretchingString);
+            // The conical start is its own release (a sideways speed), not a hand's push.
+            pool.retain(|x| *x != Mechanism::StretchingString && *x != Mechanism::HandPush);
+        }
+        if m == Mechanism::HandPush {
+            pool.retain(|x| *x != Mechanism::Conical);
         }
         mechanisms.push(m);
     }
@@ -531,7 +536,7 @@ pub fn visibility(m: &MisCase) -> Option<f64> {
     let c = &m.clean;
     let mean_r2 = |phi: &[f64]| -> Option<(f64, usize)> {
         let rec = crate::data::Measurement { t_s: c.t_s.clone(), phi_rad: phi.to_vec(), omega_rad_s: vec![], report: Default::default() };
-        let data = crate::fit::prepare(&rec, Some(c.t_s[0])).ok()?;
+        let data = crate::fit::prepare_with(&rec, Some(c.t_s[0]), false).ok()?;
         let init = crate::fit::initial_state(&data);
         let setup = crate::fit::Setup::lumped(c.omega_n_rad_s, c.drag_per_rad, init, data.t_start_s);
         use crate::fit::Free;

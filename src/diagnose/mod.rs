@@ -848,7 +848,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         .then(|| {
             let of = |e: Effect| singles_r.iter().find(|r| r.2 == Hypothesis::One(e)).map(|r| (e, r.1.clone()));
             let rivals: Vec<(Effect, Fit)> = verdict.ambiguous_with.iter().filter_map(|&e| of(e)).collect();
-            main.and_then(of).map(|v| advice::AdviceJob { verdict: v, rivals, n_eff, release_rad })
+            main.and_then(of).map(|v| advice::AdviceJob { verdict: v, rivals, n_eff, floor_per_sample: floor / n as f64, release_rad })
         })
         .flatten();
 
@@ -1281,7 +1281,7 @@ fn sensor_terms(data: &Prepared, base: &Fit) -> (SensorDecision, Vec<(Effect, f6
         // On the effective sample count of the better fit's residual and tempered by its misfit,
         // as every score is.
         let n_eff = effective_n(&next.residual_rad);
-        let floor = discrepancy_floor(&next.model_observed, discrepancy());
+        let floor = discrepancy_floor(&base.model_observed, discrepancy());
         let gain =
             tempering(next.rms_rad, data.fit_noise) * (bic(next.rss + floor, n, next.free.len(), n_eff) - bic(now.rss + floor, n, now.free.len(), n_eff));
         if gain <= CLAIM_DELTA_BIC {
@@ -1404,7 +1404,7 @@ impl Diagnosis {
         }
         let _ = writeln!(
             s,
-            "Probability that the verdict is right: {:.3} (the posterior of its class{}; P(none) = {:.3}; {} hypotheses fitted: none, {} effects alone, {} pairs; a model discrepancy of {:.2}° ({} % of the swing, its scale averaged over {}–{} %){})",
+            "Probability that the verdict is right: {:.3} (the posterior of its class{}; P(none) = {:.3}; {} hypotheses fitted: none, {} effects alone, {} pairs; a model discrepancy of {:.2}{} ({} % of the swing, its scale averaged over {}–{} %){})",
             v.probability,
             if v.class.len() > 1 { format!(": {}", v.class.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(", ")) } else { String::new() },
             self.none_probability,
@@ -1412,6 +1412,7 @@ impl Diagnosis {
             self.effects.len(),
             self.pairs.len(),
             self.discrepancy_deg,
+            self.unit_deg(),
             DISCREPANCY * 100.0,
             DISCREPANCY * 100.0 / DISCREPANCY_SPREAD,
             DISCREPANCY * 100.0 * DISCREPANCY_SPREAD,

@@ -352,6 +352,12 @@ fn t_len_rate(m: &Measurement, rate_only: bool) -> usize {
 /// or at `t_start_s` if given, and subsample long records to [`MAX_FIT_POINTS`]. An
 /// angular-velocity record is fitted on its rate (see [`Prepared`]).
 pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitError> {
+    prepare_with(m, t_start_s, true)
+}
+
+/// [`prepare`], with the end of the free decay found and cut ([`find_end`]) only if `cut_end`
+/// (the misspecified series' visibility fits a known free span whole).
+pub fn prepare_with(m: &Measurement, t_start_s: Option<f64>, cut_end: bool) -> Result<Prepared, FitError> {
     let rate_only = m.phi_rad.is_empty() && !m.omega_rad_s.is_empty();
     if let Some(bad) = m.omega_rad_s.iter().position(|x| !x.is_finite()).filter(|_| rate_only) {
         return Err(FitError(format!("sample {} has φ̇ = {} rad/s: every rate must be a finite number", bad + 1, m.omega_rad_s[bad])));
@@ -398,8 +404,11 @@ pub fn prepare(m: &Measurement, t_start_s: Option<f64>) -> Result<Prepared, FitE
     }
     // Where the free decay ends (a hand, a knock, a second lift, rest, a lost track): the rest
     // is cut. Angle records only: a rate record's analysis angle is an integral.
-    let end =
-        if rate_only || n - start < 20 { None } else { find_end(&t[start..n], &phi[start..n], sigma).map(|e| FreeDecayEnd { index: start + e.index, ..e }) };
+    let end = if rate_only || !cut_end || n - start < 20 {
+        None
+    } else {
+        find_end(&t[start..n], &phi[start..n], sigma).map(|e| FreeDecayEnd { index: start + e.index, ..e })
+    };
     // A cut that would leave less than 20 samples or two crossings of free swing is not made:
     // the record is fitted whole, and the note says what was seen.
     let end = end.filter(|e| {
@@ -611,8 +620,9 @@ pub struct FreeDecayEnd {
 /// finds where it starts. A pendulum left alone in still air can only lose amplitude, a little
 /// each swing, and goes on crossing its centre until friction holds it. So the free decay ends
 ///
-/// - where the track is lost: φ moves faster than 3 × the swing's peak rate (taken from the
-///   first period) plus 8σ per sample interval;
+/// - where the track is lost: φ leaves the last good sample faster than 3 × the swing's peak rate
+///   (the 90th percentile of the first period's, × 1.1) plus 8σ, and stays away for the next
+///   three samples (one bad sample is not a loss);
 /// - where the swing stops crossing its centre for 1.5 periods and lies still (φ spreads no more
 ///   than its noise over the period after the last half-swing's first half): stopped (by a hand or a catch)
 ///   when its last amplitude was more than 5 × the typical loss per period and 5 × the
@@ -621,7 +631,9 @@ pub struct FreeDecayEnd {
 /// - where two successive amplitudes each exceed the one a period before by more than 4σ + 5 %
 ///   (a push, a knock, a second lift: energy a free pendulum cannot gain; amplitudes are compared
 ///   on one side of the centre, so an off-centre zero does not count, and two in a row, so one
-///   swing's tracking error at its peak does not);
+///   swing's tracking error at its peak does not), after a period that neither gained nor lost
+///   more than 3 × the typical loss, and with no gain a period later (a swing seen in projection whose plane turns, a
+///   conical start, loses faster and faster before it gains back, and goes on gaining);
 /// - where two successive amplitudes each fall, in one period, by more than 40 % and by more
 ///   than 6 × the typical loss + 4σ (a hand slowing it).
 ///
@@ -665,11 +677,14 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
     };
     // A lost track: a step no swing of this record could make.
     let first = at(t[0] + period);
-    let peak_rate = (1..=first).map(|i| ((phi[i] - phi[i - 1]) / (t[i] - t[i - 1]).max(1e-12)).abs()).fold(0.0, f64::max);
-    let lost = (1..n).find(|&i| {
-        let dt = (t[i] - t[i - 1]).max(1e-12);
-        (phi[i] - phi[i - 1]).abs() > 3.0 * peak_rate * dt + 8.0 * sigma
-    });
+    // The first period's peak rate, robustly: its 90th percentile (one glitch must not raise it).
+    let mut rates: Vec<f64> = (1..=first).map(|i| ((phi[i] - phi[i - 1]) / (t[i] - t[i - 1]).max(1e-12)).abs()).collect();
+    rates.sort_by(f64::total_cmp);
+    let peak_rate = rates.get(rates.len() * 9 / 10).copied().unwrap_or(0.0) * 1.1;
+    // Lost: φ leaves the last good sample faster than any swing could, and does not come back
+    // within the next three samples (a single bad sample, a tracker's mis-hit, is not a loss).
+    let implausible = |from: usize, to: usize| (phi[to] - phi[from]).abs() > 3.0 * peak_rate * (t[to] - t[from]).max(1e-12) + 8.0 * sigma;
+    let lost = (first + 1..n).find(|&i| implausible(i - 1, i) && (i + 1..(i + 4).min(n)).all(|j| implausible(i - 1, j)));
     let amps: Vec<f64> = hs.iter().map(|h| h.peak_rad.abs()).collect();
     let deg = |x: f64| x.to_degrees();
     let typical = |k: usize| -> f64 {
@@ -713,8 +728,15 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
         // before (one swing's amplitude can be off by a tracking error at its peak).
         let (before, now) = (amps[k - 2], amps[k]);
         let gains = |j: usize| amps[j] > amps[j - 2] + 4.0 * sigma + 0.05 * amps[j - 2];
+        // …after a calm period: a swing seen in projection whose plane turns (a conical start)
+        // loses amplitude faster and faster before it gains it back; a push comes on a decay
+        // that was going as usual.
+        let calm = k < 4 || (!gains(k - 2) && !gains(k - 1) && amps[k - 4] - amps[k - 2] <= 3.0 * typical(k - 2) + 4.0 * sigma + 0.02 * amps[k - 4]);
         let falls = |j: usize| amps[j - 2] - amps[j] > (0.4 * amps[j - 2]).max(6.0 * typical(k) + 4.0 * sigma);
-        if gains(k) && gains(k + 1) {
+        // …and a step, not a trend: a period later the swing no longer gains (a push is over;
+        // a turning plane goes on bringing its swing back into view).
+        let settles = k + 3 < hs.len() && !gains(k + 2) && !gains(k + 3);
+        if gains(k) && gains(k + 1) && calm && settles {
             found = cut(
                 hs[k - 1].t_peak_s,
                 format!(
@@ -742,7 +764,7 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
         }
     }
     match (lost, found) {
-        (Some(i), f) if f.as_ref().is_none_or(|f| i < f.index) && i > first => Some(FreeDecayEnd {
+        (Some(i), f) if f.as_ref().is_none_or(|f| i < f.index) => Some(FreeDecayEnd {
             index: i,
             t_s: t[i],
             why: format!(
