@@ -402,11 +402,7 @@ fn generate_realistic_at(seed: u64, index: usize, strength: f64, inject: Option<
     let phi = model.ok().and_then(|m| crate::sim::sample_at(&m, &release, 0.0, &sample_times, 1e-11, 5_000_000).ok()).map(|r| r.phi_rad).unwrap_or_default();
     let mut csv = String::from("t_s,phi_deg\n");
     let mut push = |t: f64, phi_deg: f64, rng: &mut ChaCha8Rng| {
-        let mut v = phi_deg + noise_deg * normal(rng);
-        if quant_deg > 0.0 {
-            v = (v / quant_deg).round() * quant_deg;
-        }
-        csv.push_str(&format!("{:.6},{:.5}\n", t + t_origin, v));
+        csv.push_str(&format!("{:.6},{:.5}\n", t + t_origin, super::realism::reading_deg(rng, phi_deg, noise_deg, quant_deg)));
     };
     if let Some((rest, lift, hold)) = lead {
         for (t, x) in super::realism::lead_in(release.phi_rad, rest, lift, hold, rate_hz) {

@@ -36,7 +36,7 @@ use serde::Serialize;
 
 use super::Hypothesis;
 use super::blind::{BlindReport, Case, CaseResult, Truth};
-use super::realism::{lead_in, normal};
+use super::realism::{lead_in, normal, reading_deg};
 use crate::model::{Effect, Params};
 
 /// Standard gravity for the string's tension, m/s².
@@ -456,11 +456,7 @@ pub fn generate(seed: u64, index: usize) -> MisCase {
     };
     let mut csv = String::from("t_s,phi_deg\n");
     let mut write = |t_file: f64, phi_deg: f64, rng: &mut ChaCha8Rng| {
-        let mut v = phi_deg + noise_deg * normal(rng);
-        if quant_deg > 0.0 {
-            v = (v / quant_deg).round() * quant_deg;
-        }
-        csv.push_str(&format!("{:.6},{:.5}\n", t_file + t_origin, v));
+        csv.push_str(&format!("{:.6},{:.5}\n", t_file + t_origin, reading_deg(rng, phi_deg, noise_deg, quant_deg)));
     };
     let lead_s = lead.map_or(0.0, |(a, b, c)| a + b + c);
     if let Some((rest, lift, hold)) = lead {
@@ -567,26 +563,14 @@ pub fn score(m: &MisCase, now_ms: &dyn Fn() -> f64) -> CaseResult {
     }
 }
 
-/// Run `count` cases of the misspecified series `seed`, on every core the machine offers (the
-/// cases are independent; results come back in case order).
+/// Run `count` cases of the misspecified series `seed`, two at a time on two cores
+/// ([`super::par_map`], which keeps case order).
 pub fn run(seed: u64, count: usize, now_ms: &(dyn Fn() -> f64 + Sync), mut progress: impl FnMut(usize, usize)) -> (BlindReport, Vec<MisCase>) {
     let t0 = now_ms();
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(count.max(1));
     let cases: Vec<MisCase> = (0..count).map(|i| generate(seed, i)).collect();
     let mut results: Vec<CaseResult> = Vec::with_capacity(count);
-    for batch in cases.chunks(threads * 2) {
-        let scored: Vec<CaseResult> = if threads > 1 {
-            std::thread::scope(|s| {
-                let handles: Vec<_> =
-                    (0..threads).map(|t| s.spawn(move || batch.iter().skip(t).step_by(threads).map(|m| score(m, now_ms)).collect::<Vec<_>>())).collect();
-                let mut per: Vec<std::vec::IntoIter<CaseResult>> =
-                    handles.into_iter().map(|h| h.join().expect("a diagnosis thread panicked").into_iter()).collect();
-                (0..batch.len()).filter_map(|i| per[i % threads].next()).collect()
-            })
-        } else {
-            batch.iter().map(|m| score(m, now_ms)).collect()
-        };
-        results.extend(scored);
+    for batch in cases.chunks(4) {
+        results.extend(super::par_map(batch, |m| score(m, now_ms)));
         progress(results.len(), count);
     }
     (BlindReport::of(seed, results, now_ms() - t0), cases)

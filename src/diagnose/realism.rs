@@ -46,6 +46,13 @@ pub fn drop_frames(rng: &mut ChaCha8Rng, keep: &mut [bool], fraction: f64) {
     }
 }
 
+/// What a sensor reads of the angle `phi_deg`: with Gaussian noise of `noise_deg` added, then
+/// quantised to steps of `quant_deg` (none at 0), degrees.
+pub fn reading_deg(rng: &mut ChaCha8Rng, phi_deg: f64, noise_deg: f64, quant_deg: f64) -> f64 {
+    let v = phi_deg + noise_deg * normal(rng);
+    if quant_deg > 0.0 { (v / quant_deg).round() * quant_deg } else { v }
+}
+
 /// A unit normal deviate (Box–Muller on two uniforms in (0, 1]).
 pub fn normal(rng: &mut ChaCha8Rng) -> f64 {
     let u1: f64 = 1.0 - rng.r#gen::<f64>();
