@@ -731,12 +731,16 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
         // …after a calm period: a swing seen in projection whose plane turns (a conical start)
         // loses amplitude faster and faster before it gains it back; a push comes on a decay
         // that was going as usual.
-        let calm = k < 4 || (!gains(k - 2) && !gains(k - 1) && amps[k - 4] - amps[k - 2] <= 3.0 * typical(k - 2) + 4.0 * sigma + 0.02 * amps[k - 4]);
-        let falls = |j: usize| amps[j - 2] - amps[j] > (0.4 * amps[j - 2]).max(6.0 * typical(k) + 4.0 * sigma);
+        // (Closures, evaluated only once the cheap tests pass: `typical` takes a median.)
+        let calm = || k < 4 || (!gains(k - 2) && !gains(k - 1) && amps[k - 4] - amps[k - 2] <= 3.0 * typical(k - 2) + 4.0 * sigma + 0.02 * amps[k - 4]);
+        let falls = |j: usize| {
+            let drop = amps[j - 2] - amps[j];
+            drop > 0.4 * amps[j - 2] && drop > 6.0 * typical(k) + 4.0 * sigma
+        };
         // …and a step, not a trend: a period later the swing no longer gains (a push is over;
         // a turning plane goes on bringing its swing back into view).
-        let settles = k + 3 < hs.len() && !gains(k + 2) && !gains(k + 3);
-        if gains(k) && gains(k + 1) && calm && settles {
+        let settles = || k + 3 < hs.len() && !gains(k + 2) && !gains(k + 3);
+        if gains(k) && gains(k + 1) && settles() && calm() {
             found = cut(
                 hs[k - 1].t_peak_s,
                 format!(
