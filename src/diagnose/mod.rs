@@ -705,7 +705,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     let n_eff = effective_n(&best_fit.residual_rad);
     let swing_ss = discrepancy_floor(&best_fit.model_observed, 1.0);
     let floor_at = |d: f64| d * d * swing_ss;
-    let floor = floor_at(discrepancy());
+    let floor = floor_at(DISCREPANCY);
     let sigma2 = (best_rss + floor) / n as f64;
     // Where even the best fit leaves more than the noise, the record holds physics no hypothesis
     // has: the evidence between hypotheses is tempered ([`tempering`]).
@@ -1109,11 +1109,6 @@ pub fn discrepancy_floor(model: &[f64], delta: f64) -> f64 {
     delta * delta * model.iter().map(|x| (x - mean).powi(2)).sum::<f64>()
 }
 
-/// The model discrepancy δ at the middle of its scale ([`DISCREPANCY`]).
-fn discrepancy() -> f64 {
-    DISCREPANCY
-}
-
 /// The scales the posteriors are averaged over: [`DISCREPANCY_SCALES`] values log-uniform from
 /// δ/[`DISCREPANCY_SPREAD`] to δ·[`DISCREPANCY_SPREAD`] (factors of √8 apart; written out, as
 /// `powf` would bring libm's `pow` into the page's wasm, 3 KB of its size budget).
@@ -1281,7 +1276,7 @@ fn sensor_terms(data: &Prepared, base: &Fit) -> (SensorDecision, Vec<(Effect, f6
         // On the effective sample count of the better fit's residual and tempered by its misfit,
         // as every score is.
         let n_eff = effective_n(&next.residual_rad);
-        let floor = discrepancy_floor(&base.model_observed, discrepancy());
+        let floor = discrepancy_floor(&base.model_observed, DISCREPANCY);
         let gain =
             tempering(next.rms_rad, data.fit_noise) * (bic(next.rss + floor, n, next.free.len(), n_eff) - bic(now.rss + floor, n, now.free.len(), n_eff));
         if gain <= CLAIM_DELTA_BIC {
