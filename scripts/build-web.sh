@@ -36,6 +36,24 @@ if [ "$gz" -ge 300000 ]; then
   exit 1
 fi
 
+# ---- the video module (issue 15), loaded by the page only when a video is dropped ----------------
+# bindings-video -> wasm-bindgen --target no-modules (a classic script: the video worker is a
+# classic worker, which file:// pages can start from a blob: URL) -> wasm-opt -O3 (speed: the
+# tracker runs once per frame); mediabunny's demuxers bundled by esbuild into one classic script.
+VOUT=www/pkg-video
+VIN="$TARGET_DIR/wasm32-unknown-unknown/wasm-video/pendulum_video.wasm"
+echo "[build-web] cargo build -p pendulum-video --target wasm32-unknown-unknown --profile wasm-video"
+cargo build -p pendulum-video --target wasm32-unknown-unknown --profile wasm-video
+rm -rf "$VOUT"
+wasm-bindgen --target no-modules --no-typescript --out-dir "$VOUT" "$VIN"
+wasm-opt -O3 --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+  --enable-mutable-globals --enable-reference-types --enable-multivalue \
+  "$VOUT/pendulum_video_bg.wasm" -o "$VOUT/pendulum_video_bg.wasm.opt"
+mv "$VOUT/pendulum_video_bg.wasm.opt" "$VOUT/pendulum_video_bg.wasm"
+esbuild www/video/demux-entry.js --bundle --minify --format=iife --global-name=Mediabunny \
+  --target=chrome110 --log-level=warning --outfile="$VOUT/demux.js"
+echo "[build-web] video module: $VOUT/pendulum_video_bg.wasm $(sizes "$VOUT/pendulum_video_bg.wasm"); demuxer $VOUT/demux.js $(sizes "$VOUT/demux.js")"
+
 node scripts/csp.mjs --check index.html
 node scripts/make-single-html.mjs index.html dist/pendulum.html
 echo "[build-web] served page: index.html (+ www/, www/pkg/); single file: dist/pendulum.html"

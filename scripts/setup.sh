@@ -101,14 +101,14 @@ if [ "$WEB" = 1 ]; then
     step_done "installed $("$WBG_ROOT/bin/wasm-bindgen" --version)"
   fi
 
-  # --- npm devDependencies (binaryen's wasm-opt, playwright-core) ----------------------------
+  # --- npm devDependencies (binaryen's wasm-opt, playwright-core, esbuild, mediabunny) ------
   # `npm ci` wipes node_modules, so run it only when the lock file changed since the last install.
   stamp=node_modules/.pendulum-setup-stamp
   if [ -f package-lock.json ]; then
     want="$(sha256sum package-lock.json package.json | sha256sum | cut -c1-64)"
     if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ] || [ ! -x node_modules/.bin/wasm-opt ]; then
       step_start
-      say "npm ci (binaryen, playwright-core)"
+      say "npm ci (binaryen, playwright-core, esbuild, mediabunny)"
       npm ci --no-audit --no-fund --loglevel=error
       echo "$want" >"$stamp"
       step_done "npm ci done"
@@ -120,7 +120,7 @@ if [ "$WEB" = 1 ]; then
     sha256sum package-lock.json package.json | sha256sum | cut -c1-64 >node_modules/.pendulum-setup-stamp
     step_done "npm install done"
   fi
-  [ -x node_modules/.bin/wasm-opt ] || { echo "setup.sh: node_modules/.bin/wasm-opt missing after npm install" >&2; exit 1; }
+  [ -x node_modules/.bin/wasm-opt ] && [ -x node_modules/.bin/esbuild ] || { echo "setup.sh: node_modules/.bin/wasm-opt or esbuild missing after npm install" >&2; exit 1; }
 fi
 
 say "ready in $((SECONDS - t0)) s: $(cargo --version | cut -d' ' -f1-2)$([ "$WEB" = 1 ] && echo ", wasm-bindgen $WBG_VERSION, $(node_modules/.bin/wasm-opt --version | cut -d' ' -f1-3), playwright-core $(node -p 'require("./node_modules/playwright-core/package.json").version'), $(/usr/bin/chromium --version 2>/dev/null | cut -d' ' -f1-2)")"

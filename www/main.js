@@ -224,6 +224,12 @@ let comparisonData = null;
 let importSeq = 0;
 
 async function readFile(file) {
+  // A video goes to the video panel (www/video.js, loaded only now); its track comes back here
+  // as a record, exactly as if its CSV had been dropped.
+  const video = await import('./video.js');
+  if (video.isVideo(file, new Uint8Array(await file.slice(0, 16).arrayBuffer()))) {
+    return video.openVideo(file, { onRecord: (bytes, name) => importBytes(bytes, name, {}), status });
+  }
   const bytes = new Uint8Array(await file.arrayBuffer());
   $('angle-unit').value = 'auto';
   $('time-unit').value = 'auto';

@@ -859,15 +859,25 @@ fn track(a: &TrackArgs) -> Result<(), CliError> {
     let mut tracker = Tracker::new(&Frame { width: first.1, height: first.2, channels: first.3, data: &first.0 }, times[0], bob, &opts)
         .map_err(|e| CliError::Input(format!("{}: {e}", files[0].display())))?;
     let (w, h) = (first.1, first.2);
-    drop(first);
+    // Pictures that repeat the previous frame's (doubled frames), for the frame clock's line.
+    let mut repeated = vec![false];
+    let mut prev = first.0;
     for (i, path) in files.iter().enumerate().skip(1) {
         let d = load_frame(path)?;
         frame(i, &d)?;
+        repeated.push(pendulum::track::clock::repeats(&prev, &d.0, 7));
         tracker
             .push(&Frame { width: d.1, height: d.2, channels: d.3, data: &d.0 }, times[i])
             .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+        prev = d.0;
     }
     let tr = tracker.finish(pivot).map_err(CliError::Input)?;
+    let xs: Vec<f64> = tr.points.iter().map(|p| p.x_px).collect();
+    let ys: Vec<f64> = tr.points.iter().map(|p| p.y_px).collect();
+    match pendulum::track::clock::FrameClock::from_times(&times, &pendulum::track::clock::doubled(&repeated, &xs, &ys)) {
+        Ok(c) => eprintln!("frame clock: {}", c.describe()),
+        Err(e) => eprintln!("frame clock: {e}"),
+    }
     let low = tr.points.iter().filter(|p| !p.lost() && p.quality < 0.5).count();
     let (px, py) = tr.pivot_px;
     let how = match &tr.circle {

@@ -56,6 +56,7 @@
 //! The module knows nothing of the browser: the bindings or the CLI hand it pixel buffers.
 
 mod background;
+pub mod clock;
 mod ncc;
 pub mod render;
 
