@@ -78,6 +78,18 @@ if (existsSync(workerFile)) {
   classicWorker = `${glue}\n${body}`;
 }
 
+// The video part (issue 15): its classic worker (mediabunny's demuxers, the no-modules glue of
+// bindings-video and www/video-worker.js, concatenated) and its wasm, as inert base64 blocks that
+// the page decodes only when a video is dropped (PENDULUM_BUNDLE.video).
+const VIDEO = ['www/pkg-video/demux.js', 'www/pkg-video/pendulum_video.js', 'www/video-worker.js'];
+const VIDEO_WASM = 'www/pkg-video/pendulum_video_bg.wasm';
+let videoBlocks = '';
+if (existsSync(join(root, VIDEO_WASM))) {
+  const code = VIDEO.map((f) => readFileSync(join(root, f), 'utf8')).join('\n;\n');
+  videoBlocks = `<script type="text/x-pendulum-video" id="pendulum-video-worker">${b64(code)}</script>\n` +
+    `<script type="application/wasm;base64" id="pendulum-video-wasm">${b64(readFileSync(join(root, VIDEO_WASM)))}</script>`;
+}
+
 const wasmFiles = [...modules.keys()].map((p) => join(root, p.replace(/\.js$/, '_bg.wasm'))).filter(existsSync);
 if (wasmFiles.length !== 1) throw new Error(`expected one wasm-bindgen module, found ${wasmFiles.length}`);
 
@@ -92,11 +104,16 @@ for (const el of document.querySelectorAll('script[type="text/x-pendulum-module"
   urls[el.dataset.path] = URL.createObjectURL(new Blob([code], { type: 'text/javascript' }));
 }
 const worker = urls['www/worker.classic.js'] && { url: urls['www/worker.classic.js'], type: 'classic' };
-globalThis.PENDULUM_BUNDLE = { urls, worker, wasmBytes: () => bytes(document.getElementById('pendulum-wasm').textContent) };
+const block = (id) => document.getElementById(id);
+const video = block('pendulum-video-worker') && {
+  workerUrl: () => URL.createObjectURL(new Blob([bytes(block('pendulum-video-worker').textContent)], { type: 'text/javascript' })),
+  wasmBytes: () => bytes(block('pendulum-video-wasm').textContent),
+};
+globalThis.PENDULUM_BUNDLE = { urls, worker, video, wasmBytes: () => bytes(block('pendulum-wasm').textContent) };
 await import(urls[${JSON.stringify(entry)}]);
 `;
 const wasmBlock = `<script type="application/wasm;base64" id="pendulum-wasm">${b64(readFileSync(wasmFiles[0]))}</script>`;
-html = html.replace('%%BOOTSTRAP%%', () => `${blocks}\n${wasmBlock}\n<script type="module">${bootstrap}</script>`);
+html = html.replace('%%BOOTSTRAP%%', () => `${blocks}\n${wasmBlock}\n${videoBlocks}\n<script type="module">${bootstrap}</script>`);
 
 // ---- Content-Security-Policy for the single file -----------------------------------------------
 html = setCsp(html, singleFile(sha256(bootstrap), styleHashes));

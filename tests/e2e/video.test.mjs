@@ -4,30 +4,24 @@
 // `avc1.640028`, VP9) and muxed with mediabunny into MP4 and WebM, is dropped on the page,
 // the bob clicked, tracked, exported and diagnosed; φ(t) is checked against the renderer's
 // truth. Also: a file named .mp4 that is not a video, and a stream the browser cannot decode.
-import { test, before } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { mkdir, readFile } from 'node:fs/promises';
 import { join } from 'node:path';
+import { pathToFileURL } from 'node:url';
 import { ROOT, SCREENSHOTS, openApp, assertClean, text, attr, sharedApp, diagnosisOutcome } from './helpers.mjs';
 
 const env = sharedApp();
 const MUX = join(ROOT, 'out', 'e2e', 'mux.js');
 
-before(async () => {
-  await mkdir(join(ROOT, 'out', 'e2e'), { recursive: true });
-  execFileSync(join(ROOT, 'node_modules', '.bin', 'esbuild'), [
-    join(ROOT, 'tests', 'e2e', 'video', 'mux-entry.js'), '--bundle', '--minify', '--format=iife', '--global-name=MB',
-    '--log-level=warning', `--outfile=${MUX}`,
-  ]);
-});
 
-/** In the page: renders the synthetic swing, encodes and muxes it, and drops the file on the
- * page's file input. Returns { truth (CSV text), bytes, encodeMs }. */
-async function dropSynthetic(page, o) {
+/** In a served page: renders the synthetic swing, encodes and muxes it. Returns { truth (CSV
+ * text), buffer (the file's bytes), size, encodeMs }. */
+async function makeSynthetic(page, o) {
   await page.addScriptTag({ url: '/out/e2e/mux.js' });
   await page.addScriptTag({ url: '/www/pkg-video/pendulum_video.js' });
-  return page.evaluate(async (o) => {
+  const video = await page.evaluate(async (o) => {
     /* global wasm_bindgen, MB */
     await wasm_bindgen({ module_or_path: '/www/pkg-video/pendulum_video_bg.wasm' });
     const v = new wasm_bindgen.SyntheticVideo(o.width, o.height, o.fps, o.seconds, BigInt(o.seed), o.noise ?? 2, o.flicker ?? 0, o.tilt ?? 0, o.handStart ?? 0, o.handEnd ?? 0, o.tFirst ?? 0);
@@ -60,15 +54,40 @@ async function dropSynthetic(page, o) {
     await output.finalize();
     const encodeMs = performance.now() - t0;
     const bytes = new Uint8Array(output.target.buffer);
-    const file = new File([bytes], o.name, { type: webm ? 'video/webm' : 'video/mp4' });
-    const dt = new DataTransfer();
-    dt.items.add(file);
-    const input = document.getElementById('file');
-    input.files = dt.files;
-    input.dispatchEvent(new Event('change'));
-    return { truth: v.truth_csv(), size: bytes.length, encodeMs };
+    let bin = '';
+    for (let i = 0; i < bytes.length; i += 0x8000) bin += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+    return { truth: v.truth_csv(), b64: btoa(bin), size: bytes.length, encodeMs };
   }, o);
+  return { ...video, buffer: Buffer.from(video.b64, 'base64') };
 }
+
+/** The test videos, made once (in a served page) and dropped by each test as a user would. */
+const VIDEOS = {
+  // WebM stores times in whole milliseconds (its default timecode scale): exact to 0.5 ms.
+  mp4: { name: 'swing-720p.mp4', container: 'mp4', codec: 'avc', codecString: 'avc1.640028', timeTol: 1e-6 },
+  webm: { name: 'swing-720p.webm', container: 'webm', codec: 'vp9', codecString: 'vp09.00.31.08', timeTol: 0.5e-3 + 1e-9 },
+};
+// Made on first use (node:test's top-level `before` hooks do not wait for sharedApp's).
+let making = null;
+const videos = () => (making ??= makeAll());
+async function makeAll() {
+  const made = {};
+  await mkdir(join(ROOT, 'out', 'e2e'), { recursive: true });
+  execFileSync(join(ROOT, 'node_modules', '.bin', 'esbuild'), [
+    join(ROOT, 'tests', 'e2e', 'video', 'mux-entry.js'), '--bundle', '--minify', '--format=iife', '--global-name=MB',
+    '--log-level=warning', `--outfile=${MUX}`,
+  ]);
+  const { page } = await openApp(env.browser, env.server.url);
+  for (const [k, c] of Object.entries(VIDEOS)) {
+    made[k] = await makeSynthetic(page, { ...c, width: 1280, height: 720, fps: 60, seconds: 6, seed: 11 });
+    console.log(`# ${c.name}: ${made[k].size} bytes, rendered and encoded in ${made[k].encodeMs.toFixed(0)} ms`);
+  }
+  await page.close();
+  return made;
+}
+
+/** Drops the file (bytes `buffer`) on the page's file input. */
+const drop = (page, name, buffer, mimeType = 'video/mp4') => page.setInputFiles('#file', { name, mimeType, buffer });
 
 const parse = (csv) => {
   const [head, ...rows] = csv.trim().split('\n');
@@ -90,9 +109,9 @@ async function clickFrame(page, x, y) {
 
 /** Drops, clicks the bob at the truth's first position, tracks, exports; returns the parts. */
 async function trackSynthetic(page, o) {
-  const made = await dropSynthetic(page, o);
+  await drop(page, o.name, o.buffer, o.container === 'webm' ? 'video/webm' : 'video/mp4');
   assert.equal(await videoState(page, ['opened', 'unreadable', 'failed']), 'opened', await text(page, '#video-error'));
-  const truth = parse(made.truth);
+  const truth = parse(o.truth);
   await clickFrame(page, truth[0].x_px, truth[0].y_px);
   const seq = Number(await attr(page, 'importSeq') ?? 0);
   const t0 = Date.now();
@@ -102,7 +121,7 @@ async function trackSynthetic(page, o) {
   await page.waitForFunction((s) => Number(document.documentElement.dataset.importSeq ?? 0) > s, seq);
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#video-export')]);
   const csv = await readFile(await download.path(), 'utf8');
-  return { made, truth, track: parse(csv), csv, trackMs };
+  return { truth, track: parse(csv), csv, trackMs };
 }
 
 /** φ RMS error (°) over frames tracked, and the largest frame-time error (s). */
@@ -116,18 +135,14 @@ function errors(track, truth, shift = 0) {
   return { rms: Math.sqrt(s / n), n, dt };
 }
 
-for (const c of [
-  // WebM stores times in whole milliseconds (its default timecode scale): exact to 0.5 ms.
-  { name: 'swing-720p.mp4', container: 'mp4', codec: 'avc', codecString: 'avc1.640028', timeTol: 1e-6 },
-  { name: 'swing-720p.webm', container: 'webm', codec: 'vp9', codecString: 'vp09.00.31.08', timeTol: 0.5e-3 + 1e-9 },
-]) {
+for (const [key, c] of Object.entries(VIDEOS)) {
   test(`a ${c.container.toUpperCase()} (${c.codecString}) video: click, track, export; φ within 0.1° RMS, frame times exact, then diagnosed`, async () => {
+    await videos();
     const { page, log } = await openApp(env.browser, env.server.url);
     try {
-      const o = { ...c, width: 1280, height: 720, fps: 60, seconds: 6, seed: 11 };
-      const { made, truth, track, trackMs } = await trackSynthetic(page, o);
+      const { truth, track, trackMs } = await trackSynthetic(page, { ...c, ...(await videos())[key] });
       const e = errors(track, truth);
-      console.log(`# ${c.name}: ${made.size} bytes, encoded in ${made.encodeMs.toFixed(0)} ms, tracked in ${trackMs} ms; φ ${e.rms.toFixed(4)}° RMS over ${e.n} frames; worst time error ${e.dt.toExponential(2)} s`);
+      console.log(`# ${c.name}: tracked in ${trackMs} ms; φ ${e.rms.toFixed(4)}° RMS over ${e.n} frames; worst time error ${e.dt.toExponential(2)} s`);
       assert.ok(e.rms < 0.1, `φ within 0.1° RMS of the truth: ${e.rms}`);
       assert.ok(e.dt <= c.timeTol, `frame times from the container, to its resolution: ${e.dt} s`);
       const summary = await text(page, '#video-summary');
@@ -149,6 +164,70 @@ for (const c of [
     }
   });
 }
+
+test('the single file dist/pendulum.html tracks a video from file:// (worker and wasm embedded)', async () => {
+  const { page, log } = await openApp(env.browser, pathToFileURL(join(ROOT, 'dist', 'pendulum.html')).href);
+  try {
+    const { truth, track } = await trackSynthetic(page, { ...VIDEOS.mp4, ...(await videos()).mp4 });
+    const e = errors(track, truth);
+    assert.ok(e.rms < 0.1 && e.dt < 1e-6, `φ ${e.rms}° RMS, times ${e.dt} s`);
+    assert.match(await text(page, '#import-summary'), /^swing-720p\.mp4 \(tracked\): 360 rows/);
+    assertClean(log, 'file:');
+  } finally {
+    await page.close();
+  }
+});
+
+test('tracking can be cancelled: nothing is imported, and a second run works', async () => {
+  const v = { ...VIDEOS.mp4, ...(await videos()).mp4 };
+  const { page, log } = await openApp(env.browser, env.server.url);
+  try {
+    await drop(page, v.name, v.buffer);
+    assert.equal(await videoState(page, ['opened', 'unreadable', 'failed']), 'opened');
+    const truth = parse(v.truth);
+    await clickFrame(page, truth[0].x_px, truth[0].y_px);
+    const seq = await attr(page, 'importSeq');
+    await page.click('#video-track');
+    await page.click('#video-cancel');
+    assert.equal(await videoState(page, ['cancelled', 'tracked']), 'cancelled');
+    assert.match(await text(page, '#video-eta'), /^Cancelled after \d+ frames; nothing was imported\.$/);
+    assert.equal(await attr(page, 'importSeq'), seq, 'no record imported');
+    assert.equal(await page.isDisabled('#video-track'), false);
+    await page.click('#video-track');
+    assert.equal(await videoState(page, ['tracked', 'failed'], 120_000), 'tracked');
+    assertClean(log, env.origin);
+  } finally {
+    await page.close();
+  }
+});
+
+test('a stream this browser cannot decode (HEVC in Chromium on Linux) gets a message saying what to do', async () => {
+  const { page, log } = await openApp(env.browser, env.server.url);
+  try {
+    await page.addScriptTag({ url: '/out/e2e/mux.js' });
+    // An MP4 whose one video track says HEVC (a minimal hvcC; the packets are never decoded).
+    const b64 = await page.evaluate(async () => {
+      const output = new MB.Output({ format: new MB.Mp4OutputFormat(), target: new MB.BufferTarget() });
+      const source = new MB.EncodedVideoPacketSource('hevc');
+      output.addVideoTrack(source, { frameRate: 30 });
+      await output.start();
+      const hvcc = new Uint8Array(23);
+      hvcc[0] = 1; // configurationVersion; no parameter-set arrays
+      const meta = { decoderConfig: { codec: 'hvc1.1.6.L93.B0', codedWidth: 640, codedHeight: 360, description: hvcc } };
+      for (let i = 0; i < 3; i++) await source.add(new MB.EncodedPacket(new Uint8Array([0, 0, 0, 2, 0x26, 0x01]), i ? 'delta' : 'key', i / 30, 1 / 30), meta);
+      await output.finalize();
+      const bytes = new Uint8Array(output.target.buffer);
+      return btoa(String.fromCharCode(...bytes));
+    });
+    await drop(page, 'phone-hevc.mp4', Buffer.from(b64, 'base64'));
+    assert.equal(await videoState(page, ['opened', 'unreadable', 'failed']), 'unreadable');
+    const msg = await text(page, '#video-error');
+    assert.match(msg, /^Could not open phone-hevc\.mp4: this browser cannot decode phone-hevc\.mp4's video stream \(hvc1\.1\.6\.L93\.B0, HEVC\/H\.265\)\. Re-export it as H\.264/, msg);
+    assertClean(log, env.origin);
+  } finally {
+    await page.close();
+  }
+});
 
 test('a file named .mp4 that is not a video gets a clear message and nothing is lost', async () => {
   const { page, log } = await openApp(env.browser, env.server.url);
