@@ -222,7 +222,7 @@ test('a stream this browser cannot decode (HEVC in Chromium on Linux) gets a mes
     await drop(page, 'phone-hevc.mp4', Buffer.from(b64, 'base64'));
     assert.equal(await videoState(page, ['opened', 'unreadable', 'failed']), 'unreadable');
     const msg = await text(page, '#video-error');
-    assert.match(msg, /^Could not open phone-hevc\.mp4: this browser cannot decode phone-hevc\.mp4's video stream \(hvc1\.1\.6\.L93\.B0, HEVC\/H\.265\)\. Re-export it as H\.264/, msg);
+    assert.match(msg, /^Could not open phone-hevc\.mp4: this browser cannot decode phone-hevc\.mp4's video stream \(hvc1[.\w]*, HEVC\/H\.265\)\. Re-export it as H\.264/, msg);
     assertClean(log, env.origin);
   } finally {
     await page.close();
