@@ -346,3 +346,40 @@ fn cli_bad_input() {
     assert!(stderr(&o).contains("frame_00005.png"), "{}", stderr(&o));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// The blind video set (issue 15, "Proof"): the first ten cases of the classic blind series
+/// (`none` and each of the nine effects an angle record can show, each hidden at the series'
+/// own random strength, on a random plate in air) are rendered as 60 fps videos (640 × 360, the
+/// motion from the case's true model: its plate, C, effect and release, the bob held still
+/// 0.4 s before it), tracked, and the tracked CSV (as `pendulum track` writes it) replaces the
+/// case's record. The diagnosis, told only the geometry, scores each against the hidden truth;
+/// nothing in this test looks at a case's effect before `score` has judged it. Asserted: every
+/// video tracked with nothing lost, and at least 8 of the 10 verdicts right.
+#[test]
+fn blind_videos_are_diagnosed() {
+    use pendulum::diagnose::blind;
+    let mut right = 0;
+    let mut lines = Vec::new();
+    for index in 0..10 {
+        let case = blind::generate(5, index);
+        let period = case.truth_params.small_angle_period_s();
+        let mut sc = Scene::new(640, 360, 60.0, 10.0 * period + 0.4, 100 + index as u64);
+        sc.t_first_s = -0.4;
+        sc.params = case.truth_params.clone();
+        sc.init = pendulum::model::Initial { phi_rad: case.phi0_deg.to_radians(), omega_rad_s: 0.0 };
+        let (_, tr) = track_scene(&sc, None);
+        assert_eq!(tr.lost_frames(), 0, "case {index}: frames lost");
+        let csv = tr.to_csv();
+        let scored = blind::score(blind::Case { csv, ..case }, &|| 0.0);
+        right += usize::from(scored.correct);
+        lines.push(format!(
+            "case {index}: truth {} → verdict {} (P {:.3}){}",
+            scored.case.truth.effect,
+            scored.verdict,
+            scored.probability,
+            scored.error.as_deref().map(|e| format!(", error: {e}")).unwrap_or_default()
+        ));
+    }
+    eprintln!("{}\nblind videos: {right} of 10 right", lines.join("\n"));
+    assert!(right >= 8, "at least 8 of the 10 blind videos diagnosed right: {right}\n{}", lines.join("\n"));
+}
