@@ -118,6 +118,7 @@ class VideoPanel {
     const rot = meta.rotation ? `, shown rotated ${meta.rotation}°` : '';
     $('video-info').textContent = `${meta.name}: ${meta.container}, ${meta.codec}, ${meta.width} × ${meta.height} px${rot}, ` +
       `${meta.frames.toLocaleString('en')} frames, ${meta.duration_s.toFixed(2)} s (${meta.fps.toFixed(2)} fps on average).`;
+    $('video-body').hidden = false;
     this.canvas.width = meta.width;
     this.canvas.height = meta.height;
     this.show(bitmap);

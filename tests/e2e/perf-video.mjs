@@ -30,9 +30,11 @@ try {
   const truth = parse(v.truth);
   await clickFrame(page, truth[0].x_px, truth[0].y_px);
   await page.evaluate(() => {
+    document.documentElement.dataset.video = 'clicked';
     const gaps = (globalThis.__gaps = []);
     let last = performance.now();
-    const tick = (t) => { gaps.push(t - last); last = t; if (document.documentElement.dataset.video === 'tracking') requestAnimationFrame(tick); };
+    // Counted from the click until the track is on screen.
+    const tick = (t) => { gaps.push(t - last); last = t; if (document.documentElement.dataset.video !== 'tracked') requestAnimationFrame(tick); };
     requestAnimationFrame(tick);
   });
   const t0 = Date.now();

@@ -88,6 +88,7 @@ test('tracking can be cancelled: nothing is imported, and a second run works', a
     assert.equal(await videoState(page, ['opened', 'unreadable', 'failed']), 'opened');
     const truth = parse(v.truth);
     await clickFrame(page, truth[0].x_px, truth[0].y_px);
+    await page.locator('#video').screenshot({ path: join(SCREENSHOTS, 'video-opened-clicked.png') });
     const seq = await attr(page, 'importSeq');
     await page.click('#video-track');
     await page.click('#video-cancel');
@@ -124,6 +125,7 @@ test('a stream this browser cannot decode (HEVC in Chromium on Linux) gets a mes
     await drop(page, 'phone-hevc.mp4', Buffer.from(b64, 'base64'));
     assert.equal(await videoState(page, ['opened', 'unreadable', 'failed']), 'unreadable');
     const msg = await text(page, '#video-error');
+    await page.locator('.compare.panel').screenshot({ path: join(SCREENSHOTS, 'video-undecodable.png') });
     assert.match(msg, /^Could not open phone-hevc\.mp4: this browser cannot decode phone-hevc\.mp4's video stream \(hvc1[.\w]*, HEVC\/H\.265\)\. Re-export it as H\.264/, msg);
     assertClean(log, env.origin);
   } finally {
