@@ -70,6 +70,26 @@ fn release_from_a_hold_is_detected() {
     assert!((cmp.best_c - 0.5).abs() < 0.02, "{}", cmp.best_c);
 }
 
+/// A short hold (0.4 s at 30 fps, 12 samples) whose largest excursion is its last sample (as a
+/// tracked video's hold can be: the tracker's sub-pixel wobble picks it): the hold is measured
+/// from its start, not from that sample, and is cut. Before, only the run after the largest
+/// excursion counted, and this record was fitted from its first, held, sample.
+#[test]
+fn a_short_hold_whose_peak_is_its_last_sample_is_cut() {
+    let truth = Params { interaction_c: 0.5, ..Params::default() };
+    let m = record(&truth, 30.0, 6.0, 0.0, 0.0);
+    let phi0 = m.phi_rad[0];
+    let mut t: Vec<f64> = (0..12).map(|i| i as f64 / 30.0).collect();
+    let mut phi: Vec<f64> = (0..12).map(|i| phi0 - 1e-4 * (12 - i) as f64 * phi0.signum()).collect();
+    phi[11] = phi0 + 1e-4 * phi0.signum();
+    t.extend(m.t_s.iter().map(|x| x + 0.4));
+    phi.extend(&m.phi_rad);
+    let held = Measurement { t_s: t, phi_rad: phi, omega_rad_s: Vec::new(), report: ImportReport::default() };
+    let p = prepare(&held, None).unwrap();
+    assert!(p.released_from_hold, "the hold is cut");
+    assert!((p.t_start_s - 0.4).abs() < 0.05, "{}", p.t_start_s);
+}
+
 #[test]
 fn lumped_mode_fits_natural_frequency_and_drag() {
     let truth = Params { interaction_c: 0.5, ..Params::default() };

@@ -372,11 +372,14 @@ fn blind_videos_are_diagnosed() {
         let csv = tr.to_csv();
         let scored = blind::score(blind::Case { csv, ..case }, &|| 0.0);
         right += usize::from(scored.correct);
+        let sensor: Vec<&str> = scored.sensor.iter().map(|e| e.name()).collect();
         lines.push(format!(
-            "case {index}: truth {} → verdict {} (P {:.3}){}",
+            "case {index}: truth {} → verdict {}{} (P {:.3}) {}{}",
             scored.case.truth.effect,
             scored.verdict,
+            if sensor.is_empty() { String::new() } else { format!(" + sensor {}", sensor.join(", ")) },
             scored.probability,
+            if scored.correct { "right" } else { "WRONG" },
             scored.error.as_deref().map(|e| format!(", error: {e}")).unwrap_or_default()
         ));
     }

@@ -37,6 +37,7 @@ class VideoPanel {
     this.shown = null; // the bitmap on the canvas
     this.bob = null;
     this.pivot = null;
+    this.scale = []; // up to two clicks: the ends of a segment of known length
     this.live = []; // points seen while tracking
     this.track = null;
     this.scrubWanted = null;
@@ -47,6 +48,8 @@ class VideoPanel {
     $('video-cancel').addEventListener('click', () => this.worker?.postMessage({ type: 'cancel' }));
     $('video-scrub').addEventListener('input', (e) => this.scrub(Number(e.target.value)));
     $('video-export').addEventListener('click', () => this.export());
+    $('video-scale-m').addEventListener('input', () => { this.marks(); this.length(); });
+    $('video-use-length').addEventListener('click', () => this.useLength());
   }
 
   async startWorker() {
@@ -112,7 +115,9 @@ class VideoPanel {
     this.first?.close();
     this.first = bitmap;
     this.bob = this.pivot = this.track = null;
+    this.scale = [];
     this.live = [];
+    $('video-length').hidden = true;
     $('video-scrubber').hidden = true;
     $('video-track').disabled = true;
     const rot = meta.rotation ? `, shown rotated ${meta.rotation}°` : '';
@@ -134,6 +139,7 @@ class VideoPanel {
     const y = ((e.clientY - r.top) * this.canvas.height) / r.height;
     const which = document.querySelector('input[name="video-click"]:checked')?.value;
     if (which === 'pivot') this.pivot = [x, y];
+    else if (which === 'scale') this.scale = this.scale.length === 1 ? [this.scale[0], [x, y]] : [[x, y]];
     else this.bob = [x, y];
     this.track = null;
     $('video-scrubber').hidden = true;
@@ -144,7 +150,40 @@ class VideoPanel {
 
   marks() {
     const f = (p) => `(${p[0].toFixed(1)}, ${p[1].toFixed(1)}) px`;
-    $('video-marks').textContent = [this.bob && `bob ${f(this.bob)}`, this.pivot && `pivot ${f(this.pivot)}`].filter(Boolean).join(', ');
+    const px = this.scalePx();
+    const scale = this.scale.length === 1 ? 'scale: click its other end' : px ? `scale ${px.toFixed(1)} px` : null;
+    $('video-marks').textContent = [this.bob && `bob ${f(this.bob)}`, this.pivot && `pivot ${f(this.pivot)}`, scale].filter(Boolean).join(', ');
+  }
+
+  /** The scale segment's length in px, or null. */
+  scalePx() {
+    if (this.scale.length !== 2) return null;
+    const [[x0, y0], [x1, y1]] = this.scale;
+    const d = Math.hypot(x1 - x0, y1 - y0);
+    return d > 0 ? d : null;
+  }
+
+  /** The pendulum's length from the scale: pivot to the tracked point (the bob's centre, or the
+   * plate's lower edge when that was clicked), in m; shown after tracking when a scale is set. */
+  length() {
+    const px = this.scalePx();
+    const m = $('video-scale-m').valueAsNumber;
+    const ok = this.track && px && m > 0 && Number.isFinite(this.track.radius_px);
+    $('video-length').hidden = !ok;
+    if (!ok) return;
+    this.lengthM = (this.track.radius_px * m) / px;
+    $('video-length-text').textContent = `Pivot to the tracked point: ${this.lengthM.toPrecision(4)} m ` +
+      `(${this.track.radius_px.toFixed(1)} px at ${(m / px * 1000).toPrecision(4)} mm/px, from the scale of ${m} m over ${px.toFixed(1)} px). ` +
+      'For a plate clicked at its lower edge and hung from its top edge this is its length L.';
+  }
+
+  useLength() {
+    const input = document.querySelector('[name=L]');
+    if (!input || !this.lengthM) return;
+    input.value = this.lengthM.toPrecision(4);
+    input.dispatchEvent(new Event('input', { bubbles: true }));
+    input.dispatchEvent(new Event('change', { bubbles: true }));
+    this.status(`L set to ${input.value} m from the video's scale.`);
   }
 
   busy(on) {
@@ -198,6 +237,7 @@ class VideoPanel {
     html.dataset.video = 'tracked';
     html.dataset.videoFrames = String(n);
     html.dataset.videoLost = String(track.lost);
+    this.length();
     this.onRecord(new TextEncoder().encode(track.csv), `${this.meta.name} (tracked)`);
   }
 
@@ -283,6 +323,14 @@ class VideoPanel {
       const cur = this.live[this.live.length - 1] ?? this.bob;
       if (cur) ring(cur, 8 * k, '#2ecc71');
       if (this.pivot) ring(this.pivot, 4 * k, '#00e0ff');
+    }
+    if (this.scale.length) {
+      g.strokeStyle = '#ff40c0';
+      g.beginPath();
+      g.moveTo(...this.scale[0]);
+      g.lineTo(...(this.scale[1] ?? this.scale[0]));
+      g.stroke();
+      for (const p of this.scale) ring(p, 3 * k, '#ff40c0');
     }
   }
 

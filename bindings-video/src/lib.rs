@@ -232,6 +232,9 @@ pub struct SyntheticVideo {
     width: usize,
     height: usize,
     grey: Vec<u8>,
+    /// For [`SyntheticVideo::blind`]: the plate the diagnoser is told, and the hidden truth.
+    geometry: Option<pendulum::model::Params>,
+    truth: Option<String>,
 }
 
 #[wasm_bindgen]
@@ -263,7 +266,35 @@ impl SyntheticVideo {
             sc.occluder = Some(Occluder { t_start_s: hand_start_s, t_end_s: hand_end_s, radii_px: (0.06 * height as f64, 0.1 * height as f64), grey: 200.0 });
         }
         let render = Render::new(&sc).map_err(err)?;
-        Ok(SyntheticVideo { render, width, height, grey: Vec::new() })
+        Ok(SyntheticVideo { render, width, height, grey: Vec::new(), geometry: None, truth: None })
+    }
+
+    /// Case `index` of the classic blind series `seed` (`pendulum::diagnose::blind::generate`: a
+    /// random plate in air, a hidden effect at a random strength) as a video: its true model and
+    /// release, ten small-angle periods at `fps`, the bob held still `held_s` before the
+    /// release; the texture and noise seeded by the case. [`SyntheticVideo::geometry`] is what
+    /// the diagnoser may be told; [`SyntheticVideo::truth`] is for scoring afterwards.
+    pub fn blind(seed: u64, index: usize, width: usize, height: usize, fps: f64, held_s: f64) -> Result<SyntheticVideo, JsError> {
+        use pendulum::diagnose::blind;
+        let case = blind::generate(seed, index);
+        let period = case.truth_params.small_angle_period_s();
+        let mut sc = Scene::new(width, height, fps, 10.0 * period + held_s, seed.wrapping_mul(1000).wrapping_add(index as u64));
+        sc.t_first_s = -held_s;
+        sc.params = case.truth_params.clone();
+        sc.init = pendulum::model::Initial { phi_rad: case.phi0_deg.to_radians(), omega_rad_s: 0.0 };
+        let render = Render::new(&sc).map_err(err)?;
+        Ok(SyntheticVideo { render, width, height, grey: Vec::new(), geometry: Some(case.geometry), truth: Some(case.truth.effect.to_string()) })
+    }
+
+    /// The plate the diagnoser is told, `[L_m, B_m, m_kg]` (empty unless made by
+    /// [`SyntheticVideo::blind`]).
+    pub fn geometry(&self) -> Vec<f64> {
+        self.geometry.as_ref().map_or_else(Vec::new, |g| vec![g.length_m, g.width_m, g.mass_kg])
+    }
+
+    /// The hidden effect's name (`none` or the effect), for scoring after the verdict.
+    pub fn truth(&self) -> Option<String> {
+        self.truth.clone()
     }
 
     /// Number of frames.

@@ -551,6 +551,12 @@ pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
     while r + 1 < i2 && (phi[r + 1] - c0) * side >= ap - band {
         r += 1;
     }
+    // The start of the hold: the largest excursion may fall anywhere inside a hold (the noise
+    // picks it), so the hold is the run within `band` of it on both sides of `ip`.
+    let mut ih = ip;
+    while ih > 0 && (phi[ih - 1] - c0) * side >= ap - band {
+        ih -= 1;
+    }
     if r == 0 {
         return Some(Release { index: 0, why: None });
     }
@@ -564,7 +570,7 @@ pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
     // record for the model to explain or fail on.
     let w = std::f64::consts::PI / half.max(1e-9);
     let free_dwell = 2.0 * (2.0 * band / (w * w * (phi[r] - c0).sin().abs().max(0.05))).sqrt();
-    let held_long = t[r] - t[ip] > 3.0 * free_dwell && r - ip >= 5;
+    let held_long = t[r] - t[ih] > 3.0 * free_dwell && r - ih >= 5;
     let lifted = t[r] - t[0] > 1.5 * half;
     // A lead-in that gains energy on its way to the turning point is still being pushed (a
     // hand that has not let go yet): E = ½φ̇² + ω²(1 − cos(φ − c)), φ̇ from the first samples.
@@ -588,7 +594,7 @@ pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
         parts.push(format!("moved by hand from {:.1}° to {:.1}° until t = {:.2} s", phi[rest.min(r)].to_degrees(), phi[ip].to_degrees(), t[ip]));
     }
     if held_long {
-        parts.push(format!("held at {:.1}° for {:.2} s", phi[r].to_degrees(), t[r] - t[ip]));
+        parts.push(format!("held at {:.1}° for {:.2} s", phi[r].to_degrees(), t[r] - t[ih]));
     }
     if parts.is_empty() && pushed {
         parts.push(format!("a swing from {:.1}° that gains energy on its way out (still being pushed by hand)", phi[0].to_degrees()));

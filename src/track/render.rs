@@ -204,11 +204,15 @@ impl Render {
         let k = sc.subframes;
         let sub_t: Vec<f64> = times_s.iter().flat_map(|&t| (0..k).map(move |j| t + sc.shutter_s * ((j as f64 + 0.5) / k as f64 - 0.5))).collect();
         let model = Model::new(sc.params.clone()).map_err(|e| e.to_string())?;
-        // At rest at φ0 before the release at t = 0.
+        // At rest at φ0 before the release at t = 0, read as the swing after it is: with the
+        // angle sensor's effects (offset δ, zero drift ε counted from the release), which
+        // `sample_at` applies from t = 0 on — else a sensor effect would make the bob jump by δ at
+        // the release.
+        let fx = &sc.params.effects;
         let phi_at = |ts: &[f64]| -> Result<Vec<f64>, String> {
             let start = ts.partition_point(|&t| t < 0.0);
             let s = sample_at(&model, &sc.init, 0.0, &ts[start..], 1e-10, 10_000_000).map_err(|e| e.to_string())?;
-            let mut v = vec![sc.init.phi_rad; start];
+            let mut v: Vec<f64> = ts[..start].iter().map(|&t| sc.init.phi_rad + fx.angle_offset_rad + fx.zero_drift_rad_s * t).collect();
             v.extend(s.phi_rad);
             Ok(v)
         };
@@ -367,6 +371,18 @@ impl Render {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_sensor_offset_does_not_jump_at_the_release() {
+        let mut sc = Scene::new(320, 180, 60.0, 0.5, 3);
+        sc.t_first_s = -0.2;
+        sc.params.effects.angle_offset_rad = 0.05;
+        let r = Render::new(&sc).unwrap();
+        // The frames about the release (t = 0 is frame 12) move by no more than the swing does.
+        let jump = (r.phi_deg[12] - r.phi_deg[11]).abs();
+        assert!(jump < 0.01, "φ at the release moves {jump}°: {:?}", &r.phi_deg[10..14]);
+        assert!((r.phi_deg[0] - (29.7 + 0.05f64.to_degrees())).abs() < 1e-9);
+    }
 
     #[test]
     fn renders_deterministically_with_the_bob_where_the_truth_says() {

@@ -29,7 +29,9 @@ export async function makeSynthetic(page, o) {
   const video = await page.evaluate(async (o) => {
     /* global wasm_bindgen, MB */
     await wasm_bindgen({ module_or_path: '/www/pkg-video/pendulum_video_bg.wasm' });
-    const v = new wasm_bindgen.SyntheticVideo(o.width, o.height, o.fps, o.seconds, BigInt(o.seed), o.noise ?? 2, o.flicker ?? 0, o.tilt ?? 0, o.handStart ?? 0, o.handEnd ?? 0, o.tFirst ?? 0);
+    const v = o.blind
+      ? wasm_bindgen.SyntheticVideo.blind(BigInt(o.blind.seed), o.blind.index, o.width, o.height, o.fps, o.blind.heldS)
+      : new wasm_bindgen.SyntheticVideo(o.width, o.height, o.fps, o.seconds, BigInt(o.seed), o.noise ?? 2, o.flicker ?? 0, o.tilt ?? 0, o.handStart ?? 0, o.handEnd ?? 0, o.tFirst ?? 0);
     const webm = o.container === 'webm';
     const output = new MB.Output({ format: webm ? new MB.WebMOutputFormat() : new MB.Mp4OutputFormat(), target: new MB.BufferTarget() });
     const source = new MB.EncodedVideoPacketSource(o.codec);
@@ -45,7 +47,9 @@ export async function makeSynthetic(page, o) {
     enc.configure(config);
     const t0 = performance.now();
     const shift = o.timeShift ?? 0; // container time = render time + shift (no negative times in a file)
+    const skip = new Set(o.skip ?? []); // frames left out of the file: a camera dropping them
     for (let i = 0; i < v.frames(); i++) {
+      if (skip.has(i)) continue;
       const data = v.frame_i420(i);
       const frame = new VideoFrame(data, { format: 'I420', codedWidth: o.width, codedHeight: o.height, timestamp: Math.round((v.time_s(i) + shift) * 1e6), duration: Math.round(1e6 / o.fps) });
       enc.encode(frame, { keyFrame: i % 60 === 0 });
@@ -61,7 +65,7 @@ export async function makeSynthetic(page, o) {
     const bytes = new Uint8Array(output.target.buffer);
     let bin = '';
     for (let i = 0; i < bytes.length; i += 0x8000) bin += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
-    return { truth: v.truth_csv(), b64: btoa(bin), size: bytes.length, encodeMs };
+    return { truth: v.truth_csv(), b64: btoa(bin), size: bytes.length, encodeMs, geometry: Array.from(v.geometry()), hidden: v.truth() };
   }, o);
   return { ...video, buffer: Buffer.from(video.b64, 'base64') };
 }
@@ -90,6 +94,14 @@ export async function trackSynthetic(page, o) {
   assert.equal(await videoState(page, ['opened', 'unreadable', 'failed']), 'opened', await text(page, '#video-error'));
   const truth = parse(o.truth);
   await clickFrame(page, truth[0].x_px, truth[0].y_px);
+  if (o.scale) {
+    // Two clicks at the ends of a segment of known length, and the length typed.
+    await page.check('input[name=video-click][value=scale]');
+    await clickFrame(page, ...o.scale.a);
+    await clickFrame(page, ...o.scale.b);
+    await page.fill('#video-scale-m', String(o.scale.m));
+    await page.check('input[name=video-click][value=bob]');
+  }
   const seq = Number(await attr(page, 'importSeq') ?? 0);
   const t0 = Date.now();
   await page.click('#video-track');

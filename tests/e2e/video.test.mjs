@@ -42,7 +42,9 @@ for (const [key, c] of Object.entries(VIDEOS)) {
     await videos();
     const { page, log } = await openApp(env.browser, env.server.url);
     try {
-      const { truth, track, trackMs } = await trackSynthetic(page, { ...c, ...(await videos())[key] });
+      // A scale: 400 px (clicked at pixel centres) said to be 0.5 m.
+      const scale = { a: [100, 650], b: [500, 650], m: 0.5 };
+      const { truth, track, trackMs } = await trackSynthetic(page, { ...c, ...(await videos())[key], scale });
       const e = errors(track, truth);
       console.log(`# ${c.name}: tracked in ${trackMs} ms; φ ${e.rms.toFixed(4)}° RMS over ${e.n} frames; worst time error ${e.dt.toExponential(2)} s`);
       assert.ok(e.rms < 0.1, `φ within 0.1° RMS of the truth: ${e.rms}`);
@@ -51,6 +53,12 @@ for (const [key, c] of Object.entries(VIDEOS)) {
       assert.match(summary, /^Tracked 360 frames in [\d.]+ s: 0 lost, \d+ doubtful .*pivot \([\d.]+, [\d.]+\) px fitted/, summary);
       assert.match(summary, /360 frames at 60\.00\d fps .* a constant frame rate; no frame dropped or doubled/, summary);
       assert.match(await text(page, '#import-summary'), /\(tracked\)/);
+      // The length from the scale: the renderer's 417.6 px pendulum at 1.25 mm/px is 0.522 m.
+      const said = await text(page, '#video-length-text');
+      const lengthM = Number(/^Pivot to the tracked point: ([\d.]+) m/.exec(said)?.[1]);
+      assert.ok(Math.abs(lengthM - (0.58 * 720 * 0.5) / 400) < 0.003, said);
+      await page.click('#video-use-length');
+      assert.equal(await page.inputValue('[name=L]'), lengthM.toPrecision(4));
       assert.equal(await page.isHidden('#video-scrubber'), false, 'the scrubber after tracking');
       // Scrub to frame 100: the frame shown is the one at its time.
       await page.$eval('#video-scrub', (s) => { s.value = '100'; s.dispatchEvent(new Event('input')); });
@@ -127,6 +135,23 @@ test('a stream this browser cannot decode (HEVC in Chromium on Linux) gets a mes
     const msg = await text(page, '#video-error');
     await page.locator('.compare.panel').screenshot({ path: join(SCREENSHOTS, 'video-undecodable.png') });
     assert.match(msg, /^Could not open phone-hevc\.mp4: this browser cannot decode phone-hevc\.mp4's video stream \(hvc1[.\w]*, HEVC\/H\.265\)\. Re-export it as H\.264/, msg);
+    assertClean(log, env.origin);
+  } finally {
+    await page.close();
+  }
+});
+
+test('dropped frames are read from the container times and reported, not papered over', async () => {
+  const { page, log } = await openApp(env.browser, env.server.url);
+  try {
+    const o = { name: 'dropped.mp4', container: 'mp4', codec: 'avc', codecString: 'avc1.640028', width: 640, height: 360, fps: 30, seconds: 3, seed: 3, skip: [20, 41, 42] };
+    const v = await makeSynthetic(page, o);
+    const { truth, track } = await trackSynthetic(page, { ...o, ...v });
+    const kept = truth.filter((_, i) => !o.skip.includes(i));
+    assert.equal(track.length, kept.length);
+    assert.ok(track.every((r, i) => Math.abs(r.t_s - kept[i].t_s) < 1e-6), 'each frame at its own time: no index × 1/fps');
+    const summary = await text(page, '#video-summary');
+    assert.match(summary, /87 frames at 30\.000 fps .*; 3 frame\(s\) dropped \(gaps of 1\.5 frames or more\)/, summary);
     assertClean(log, env.origin);
   } finally {
     await page.close();
