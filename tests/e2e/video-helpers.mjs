@@ -9,8 +9,10 @@ import { ROOT, text, attr } from './helpers.mjs';
 
 const MUX = join(ROOT, 'out', 'e2e', 'mux.js');
 
-/** Bundles the test-only muxers (tests/e2e/video/mux-entry.js) into out/e2e/mux.js. */
-export async function buildMux() {
+/** Bundles the test-only muxers (tests/e2e/video/mux-entry.js) into out/e2e/mux.js, once per run. */
+let built = null;
+export const buildMux = () => (built ??= bundleMux());
+async function bundleMux() {
   await mkdir(join(ROOT, 'out', 'e2e'), { recursive: true });
   execFileSync(join(ROOT, 'node_modules', '.bin', 'esbuild'), [
     join(ROOT, 'tests', 'e2e', 'video', 'mux-entry.js'), '--bundle', '--minify', '--format=iife', '--global-name=MB',
@@ -24,16 +26,19 @@ export const drop = (page, name, buffer, mimeType = 'video/mp4') => page.setInpu
 /** In a served page: renders the synthetic swing, encodes and muxes it. Returns { truth (CSV
  * text), buffer (the file's bytes), size, encodeMs }. */
 export async function makeSynthetic(page, o) {
-  await page.addScriptTag({ url: '/out/e2e/mux.js' });
-  await page.addScriptTag({ url: '/www/pkg-video/pendulum_video.js' });
+  await buildMux();
+  if (await page.evaluate(() => typeof MB === 'undefined')) {
+    await page.addScriptTag({ url: '/out/e2e/mux.js' });
+    await page.addScriptTag({ url: '/www/pkg-video/pendulum_video.js' });
+  }
   const video = await page.evaluate(async (o) => {
     /* global wasm_bindgen, MB */
     await wasm_bindgen({ module_or_path: '/www/pkg-video/pendulum_video_bg.wasm' });
     const v = o.blind
       ? wasm_bindgen.SyntheticVideo.blind(BigInt(o.blind.seed), o.blind.index, o.width, o.height, o.fps, o.blind.heldS)
       : new wasm_bindgen.SyntheticVideo(o.width, o.height, o.fps, o.seconds, BigInt(o.seed), o.noise ?? 2, o.flicker ?? 0, o.tilt ?? 0, o.handStart ?? 0, o.handEnd ?? 0, o.tFirst ?? 0);
-    const webm = o.container === 'webm';
-    const output = new MB.Output({ format: webm ? new MB.WebMOutputFormat() : new MB.Mp4OutputFormat(), target: new MB.BufferTarget() });
+    const formats = { mp4: MB.Mp4OutputFormat, mov: MB.MovOutputFormat, webm: MB.WebMOutputFormat, mkv: MB.MkvOutputFormat };
+    const output = new MB.Output({ format: new formats[o.container](), target: new MB.BufferTarget() });
     const source = new MB.EncodedVideoPacketSource(o.codec);
     output.addVideoTrack(source, { frameRate: o.fps });
     await output.start();
@@ -90,7 +95,8 @@ export async function clickFrame(page, x, y) {
 
 /** Drops, clicks the bob at the truth's first position, tracks, exports; returns the parts. */
 export async function trackSynthetic(page, o) {
-  await drop(page, o.name, o.buffer, o.container === 'webm' ? 'video/webm' : 'video/mp4');
+  const types = { mp4: 'video/mp4', mov: 'video/quicktime', webm: 'video/webm', mkv: 'video/x-matroska' };
+  await drop(page, o.name, o.buffer, types[o.container]);
   assert.equal(await videoState(page, ['opened', 'unreadable', 'failed']), 'opened', await text(page, '#video-error'));
   const truth = parse(o.truth);
   await clickFrame(page, truth[0].x_px, truth[0].y_px);

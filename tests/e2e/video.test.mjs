@@ -115,6 +115,7 @@ test('tracking can be cancelled: nothing is imported, and a second run works', a
 test('a stream this browser cannot decode (HEVC in Chromium on Linux) gets a message saying what to do', async () => {
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
+    await buildMux();
     await page.addScriptTag({ url: '/out/e2e/mux.js' });
     // An MP4 whose one video track says HEVC (a minimal hvcC; the packets are never decoded).
     const b64 = await page.evaluate(async () => {
@@ -135,6 +136,30 @@ test('a stream this browser cannot decode (HEVC in Chromium on Linux) gets a mes
     const msg = await text(page, '#video-error');
     await page.locator('.compare.panel').screenshot({ path: join(SCREENSHOTS, 'video-undecodable.png') });
     assert.match(msg, /^Could not open phone-hevc\.mp4: this browser cannot decode phone-hevc\.mp4's video stream \(hvc1[.\w]*, HEVC\/H\.265\)\. Re-export it as H\.264/, msg);
+    assertClean(log, env.origin);
+  } finally {
+    await page.close();
+  }
+});
+
+test('more containers and codecs: MOV/H.264, WebM/VP8, WebM/AV1, Matroska/VP9 track alike', async () => {
+  const { page, log } = await openApp(env.browser, env.server.url);
+  try {
+    for (const c of [
+      { name: 'swing.mov', container: 'mov', codec: 'avc', codecString: 'avc1.640028', tol: 1e-6 },
+      { name: 'swing-vp8.webm', container: 'webm', codec: 'vp8', codecString: 'vp8', tol: 0.5e-3 + 1e-9 },
+      { name: 'swing-av1.webm', container: 'webm', codec: 'av1', codecString: 'av01.0.04M.08', tol: 0.5e-3 + 1e-9 },
+      { name: 'swing.mkv', container: 'mkv', codec: 'vp9', codecString: 'vp09.00.31.08', tol: 0.5e-3 + 1e-9 },
+    ]) {
+      const o = { ...c, width: 640, height: 360, fps: 30, seconds: 2, seed: 4, bitrate: 2e6 };
+      const v = await makeSynthetic(page, o);
+      const { truth, track } = await trackSynthetic(page, { ...o, ...v });
+      const e = errors(track, truth);
+      console.log(`# ${c.name}: φ ${e.rms.toFixed(4)}° RMS, worst time error ${e.dt.toExponential(1)} s`);
+      assert.ok(e.rms < 0.1, `${c.name}: φ ${e.rms}° RMS`);
+      assert.ok(e.dt <= c.tol, `${c.name}: times ${e.dt} s`);
+      assert.match(await text(page, '#video-info'), new RegExp(`^${c.name.replace('.', '\\.')}: `));
+    }
     assertClean(log, env.origin);
   } finally {
     await page.close();
