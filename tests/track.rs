@@ -91,6 +91,22 @@ fn flicker_noise_and_tilt() {
     assert!(pivot_err < 3.0, "pivot off by {pivot_err} px");
 }
 
+/// A phone's auto-exposure: the picture brightens by 40 % over 4 s (a cloud passing, the camera
+/// adapting), and separately darkens by 30 %. NCC ignores gain; the background model estimates
+/// each frame's gain, so the coverage centroid holds.
+#[test]
+fn auto_exposure_drift() {
+    for (drift, name) in [(0.10, "720p exposure +10 %/s"), (-0.075, "720p exposure −7.5 %/s")] {
+        let mut sc = Scene::new(1280, 720, 60.0, 4.0, 2);
+        sc.exposure_drift_per_s = drift;
+        let (r, tr) = track_scene(&sc, None);
+        let (rms, pivot_err) = report(name, &r, &tr);
+        assert_eq!(tr.lost_frames(), 0, "{name}");
+        assert!(rms < 0.1, "{name}: φ error {rms}° RMS");
+        assert!(pivot_err < 3.0, "{name}: pivot off by {pivot_err} px");
+    }
+}
+
 /// A hand passes over the bob for ~0.2 s: the frames where it covers most of the bob are lost or
 /// of low quality, never a confident wrong position; the track is taken again after it.
 #[test]

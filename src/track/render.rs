@@ -4,7 +4,8 @@
 //! What a phone adds, each switchable ([`Scene`]): motion blur (the mean of
 //! [`Scene::subframes`] renders spread over the shutter time, centred on the frame time), sensor
 //! noise (Gaussian-like, [`Scene::noise_grey`] grey levels RMS per pixel), lighting flicker (a
-//! gain 1 + [`Scene::flicker`]·N(0, 1) on the whole frame), a slightly tilted camera (the image's
+//! gain 1 + [`Scene::flicker`]·N(0, 1) on the whole frame), auto-exposure drifting
+//! ([`Scene::exposure_drift_per_s`], a gain ramp), a slightly tilted camera (the image's
 //! vertical [`Scene::tilt_deg`] off gravity's: the image angle is φ + tilt) and a hand
 //! ([`Occluder`]) passing over the bob.
 //!
@@ -67,6 +68,9 @@ pub struct Scene {
     pub noise_grey: f64,
     /// Lighting flicker, relative RMS of the per-frame gain.
     pub flicker: f64,
+    /// Auto-exposure drift: the gain changes by this fraction per second, linearly from the
+    /// first frame (0.1: 10 % brighter each second; negative darker), held at ≥ 0.2.
+    pub exposure_drift_per_s: f64,
     /// Camera tilt, degrees (the image's vertical is this far from gravity's).
     pub tilt_deg: f64,
     /// A hand passing over the bob.
@@ -98,6 +102,7 @@ impl Scene {
             subframes: 8,
             noise_grey: 2.0,
             flicker: 0.0,
+            exposure_drift_per_s: 0.0,
             tilt_deg: 0.0,
             occluder: None,
             params: Params::default(),
@@ -131,6 +136,7 @@ impl Scene {
             self.string_px,
             self.noise_grey,
             self.flicker,
+            self.exposure_drift_per_s,
             self.tilt_deg,
         ];
         if finite.iter().any(|v| !v.is_finite()) || !(self.bob_radius_px > 0.5 && self.length_px > 0.0 && self.noise_grey >= 0.0 && self.flicker >= 0.0) {
@@ -224,7 +230,12 @@ impl Render {
         let mut rng = ChaCha8Rng::seed_from_u64(sc.seed);
         let background = texture(sc.width_px, sc.height_px, &mut rng);
         // Irwin–Hall of 4 uniforms: mean 0, unit variance after scaling by √3.
-        let gains: Vec<f64> = (0..sc.frames).map(|_| 1.0 + sc.flicker * (0..4).map(|_| rng.r#gen::<f64>() - 0.5).sum::<f64>() * 3f64.sqrt()).collect();
+        let gains: Vec<f64> = (0..sc.frames)
+            .map(|i| {
+                let flicker = 1.0 + sc.flicker * (0..4).map(|_| rng.r#gen::<f64>() - 0.5).sum::<f64>() * 3f64.sqrt();
+                flicker * (1.0 + sc.exposure_drift_per_s * i as f64 / sc.fps).max(0.2)
+            })
+            .collect();
         let mut r = Render {
             phi_image_deg: phi_rad.iter().map(|p| (p + tilt).to_degrees()).collect(),
             phi_deg: phi_rad.iter().map(|p| p.to_degrees()).collect(),
