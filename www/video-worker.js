@@ -7,7 +7,8 @@
 // Protocol (page -> worker): {type: 'init', wasm} (a URL, or the wasm's bytes in the single
 // file) -> {type: 'ready'} | {type: 'error', stage: 'init'}; {type: 'open', file} -> {type:
 // 'opened', meta, bitmap}; {type: 'track', bob: [x, y], pivot: [x, y] | null} -> {type:
-// 'progress', done, total, point: [x, y, q], t_s, bitmap?}* then {type: 'tracked', track} or
+// 'progress', done, total, point: [x, y, q], t_s, bitmap?}* then {type: 'tracked', track, frames,
+// wasmMemoryBytes} or
 // {type: 'cancelled'}; {type: 'cancel'}; {type: 'frame', t_s} -> {type: 'frame', t_s, bitmap}.
 // Errors: {type: 'error', stage, message}. Frames are streamed: at most a few are held at once.
 /* global Mediabunny, wasm_bindgen */
@@ -17,6 +18,7 @@ if (typeof Mediabunny === 'undefined') importScripts('pkg-video/demux.js', 'pkg-
 
 let input = null; // the open video: { input, track, sink, meta }
 let cancelled = false;
+let wasmExports = null; // the video module's exports (its memory: reported with the track)
 
 const fail = (stage, e) => self.postMessage({ type: 'error', stage, message: String(e?.message ?? e) });
 
@@ -191,7 +193,9 @@ async function track(bob, pivot) {
   if (!tracker) throw new Error('no frame could be decoded');
   const json = tracker.finish(pivot ? pivot[0] : undefined, pivot ? pivot[1] : undefined);
   tracker.free();
-  self.postMessage({ type: 'tracked', track: JSON.parse(json), frames: done });
+  // The wasm memory after the whole video: frames are streamed, so it stays at a few frames'
+  // worth (the background model, two luma planes, small crops), whatever the video's length.
+  self.postMessage({ type: 'tracked', track: JSON.parse(json), frames: done, wasmMemoryBytes: wasmExports?.memory?.buffer.byteLength ?? null });
 }
 
 /** The frame shown at time t_s (the scrubber): decoded from the key frame before it. */
@@ -216,7 +220,7 @@ self.onmessage = (e) => {
   busy = busy.then(async () => {
     try {
       if (m.type === 'init') {
-        await wasm_bindgen({ module_or_path: m.wasm });
+        wasmExports = await wasm_bindgen({ module_or_path: m.wasm });
         self.postMessage({ type: 'ready' });
       } else if (m.type === 'open') await open(m.file);
       else if (m.type === 'track') await track(m.bob, m.pivot);

@@ -47,6 +47,14 @@ class VideoPanel {
     $('video-track').addEventListener('click', () => this.startTracking());
     $('video-cancel').addEventListener('click', () => this.worker?.postMessage({ type: 'cancel' }));
     $('video-scrub').addEventListener('input', (e) => this.scrub(Number(e.target.value)));
+    // A click on the quality strip goes to that frame (to look at a lost or doubtful one).
+    $('video-quality').addEventListener('click', (e) => {
+      if (!this.track) return;
+      const r = e.currentTarget.getBoundingClientRect();
+      const i = Math.min(this.track.t_s.length - 1, Math.max(0, Math.floor(((e.clientX - r.left) / r.width) * this.track.t_s.length)));
+      $('video-scrub').value = String(i);
+      this.scrub(i);
+    });
     $('video-export').addEventListener('click', () => this.export());
     $('video-scale-m').addEventListener('input', () => { this.marks(); this.length(); });
     $('video-use-length').addEventListener('click', () => this.useLength());
@@ -94,7 +102,10 @@ class VideoPanel {
   receive(m) {
     if (m.type === 'opened') return this.opened(m.meta, m.bitmap);
     if (m.type === 'progress') return this.progress(m);
-    if (m.type === 'tracked') return this.tracked(m.track);
+    if (m.type === 'tracked') {
+      html.dataset.videoWasmMemory = String(m.wasmMemoryBytes ?? '');
+      return this.tracked(m.track);
+    }
     if (m.type === 'cancelled') {
       this.busy(false);
       $('video-eta').textContent = `Cancelled after ${m.done} frames; nothing was imported.`;
