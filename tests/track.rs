@@ -107,6 +107,38 @@ fn auto_exposure_drift() {
     }
 }
 
+/// A phone held in the hand: the whole picture shakes by 2 px RMS per axis (whole pixels, up to
+/// ~6 px). Stabilised (the default), the track stays within 0.1° RMS of the truth and the shift
+/// undone is the camera's; without it, φ about a fixed pivot errs by the shake over the
+/// pendulum's length (asserted worse), which is what stabilisation is for.
+#[test]
+fn a_shaking_camera_is_followed() {
+    let mut sc = Scene::new(1280, 720, 60.0, 3.0, 1);
+    sc.shake_px = 2.0;
+    let (r, tr) = track_scene(&sc, None);
+    let (rms, _) = report("720p camera shake 2 px RMS, stabilised", &r, &tr);
+    let max_cam = r.camera_px.iter().map(|&(x, y)| (x as f64).hypot(y as f64)).fold(0.0, f64::max);
+    eprintln!("camera moved up to {max_cam:.1} px; undone up to {:.1} px", tr.max_camera_shift_px());
+    assert!(max_cam >= 3.0, "the scene shakes: {max_cam} px");
+    assert_eq!(tr.lost_frames(), 0);
+    assert!(rms < 0.1, "stabilised: φ error {rms}° RMS");
+    let c0 = r.camera_px[0];
+    let wrong = r.camera_px.iter().zip(&tr.camera_shift_px).filter(|(c, s)| (c.0 - c0.0, c.1 - c0.1) != **s).count();
+    assert!(wrong <= r.frames() / 50, "the shift undone is the camera's in all but {wrong} of {} frames", r.frames());
+    let opts = TrackOptions { stabilise: false, ..TrackOptions::default() };
+    let mut buf = Vec::new();
+    r.frame(0, &mut buf);
+    let f = Frame::new(sc.width_px, sc.height_px, 1, &buf).unwrap();
+    let (bx, by) = (r.bob_px[0].0 + c0.0 as f64, r.bob_px[0].1 + c0.1 as f64);
+    let mut t = Tracker::new(&f, r.times_s[0], (bx.round(), by.round()), &opts).unwrap();
+    for i in 1..r.frames() {
+        r.frame(i, &mut buf);
+        t.push(&Frame::new(sc.width_px, sc.height_px, 1, &buf).unwrap(), r.times_s[i]).unwrap();
+    }
+    let (rms_off, _) = report("720p camera shake 2 px RMS, not stabilised", &r, &t.finish(None).unwrap());
+    assert!(rms_off > 2.0 * rms, "stabilisation matters here: {rms_off}° without, {rms}° with");
+}
+
 /// A hand passes over the bob for ~0.2 s: the frames where it covers most of the bob are lost or
 /// of low quality, never a confident wrong position; the track is taken again after it.
 #[test]

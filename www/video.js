@@ -235,7 +235,8 @@ class VideoPanel {
     const pivot = `pivot (${track.pivot_px[0].toFixed(1)}, ${track.pivot_px[1].toFixed(1)}) px ` +
       (track.pivot_fitted ? `fitted to the clean track (radius ${track.radius_px.toFixed(1)} px, scatter ${track.circle_rms_px.toFixed(2)} px RMS)` : `as clicked (radius ${track.radius_px.toFixed(1)} px)`);
     const clock = track.clock ? `Frame times from the container: ${track.clock.text}.` : `Frame clock: ${track.clock_error}.`;
-    $('video-summary').textContent = `Tracked ${n.toLocaleString('en')} frames in ${s} s: ${track.lost} lost, ${track.doubtful} doubtful (quality below 0.5); ${pivot}. ${clock}`;
+    const shake = track.shaken_frames ? ` Camera shake undone in ${track.shaken_frames} frames (up to ${track.camera_shift_max_px.toFixed(1)} px).` : '';
+    $('video-summary').textContent = `Tracked ${n.toLocaleString('en')} frames in ${s} s: ${track.lost} lost, ${track.doubtful} doubtful (quality below 0.5); ${pivot}. ${clock}${shake}`;
     $('video-eta').textContent = `Done in ${s} s.`;
     const sc = $('video-scrub');
     sc.max = String(n - 1);

@@ -122,6 +122,9 @@ struct TrackOut {
     lost: usize,
     /// Frames kept but of quality below 0.5 (doubtful).
     doubtful: usize,
+    /// The largest camera shift undone (shake), px, and in how many frames there was one.
+    camera_shift_max_px: f64,
+    shaken_frames: usize,
     clock: Option<ClockOut>,
     /// Why there is no clock (fewer than two frames, times not increasing).
     clock_error: Option<String>,
@@ -213,6 +216,8 @@ impl VideoTrack {
             template_px: tr.template_px,
             lost: tr.lost_frames(),
             doubtful: tr.points.iter().filter(|p| !p.lost() && p.quality < 0.5).count(),
+            camera_shift_max_px: tr.max_camera_shift_px(),
+            shaken_frames: tr.camera_shift_px.iter().filter(|&&s| s != (0, 0)).count(),
             clock,
             clock_error,
             t_s: tr.points.iter().map(|p| p.t_s).collect(),
@@ -243,6 +248,7 @@ impl SyntheticVideo {
     /// (grey levels RMS), `flicker` (relative gain RMS), `tilt_deg`, and a hand passing over the
     /// bob from `hand_start_s` to `hand_end_s` when `hand_end_s > hand_start_s`. `t_first_s`:
     /// the first frame's time (the release is at 0; negative to show the bob held first).
+    /// `shake_px`: camera shake, RMS per axis, whole px (0: a fixed camera).
     #[allow(clippy::too_many_arguments)]
     #[wasm_bindgen(constructor)]
     pub fn new(
@@ -257,11 +263,12 @@ impl SyntheticVideo {
         hand_start_s: f64,
         hand_end_s: f64,
         t_first_s: f64,
+        shake_px: f64,
     ) -> Result<SyntheticVideo, JsError> {
         if !width.is_multiple_of(2) || !height.is_multiple_of(2) {
             return Err(err(format!("an I420 frame has an even width and height, not {width} × {height} px")));
         }
-        let mut sc = Scene { noise_grey, flicker, tilt_deg, t_first_s, ..Scene::new(width, height, fps, seconds, seed) };
+        let mut sc = Scene { noise_grey, flicker, tilt_deg, t_first_s, shake_px, ..Scene::new(width, height, fps, seconds, seed) };
         if hand_end_s > hand_start_s {
             sc.occluder = Some(Occluder { t_start_s: hand_start_s, t_end_s: hand_end_s, radii_px: (0.06 * height as f64, 0.1 * height as f64), grey: 200.0 });
         }

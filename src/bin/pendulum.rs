@@ -884,6 +884,10 @@ fn track(a: &TrackArgs) -> Result<(), CliError> {
         Some(c) => format!("fitted to the clean track (radius {:.2} px, scatter {:.2} px RMS)", c.radius, c.rms),
         None => format!("given (median radius {:.2} px)", tr.radius_px),
     };
+    let shaken = tr.camera_shift_px.iter().filter(|&&s| s != (0, 0)).count();
+    if shaken > 0 {
+        eprintln!("camera shake undone in {shaken} frames (up to {:.1} px)", tr.max_camera_shift_px());
+    }
     eprintln!(
         "tracked {} frames ({w} × {h} px, template disc {t} px across): {} lost, {low} of quality below 0.5; pivot ({px:.2}, {py:.2}) px {how}",
         tr.points.len(),

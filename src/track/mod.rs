@@ -59,9 +59,11 @@ mod background;
 pub mod clock;
 mod ncc;
 pub mod render;
+mod stabilise;
 
 use background::{Background, Refine};
 use ncc::{Crop, Luma, Scratch, Template};
+use stabilise::Stabiliser;
 
 use crate::data::{CircleFit, fit_circle};
 
@@ -177,6 +179,10 @@ pub struct TrackOptions {
     /// coverage about the NCC match (see `background.rs`): immune to the pull of a textured
     /// background on a motion-blurred bob. Off: NCC positions only.
     pub background: bool,
+    /// Follow camera shake (`stabilise.rs`): each frame's whole-pixel shift against the first,
+    /// found from textured patches near the border, is undone before tracking. A still camera's
+    /// frames are left as they are.
+    pub stabilise: bool,
 }
 
 impl Default for TrackOptions {
@@ -192,6 +198,7 @@ impl Default for TrackOptions {
             clean_quality: 0.5,
             subpixel_half: 2,
             background: true,
+            stabilise: true,
         }
     }
 }
@@ -236,9 +243,17 @@ pub struct Track {
     pub circle: Option<CircleFit>,
     /// The template disc's diameter (2·radius + 1), px.
     pub template_px: usize,
+    /// Per frame, the camera's shift against the first frame that was undone, whole px (all
+    /// (0, 0) for a still camera or with [`TrackOptions::stabilise`] off).
+    pub camera_shift_px: Vec<(i64, i64)>,
 }
 
 impl Track {
+    /// The largest camera shift undone, px.
+    pub fn max_camera_shift_px(&self) -> f64 {
+        self.camera_shift_px.iter().map(|&(x, y)| (x as f64).hypot(y as f64)).fold(0.0, f64::max)
+    }
+
     /// Number of lost frames.
     pub fn lost_frames(&self) -> usize {
         self.points.iter().filter(|p| p.lost()).count()
@@ -277,6 +292,12 @@ pub struct Tracker {
     pending: Vec<(usize, Crop, (f64, f64))>,
     /// Coverage Σ c of the refined frames, px² (the newest last).
     coverages: Vec<f64>,
+    /// The camera-shake follower (None: off, or nothing textured to follow).
+    stab: Option<Stabiliser>,
+    /// The stabilised frame's buffer, reused.
+    stab_buf: Vec<u8>,
+    /// Per frame, the shift undone.
+    shifts: Vec<(i64, i64)>,
 }
 
 /// Take the coverage centroid's outcome into a point: its position when found, and its quality
@@ -409,6 +430,9 @@ impl Tracker {
                 Vec::new()
             },
             coverages: Vec::new(),
+            stab: if opts.stabilise { Stabiliser::new(first) } else { None },
+            stab_buf: Vec::new(),
+            shifts: vec![(0, 0)],
         })
     }
 
@@ -433,6 +457,25 @@ impl Tracker {
         if !(t_s.is_finite() && t_s > prev) {
             return Err(format!("frame {n}'s time {t_s} s is not after frame {}'s ({prev} s): times must increase", n - 1));
         }
+        // Camera shake undone first: everything below sees the picture as the first frame held it.
+        let shift = self.stab.as_mut().map_or((0, 0), |st| st.estimate(frame));
+        self.shifts.push(shift);
+        let mut stab_buf = std::mem::take(&mut self.stab_buf);
+        let shifted;
+        let frame: &Frame = if shift == (0, 0) {
+            frame
+        } else {
+            stabilise::shift_back(frame, shift, &mut stab_buf);
+            shifted = Frame { width: frame.width, height: frame.height, channels: 1, data: &stab_buf };
+            &shifted
+        };
+        let point = self.track_frame(frame, t_s, n);
+        self.stab_buf = stab_buf;
+        Ok(point)
+    }
+
+    /// [`Tracker::push`]'s work on the (stabilised) frame `n`.
+    fn track_frame(&mut self, frame: &Frame, t_s: f64, n: usize) -> TrackPoint {
         let good: Vec<(f64, f64, f64)> =
             self.points.iter().rev().filter(|p| !p.lost()).take(3).map(|p| (p.t_s, p.x_px, p.y_px)).collect::<Vec<_>>().into_iter().rev().collect();
         // Extrapolate the motion over a few lost frames at most; after that, the bob will come
@@ -506,7 +549,7 @@ impl Tracker {
             }
         }
         self.points.push(point);
-        Ok(point)
+        point
     }
 
     /// Blend the patch at the sub-pixel match into the running template; the template used is
@@ -589,7 +632,16 @@ impl Tracker {
             }
         };
         let phi_deg = self.points.iter().map(|p| if p.lost() { f64::NAN } else { (p.x_px - pivot.0).atan2(p.y_px - pivot.1).to_degrees() }).collect();
-        Ok(Track { template_px: 2 * self.half + 1, points: self.points, phi_deg, pivot_px: pivot, pivot_fitted: fitted, radius_px: radius, circle })
+        Ok(Track {
+            template_px: 2 * self.half + 1,
+            points: self.points,
+            phi_deg,
+            pivot_px: pivot,
+            pivot_fitted: fitted,
+            radius_px: radius,
+            circle,
+            camera_shift_px: self.shifts,
+        })
     }
 }
 
@@ -643,6 +695,7 @@ mod tests {
             radius_px: 1.0,
             circle: None,
             template_px: 9,
+            camera_shift_px: vec![(0, 0); 2],
         };
         assert_eq!(tr.to_csv(), "t_s,x_px,y_px,phi_deg,quality\n0.000000,10.000,20.000,1.2500,0.900\n0.500000,NaN,NaN,NaN,0.000\n");
         assert_eq!(tr.lost_frames(), 1);

@@ -71,6 +71,10 @@ pub struct Scene {
     /// Auto-exposure drift: the gain changes by this fraction per second, linearly from the
     /// first frame (0.1: 10 % brighter each second; negative darker), held at ≥ 0.2.
     pub exposure_drift_per_s: f64,
+    /// Camera shake (a phone held in the hand): the whole picture moves by whole pixels, a
+    /// random walk pulled back to the start (each frame 0.9 × the last offset plus a step),
+    /// of this RMS per axis, px (0: a fixed camera).
+    pub shake_px: f64,
     /// Camera tilt, degrees (the image's vertical is this far from gravity's).
     pub tilt_deg: f64,
     /// A hand passing over the bob.
@@ -103,6 +107,7 @@ impl Scene {
             noise_grey: 2.0,
             flicker: 0.0,
             exposure_drift_per_s: 0.0,
+            shake_px: 0.0,
             tilt_deg: 0.0,
             occluder: None,
             params: Params::default(),
@@ -137,6 +142,7 @@ impl Scene {
             self.noise_grey,
             self.flicker,
             self.exposure_drift_per_s,
+            self.shake_px,
             self.tilt_deg,
         ];
         if finite.iter().any(|v| !v.is_finite()) || !(self.bob_radius_px > 0.5 && self.length_px > 0.0 && self.noise_grey >= 0.0 && self.flicker >= 0.0) {
@@ -159,6 +165,8 @@ pub struct Render {
     pub phi_deg: Vec<f64>,
     /// Bob centre at the frame times, px.
     pub bob_px: Vec<(f64, f64)>,
+    /// The camera's offset per frame: the picture moved by this many whole px (shake).
+    pub camera_px: Vec<(i64, i64)>,
     /// Fraction of the bob's disc the hand covers at each frame time, 0..1.
     pub occluded: Vec<f64>,
     sub_phi_rad: Vec<f64>,
@@ -236,7 +244,25 @@ impl Render {
                 flicker * (1.0 + sc.exposure_drift_per_s * i as f64 / sc.fps).max(0.2)
             })
             .collect();
+        // Shake from its own stream, so that a still scene renders as it always did.
+        let camera_px: Vec<(i64, i64)> = {
+            let mut shake_rng = ChaCha8Rng::seed_from_u64(sc.seed ^ 0x5348_414B_4500_0001);
+            // AR(1) with coefficient a: stationary RMS = step / √(1 − a²).
+            let (a, step) = (0.9f64, sc.shake_px * (1.0 - 0.81f64).sqrt());
+            let (mut x, mut y) = (0.0f64, 0.0f64);
+            let mut uniform = || (0..4).map(|_| shake_rng.r#gen::<f64>() - 0.5).sum::<f64>() * 3f64.sqrt();
+            (0..sc.frames)
+                .map(|i| {
+                    if sc.shake_px > 0.0 && i > 0 {
+                        x = a * x + step * uniform();
+                        y = a * y + step * uniform();
+                    }
+                    (x.round() as i64, y.round() as i64)
+                })
+                .collect()
+        };
         let mut r = Render {
+            camera_px,
             phi_image_deg: phi_rad.iter().map(|p| (p + tilt).to_degrees()).collect(),
             phi_deg: phi_rad.iter().map(|p| p.to_degrees()).collect(),
             occluded: vec![0.0; sc.frames],
@@ -349,6 +375,18 @@ impl Render {
                 }
             }
         }
+        let (cx, cy) = self.camera_px[i];
+        if (cx, cy) != (0, 0) {
+            // The picture moved by (cx, cy): out(x, y) = in(x − cx, y − cy), edges repeated.
+            let src = img.clone();
+            for y in 0..h {
+                let sy = (y as i64 - cy).clamp(0, h as i64 - 1) as usize;
+                for x in 0..w {
+                    let sx = (x as i64 - cx).clamp(0, w as i64 - 1) as usize;
+                    img[y * w + x] = src[sy * w + sx];
+                }
+            }
+        }
         let gain = self.gains[i] as f32;
         let mut rng = ChaCha8Rng::seed_from_u64(sc.seed ^ (0x9E37_79B9_7F4A_7C15u64.wrapping_mul(i as u64 + 1)));
         let sd = (sc.noise_grey * 3f64.sqrt() / 65536.0) as f32;
@@ -366,13 +404,14 @@ impl Render {
         }
     }
 
-    /// Truth as CSV: `t_s,x_px,y_px,phi_deg,phi_true_deg,occluded` (phi_deg: the image angle,
+    /// Truth as CSV: `t_s,x_px,y_px,phi_deg,phi_true_deg,occluded` (x, y: the bob's centre in
+    /// the picture, shake included; phi_deg: the image angle,
     /// what a tracker should measure; phi_true_deg: from gravity's vertical; occluded: fraction
     /// of the bob the hand covers).
     pub fn truth_csv(&self) -> String {
         let mut s = String::from("t_s,x_px,y_px,phi_deg,phi_true_deg,occluded\n");
         for i in 0..self.frames() {
-            let (x, y) = self.bob_px[i];
+            let (x, y) = (self.bob_px[i].0 + self.camera_px[i].0 as f64, self.bob_px[i].1 + self.camera_px[i].1 as f64);
             s.push_str(&format!("{:.6},{:.4},{:.4},{:.6},{:.6},{:.3}\n", self.times_s[i], x, y, self.phi_image_deg[i], self.phi_deg[i], self.occluded[i]));
         }
         s

@@ -36,7 +36,7 @@ export async function makeSynthetic(page, o) {
     await wasm_bindgen({ module_or_path: '/www/pkg-video/pendulum_video_bg.wasm' });
     const v = o.blind
       ? wasm_bindgen.SyntheticVideo.blind(BigInt(o.blind.seed), o.blind.index, o.width, o.height, o.fps, o.blind.heldS)
-      : new wasm_bindgen.SyntheticVideo(o.width, o.height, o.fps, o.seconds, BigInt(o.seed), o.noise ?? 2, o.flicker ?? 0, o.tilt ?? 0, o.handStart ?? 0, o.handEnd ?? 0, o.tFirst ?? 0);
+      : new wasm_bindgen.SyntheticVideo(o.width, o.height, o.fps, o.seconds, BigInt(o.seed), o.noise ?? 2, o.flicker ?? 0, o.tilt ?? 0, o.handStart ?? 0, o.handEnd ?? 0, o.tFirst ?? 0, o.shake ?? 0);
     const formats = { mp4: MB.Mp4OutputFormat, mov: MB.MovOutputFormat, webm: MB.WebMOutputFormat, mkv: MB.MkvOutputFormat };
     const output = new MB.Output({ format: new formats[o.container](), target: new MB.BufferTarget() });
     const source = new MB.EncodedVideoPacketSource(o.codec);

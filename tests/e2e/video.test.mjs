@@ -146,7 +146,8 @@ test('more containers and codecs: MOV/H.264, WebM/VP8, WebM/AV1, Matroska/VP9 tr
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
     for (const c of [
-      { name: 'swing.mov', container: 'mov', codec: 'avc', codecString: 'avc1.640028', tol: 1e-6 },
+      // Shaken like a phone held in the hand (1.5 px RMS at 360p): followed and undone.
+      { name: 'swing.mov', container: 'mov', codec: 'avc', codecString: 'avc1.640028', tol: 1e-6, shake: 1.5 },
       { name: 'swing-vp8.webm', container: 'webm', codec: 'vp8', codecString: 'vp8', tol: 0.5e-3 + 1e-9 },
       { name: 'swing-av1.webm', container: 'webm', codec: 'av1', codecString: 'av01.0.04M.08', tol: 0.5e-3 + 1e-9 },
       { name: 'swing.mkv', container: 'mkv', codec: 'vp9', codecString: 'vp09.00.31.08', tol: 0.5e-3 + 1e-9 },
@@ -159,6 +160,7 @@ test('more containers and codecs: MOV/H.264, WebM/VP8, WebM/AV1, Matroska/VP9 tr
       assert.ok(e.rms < 0.1, `${c.name}: φ ${e.rms}° RMS`);
       assert.ok(e.dt <= c.tol, `${c.name}: times ${e.dt} s`);
       assert.match(await text(page, '#video-info'), new RegExp(`^${c.name.replace('.', '\\.')}: `));
+      if (c.shake) assert.match(await text(page, '#video-summary'), /Camera shake undone in \d+ frames \(up to [\d.]+ px\)\./);
     }
     assertClean(log, env.origin);
   } finally {
