@@ -28,10 +28,10 @@ fn frames(w: usize, h: usize) -> (Render, Vec<Vec<u8>>) {
     (r, f)
 }
 
-fn track_all(r: &Render, frames: &[Vec<u8>], w: usize, h: usize) -> usize {
+fn track_all(r: &Render, frames: &[Vec<u8>], w: usize, h: usize, opts: &TrackOptions) -> usize {
     let f0 = Frame { width: w, height: h, channels: 1, data: &frames[0] };
     let click = (r.bob_px[0].0.round(), r.bob_px[0].1.round());
-    let mut t = Tracker::new(&f0, r.times_s[0], click, &TrackOptions::default()).expect("tracker starts");
+    let mut t = Tracker::new(&f0, r.times_s[0], click, opts).expect("tracker starts");
     for (i, d) in frames.iter().enumerate().skip(1) {
         t.push(&Frame { width: w, height: h, channels: 1, data: d }, r.times_s[i]).expect("frame tracked");
     }
@@ -43,11 +43,15 @@ fn bench_track(c: &mut Criterion) {
     g.sample_size(10);
     g.warm_up_time(Duration::from_secs(1));
     g.measurement_time(Duration::from_secs(6));
+    // The default (camera-shake follower on) and without it: what following shake costs.
+    let still = TrackOptions { stabilise: false, ..TrackOptions::default() };
     for (name, w, h) in [("720p_60_frames", 1280, 720), ("1080p_60_frames", 1920, 1080)] {
         let (r, f) = frames(w, h);
-        assert_eq!(track_all(&r, &f, w, h), 0, "{name}: no frame lost");
         g.throughput(Throughput::Elements(f.len() as u64));
-        g.bench_function(name, |b| b.iter(|| black_box(track_all(&r, &f, w, h))));
+        for (suffix, opts) in [("", TrackOptions::default()), ("_no_stabilise", still.clone())] {
+            assert_eq!(track_all(&r, &f, w, h, &opts), 0, "{name}{suffix}: no frame lost");
+            g.bench_function(format!("{name}{suffix}"), |b| b.iter(|| black_box(track_all(&r, &f, w, h, &opts))));
+        }
     }
     g.finish();
 }
