@@ -168,6 +168,33 @@ test('more containers and codecs: MOV/H.264, WebM/VP8, WebM/AV1, Matroska/VP9 tr
   }
 });
 
+test('a hand in frame before the release: its frames are marked, the release is found, the swing diagnosed', async () => {
+  const { page, log } = await openApp(env.browser, env.server.url);
+  try {
+    // The bob hangs held at its release angle from t = −1.2 s; a hand passes over it from −0.9 s
+    // to −0.5 s; it is let go at 0. Container times are shifted by +1.2 s (no negative times).
+    const o = { name: 'hand-before-release.mp4', container: 'mp4', codec: 'avc', codecString: 'avc1.640028', width: 1280, height: 720, fps: 60,
+      seconds: 4, seed: 6, tFirst: -1.2, handStart: -0.9, handEnd: -0.5, timeShift: 1.2 };
+    const v = await makeSynthetic(page, o);
+    const { truth, track } = await trackSynthetic(page, { ...o, ...v });
+    const covered = truth.map((r, i) => [r, track[i]]).filter(([r]) => r.occluded > 0.5);
+    assert.ok(covered.length >= 3, 'the hand covers the bob in some frames');
+    assert.ok(covered.every(([, t]) => t.quality < 0.5), 'where the hand covers the bob the track is lost or doubtful, not confident');
+    const e = errors(track.filter((t) => t.quality >= 0.5), truth.filter((_, i) => track[i].quality >= 0.5), 1.2);
+    assert.ok(e.rms < 0.1, `φ ${e.rms}° RMS where the track is good`);
+    assert.match(await text(page, '#video-summary'), /Tracked 300 frames in [\d.]+ s: \d+ lost, \d+ doubtful/);
+    await page.click('#diagnose-run');
+    assert.equal(await diagnosisOutcome(page, 120_000), 'done', await text(page, '#status'));
+    const release = await text(page, '#diagnose-release');
+    const at = Number(/released at t = ([\d.]+) s/.exec(release)?.[1]);
+    assert.ok(Math.abs(at - 1.2) < 0.05, `the release found at the let-go (1.2 s on the container's clock): ${release}`);
+    await page.locator('#video').screenshot({ path: join(SCREENSHOTS, 'video-hand-before-release.png') });
+    assertClean(log, env.origin);
+  } finally {
+    await page.close();
+  }
+});
+
 test('dropped frames are read from the container times and reported, not papered over', async () => {
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
