@@ -7,7 +7,7 @@
 // Protocol (page -> worker): {type: 'init', wasm} (a URL, or the wasm's bytes in the single
 // file) -> {type: 'ready'} | {type: 'error', stage: 'init'}; {type: 'open', file} -> {type:
 // 'opened', meta, bitmap}; {type: 'track', bob: [x, y], pivot: [x, y] | null} -> {type:
-// 'progress', done, total, point: [x, y, q], t_s, bitmap?}* then {type: 'tracked', track, frames,
+// 'progress', done, total, point: [x, y, q], t_s, bitmap?, circle?: [x, y, r]}* then {type: 'tracked', track, frames,
 // wasmMemoryBytes} or
 // {type: 'cancelled'}; {type: 'cancel'}; {type: 'frame', t_s} -> {type: 'frame', t_s, bitmap}.
 // Errors: {type: 'error', stage, message}. Frames are streamed: at most a few are held at once.
@@ -179,6 +179,8 @@ async function track(bob, pivot) {
       const msg = { type: 'progress', done, total, point, t_s: t };
       if (now - lastPicture > 400) {
         lastPicture = now;
+        const c = tracker.circle_so_far();
+        if (c.length === 3) msg.circle = Array.from(c);
         msg.bitmap = bitmap(frame, input.rotation);
         self.postMessage(msg, [msg.bitmap]);
       } else self.postMessage(msg);

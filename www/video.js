@@ -44,6 +44,9 @@ class VideoPanel {
     this.scrubBusy = false;
     this.canvas = $('video-canvas');
     this.canvas.addEventListener('click', (e) => this.click(e));
+    // In scale mode a drag along the ruler (or the string) sets both ends at once.
+    this.canvas.addEventListener('pointerdown', (e) => this.dragStart(e));
+    this.canvas.addEventListener('pointermove', (e) => this.dragMove(e));
     $('video-track').addEventListener('click', () => this.startTracking());
     $('video-cancel').addEventListener('click', () => this.worker?.postMessage({ type: 'cancel' }));
     $('video-scrub').addEventListener('input', (e) => this.scrub(Number(e.target.value)));
@@ -143,12 +146,38 @@ class VideoPanel {
     this.status(`Opened ${meta.name}: click the bob in the first frame, then press Track.`);
   }
 
+  /** The pointer's position in frame pixels. */
+  at(e) {
+    const r = this.canvas.getBoundingClientRect();
+    return [((e.clientX - r.left) * this.canvas.width) / r.width, ((e.clientY - r.top) * this.canvas.height) / r.height];
+  }
+
+  mode() {
+    return document.querySelector('input[name="video-click"]:checked')?.value;
+  }
+
+  dragStart(e) {
+    if (!this.meta || html.dataset.video === 'tracking' || this.mode() !== 'scale') return;
+    this.drag = { from: this.at(e), moved: false };
+  }
+
+  dragMove(e) {
+    if (!this.drag || !(e.buttons & 1)) return;
+    const p = this.at(e);
+    if (Math.hypot(p[0] - this.drag.from[0], p[1] - this.drag.from[1]) < 3) return;
+    this.drag.moved = true;
+    this.scale = [this.drag.from, p];
+    this.show(this.first);
+    this.marks();
+  }
+
   click(e) {
     if (!this.meta || html.dataset.video === 'tracking') return;
-    const r = this.canvas.getBoundingClientRect();
-    const x = ((e.clientX - r.left) * this.canvas.width) / r.width;
-    const y = ((e.clientY - r.top) * this.canvas.height) / r.height;
-    const which = document.querySelector('input[name="video-click"]:checked')?.value;
+    const drag = this.drag;
+    this.drag = null;
+    if (drag?.moved) return; // a drag set the scale; its release is no click
+    const [x, y] = this.at(e);
+    const which = this.mode();
     if (which === 'pivot') this.pivot = [x, y];
     else if (which === 'scale') this.scale = this.scale.length === 1 ? [this.scale[0], [x, y]] : [[x, y]];
     else this.bob = [x, y];
@@ -206,6 +235,7 @@ class VideoPanel {
   startTracking() {
     if (!this.bob) return;
     this.live = [];
+    this.liveCircle = null;
     this.track = null;
     this.t0 = performance.now();
     this.busy(true);
@@ -223,6 +253,7 @@ class VideoPanel {
     const left = frac > 0 ? (s * (1 - frac)) / frac : NaN;
     $('video-eta').textContent = `${m.done.toLocaleString('en')} of ${m.total.toLocaleString('en')} frames` + (Number.isFinite(left) ? `, about ${Math.ceil(left)} s left` : '');
     if (m.point[2] > 0) this.live.push(m.point);
+    if (m.circle) this.liveCircle = m.circle;
     if (m.bitmap) this.show(m.bitmap);
     else this.draw();
   }
@@ -335,6 +366,12 @@ class VideoPanel {
       const cur = this.live[this.live.length - 1] ?? this.bob;
       if (cur) ring(cur, 8 * k, '#2ecc71');
       if (this.pivot) ring(this.pivot, 4 * k, '#00e0ff');
+      // While tracking: the circle fitted to the clean points so far (the pivot it implies).
+      if (this.liveCircle && html.dataset.video === 'tracking') {
+        const [cx, cy, r] = this.liveCircle;
+        ring([cx, cy], 4 * k, 'rgba(0, 224, 255, 0.8)');
+        ring([cx, cy], r, 'rgba(0, 224, 255, 0.4)');
+      }
     }
     if (this.scale.length) {
       g.strokeStyle = '#ff40c0';

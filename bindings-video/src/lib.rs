@@ -162,6 +162,12 @@ impl VideoTrack {
         Ok(VideoTrack { tracker: Some(tracker), width, height, rot, times_s: vec![t_s], repeated: vec![false], prev: cur, cur: Vec::new() })
     }
 
+    /// The circle fitted to the clean points so far, `[centre_x_px, centre_y_px, radius_px]`
+    /// (empty until they make an arc), for drawing while the track is made.
+    pub fn circle_so_far(&self) -> Vec<f64> {
+        self.tracker.as_ref().and_then(Tracker::circle_so_far).map_or_else(Vec::new, |c| vec![c.centre.0, c.centre.1, c.radius])
+    }
+
     /// The template disc's diameter, px.
     pub fn template_px(&self) -> usize {
         self.tracker.as_ref().map_or(0, Tracker::template_px)

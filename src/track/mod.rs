@@ -446,6 +446,14 @@ impl Tracker {
         &self.points
     }
 
+    /// The circle fitted to the clean points so far (the pivot [`Tracker::finish`] would fit
+    /// now), for showing while the track is made; `None` until they make a judged arc.
+    pub fn circle_so_far(&self) -> Option<CircleFit> {
+        let clean = self.points.iter().filter(|p| p.quality >= self.opts.clean_quality);
+        let (xs, ys): (Vec<f64>, Vec<f64>) = clean.map(|p| (p.x_px, p.y_px)).unzip();
+        fit_circle(&xs, &ys).ok().filter(|f| f.judge().is_ok())
+    }
+
     /// Track the bob in the next frame, at time `t_s` (after the previous frame's).
     pub fn push(&mut self, frame: &Frame, t_s: f64) -> Result<TrackPoint, String> {
         let n = self.points.len();

@@ -103,8 +103,22 @@ export async function trackSynthetic(page, o) {
   if (o.scale) {
     // Two clicks at the ends of a segment of known length, and the length typed.
     await page.check('input[name=video-click][value=scale]');
-    await clickFrame(page, ...o.scale.a);
-    await clickFrame(page, ...o.scale.b);
+    if (o.scale.drag) {
+      // Dragged along the ruler, as a user would: press at one end, move, release at the other.
+      await page.locator('#video-canvas').scrollIntoViewIfNeeded();
+      const box = await page.locator('#video-canvas').boundingBox();
+      const cw = await page.$eval('#video-canvas', (c) => c.width);
+      const k = box.width / cw;
+      const at = ([x, y]) => [box.x + (x + 0.5) * k, box.y + (y + 0.5) * k];
+      await page.mouse.move(...at(o.scale.a));
+      await page.mouse.down();
+      await page.mouse.move(...at([(o.scale.a[0] + o.scale.b[0]) / 2, (o.scale.a[1] + o.scale.b[1]) / 2]), { steps: 4 });
+      await page.mouse.move(...at(o.scale.b), { steps: 4 });
+      await page.mouse.up();
+    } else {
+      await clickFrame(page, ...o.scale.a);
+      await clickFrame(page, ...o.scale.b);
+    }
     await page.fill('#video-scale-m', String(o.scale.m));
     await page.check('input[name=video-click][value=bob]');
   }
