@@ -10,10 +10,12 @@
 //! - **Per frame**: each patch is searched (the tracker's own NCC, `ncc::search`) within ±[`STEP`]
 //!   px of where the last shift puts it (the window doubling up to ±[`MAX_SHIFT`] when the peak
 //!   is on its border); patches matching at NCC ≥ 0.8 give a displacement each, and the shift is
-//!   their median in x and in y, **rounded to whole pixels**, once at least three agree within
-//!   1 px of it. Rounding keeps a still camera's frames untouched (no resampling blur, so
-//!   nothing changes for the fixed camera the tracker was built for) and leaves at most half a
-//!   pixel of shake (≤ 0.07° on a 400 px pendulum). A bob, a hand or the string crossing a patch
+//!   their median in x and in y, **in whole pixels**, once at least three agree within 1 px of
+//!   it; an axis moves to a new whole pixel only when the median is more than 0.75 px from the
+//!   current one (hysteresis: compression noise about ±0.5 px must not flip a still camera's
+//!   shift). Whole pixels keep a still camera's frames untouched (no resampling blur, so
+//!   nothing changes for the fixed camera the tracker was built for) and leave at most 0.75 px
+//!   of shake (≤ 0.11° on a 400 px pendulum). A bob, a hand or the string crossing a patch
 //!   spoils that patch only: the median ignores it. With fewer than three agreeing, the last
 //!   shift is kept.
 //! - **Shift back**: the stabilised frame is S(x, y) = F(x + sₓ, y + s_y), grey, edges repeated.
@@ -29,6 +31,8 @@ pub(crate) const PATCHES: usize = 10;
 const STEP: usize = 4;
 /// The largest shift followed, px.
 pub(crate) const MAX_SHIFT: usize = 24;
+/// How far (px) the measured shift must move from the current whole pixel before it is followed.
+const HYSTERESIS_PX: f64 = 0.75;
 
 /// The shake follower: patches of the first frame and the last shift.
 #[derive(Debug)]
@@ -107,7 +111,11 @@ impl Stabiliser {
         let (mx, my) = (median(&dx), median(&dy));
         let agree = dx.iter().zip(&dy).filter(|(a, b)| (*a - mx).abs() <= 1.0 && (*b - my).abs() <= 1.0).count();
         if agree >= 3 && mx.abs() <= MAX_SHIFT as f64 && my.abs() <= MAX_SHIFT as f64 {
-            self.shift = (mx.round() as i64, my.round() as i64);
+            // Hysteresis: an axis moves to a new whole pixel only when the median is more than
+            // 0.75 px from the current one. Rounding alone would flip a still camera's shift
+            // between 0 and ±1 px whenever compression noise puts the median near ±0.5 px.
+            let follow = |cur: i64, m: f64| if (m - cur as f64).abs() > HYSTERESIS_PX { m.round() as i64 } else { cur };
+            self.shift = (follow(self.shift.0, mx), follow(self.shift.1, my));
         }
         self.shift
     }

@@ -43,6 +43,8 @@ try {
   const ms = Date.now() - t0;
   const gaps = (await page.evaluate(() => globalThis.__gaps)).slice(1);
   const wasmMemoryBytes = Number(await page.evaluate(() => document.documentElement.dataset.videoWasmMemory));
+  const summary = await page.textContent('#video-summary');
+  console.log(`summary: ${summary}`);
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#video-export')]);
   const { readFile } = await import('node:fs/promises');
   const e = errors(parse(await readFile(await download.path(), 'utf8')), truth);
@@ -52,7 +54,7 @@ try {
     video: { width, height, fps, seconds, frames: truth.length, bytes: v.size },
     track_ms: ms, realtime_ratio: ms / 1000 / seconds, frames_per_s: truth.length / (ms / 1000),
     main_thread: { animation_frames: gaps.length, fps: gaps.length / (gaps.reduce((a, b) => a + b, 0) / 1000), median_gap_ms: median(gaps), p99_gap_ms: sorted[Math.floor(0.99 * (sorted.length - 1))], max_gap_ms: sorted[sorted.length - 1] },
-    phi_rms_deg: e.rms, time_error_s: e.dt, worker_wasm_memory_bytes: wasmMemoryBytes,
+    phi_rms_deg: e.rms, time_error_s: e.dt, worker_wasm_memory_bytes: wasmMemoryBytes, summary,
   };
   console.log(`tracked ${truth.length} frames (${width} × ${height}, ${fps} fps, ${seconds} s) in ${(ms / 1000).toFixed(1)} s: ${(out.frames_per_s).toFixed(0)} frames/s, ${(100 * out.realtime_ratio).toFixed(0)} % of the video's duration`);
   console.log(`main thread while tracking: ${out.main_thread.fps.toFixed(1)} animation frames/s, gap median ${out.main_thread.median_gap_ms.toFixed(1)} ms, 99th percentile ${out.main_thread.p99_gap_ms.toFixed(1)} ms, max ${out.main_thread.max_gap_ms.toFixed(1)} ms`);

@@ -53,6 +53,7 @@ for (const [key, c] of Object.entries(VIDEOS)) {
       const summary = await text(page, '#video-summary');
       assert.match(summary, /^Tracked 360 frames in [\d.]+ s: 0 lost, \d+ doubtful .*pivot \([\d.]+, [\d.]+\) px fitted/, summary);
       assert.match(summary, /360 frames at 60\.00\d fps .* a constant frame rate; no frame dropped or doubled/, summary);
+      assert.doesNotMatch(summary, /Camera shake/, 'a still camera: no shake undone (compression noise is not shake)');
       assert.match(await text(page, '#import-summary'), /\(tracked\)/);
       // The length from the scale: the renderer's 417.6 px pendulum at 1.25 mm/px is 0.522 m.
       const said = await text(page, '#video-length-text');
@@ -158,7 +159,9 @@ test('more containers and codecs: MOV/H.264, WebM/VP8, WebM/AV1, Matroska/VP9 tr
       const { truth, track } = await trackSynthetic(page, { ...o, ...v });
       const e = errors(track, truth);
       console.log(`# ${c.name}: φ ${e.rms.toFixed(4)}° RMS, worst time error ${e.dt.toExponential(1)} s`);
-      assert.ok(e.rms < 0.1, `${c.name}: φ ${e.rms}° RMS`);
+      // Shaken at 360p, whole-pixel stabilisation with 0.75 px hysteresis leaves up to 0.75 px on
+      // a 209 px pendulum (0.2°): 0.15° RMS allowed there; 0.1° for the still camera.
+      assert.ok(e.rms < (c.shake ? 0.15 : 0.1), `${c.name}: φ ${e.rms}° RMS`);
       assert.ok(e.dt <= c.tol, `${c.name}: times ${e.dt} s`);
       assert.match(await text(page, '#video-info'), new RegExp(`^${c.name.replace('.', '\\.')}: `));
       if (c.shake) assert.match(await text(page, '#video-summary'), /Camera shake undone in \d+ frames \(up to [\d.]+ px\)\./);
