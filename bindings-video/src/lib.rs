@@ -12,7 +12,7 @@
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
 
-use pendulum::track::clock::{FrameClock, doubled, repeats};
+use pendulum::track::clock::repeats;
 use pendulum::track::render::{Occluder, Render, Scene};
 use pendulum::track::{Frame, TrackOptions, Tracker};
 
@@ -27,7 +27,6 @@ pub struct VideoTrack {
     width: usize,
     height: usize,
     rot: Rotation,
-    times_s: Vec<f64>,
     repeated: Vec<bool>,
     /// The previous frame's luma (to tell a repeated picture) and the packed current one.
     prev: Vec<u8>,
@@ -159,7 +158,7 @@ impl VideoTrack {
         let (dw, dh) = rot.display(width, height);
         let f = Frame::new(dw, dh, 1, &cur).map_err(err)?;
         let tracker = Tracker::new(&f, t_s, (bob_x_px, bob_y_px), &TrackOptions::default()).map_err(err)?;
-        Ok(VideoTrack { tracker: Some(tracker), width, height, rot, times_s: vec![t_s], repeated: vec![false], prev: cur, cur: Vec::new() })
+        Ok(VideoTrack { tracker: Some(tracker), width, height, rot, repeated: vec![false], prev: cur, cur: Vec::new() })
     }
 
     /// The circle fitted to the clean points so far, `[centre_x_px, centre_y_px, radius_px]`
@@ -181,7 +180,6 @@ impl VideoTrack {
         let f = Frame::new(dw, dh, 1, &self.cur).map_err(err)?;
         let p = tracker.push(&f, t_s).map_err(err)?;
         self.repeated.push(repeats(&self.prev, &self.cur, REPEAT_STEP));
-        self.times_s.push(t_s);
         std::mem::swap(&mut self.prev, &mut self.cur);
         Ok(vec![p.x_px, p.y_px, p.quality])
     }
@@ -195,9 +193,7 @@ impl VideoTrack {
             _ => None,
         };
         let tr = tracker.finish(pivot).map_err(err)?;
-        let xs: Vec<f64> = tr.points.iter().map(|p| p.x_px).collect();
-        let ys: Vec<f64> = tr.points.iter().map(|p| p.y_px).collect();
-        let (clock, clock_error) = match FrameClock::from_times(&self.times_s, &doubled(&self.repeated, &xs, &ys)) {
+        let (clock, clock_error) = match tr.frame_clock(&self.repeated) {
             Ok(c) => (
                 Some(ClockOut {
                     fps: c.fps,
@@ -227,8 +223,8 @@ impl VideoTrack {
             clock,
             clock_error,
             t_s: tr.points.iter().map(|p| p.t_s).collect(),
-            x_px: xs,
-            y_px: ys,
+            x_px: tr.points.iter().map(|p| p.x_px).collect(),
+            y_px: tr.points.iter().map(|p| p.y_px).collect(),
             phi_deg: tr.phi_deg.clone(),
             quality: tr.points.iter().map(|p| p.quality).collect(),
         };

@@ -872,9 +872,7 @@ fn track(a: &TrackArgs) -> Result<(), CliError> {
         prev = d.0;
     }
     let tr = tracker.finish(pivot).map_err(CliError::Input)?;
-    let xs: Vec<f64> = tr.points.iter().map(|p| p.x_px).collect();
-    let ys: Vec<f64> = tr.points.iter().map(|p| p.y_px).collect();
-    match pendulum::track::clock::FrameClock::from_times(&times, &pendulum::track::clock::doubled(&repeated, &xs, &ys)) {
+    match tr.frame_clock(&repeated) {
         Ok(c) => eprintln!("frame clock: {}", c.describe()),
         Err(e) => eprintln!("frame clock: {e}"),
     }

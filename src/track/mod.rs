@@ -249,6 +249,16 @@ pub struct Track {
 }
 
 impl Track {
+    /// The frame clock of this track ([`clock::FrameClock`]): its points' times, and as doubled
+    /// the frames whose picture repeated the previous one (`repeated[i]`, from
+    /// [`clock::repeats`]) while the bob moved.
+    pub fn frame_clock(&self, repeated: &[bool]) -> Result<clock::FrameClock, String> {
+        let times: Vec<f64> = self.points.iter().map(|p| p.t_s).collect();
+        let xs: Vec<f64> = self.points.iter().map(|p| p.x_px).collect();
+        let ys: Vec<f64> = self.points.iter().map(|p| p.y_px).collect();
+        clock::FrameClock::from_times(&times, &clock::doubled(repeated, &xs, &ys))
+    }
+
     /// The largest camera shift undone, px.
     pub fn max_camera_shift_px(&self) -> f64 {
         self.camera_shift_px.iter().map(|&(x, y)| (x as f64).hypot(y as f64)).fold(0.0, f64::max)
