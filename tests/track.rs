@@ -167,6 +167,35 @@ fn a_hand_over_the_bob_is_marked_not_guessed() {
     assert!(rms < 0.15, "φ error {rms}° RMS over the frames kept");
 }
 
+/// A hand over the bob while it is held at its release angle (the page's e2e case, natively):
+/// the track's lost and doubtful rows are skipped at import (its `quality` column), so the hold
+/// reads as a hold and the release is found where the hand let go, t = 0.
+#[test]
+fn a_hand_before_the_release_does_not_hide_it() {
+    let mut sc = Scene::new(1280, 720, 60.0, 3.2, 6);
+    sc.t_first_s = -1.2;
+    sc.occluder = Some(Occluder { t_start_s: -0.9, t_end_s: -0.5, radii_px: (40.0, 70.0), grey: 175.0 });
+    let (r, tr) = track_scene(&sc, None);
+    let covered = (0..r.frames()).filter(|&i| r.occluded[i] > 0.5).count();
+    assert!(covered >= 3, "the hand covers the bob in {covered} frames");
+    let csv = tr.to_csv();
+    let m = pendulum::data::import_csv(csv.as_bytes(), &Default::default()).expect("the track imports");
+    let skipped = m.report.rows_skipped;
+    assert!(skipped >= covered, "{skipped} rows skipped, {covered} frames covered: {}", m.report.summary());
+    assert_eq!(skipped, tr.lost_frames() + tr.doubtful_frames(), "{}", m.report.summary());
+    let sigma = 0.05f64.to_radians();
+    let rel = pendulum::fit::find_release(&m.t_s, &m.phi_rad, sigma).expect("a release");
+    let at = m.t_s[rel.index];
+    eprintln!("hand before release: {}; released at {at:.4} s ({:?})", m.report.summary(), rel.why);
+    assert!(at.abs() <= 2.5 / 60.0, "released at {at} s; the hand let go at 0 s");
+    // The same track without its quality column keeps the doubtful rows (printed: whether they
+    // break the hold depends on how far off they are).
+    let bare: String = csv.lines().map(|l| l.rsplit_once(',').map_or(l, |(a, _)| a).to_owned() + "\n").collect();
+    let m2 = pendulum::data::import_csv(bare.as_bytes(), &Default::default()).expect("imports");
+    let at2 = pendulum::fit::find_release(&m2.t_s, &m2.phi_rad, sigma).map(|r| m2.t_s[r.index]);
+    eprintln!("without the quality column: {}; release {at2:?}", m2.report.summary());
+}
+
 /// Other backgrounds (seeds 2 and 5 were the hardest of seeds 1–7 in docs/track.md): within
 /// 0.1° RMS and the pivot within 2 px.
 #[test]

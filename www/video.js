@@ -267,7 +267,7 @@ class VideoPanel {
       (track.pivot_fitted ? `fitted to the clean track (radius ${track.radius_px.toFixed(1)} px, scatter ${track.circle_rms_px.toFixed(2)} px RMS)` : `as clicked (radius ${track.radius_px.toFixed(1)} px)`);
     const clock = track.clock ? `Frame times from the container: ${track.clock.text}.` : `Frame clock: ${track.clock_error}.`;
     const shake = track.shaken_frames ? ` Camera shake undone in ${track.shaken_frames} frames (up to ${track.camera_shift_max_px.toFixed(1)} px).` : '';
-    $('video-summary').textContent = `Tracked ${n.toLocaleString('en')} frames in ${s} s: ${track.lost} lost, ${track.doubtful} doubtful (quality below 0.5); ${pivot}. ${clock}${shake}`;
+    $('video-summary').textContent = `Tracked ${n.toLocaleString('en')} frames in ${s} s: ${track.lost} lost, ${track.doubtful} doubtful (quality below ${track.doubtful_below}); ${pivot}. ${clock}${shake}`;
     $('video-eta').textContent = `Done in ${s} s.`;
     const sc = $('video-scrub');
     sc.max = String(n - 1);
@@ -294,7 +294,7 @@ class VideoPanel {
       const a = Math.floor((i * q.length) / c.width), b = Math.max(a + 1, Math.floor(((i + 1) * q.length) / c.width));
       let worst = 1;
       for (let j = a; j < b; j++) worst = Math.min(worst, q[j]);
-      g.fillStyle = worst === 0 ? '#c0392b' : worst < 0.5 ? '#e6a23c' : '#9bc49b';
+      g.fillStyle = worst === 0 ? '#c0392b' : worst < this.track.doubtful_below ? '#e6a23c' : '#9bc49b';
       g.fillRect(i, 0, 1, 1);
     }
   }
@@ -361,7 +361,7 @@ class VideoPanel {
       ring(t.pivot_px, 4 * k, '#00e0ff');
       ring(t.pivot_px, t.radius_px, 'rgba(0, 224, 255, 0.5)');
       const i = this.frameIndex ?? 0;
-      if (t.quality[i] > 0) ring([t.x_px[i], t.y_px[i]], 8 * k, t.quality[i] < 0.5 ? '#e6a23c' : '#2ecc71');
+      if (t.quality[i] > 0) ring([t.x_px[i], t.y_px[i]], 8 * k, t.quality[i] < t.doubtful_below ? '#e6a23c' : '#2ecc71');
     } else {
       const cur = this.live[this.live.length - 1] ?? this.bob;
       if (cur) ring(cur, 8 * k, '#2ecc71');

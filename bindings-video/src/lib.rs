@@ -119,8 +119,11 @@ struct TrackOut {
     circle_rms_px: Option<f64>,
     template_px: usize,
     lost: usize,
-    /// Frames kept but of quality below 0.5 (doubtful).
+    /// Frames kept but of quality below `doubtful_below` (doubtful).
     doubtful: usize,
+    /// The quality below which a frame is doubtful ([`pendulum::track::DOUBTFUL_BELOW`]): the
+    /// page colours and words its strip and summary with it.
+    doubtful_below: f64,
     /// The largest camera shift undone (shake), px, and in how many frames there was one.
     camera_shift_max_px: f64,
     shaken_frames: usize,
@@ -217,7 +220,8 @@ impl VideoTrack {
             circle_rms_px: tr.circle.as_ref().map(|c| c.rms),
             template_px: tr.template_px,
             lost: tr.lost_frames(),
-            doubtful: tr.points.iter().filter(|p| !p.lost() && p.quality < 0.5).count(),
+            doubtful: tr.doubtful_frames(),
+            doubtful_below: pendulum::track::DOUBTFUL_BELOW,
             camera_shift_max_px: tr.max_camera_shift_px(),
             shaken_frames: tr.camera_shift_px.iter().filter(|&&s| s != (0, 0)).count(),
             clock,

@@ -876,7 +876,7 @@ fn track(a: &TrackArgs) -> Result<(), CliError> {
         Ok(c) => eprintln!("frame clock: {}", c.describe()),
         Err(e) => eprintln!("frame clock: {e}"),
     }
-    let low = tr.points.iter().filter(|p| !p.lost() && p.quality < 0.5).count();
+    let low = tr.doubtful_frames();
     let (px, py) = tr.pivot_px;
     let how = match &tr.circle {
         Some(c) => format!("fitted to the clean track (radius {:.2} px, scatter {:.2} px RMS)", c.radius, c.rms),
@@ -887,10 +887,11 @@ fn track(a: &TrackArgs) -> Result<(), CliError> {
         eprintln!("camera shake undone in {shaken} frames (up to {:.1} px)", tr.max_camera_shift_px());
     }
     eprintln!(
-        "tracked {} frames ({w} × {h} px, template disc {t} px across): {} lost, {low} of quality below 0.5; pivot ({px:.2}, {py:.2}) px {how}",
+        "tracked {} frames ({w} × {h} px, template disc {t} px across): {} lost, {low} doubtful (quality below {doubt}); pivot ({px:.2}, {py:.2}) px {how}",
         tr.points.len(),
         tr.lost_frames(),
-        t = tr.template_px
+        t = tr.template_px,
+        doubt = pendulum::track::DOUBTFUL_BELOW
     );
     write_out(&a.output, &tr.to_csv())
 }

@@ -37,6 +37,10 @@ pub(crate) enum Kind {
     Y,
     /// A fit residual, uncertainty and the like: names an angle unit but is not a measurement.
     Derived,
+    /// A tracker's per-point quality, 0 (lost) to 1, named `quality` with no unit (the layout
+    /// `t_s,x_px,y_px,phi_deg,quality` of `pendulum track` and the page's video tracker): rows
+    /// below [`super::TRACK_DOUBTFUL_BELOW`] are skipped.
+    Quality,
     Other,
 }
 
@@ -190,6 +194,7 @@ const ANGLE_WORDS: &[&str] =
     &["θ", "ϑ", "theta", "phi", "φ", "ϕ", "angle", "winkel", "angulo", "ángulo", "angolo", "ângulo", "hoek", "kąt", "tilt", "inclination", "neigung"];
 const RATE_WORDS: &[&str] = &["ω", "omega", "α", "alpha", "velocity", "vel", "speed", "rate", "gyro", "gyroscope", "acceleration", "accel", "geschwindigkeit"];
 const COUNT_WORDS: &[&str] = &["counts", "count", "pulses", "pulse", "ticks", "encoder", "cnt"];
+const QUALITY_WORDS: &[&str] = &["quality", "confidence"];
 const DERIVED_WORDS: &[&str] = &["residual", "residuals", "fit", "fitted", "model", "error", "err", "uncertainty", "sigma", "std", "stddev"];
 
 /// Classifies a column from its name, an optional unit from a separate units line, and further
@@ -220,6 +225,8 @@ pub(crate) fn classify(name: &str, units_line: Option<&str>, other_names: &[&str
         Kind::Time(None)
     } else if has(DERIVED_WORDS) {
         Kind::Derived
+    } else if unit.is_none() && has(QUALITY_WORDS) {
+        Kind::Quality
     } else if let UnitKind::Angle(u) = uk {
         Kind::Angle { unit: Some(u), named: named_angle }
     } else if named_angle {
@@ -316,6 +323,9 @@ mod tests {
         assert_eq!(kind("x"), Kind::X);
         assert_eq!(kind("y (m)"), Kind::Y);
         assert_eq!(kind("v_{x}"), Kind::Other);
+        assert_eq!(kind("quality"), Kind::Quality);
+        assert_eq!(kind("Track quality"), Kind::Quality);
+        assert_eq!(kind("quality (deg)"), Kind::Angle { unit: Some(AngleUnit::Deg), named: false });
     }
 
     #[test]

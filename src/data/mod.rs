@@ -95,7 +95,13 @@
 //! - **Bad cells**: an empty, `NaN`, `N/A` or infinite cell in the time or angle column skips the row
 //!   (counted, the first 20 listed with line numbers); so does a row too short to hold them, and a
 //!   row that is all text. A cell that cannot be read as a number in a numeric row is an error
-//!   ([`ImportError::NotANumber`]) naming the line and column. Other columns are never read.
+//!   ([`ImportError::NotANumber`]) naming the line and column. Other columns are never read,
+//!   but one: a tracker's **quality** column (named `quality` or `confidence`, no unit; the
+//!   layout `t_s,x_px,y_px,phi_deg,quality` that `pendulum track` and the page's video tracker
+//!   write) skips every row whose quality is below [`TRACK_DOUBTFUL_BELOW`] (kind
+//!   "doubtful track point": a hand over the bob, heavy blur), as a lost frame's `NaN` is
+//!   skipped. A doubtful position kept would be a confident wrong angle to the fit; skipped, it
+//!   is a short gap in the record.
 //! - At least two rows must remain ([`ImportError::TooFewRows`]).
 //!
 //! Nothing here panics on any input, and the work is linear in the input size.
@@ -128,6 +134,13 @@ pub(crate) use content::significant;
 pub use content::{CircleFit, fit_circle};
 use sniff::{Delim, LineKind};
 use source::{Source, TimeSource};
+
+/// A tracked point of quality below this is **doubtful** (a hand over the bob, heavy blur, a
+/// coverage that cannot be the bob's): the video tracker (`crate::track`, which re-exports it as
+/// `DOUBTFUL_BELOW`) counts it doubtful and leaves it out of the pivot fit by default, the page
+/// draws it amber, and the importer skips it when it reads a track's quality column
+/// (`t_s,x_px,y_px,phi_deg,quality`). The one definition of "doubtful".
+pub const TRACK_DOUBTFUL_BELOW: f64 = 0.5;
 
 /// How many skipped rows are listed individually in [`ImportReport::skipped`].
 pub const MAX_SKIPPED_LISTED: usize = 20;
@@ -762,7 +775,8 @@ pub fn import_csv(bytes: &[u8], opts: &ImportOptions) -> Result<Measurement, Imp
     let choice = decider.choose_source(&mut notes)?;
     let time = decider.choose_time(choice.source, choice.early_time, &mut notes)?;
     let header_unit = decider.header_angle_unit(choice.source, &mut notes)?;
-    let rows = rows::read_rows(&text, &rows::Plan { mark, source: choice.source, time: &time, table: &table })?;
+    let quality = table.cols.iter().position(|c| c.kind == columns::Kind::Quality);
+    let rows = rows::read_rows(&text, &rows::Plan { mark, source: choice.source, time: &time, table: &table, quality })?;
     let angle_unit = finish::angle_unit(header_unit, choice.source, &rows, &table, &mut notes);
     let record = finish::record(choice.source, &rows, angle_unit, &table, opts, &mut notes)?;
     finish::closing_notes(&text, &time, &rows, &mut notes);
@@ -881,6 +895,23 @@ mod tests {
         assert!((m.phi_rad[0] + 1f64.to_radians()).abs() < 1e-15);
         let m = imp("t\tφ\n0\t1\n1\t2\n");
         assert_eq!(m.report.angle_unit, AngleUnit::Deg);
+    }
+
+    #[test]
+    fn a_trackers_doubtful_rows_are_skipped() {
+        // The tracker's own layout: a lost frame (NaN) and a doubtful one (quality 0.31) skipped.
+        let csv = "t_s,x_px,y_px,phi_deg,quality\n0.0,1,2,5.0,0.95\n0.1,NaN,NaN,NaN,0.000\n0.2,1,2,4.0,0.31\n0.3,1,2,3.0,0.50\n0.4,1,2,2.0,0.9\n";
+        let m = imp(csv);
+        assert_eq!(m.t_s, [0.0, 0.3, 0.4]);
+        assert_eq!(m.report.angle_column, "phi_deg");
+        assert_eq!(m.report.skip_kinds, [("NaN".to_owned(), 1), ("doubtful track point".to_owned(), 1)]);
+        assert_eq!(m.report.skipped[1], (4, "track quality 0.31 in column 'quality' is below 0.5".to_owned()));
+        assert!(m.report.summary().ends_with("2 rows skipped (1 NaN, 1 doubtful track point)"), "{}", m.report.summary());
+        // A quality cell that is empty keeps its row; a column named quality with a unit is not one.
+        let m = imp("t_s,phi_deg,quality\n0,1,\n1,2,0.2\n2,3,1\n");
+        assert_eq!(m.t_s, [0.0, 2.0]);
+        let m = imp("t_s,phi_deg,quality (%)\n0,1,20\n1,2,0.2\n");
+        assert_eq!(m.t_s, [0.0, 1.0]);
     }
 
     #[test]

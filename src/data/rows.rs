@@ -130,12 +130,18 @@ fn first_increasing(sample_rows: &[Vec<String>], mark: Mark) -> bool {
     ok && n >= 2
 }
 
+/// The skip kind of a row a tracker marked doubtful.
+const DOUBTFUL_SKIP: &str = "doubtful track point";
+
 /// What to read from every row.
 pub(super) struct Plan<'a> {
     pub(super) mark: Mark,
     pub(super) source: Source,
     pub(super) time: &'a TimeChoice,
     pub(super) table: &'a Table,
+    /// A tracker's quality column: rows whose quality is below
+    /// [`super::TRACK_DOUBTFUL_BELOW`] are skipped (a missing or unreadable cell keeps the row).
+    pub(super) quality: Option<usize>,
 }
 
 /// The rows as read.
@@ -274,6 +280,15 @@ pub(super) fn read_rows(text: &Text<'_>, plan: &Plan<'_>) -> Result<Rows, Import
                 continue;
             }
         };
+        if let Some(q) = plan.quality.and_then(|j| row.get(j)).and_then(|c| match sniff::parse_cell(&c, plan.mark.dec_comma) {
+            Cell::Value(v) => Some(v),
+            _ => None,
+        }) && q < super::TRACK_DOUBTFUL_BELOW
+        {
+            let name = plan.quality.map_or_else(String::new, |j| plan.table.name_of(j));
+            skips.add(line, DOUBTFUL_SKIP, format!("track quality {} in column '{name}' is below {}", num(q), num(super::TRACK_DOUBTFUL_BELOW)));
+            continue;
+        }
         let t = match &time.source {
             TimeSource::Rate(r) => (rows_read - 1) as f64 / r.hz,
             TimeSource::Column(_) => tv * time.scale,

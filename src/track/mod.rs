@@ -151,6 +151,10 @@ fn bilinear(f: &Frame, x: f64, y: f64) -> f32 {
     (a * (1.0 - fx) + b * fx) * (1.0 - fy) + (c * (1.0 - fx) + d * fx) * fy
 }
 
+/// A tracked point of quality below this is doubtful; defined with the importer, which skips
+/// such rows, since this module is not compiled into the page's main wasm.
+pub use crate::data::TRACK_DOUBTFUL_BELOW as DOUBTFUL_BELOW;
+
 /// Tuning of the tracker; the defaults suit bobs of ~10–60 px radius at 30–240 fps.
 #[derive(Clone, Debug)]
 pub struct TrackOptions {
@@ -195,7 +199,7 @@ impl Default for TrackOptions {
             reacquire_ncc: 0.75,
             good_ncc: 0.9,
             blend: 0.05,
-            clean_quality: 0.5,
+            clean_quality: DOUBTFUL_BELOW,
             subpixel_half: 2,
             background: true,
             stabilise: true,
@@ -222,6 +226,10 @@ impl TrackPoint {
     /// The frame was lost (no position).
     pub fn lost(&self) -> bool {
         self.quality == 0.0
+    }
+    /// The frame was kept but its quality is below [`DOUBTFUL_BELOW`].
+    pub fn doubtful(&self) -> bool {
+        !self.lost() && self.quality < DOUBTFUL_BELOW
     }
 }
 
@@ -267,6 +275,11 @@ impl Track {
     /// Number of lost frames.
     pub fn lost_frames(&self) -> usize {
         self.points.iter().filter(|p| p.lost()).count()
+    }
+
+    /// Number of frames kept but doubtful (quality below [`DOUBTFUL_BELOW`]).
+    pub fn doubtful_frames(&self) -> usize {
+        self.points.iter().filter(|p| p.doubtful()).count()
     }
 
     /// CSV with header `t_s,x_px,y_px,phi_deg,quality`, one row per frame; NaN where lost.

@@ -172,7 +172,7 @@ test('more containers and codecs: MOV/H.264, WebM/VP8, WebM/AV1, Matroska/VP9 tr
   }
 });
 
-test('a hand in frame before the release: its frames are marked lost or doubtful, never confident, and the record is diagnosed', async () => {
+test('a hand in frame before the release: its frames are marked lost or doubtful, never confident, and the release is found', async () => {
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
     // The bob hangs held at its release angle from t = −1.2 s; a hand passes over it from −0.9 s
@@ -190,10 +190,14 @@ test('a hand in frame before the release: its frames are marked lost or doubtful
     assert.match(await text(page, '#video-summary'), /Tracked 240 frames in [\d.]+ s: \d+ lost, \d+ doubtful/);
     await page.click('#diagnose-run');
     assert.equal(await diagnosisOutcome(page, 120_000), 'done', await text(page, '#status'));
-    // Known gap (docs/track.md, "Not done"): the hand's doubtful frames (quality < 0.5) stay in
-    // the record and break the hold, so the release is not found here; the importer does not yet
-    // use the track's quality column. Printed, not asserted.
-    console.log(`# hand before release: ${await text(page, '#diagnose-release')}`);
+    // The importer skips the track's doubtful rows (quality column below 0.5) as it skips the lost
+    // ones, so the hold is a hold and the release is found where the hand let go (1.2 s on the
+    // container's clock; the turning point at the release, within two frames of it).
+    assert.match(await text(page, '#import-summary'), /rows skipped \((\d+ (NaN|doubtful track point)(, )?)+\)/);
+    const release = await text(page, '#diagnose-release');
+    const at = Number(/released at t = ([\d.]+) s/.exec(release)?.[1]);
+    assert.ok(Math.abs(at - 1.2) <= 2.5 / 60, `release at ${at} s, let go at 1.2 s: ${release}`);
+    assert.match(release, /held at/);
     await page.locator('#video').screenshot({ path: join(SCREENSHOTS, 'video-hand-before-release.png') });
     assertClean(log, env.origin);
   } finally {
