@@ -463,3 +463,50 @@ fn blind_videos_are_diagnosed() {
     eprintln!("{}\nblind videos: {right} of 10 right", lines.join("\n"));
     assert!(right >= 8, "at least 8 of the 10 blind videos diagnosed right: {right}\n{}", lines.join("\n"));
 }
+
+/// Bobs small and large, as phones see them: 20 px across (a bob far away), and 120 and 300 px
+/// across (a phone held close). No frame lost or doubtful (a large bob's NCC peak is as wide as
+/// its edge is a small part of it: its sharpness is judged against the template's own), and
+/// positions as good as a small bob's: within 0.05° RMS about the true pivot. About the fitted
+/// pivot a large bob does worse (0.105° RMS for the 120 px bob at 720p): the circle fit over a
+/// ±27° arc multiplies a radial bias of 0.2–0.3 px that varies along the arc into a pivot ~2 px
+/// off, so 0.15° is allowed there (docs/track.md, "Bob size"); clicking the pivot avoids it.
+#[test]
+fn small_and_large_bobs() {
+    for (w, h, r_px, seconds, seed, allowed) in [(1280, 720, 10.0, 3.0, 2, 0.1), (1280, 720, 60.0, 3.0, 1, 0.15), (1920, 1080, 150.0, 1.2, 3, 0.1)] {
+        let mut sc = Scene::new(w, h, 60.0, seconds, seed);
+        sc.bob_radius_px = r_px;
+        let name = format!("{h}p, bob {} px across", 2.0 * r_px);
+        let (r, tr) = track_scene(&sc, None);
+        let (rms, pivot_err) = report(&name, &r, &tr);
+        assert_eq!(tr.lost_frames() + tr.doubtful_frames(), 0, "{name}: {} lost, {} doubtful", tr.lost_frames(), tr.doubtful_frames());
+        assert!(rms < allowed, "{name}: φ error {rms}° RMS");
+        assert!(pivot_err < 4.0, "{name}: pivot off by {pivot_err} px");
+        // The positions about the true pivot.
+        let (px, py) = sc.pivot_px;
+        let e2: Vec<f64> = tr.points.iter().zip(&r.phi_image_deg).map(|(p, t)| ((p.x_px - px).atan2(p.y_px - py).to_degrees() - t).powi(2)).collect();
+        let rms_true = (e2.iter().sum::<f64>() / e2.len() as f64).sqrt();
+        eprintln!("   about the true pivot: {rms_true:.4}° RMS");
+        assert!(rms_true < 0.05, "{name}, about the true pivot: φ error {rms_true}° RMS");
+    }
+}
+
+/// A background that moves a little: the lower half of the picture, behind the bob's path, sways
+/// sideways by ±3 px and ±8 px at 0.4 Hz (a curtain, a branch). The background model is relearned
+/// about the bob in every frame, so the coverage centroid holds; the shake follower is not fooled
+/// into moving the whole frame.
+#[test]
+fn a_background_that_moves_a_little() {
+    for sway in [3.0, 8.0] {
+        let mut sc = Scene::new(1280, 720, 60.0, 3.0, 2);
+        sc.background_sway_px = sway;
+        let (r, tr) = track_scene(&sc, None);
+        let name = format!("720p, background swaying ±{sway} px");
+        let (rms, pivot_err) = report(&name, &r, &tr);
+        eprintln!("   largest camera shift undone {:.1} px", tr.max_camera_shift_px());
+        assert_eq!(tr.lost_frames() + tr.doubtful_frames(), 0, "{name}");
+        assert!(rms < 0.1, "{name}: φ error {rms}° RMS");
+        assert!(pivot_err < 3.0, "{name}: pivot off by {pivot_err} px");
+        assert!(tr.max_camera_shift_px() <= 1.0, "{name}: {} px of shake undone where the camera is still", tr.max_camera_shift_px());
+    }
+}

@@ -30,8 +30,9 @@
 //!    not (0.01–0.04° RMS). Frames where B is not yet known (about the starting position) are
 //!    kept as small crops and refined in [`Tracker::finish`].
 //! 5. **Quality** in 0..1: q_match = clamp((NCC − NCC_lost) / (NCC_good − NCC_lost), 0, 1) ·
-//!    clamp(sharpness / 0.01, 0, 1), sharpness being the peak's NCC minus the mean of its four
-//!    neighbours'. With the centroid, q = q_cov · (½ + ½ q_match), q_cov saying how far the
+//!    clamp(sharpness / (0.05 · s_T), 0, 1), sharpness being the peak's NCC minus the mean of its
+//!    four neighbours' and s_T the same for the template against itself (~0.2 for a small bob,
+//!    falling as 1/radius for a large one). With the centroid, q = q_cov · (½ + ½ q_match), q_cov saying how far the
 //!    coverage Σc is from the recent frames' median (a hand over the bob lowers it); a coverage
 //!    that cannot be the bob's (pixels a mix of bob and background cannot give) halves q. NCC
 //!    below [`TrackOptions::lost_ncc`] marks the frame **lost**: quality 0, position NaN, no
@@ -155,7 +156,8 @@ fn bilinear(f: &Frame, x: f64, y: f64) -> f32 {
 /// such rows, since this module is not compiled into the page's main wasm.
 pub use crate::data::TRACK_DOUBTFUL_BELOW as DOUBTFUL_BELOW;
 
-/// Tuning of the tracker; the defaults suit bobs of ~10–60 px radius at 30–240 fps.
+/// Tuning of the tracker; the defaults suit bobs of 3–150 px radius (tested 5–150: the bob's
+/// edge is looked for out to a fifth of the frame's smaller side) at 30–240 fps.
 #[derive(Clone, Debug)]
 pub struct TrackOptions {
     /// Radius of the disc template, px (None: from the bob's size in the first frame).
@@ -344,6 +346,13 @@ fn apply_refine(p: &mut TrackPoint, refined: &mut bool, outcome: Refine, coverag
     }
 }
 
+/// A match's peak is fully sharp when its drop (peak NCC minus its four neighbours' mean) is at
+/// least this fraction of the template's own ([`ncc::Template::self_drop`]). Matches of a clean
+/// bob have 0.14–0.28 of it, bobs 6 to 150 px in radius alike; the old fixed 0.01 (this fraction
+/// of an 18 px bob's 0.21) marked every frame of a bob over ~60 px doubtful, its NCC peak being
+/// as wide as the bob's edge is a small part of it.
+const SHARP_FRACTION: f64 = 0.05;
+
 /// Frames kept for refinement in [`Tracker::finish`], at most (a few seconds' worth: the
 /// background about the bob is seen once the bob has left its starting place).
 const MAX_PENDING: usize = 600;
@@ -412,11 +421,14 @@ impl Tracker {
         if opts.search_margin_px == 0 || opts.max_margin_px < opts.search_margin_px {
             return Err(format!("search margins {} px and max {} px: need 0 < margin ≤ max", opts.search_margin_px, opts.max_margin_px));
         }
-        let r_edge = edge_radius(first, bx, by, 64).unwrap_or(10);
+        // The bob's edge is looked for out to a fifth of the frame's smaller side (a phone held
+        // close to a large bob: 200 px across at 1080p), at least 64 px.
+        let max_r = (w.min(h) / 5).max(64);
+        let r_edge = edge_radius(first, bx, by, max_r).unwrap_or(10);
         let half = match opts.template_half_px {
             Some(h) if h >= 2 => h,
             Some(h) => return Err(format!("a template radius of {h} px is too small (at least 2)")),
-            None => (r_edge + (r_edge / 6).max(3)).clamp(5, 72),
+            None => (r_edge + (r_edge / 6).max(3)).clamp(5, max_r + max_r / 6),
         };
         let (ix, iy) = (bx.round() as usize, by.round() as usize);
         if ix < half || iy < half || ix + half >= w || iy + half >= h {
@@ -533,7 +545,7 @@ impl Tracker {
         let mut point = match peak {
             Some(p) if p.ncc >= threshold && !p.on_edge => {
                 let q_ncc = ((p.ncc - o.lost_ncc) / (o.good_ncc - o.lost_ncc)).clamp(0.0, 1.0);
-                let q_sharp = (p.drop / 0.01).clamp(0.0, 1.0);
+                let q_sharp = (p.drop / (SHARP_FRACTION * self.used.self_drop)).clamp(0.0, 1.0);
                 // Never exactly 0 for a frame that was found: 0 means lost.
                 let quality = (q_ncc * q_sharp).max(1e-3);
                 TrackPoint { t_s, x_px: p.x_px, y_px: p.y_px, quality, ncc: p.ncc }

@@ -53,6 +53,11 @@ pub(crate) struct Template {
     pub norm: f64,
     /// Pixels in the disc.
     pub n: usize,
+    /// The template's own peak sharpness: 1 − the mean correlation of its zero-mean values with
+    /// themselves shifted by one pixel left, right, up and down (Σ t′(p) t′(p + d) / ‖t′‖²). A
+    /// small sharp bob's is ~0.1; a large smooth disc's falls as 1/radius (its edge is a smaller
+    /// part of it). What a match's [`Peak::drop`] is judged against.
+    pub self_drop: f64,
 }
 
 /// The disc's runs: row j (y = j − half) spans |x| ≤ √(half² + half − y²) (the disc of radius
@@ -99,7 +104,19 @@ impl Template {
         if !(norm > 0.5 * (n as f64).sqrt()) {
             return None;
         }
-        Some(Template { half, runs, zm, norm, n })
+        let at =
+            |i: i64, j: i64| -> f64 { if i < 0 || j < 0 || i >= side as i64 || j >= side as i64 { 0.0 } else { zm[j as usize * side + i as usize] as f64 } };
+        let mut shifted = 0.0f64;
+        for j in 0..side as i64 {
+            for i in 0..side as i64 {
+                let v = at(i, j);
+                if v != 0.0 {
+                    shifted += v * (at(i + 1, j) + at(i - 1, j) + at(i, j + 1) + at(i, j - 1));
+                }
+            }
+        }
+        let self_drop = 1.0 - shifted / (4.0 * ss);
+        Some(Template { half, runs, zm, norm, n, self_drop })
     }
 }
 

@@ -79,6 +79,10 @@ pub struct Scene {
     pub tilt_deg: f64,
     /// A hand passing over the bob.
     pub occluder: Option<Occluder>,
+    /// A background that moves a little: the lower half of the picture (behind the bob's path:
+    /// a curtain, a branch, a screen) sways sideways by ± this many px, sinusoidally at
+    /// 0.4 Hz, sub-pixel. 0: a still background.
+    pub background_sway_px: f64,
     /// The pendulum simulated (default: the paper's plate in still air).
     pub params: Params,
     /// Release (default: the paper's 29.7° from rest).
@@ -110,6 +114,7 @@ impl Scene {
             shake_px: 0.0,
             tilt_deg: 0.0,
             occluder: None,
+            background_sway_px: 0.0,
             params: Params::default(),
             init: Initial::default(),
         }
@@ -143,6 +148,7 @@ impl Scene {
             self.flicker,
             self.exposure_drift_per_s,
             self.shake_px,
+            self.background_sway_px,
             self.tilt_deg,
         ];
         if finite.iter().any(|v| !v.is_finite()) || !(self.bob_radius_px > 0.5 && self.length_px > 0.0 && self.noise_grey >= 0.0 && self.flicker >= 0.0) {
@@ -330,6 +336,19 @@ impl Render {
         let sc = &self.scene;
         let (w, h) = (sc.width_px, sc.height_px);
         let mut img = self.background.clone();
+        if sc.background_sway_px != 0.0 {
+            // The lower half moved by s px to the right: img(x) = background(x − s), linear.
+            let s = sc.background_sway_px * (2.0 * std::f64::consts::PI * 0.4 * self.times_s[i]).sin();
+            let (si, sf) = (s.floor() as i64, (s - s.floor()) as f32);
+            for y in h / 2..h {
+                let row = &self.background[y * w..(y + 1) * w];
+                let at = |x: i64| row[x.clamp(0, w as i64 - 1) as usize];
+                for x in 0..w {
+                    let xs = x as i64 - si;
+                    img[y * w + x] = (1.0 - sf) * at(xs) + sf * at(xs - 1);
+                }
+            }
+        }
         let k = sc.subframes;
         let tilt = sc.tilt_deg.to_radians();
         let subs: Vec<(f64, f64)> = self.sub_phi_rad[i * k..(i + 1) * k]
