@@ -90,6 +90,59 @@ fn a_short_hold_whose_peak_is_its_last_sample_is_cut() {
     assert!((p.t_start_s - 0.4).abs() < 0.05, "{}", p.t_start_s);
 }
 
+/// A hold with a hand's tremor (0.3° at 10 Hz, above the hold band of 0.2°) before the release:
+/// the hold ends at the last tremor peak before the pendulum leaves the band for good (within a
+/// tremor period of the let-go), not at the tremor's first dip. Before, the first dip ended the
+/// hold and the model started inside it (0.3 s early on the misspecified series' hand pushes).
+#[test]
+fn a_trembling_hold_ends_at_the_release() {
+    let truth = Params { interaction_c: 0.5, ..Params::default() };
+    let m = record(&truth, 100.0, 6.0, 0.0, 0.02);
+    let phi0 = m.phi_rad[0];
+    let mut t: Vec<f64> = (0..80).map(|i| i as f64 * 0.01).collect();
+    let mut phi: Vec<f64> = t.iter().map(|&x| phi0 + 0.3f64.to_radians() * (std::f64::consts::TAU * 10.0 * x).sin() * phi0.signum()).collect();
+    t.extend(m.t_s.iter().map(|x| x + 0.8));
+    phi.extend(&m.phi_rad);
+    let held = Measurement { t_s: t, phi_rad: phi, omega_rad_s: Vec::new(), report: ImportReport::default() };
+    let p = prepare(&held, None).unwrap();
+    assert!(p.released_from_hold, "the hold is cut");
+    assert!((p.t_start_s - 0.8).abs() <= 0.1, "the model starts at {} s; let go at 0.8 s", p.t_start_s);
+    assert!(p.t_start_s > 0.1, "the model starts at {} s, in the hold", p.t_start_s);
+}
+
+/// Dropped and doubled frames in a video track whose file times are nominal (a phone's variable
+/// frame rate written as constant): `prepare` repairs the clock before anything is fitted (each
+/// sample back at its true time), leaves the doubled samples out, and says so.
+#[test]
+fn dropped_and_doubled_frames_are_repaired_before_the_fit() {
+    let truth = Params { interaction_c: 0.5, ..Params::default() };
+    let fps = 30.0;
+    let m = record(&truth, fps, 8.0, 0.0, 0.0);
+    // Frames 50, 130, 131 and 200 dropped; frame 90 a copy of frame 89; times nominal.
+    let kept: Vec<usize> = (0..m.t_s.len()).filter(|f| ![50, 130, 131, 200].contains(f)).collect();
+    let mut phi: Vec<f64> = kept.iter().map(|&f| m.phi_rad[f]).collect();
+    let d = kept.iter().position(|&f| f == 90).unwrap();
+    phi[d] = phi[d - 1];
+    let mut seed = 3u64;
+    for p in &mut phi {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *p += 0.03f64.to_radians() * (((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5) * 12f64.sqrt();
+    }
+    let t: Vec<f64> = (0..kept.len()).map(|i| i as f64 / fps).collect();
+    let rec = Measurement { t_s: t, phi_rad: phi, omega_rad_s: Vec::new(), report: ImportReport::default() };
+    let p = prepare(&rec, None).unwrap();
+    let note = p.notes.iter().find(|n| n.starts_with("frame clock repaired")).unwrap_or_else(|| panic!("{:?}", p.notes));
+    eprintln!("{note}");
+    assert!(note.contains("4 dropped frames") && note.contains("1 doubled frame"), "{note}");
+    // Every fitted sample at its true time (the doubled one left out).
+    let true_t: Vec<f64> = kept.iter().map(|&f| m.t_s[f]).collect();
+    assert_eq!(p.t_s.len(), kept.len() - 1);
+    for &tf in &p.t_s {
+        assert!(true_t.iter().any(|&x| (x - tf).abs() < 1e-9), "fitted sample at {tf} s is at no frame's true time");
+    }
+    assert!(!p.t_s.contains(&true_t[d]) || true_t[d] == true_t[d - 1], "the doubled sample is left out");
+}
+
 #[test]
 fn lumped_mode_fits_natural_frequency_and_drag() {
     let truth = Params { interaction_c: 0.5, ..Params::default() };
@@ -160,4 +213,43 @@ fn a_record_that_starts_mid_swing_keeps_its_start() {
         let p = prepare(&m, None).unwrap();
         assert_eq!(p.t_start_s, m.t_s[0], "skip {skip}: {:?}", p.notes);
     }
+}
+
+/// The frame-slip detector (`fit::slips`) on the misspecified series' records, whose truth knows
+/// each sample's true instant: where it repairs a clock the clock error at the end of the record
+/// shrinks (or stays) and no record without dropped or doubled frames is touched but by chance.
+#[test]
+fn frame_slips_on_the_misspecified_series_move_clocks_the_right_way() {
+    use pendulum::diagnose::misspec::{Mechanism, generate};
+    let (mut touched, mut better, mut worse, mut false_hits, mut found, mut repaired) = (0, 0, 0, 0, 0, 0);
+    for i in 0..200 {
+        let c = generate(2, i);
+        let slipped = c.mechanisms.iter().any(|m| matches!(m, Mechanism::DroppedFrames | Mechanism::DoubledFrames));
+        let m = pendulum::data::import_csv(c.case.csv.as_bytes(), &Default::default()).expect("imports");
+        let sigma = pendulum::fit::noise_rad(&m.phi_rad);
+        let start = pendulum::fit::find_release(&m.t_s, &m.phi_rad, sigma).map_or(0, |r| r.index);
+        let Some(s) = pendulum::fit::slips::find_frame_slips(&m.t_s[start..], &m.phi_rad[start..], sigma) else { continue };
+        touched += 1;
+        if !slipped {
+            false_hits += 1;
+            continue;
+        }
+        found += s.dropped_frames();
+        repaired += usize::from(s.clock_repaired && !s.dropped.is_empty());
+        let (n, k) = (s.t_s.len(), c.clean.t_s.len());
+        let before = c.clean.t_true_s[k - 1] - c.clean.t_s[k - 1];
+        let after = before - (s.t_s[n - 1] - m.t_s[m.t_s.len() - 1]);
+        if after.abs() <= before.abs() + 0.5 * s.frame_s {
+            better += 1;
+        } else {
+            worse += 1;
+            eprintln!("case {i}: clock error at the end {:.1} → {:.1} frames: {}", before / s.frame_s, after / s.frame_s, s.describe(&m.t_s[start..]));
+        }
+    }
+    eprintln!(
+        "{touched} records with slips found ({repaired} with drops whose clock was repaired): the clock closer or as close in {better}, farther in {worse}; {found} dropped frames found; {false_hits} records without slips touched"
+    );
+    assert!(touched >= 15, "{touched} records repaired");
+    assert!(worse <= 1, "{worse} clocks made worse");
+    assert!(false_hits <= 1, "{false_hits} records without slips touched");
 }

@@ -111,6 +111,9 @@ pub struct MisCase {
 #[derive(Clone, Debug, Default)]
 pub struct Clean {
     pub t_s: Vec<f64>,
+    /// Each sample's true instant on the file's clock, s (from the release, as `t_s`): where
+    /// frames were dropped it runs ahead of `t_s` (the frame-slip detector's truth).
+    pub t_true_s: Vec<f64>,
     pub with_rad: Vec<f64>,
     pub without_rad: Vec<f64>,
     /// True ω_n (rad/s) and k (1/rad) of the case, the visibility fit's start.
@@ -490,6 +493,7 @@ pub fn generate(seed: u64, index: usize) -> MisCase {
         let t_file = skip_s + i as f64 / rate_hz;
         // At the file's times: what the record can show is judged on the record as it is.
         clean.t_s.push(t_file);
+        clean.t_true_s.push(t_true);
         clean.with_rad.push(seen(t_true, phi).to_radians());
         clean.without_rad.push(seen(t_true, phi_0).to_radians());
         write(t_file + lead_s - skip_s, seen(t_true, phi), &mut rng);

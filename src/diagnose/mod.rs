@@ -711,12 +711,15 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     // has: the evidence between hypotheses is tempered ([`tempering`]).
     let eta = tempering(best_fit.rms_rad, data.fit_noise);
     let dbic_at = |rss: f64, p: usize, floor: f64| bic(rss + floor, n, p, n_eff) - bic(base.rss + floor, n, free.len(), n_eff);
+    // The tempered ΔBIC: the likelihood raised to η, the parameter penalty on η·n_eff samples
+    // ([`tempered_dbic`]).
+    let tempered_at = |rss: f64, p: usize, floor: f64| tempered_dbic(eta, dbic_at(rss, p, floor), p as f64 - free.len() as f64, n_eff);
     let mut reports: Vec<(EffectReport, Fit, Hypothesis)> = Vec::with_capacity(fitted.len());
     let mut scores = vec![hypothesis::Score { hypothesis: Hypothesis::None, delta_bic: 0.0, possible: true }];
     for (h, f) in fitted {
         let d_bic = dbic_at(f.rss, f.free.len(), floor);
         let r = effect_report(h, &f, d_bic, &data, period, lumped, release_rad);
-        scores.push(hypothesis::Score { hypothesis: h, delta_bic: eta * d_bic, possible: r.possible });
+        scores.push(hypothesis::Score { hypothesis: h, delta_bic: tempered_at(f.rss, f.free.len(), floor), possible: r.possible });
         reports.push((r, f, h));
     }
     // The posteriors, averaged over the discrepancy's scale (log-uniform over DISCREPANCY_SCALES).
@@ -725,7 +728,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     for &d in &scales {
         let mut at = scores.clone();
         for (sc, (_, f, _)) in at[1..].iter_mut().zip(&reports) {
-            sc.delta_bic = eta * dbic_at(f.rss, f.free.len(), floor_at(d));
+            sc.delta_bic = tempered_at(f.rss, f.free.len(), floor_at(d));
         }
         for (p, q) in post.iter_mut().zip(hypothesis::posteriors(&at, candidates.len(), n_pairs_space)) {
             *p += q / scales.len() as f64;
@@ -1090,7 +1093,8 @@ fn verdict_flags(
 
 /// The power η of a tempered likelihood: 1 while the best fit's residual is within
 /// [`MISFIT_RATIO`] × the noise, else (MISFIT_RATIO · noise / residual)². Every hypothesis'
-/// ΔBIC (and the twin test's sample count) is multiplied by η before it becomes a posterior: a
+/// ΔBIC is tempered by η before it becomes a posterior ([`tempered_dbic`]), and the twin test
+/// counts η·n_eff samples: a
 /// record that no hypothesis fits holds physics outside the library, and a misfit r times the
 /// noise makes the likelihood of each wrong model r² times too confident. This is the "power"
 /// or generalised posterior (Grünwald & van Ommen 2017, "Inconsistency of Bayesian inference for
@@ -1099,6 +1103,19 @@ fn verdict_flags(
 pub fn tempering(best_rms: f64, noise: f64) -> f64 {
     let r = best_rms / noise.max(1e-300);
     if r.is_finite() && r > MISFIT_RATIO { (MISFIT_RATIO / r).powi(2) } else { 1.0 }
+}
+
+/// A ΔBIC under the tempered likelihood L^η: −2 ln ∫ L^η π dθ ≈ −2η ln L̂ + p ln(η n) (the
+/// Laplace approximation of the power posterior's evidence: its curvature is η n I), so the
+/// misfit part of `dbic` is multiplied by η and the `dp` extra parameters are charged
+/// ln(η·n_eff) each, not η·ln(n_eff): a tempered record still pays for a second effect that it
+/// hardly shows. η = 1 gives `dbic` back.
+pub fn tempered_dbic(eta: f64, dbic: f64, dp: f64, n_eff: f64) -> f64 {
+    if eta >= 1.0 {
+        return dbic;
+    }
+    let penalty = n_eff.max(2.0).ln();
+    eta * (dbic - dp * penalty) + dp * (eta * n_eff).max(2.0).ln()
 }
 
 /// The model discrepancy's share of an RSS, rad²: n·(δ·s)², with s the RMS about its mean of
@@ -1245,7 +1262,8 @@ const PAIR_OPTIONS: LmOptions = LmOptions { max_iter: 15, ..FIT_OPTIONS };
 /// `gyro_bias` on a rate) the record needs, decided once on the baseline. The rule: each term is
 /// fitted alone on top of the baseline; in order of their gain, a term is kept when it lowers
 /// the BIC by at least 10 ([`CLAIM_DELTA_BIC`]) over the baseline with the terms kept before it.
-/// The gain is on the n_eff of the fit with the term and tempered by its misfit ([`tempering`]).
+/// The gain is on the n_eff of the fit with the term and tempered by its misfit ([`tempering`],
+/// [`tempered_dbic`]).
 /// Returns the decision (with the baseline refitted with the kept terms), the RSS of every
 /// term's fit alone (for the limits of those not kept) and the simulations run.
 fn sensor_terms(data: &Prepared, base: &Fit) -> (SensorDecision, Vec<(Effect, f64)>, usize) {
@@ -1277,8 +1295,8 @@ fn sensor_terms(data: &Prepared, base: &Fit) -> (SensorDecision, Vec<(Effect, f6
         // as every score is.
         let n_eff = effective_n(&next.residual_rad);
         let floor = discrepancy_floor(&base.model_observed, DISCREPANCY);
-        let gain =
-            tempering(next.rms_rad, data.fit_noise) * (bic(next.rss + floor, n, next.free.len(), n_eff) - bic(now.rss + floor, n, now.free.len(), n_eff));
+        let dbic = bic(next.rss + floor, n, next.free.len(), n_eff) - bic(now.rss + floor, n, now.free.len(), n_eff);
+        let gain = tempered_dbic(tempering(next.rms_rad, data.fit_noise), dbic, next.free.len() as f64 - now.free.len() as f64, n_eff);
         if gain <= CLAIM_DELTA_BIC {
             kept.push(*e);
             current = Some(next);

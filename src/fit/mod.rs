@@ -16,6 +16,7 @@
 
 pub mod lm;
 pub mod robust;
+pub mod slips;
 pub mod swings;
 
 use serde::Serialize;
@@ -425,6 +426,22 @@ pub fn prepare_with(m: &Measurement, t_start_s: Option<f64>, cut_end: bool) -> R
         }
         None => n,
     };
+    // Dropped and doubled frames under nominal file times (`slips`): the clock repaired, the
+    // doubled samples left out. Angle records only.
+    let slips = if rate_only { None } else { slips::find_frame_slips(&t[start..n], &phi[start..n], sigma) };
+    let t_repaired: Vec<f64>;
+    let mut doubled = vec![false; n];
+    let t: &[f64] = match &slips {
+        Some(s) => {
+            notes.push(s.describe(&t[start..n]));
+            for &d in &s.doubled {
+                doubled[start + d] = true;
+            }
+            t_repaired = t[..start].iter().chain(&s.t_s).copied().collect();
+            &t_repaired
+        }
+        None => t,
+    };
     // The swing count sets how densely a long record must be kept (≥ 24 samples a period).
     let rest = n - start;
     if rest < 20 {
@@ -446,7 +463,7 @@ pub fn prepare_with(m: &Measurement, t_start_s: Option<f64>, cut_end: bool) -> R
     };
     let keep = MAX_FIT_POINTS.max(cross.len().min(2 * MAX_FIT_CYCLES) / 2 * SAMPLES_PER_PERIOD);
     let stride = rest.div_ceil(keep).max(1);
-    let idx: Vec<usize> = (start..n).step_by(stride).collect();
+    let idx: Vec<usize> = (start..n).step_by(stride).filter(|&i| !doubled[i]).collect();
     if stride > 1 {
         notes.push(format!("{rest} samples subsampled every {stride} for fitting ({} used)", idx.len()));
     }
@@ -547,10 +564,10 @@ pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
             ip = i;
         }
     }
-    let mut r = ip;
-    while r + 1 < i2 && (phi[r + 1] - c0) * side >= ap - band {
-        r += 1;
-    }
+    // The end of the hold: the last sample within `band` of that excursion before the crossing.
+    // A hand's tremor (0.1–0.5°, 8–12 Hz) takes a held pendulum in and out of the band, so the
+    // hold is not one run; once let go, a free pendulum leaves the band for good.
+    let r = (ip..i2).rev().find(|&i| (phi[i] - c0) * side >= ap - band).unwrap_or(ip);
     // The start of the hold: the largest excursion may fall anywhere inside a hold (the noise
     // picks it), so the hold is the run within `band` of it on both sides of `ip`.
     let mut ih = ip;
