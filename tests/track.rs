@@ -510,3 +510,35 @@ fn a_background_that_moves_a_little() {
         assert!(tr.max_camera_shift_px() <= 1.0, "{name}: {} px of shake undone where the camera is still", tr.max_camera_shift_px());
     }
 }
+
+/// `pendulum agree` (`track::agree`): a track set against an independent record of the same
+/// swing, here the renderer's truth with another tool's conventions (its clock 1.25 s later, φ
+/// positive the other way, its zero 0.8° off): the clocks, the sign and the zero are matched and
+/// what is left is the tracker's own error. The CLI on a real Tracker export and its converted
+/// copy in data/realdata: the same swing, no difference.
+#[test]
+fn a_track_agrees_with_an_independent_record_of_the_swing() {
+    let sc = Scene::new(1280, 720, 60.0, 3.0, 1);
+    let (r, tr) = track_scene(&sc, None);
+    let (rms, _) = report("720p for agree", &r, &tr);
+    let a = pendulum::data::import_csv(tr.to_csv().as_bytes(), &Default::default()).expect("the track imports");
+    let b = pendulum::data::Measurement {
+        t_s: r.times_s.iter().map(|t| t + 1.25).collect(),
+        phi_rad: r.phi_image_deg.iter().map(|p| (-p + 0.8).to_radians()).collect(),
+        omega_rad_s: vec![],
+        report: Default::default(),
+    };
+    let g = pendulum::track::agree::agree(&a, &b, 3.0).expect("they overlap");
+    eprintln!("{}", g.describe());
+    assert!((g.time_shift_s - 1.25).abs() < 1e-3, "{g:?}");
+    assert!((g.gain + 1.0).abs() < 2e-3 && (g.offset_deg - 0.8).abs() < 0.05, "{g:?}");
+    assert!(g.rms_deg < 1.5 * rms + 0.005, "the difference {} ° RMS, the tracker's error {rms}°", g.rms_deg);
+
+    let o = run(&["agree", "data/realdata/tracker_string_86deg_371s.csv", "tests/fixtures/import/raw/yyzcr_pendulum_data_from_tracker.txt"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.contains("B's clock is +0.0000 s from A's") && out.contains("agree within their noise"), "{out}");
+    let o = run(&["agree", "no-such-file.csv", "data/realdata/tracker_string_86deg_371s.csv"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("cannot read no-such-file.csv"), "{}", stderr(&o));
+}

@@ -46,6 +46,21 @@ enum Command {
     /// truth.csv, to test `track`.
     #[command(allow_negative_numbers = true)]
     RenderFrames(RenderFramesArgs),
+    /// How far two records of the same swing agree (a video tracked here and in Tracker, a track
+    /// and a sensor): φ difference after matching clocks, sign and zero.
+    #[command(allow_negative_numbers = true)]
+    Agree(AgreeArgs),
+}
+
+#[derive(Args)]
+struct AgreeArgs {
+    /// Record A (any file `diagnose` reads: the page's or `track`'s CSV, a Tracker export, …).
+    a: PathBuf,
+    /// Record B, matched to A: φ_A(t) ≈ g·φ_B(t + τ) + c.
+    b: PathBuf,
+    /// The largest clock difference τ searched, s.
+    #[arg(long, default_value_t = 5.0, value_name = "S")]
+    max_shift: f64,
 }
 
 #[derive(Args)]
@@ -679,6 +694,7 @@ fn main() -> ExitCode {
         Command::Blind(a) => blind(a),
         Command::Track(a) => track(a),
         Command::RenderFrames(a) => render_frames(a),
+        Command::Agree(a) => agree(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -821,6 +837,19 @@ fn load_frame(path: &std::path::Path) -> Result<(Vec<u8>, usize, usize, usize), 
         DynamicImage::ImageRgba8(b) => (b.into_raw(), w, h, 4),
         other => (other.to_rgb8().into_raw(), w, h, 3),
     })
+}
+
+fn agree(a: &AgreeArgs) -> Result<(), CliError> {
+    let read = |p: &PathBuf| -> Result<pendulum::data::Measurement, CliError> {
+        let bytes = std::fs::read(p).map_err(|e| CliError::Input(format!("cannot read {}: {e}", p.display())))?;
+        let m = pendulum::data::import_csv(&bytes, &Default::default()).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?;
+        eprintln!("Read {}: {}", p.display(), m.report.summary());
+        Ok(m)
+    };
+    let (ma, mb) = (read(&a.a)?, read(&a.b)?);
+    let r = pendulum::track::agree::agree(&ma, &mb, a.max_shift).map_err(CliError::Input)?;
+    println!("{}", r.describe());
+    Ok(())
 }
 
 fn track(a: &TrackArgs) -> Result<(), CliError> {

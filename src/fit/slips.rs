@@ -175,6 +175,27 @@ fn classify(phi: &[f64], sigma: f64) -> Option<Slip> {
     best.filter(|(r, _)| rss0 - *r > MIN_GAIN_SIGMA2 * sigma * sigma && *r < MAX_RSS_SIGMA2 * sigma * sigma).map(|(_, s)| s)
 }
 
+/// The noise of a uniformly sampled record, rad, as a quartic over ten samples sees it: the
+/// median residual of such fits over the record (every third window) on five degrees of freedom
+/// (the median of χ²₅/5 is 0.87). A second-difference estimate ([`crate::fit::noise_rad`]) also
+/// holds the swing's curvature at video rates, up to 5× the noise at 30 fps; this one does not
+/// (a quartic misses a sine by 0.12 % of its amplitude at 24 samples a period). `None` for fewer
+/// than 20 samples.
+pub fn window_noise_rad(phi: &[f64]) -> Option<f64> {
+    let n = phi.len();
+    if n < 4 * HALF {
+        return None;
+    }
+    let frames: Vec<f64> = (0..2 * HALF).map(|j| j as f64 - (HALF as f64 - 0.5)).collect();
+    let mut rss: Vec<f64> = (0..=n - 2 * HALF).step_by(3).map(|a| rss_quartic(&frames, &phi[a..a + 2 * HALF])).filter(|r| r.is_finite()).collect();
+    if rss.is_empty() {
+        return None;
+    }
+    let mid = rss.len() / 2;
+    let (_, median, _) = rss.select_nth_unstable_by(mid, f64::total_cmp);
+    Some((*median / (5.0 * 0.87)).sqrt())
+}
+
 /// Dropped and doubled frames in a record `t` (s), `phi` (rad) of noise at most `sigma` (rad)
 /// whose times are nominal; `None` when the times are not nominal or no slip is seen.
 pub fn find_frame_slips(t: &[f64], phi: &[f64], sigma: f64) -> Option<FrameSlips> {
@@ -183,18 +204,10 @@ pub fn find_frame_slips(t: &[f64], phi: &[f64], sigma: f64) -> Option<FrameSlips
     if n < 4 * HALF {
         return None;
     }
-    // The noise as the windows see it: the median no-slip residual over five degrees of freedom
-    // (the median of χ²₅/5 is 0.87). A second-difference estimate (the caller's `sigma`) also
-    // holds the swing's curvature at video rates, up to 5× the noise at 30 fps; where it is the
-    // smaller, it is used.
+    // The noise as the windows see it ([`window_noise_rad`]); where the caller's is the smaller,
+    // it is used.
+    let sigma = window_noise_rad(&phi[..n]).map_or(sigma, |w| w.min(sigma)).max(1e-5);
     let frames: Vec<f64> = (0..2 * HALF).map(|j| j as f64 - (HALF as f64 - 0.5)).collect();
-    let mut rss: Vec<f64> = (0..=n - 2 * HALF).step_by(3).map(|a| rss_quartic(&frames, &phi[a..a + 2 * HALF])).filter(|r| r.is_finite()).collect();
-    if rss.is_empty() {
-        return None;
-    }
-    let mid = rss.len() / 2;
-    let (_, median, _) = rss.select_nth_unstable_by(mid, f64::total_cmp);
-    let sigma = (*median / (5.0 * 0.87)).sqrt().min(sigma).max(1e-5);
     let mut doubled = vec![];
     let mut dropped = vec![];
     let mut i = HALF - 1;

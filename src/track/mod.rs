@@ -56,6 +56,7 @@
 //! increasing, too few clean points for the pivot) is an `Err` with a message; nothing panics.
 //! The module knows nothing of the browser: the bindings or the CLI hand it pixel buffers.
 
+pub mod agree;
 mod background;
 pub mod clock;
 mod ncc;
