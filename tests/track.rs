@@ -486,7 +486,9 @@ fn small_and_large_bobs() {
         let (px, py) = sc.pivot_px;
         let e2: Vec<f64> = tr.points.iter().zip(&r.phi_image_deg).map(|(p, t)| ((p.x_px - px).atan2(p.y_px - py).to_degrees() - t).powi(2)).collect();
         let rms_true = (e2.iter().sum::<f64>() / e2.len() as f64).sqrt();
-        eprintln!("   about the true pivot: {rms_true:.4}° RMS");
+        let mean_true: f64 =
+            tr.points.iter().zip(&r.phi_image_deg).map(|(p, t)| (p.x_px - px).atan2(p.y_px - py).to_degrees() - t).sum::<f64>() / e2.len() as f64;
+        eprintln!("   about the true pivot: {rms_true:.4}° RMS, mean {mean_true:+.4}°");
         assert!(rms_true < 0.05, "{name}, about the true pivot: φ error {rms_true}° RMS");
     }
 }

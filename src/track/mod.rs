@@ -11,7 +11,10 @@
 //!    the bob's size (the radius r where the ring-averaged brightness about the click changes
 //!    fastest, plus max(3, r/6) px of what is around it) unless
 //!    [`TrackOptions::template_half_px`] sets it. A disc, not a square: the square's corners
-//!    would hold background the bob leaves behind.
+//!    would hold background the bob leaves behind. A bob of 80 px radius or more is tracked on
+//!    frames scaled down by 2 ([`LARGE_BOB_PX`]; after the shake is undone at full size), every
+//!    position converted back at the API's edge: the NCC's cost goes as the template's area
+//!    times the window's.
 //! 2. **Prediction** from the pendulum's own motion: the quadratic (constant acceleration) through
 //!    the last three good positions, extrapolated to the frame's time (linear with two, constant
 //!    with one). Frame times need not be uniform.
@@ -300,6 +303,15 @@ impl Track {
 #[derive(Debug)]
 pub struct Tracker {
     opts: TrackOptions,
+    /// The frames' size as given, px.
+    full_w: usize,
+    full_h: usize,
+    /// Frames are tracked at 1/scale of their size (a large bob: [`LARGE_BOB_PX`]); every
+    /// position inside is in those pixels, and converted at the API's edge.
+    scale: usize,
+    /// The downscaled frame, reused.
+    down_buf: Vec<u8>,
+    /// The size tracked at, px.
     width: usize,
     height: usize,
     half: usize,
@@ -386,6 +398,65 @@ fn edge_radius(f: &Frame, x: f64, y: f64, max_r: usize) -> Option<usize> {
     (2..=max_r).filter(|&r| mean[r - 1].is_finite() && mean[r + 1].is_finite()).max_by(|&a, &b| g(a).total_cmp(&g(b))).filter(|&r| g(r) >= 2.0)
 }
 
+/// A bob whose radius is at least twice this is tracked on frames scaled down by 2 (at most
+/// [`MAX_SCALE`]): a bob 300 px across at 1080p, 75 px in radius as tracked, costs 53 frames/s
+/// at full size (docs/track.md, "Bob size").
+pub const LARGE_BOB_PX: usize = 40;
+
+/// The largest scale-down. At 3 the 300 px bob's φ was off by 0.05° on average and 0.086° RMS
+/// about the true pivot (0.048° at 2, 0.044° at full size), so 2 it is.
+pub const MAX_SCALE: usize = 2;
+
+/// A position in the frames as given from one in frames scaled down by `s` (pixel k of the
+/// scaled frame averages pixels s·k … s·k + s − 1: its centre is s·k + (s − 1)/2).
+fn to_outer(v: f64, s: usize) -> f64 {
+    v * s as f64 + 0.5 * (s as f64 - 1.0)
+}
+
+/// The inverse of [`to_outer`], for a position pair.
+fn to_inner((x, y): (f64, f64), s: usize) -> (f64, f64) {
+    let o = 0.5 * (s as f64 - 1.0);
+    ((x - o) / s as f64, (y - o) / s as f64)
+}
+
+fn point_to_outer(p: TrackPoint, s: usize) -> TrackPoint {
+    if s == 1 {
+        return p;
+    }
+    TrackPoint { x_px: to_outer(p.x_px, s), y_px: to_outer(p.y_px, s), ..p }
+}
+
+fn circle_to_outer(c: CircleFit, s: usize) -> CircleFit {
+    if s == 1 {
+        return c;
+    }
+    let k = s as f64;
+    CircleFit { centre: (to_outer(c.centre.0, s), to_outer(c.centre.1, s)), radius: c.radius * k, rms: c.rms * k, centre_se: c.centre_se * k, ..c }
+}
+
+/// The frame scaled down by `s` (the mean luma of each s × s block; a partial last row or
+/// column dropped), grey, into `buf`. Hand-written: one box filter, no image crate in the core.
+fn downscale<'b>(f: &Frame, s: usize, buf: &'b mut Vec<u8>) -> Frame<'b> {
+    let (w, h) = (f.width / s, f.height / s);
+    buf.resize(w * h, 0);
+    let mut row = vec![0.0f32; w * s];
+    let mut acc = vec![0.0f32; w];
+    let inv = 1.0 / (s * s) as f32;
+    for j in 0..h {
+        acc.iter_mut().for_each(|a| *a = 0.0);
+        for r in 0..s {
+            f.row(j * s + r, 0, w * s, &mut row);
+            for (a, block) in acc.iter_mut().zip(row.chunks_exact(s)) {
+                *a += block.iter().sum::<f32>();
+            }
+        }
+        for (o, a) in buf[j * w..(j + 1) * w].iter_mut().zip(&acc) {
+            *o = (a * inv).round().clamp(0.0, 255.0) as u8;
+        }
+    }
+    Frame { width: w, height: h, channels: 1, data: buf }
+}
+
 /// Lagrange extrapolation of the last (up to three) good points to time `t`.
 fn predict(good: &[(f64, f64, f64)], t: f64) -> (f64, f64) {
     match good {
@@ -425,7 +496,23 @@ impl Tracker {
         // The bob's edge is looked for out to a fifth of the frame's smaller side (a phone held
         // close to a large bob: 200 px across at 1080p), at least 64 px.
         let max_r = (w.min(h) / 5).max(64);
-        let r_edge = edge_radius(first, bx, by, max_r).unwrap_or(10);
+        let r_full = edge_radius(first, bx, by, max_r).unwrap_or(10);
+        // A large bob is tracked on frames scaled down to keep it ~LARGE_BOB_PX in radius: the
+        // NCC's cost goes as the template's area times the window's, 1/scale⁴.
+        let scale = if opts.template_half_px.is_none() { (r_full / LARGE_BOB_PX).clamp(1, MAX_SCALE) } else { 1 };
+        let full = first;
+        let mut down_buf = Vec::new();
+        let down;
+        let first: &Frame = if scale > 1 {
+            down = downscale(full, scale, &mut down_buf);
+            &down
+        } else {
+            full
+        };
+        let (w, h) = (first.width, first.height);
+        let (bx, by) = to_inner(bob_px, scale);
+        let r_edge = r_full / scale;
+        let max_r = max_r / scale;
         let half = match opts.template_half_px {
             Some(h) if h >= 2 => h,
             Some(h) => return Err(format!("a template radius of {h} px is too small (at least 2)")),
@@ -433,9 +520,13 @@ impl Tracker {
         };
         let (ix, iy) = (bx.round() as usize, by.round() as usize);
         if ix < half || iy < half || ix + half >= w || iy + half >= h {
+            let (fx, fy) = bob_px;
             return Err(format!(
-                "the bob at ({bx}, {by}) px is too near the edge of the {w} × {h} px frame for the template disc {s} px across (keep it {half} px inside, or set a smaller template)",
-                s = 2 * half + 1
+                "the bob at ({fx}, {fy}) px is too near the edge of the {} × {} px frame for the template disc {s} px across (keep it {k} px inside, or set a smaller template)",
+                full.width,
+                full.height,
+                s = (2 * half + 1) * scale,
+                k = half * scale
             ));
         }
         let side = 2 * half + 1;
@@ -444,10 +535,14 @@ impl Tracker {
             first.row(iy + j - half, ix - half, ix + half + 1, &mut vals[j * side..(j + 1) * side]);
         }
         let used = Template::from_values(&vals, half)
-            .ok_or_else(|| format!("the first frame is flat about the bob at ({bx}, {by}) px: nothing to track (click the bob itself)"))?;
+            .ok_or_else(|| format!("the first frame is flat about the bob at ({}, {}) px: nothing to track (click the bob itself)", bob_px.0, bob_px.1))?;
         let p = TrackPoint { t_s, x_px: ix as f64, y_px: iy as f64, quality: 1.0, ncc: 1.0 };
         Ok(Tracker {
             opts: opts.clone(),
+            full_w: full.width,
+            full_h: full.height,
+            scale,
+            down_buf: Vec::new(),
             width: w,
             height: h,
             half,
@@ -466,15 +561,15 @@ impl Tracker {
                 Vec::new()
             },
             coverages: Vec::new(),
-            stab: if opts.stabilise { Stabiliser::new(first) } else { None },
+            stab: if opts.stabilise { Stabiliser::new(full) } else { None },
             stab_buf: Vec::new(),
             shifts: vec![(0, 0)],
         })
     }
 
-    /// The template disc's diameter (2·radius + 1), px.
+    /// The template disc's diameter (2·radius + 1), px of the frames as given.
     pub fn template_px(&self) -> usize {
-        2 * self.half + 1
+        (2 * self.half + 1) * self.scale
     }
 
     /// Points so far (the first frame's included).
@@ -487,15 +582,15 @@ impl Tracker {
     pub fn circle_so_far(&self) -> Option<CircleFit> {
         let clean = self.points.iter().filter(|p| p.quality >= self.opts.clean_quality);
         let (xs, ys): (Vec<f64>, Vec<f64>) = clean.map(|p| (p.x_px, p.y_px)).unzip();
-        fit_circle(&xs, &ys).ok().filter(|f| f.judge().is_ok())
+        fit_circle(&xs, &ys).ok().filter(|f| f.judge().is_ok()).map(|f| circle_to_outer(f, self.scale))
     }
 
     /// Track the bob in the next frame, at time `t_s` (after the previous frame's).
     pub fn push(&mut self, frame: &Frame, t_s: f64) -> Result<TrackPoint, String> {
         let n = self.points.len();
         frame.check().map_err(|e| format!("frame {n}: {e}"))?;
-        if frame.width != self.width || frame.height != self.height {
-            return Err(format!("frame {n} is {} × {} px, the first frame {} × {} px", frame.width, frame.height, self.width, self.height));
+        if frame.width != self.full_w || frame.height != self.full_h {
+            return Err(format!("frame {n} is {} × {} px, the first frame {} × {} px", frame.width, frame.height, self.full_w, self.full_h));
         }
         let prev = self.points[n - 1].t_s;
         if !(t_s.is_finite() && t_s > prev) {
@@ -513,9 +608,17 @@ impl Tracker {
             shifted = Frame { width: frame.width, height: frame.height, channels: 1, data: &stab_buf };
             &shifted
         };
-        let point = self.track_frame(frame, t_s, n);
+        let point = if self.scale > 1 {
+            let mut buf = std::mem::take(&mut self.down_buf);
+            let down = downscale(frame, self.scale, &mut buf);
+            let p = self.track_frame(&down, t_s, n);
+            self.down_buf = buf;
+            p
+        } else {
+            self.track_frame(frame, t_s, n)
+        };
         self.stab_buf = stab_buf;
-        Ok(point)
+        Ok(point_to_outer(point, self.scale))
     }
 
     /// [`Tracker::push`]'s work on the (stabilised) frame `n`.
@@ -603,7 +706,7 @@ impl Tracker {
         if x - half < 0.0 || y - half < 0.0 || x + half + 1.0 > (self.width - 1) as f64 || y + half + 1.0 > (self.height - 1) as f64 {
             return;
         }
-        let side = self.template_px();
+        let side = 2 * self.half + 1;
         for j in 0..side {
             for i in 0..side {
                 self.patch[j * side + i] = bilinear(frame, x - half + i as f64, y - half + j as f64);
@@ -656,6 +759,10 @@ impl Tracker {
                 }
             }
         }
+        let scale = self.scale;
+        for p in &mut self.points {
+            *p = point_to_outer(*p, scale);
+        }
         let clean: Vec<&TrackPoint> = self.points.iter().filter(|p| p.quality >= self.opts.clean_quality).collect();
         let (pivot, fitted, radius, circle) = match pivot_px {
             Some((x, y)) => {
@@ -677,7 +784,7 @@ impl Tracker {
         };
         let phi_deg = self.points.iter().map(|p| if p.lost() { f64::NAN } else { (p.x_px - pivot.0).atan2(p.y_px - pivot.1).to_degrees() }).collect();
         Ok(Track {
-            template_px: 2 * self.half + 1,
+            template_px: (2 * self.half + 1) * scale,
             points: self.points,
             phi_deg,
             pivot_px: pivot,
