@@ -133,7 +133,7 @@ fn dropped_and_doubled_frames_are_repaired_before_the_fit() {
     let p = prepare(&rec, None).unwrap();
     let note = p.notes.iter().find(|n| n.starts_with("frame clock repaired")).unwrap_or_else(|| panic!("{:?}", p.notes));
     eprintln!("{note}");
-    assert!(note.contains("4 dropped frames") && note.contains("1 doubled frame"), "{note}");
+    assert!(note.contains("4 dropped frame(s)") && note.contains("1 doubled frame(s)"), "{note}");
     // Every fitted sample at its true time (the doubled one left out).
     let true_t: Vec<f64> = kept.iter().map(|&f| m.t_s[f]).collect();
     assert_eq!(p.t_s.len(), kept.len() - 1);

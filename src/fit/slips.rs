@@ -71,23 +71,14 @@ impl FrameSlips {
             let idx: Vec<usize> = self.dropped.iter().map(|d| d.0).collect();
             let n = self.dropped_frames();
             let done = if self.clock_repaired {
-                format!("every sample after a gap is moved later by the frames dropped there ({:.2} ms each)", 1e3 * self.frame_s)
+                format!("later samples moved by {:.2} ms per frame", 1e3 * self.frame_s)
             } else {
-                "the clock is left as it is: the last swings are too slow against the noise to find the drops there, and a repair of the early ones only would make the clock look amplitude-dependent (read the verdict's hinge or period with care)".to_owned()
+                "clock left as is: the slow last swings hide drops, and a partial repair would fake an amplitude-dependent period".to_owned()
             };
-            parts.push(format!(
-                "{n} dropped frame{} (a jump in the swing's phase at t = {} s, the file's times nominal): {done}",
-                if n == 1 { "" } else { "s" },
-                at(&idx),
-            ));
+            parts.push(format!("{n} dropped frame(s) at t = {} s (phase jumps; the file's times are nominal): {done}", at(&idx)));
         }
         if !self.doubled.is_empty() {
-            let n = self.doubled.len();
-            parts.push(format!(
-                "{n} doubled frame{} (the previous frame's position repeated at t = {} s): left out",
-                if n == 1 { "" } else { "s" },
-                at(&self.doubled)
-            ));
+            parts.push(format!("{} doubled frame(s) at t = {} s: left out", self.doubled.len(), at(&self.doubled)));
         }
         let head = if self.clock_repaired || !self.doubled.is_empty() { "frame clock repaired" } else { "frame clock" };
         format!("{head}: {}", parts.join("; "))
@@ -105,31 +96,39 @@ fn nominal_interval(t: &[f64]) -> Option<f64> {
     (dt > 0.0 && t.windows(2).all(|w| ((w[1] - w[0]) - dt).abs() <= tol)).then_some(dt)
 }
 
-/// Residual sum of squares of the least-squares quartic through (x, y), x in frames about the
-/// window's middle; infinite where the fit cannot be made.
-fn rss_quartic(x: &[f64], y: &[f64]) -> f64 {
+/// Residual sum of squares of the least-squares quartic in time through the window's samples
+/// (2·[`HALF`] of them) read with `k` frames dropped at its centre (the samples from HALF on `k`
+/// frames later) and the samples `skip.0 .. skip.1` left out; infinite where the fit cannot be
+/// made. Plain loops over fixed arrays: this runs for every sample of a record, in the page too.
+fn rss_reading(phi: &[f64], k: usize, skip: (usize, usize)) -> f64 {
     const P: usize = 5;
     let mut a = [0.0f64; P * P];
     let mut b = [0.0f64; P];
-    for (&xi, &yi) in x.iter().zip(y) {
-        let u = xi / HALF as f64;
-        let pw = [1.0, u, u * u, u * u * u, u * u * u * u];
+    let mut pw = [[0.0f64; P]; 2 * HALF];
+    for (j, row) in pw.iter_mut().enumerate() {
+        let x = j as f64 - (HALF as f64 - 0.5) + if j >= HALF { k as f64 } else { 0.0 };
+        let u = x / HALF as f64;
+        *row = [1.0, u, u * u, u * u * u, u * u * u * u];
+        if (skip.0..skip.1).contains(&j) || j >= phi.len() {
+            continue;
+        }
         for r in 0..P {
-            b[r] += pw[r] * yi;
+            b[r] += row[r] * phi[j];
             for c in 0..P {
-                a[r * P + c] += pw[r] * pw[c];
+                a[r * P + c] += row[r] * row[c];
             }
         }
     }
     let Some(coef) = super::lm::cholesky_solve(&a, &b, P) else { return f64::INFINITY };
-    x.iter()
-        .zip(y)
-        .map(|(&xi, &yi)| {
-            let u = xi / HALF as f64;
-            let f = coef[0] + u * (coef[1] + u * (coef[2] + u * (coef[3] + u * coef[4])));
-            (yi - f) * (yi - f)
-        })
-        .sum()
+    let mut rss = 0.0;
+    for (j, row) in pw.iter().enumerate() {
+        if (skip.0..skip.1).contains(&j) || j >= phi.len() {
+            continue;
+        }
+        let f: f64 = row.iter().zip(&coef).map(|(p, c)| p * c).sum();
+        rss += (phi[j] - f) * (phi[j] - f);
+    }
+    rss
 }
 
 /// One window's best reading of the clock, if it is a slip.
@@ -143,13 +142,10 @@ enum Slip {
 
 /// The reading of the window phi[i − 4 ..= i + 5] (a slip between i and i + 1), if a slip.
 fn classify(phi: &[f64], sigma: f64) -> Option<Slip> {
-    let w = phi.len();
-    let frames: Vec<f64> = (0..w).map(|j| j as f64 - (HALF as f64 - 0.5)).collect();
-    let rss0 = rss_quartic(&frames, phi);
+    let rss0 = rss_reading(phi, 0, (0, 0));
     let mut best: Option<(f64, Slip)> = None;
     for k in 1..=MAX_RUN {
-        let shifted: Vec<f64> = frames.iter().enumerate().map(|(j, &f)| if j >= HALF { f + k as f64 } else { f }).collect();
-        let r = rss_quartic(&shifted, phi);
+        let r = rss_reading(phi, k, (0, 0));
         if best.is_none_or(|(b, _)| r < b) {
             best = Some((r, Slip::Dropped(k)));
         }
@@ -164,9 +160,7 @@ fn classify(phi: &[f64], sigma: f64) -> Option<Slip> {
             if a == 0 || !repeats {
                 continue;
             }
-            let (x, y): (Vec<f64>, Vec<f64>) =
-                frames.iter().zip(phi).enumerate().filter(|(j, _)| !(a..a + len).contains(j)).map(|(_, (&f, &p))| (f, p)).unzip();
-            let r = rss_quartic(&x, &y);
+            let r = rss_reading(phi, 0, (a, a + len));
             if best.is_none_or(|(b, _)| r < b) {
                 best = Some((r, Slip::Doubled(a, len)));
             }
@@ -186,8 +180,13 @@ pub fn window_noise_rad(phi: &[f64]) -> Option<f64> {
     if n < 4 * HALF {
         return None;
     }
-    let frames: Vec<f64> = (0..2 * HALF).map(|j| j as f64 - (HALF as f64 - 0.5)).collect();
-    let mut rss: Vec<f64> = (0..=n - 2 * HALF).step_by(3).map(|a| rss_quartic(&frames, &phi[a..a + 2 * HALF])).filter(|r| r.is_finite()).collect();
+    let mut rss: Vec<f64> = Vec::with_capacity(n / 3 + 1);
+    for a in (0..=n - 2 * HALF).step_by(3) {
+        let r = rss_reading(&phi[a..a + 2 * HALF], 0, (0, 0));
+        if r.is_finite() {
+            rss.push(r);
+        }
+    }
     if rss.is_empty() {
         return None;
     }
@@ -207,7 +206,6 @@ pub fn find_frame_slips(t: &[f64], phi: &[f64], sigma: f64) -> Option<FrameSlips
     // The noise as the windows see it ([`window_noise_rad`]); where the caller's is the smaller,
     // it is used.
     let sigma = window_noise_rad(&phi[..n]).map_or(sigma, |w| w.min(sigma)).max(1e-5);
-    let frames: Vec<f64> = (0..2 * HALF).map(|j| j as f64 - (HALF as f64 - 0.5)).collect();
     let mut doubled = vec![];
     let mut dropped = vec![];
     let mut i = HALF - 1;
@@ -234,7 +232,7 @@ pub fn find_frame_slips(t: &[f64], phi: &[f64], sigma: f64) -> Option<FrameSlips
     // missed late: repairing only those would leave a clock that runs slow more and more as the
     // swing decays, which reads as an amplitude-dependent period (a hinge). The clock is then
     // left as it is and the drops only reported.
-    let v_seen = (MIN_GAIN_SIGMA2 / rss_quartic(&frames, &UNIT_STEP)).sqrt() * sigma;
+    let v_seen = (MIN_GAIN_SIGMA2 / rss_reading(&UNIT_STEP, 0, (0, 0))).sqrt() * sigma;
     let tail = &phi[n - (n / 7).max(2 * HALF)..n];
     let mut speeds: Vec<f64> = tail.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
     let k95 = ((speeds.len() * 95) / 100).min(speeds.len() - 1);
@@ -259,7 +257,7 @@ pub fn find_frame_slips(t: &[f64], phi: &[f64], sigma: f64) -> Option<FrameSlips
 }
 
 /// A unit step between the window's halves: what a one-frame drop of a unit step per frame adds
-/// to the no-slip residual is `rss_quartic(frames, UNIT_STEP)`.
+/// to the no-slip residual is `rss_reading(&UNIT_STEP, 0, (0, 0))`.
 const UNIT_STEP: [f64; 2 * HALF] = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0];
 
 /// Drops are repaired only where a drop is seen at this fraction of the last swings' top speed
@@ -303,8 +301,8 @@ mod tests {
             }
         }
         let note = r.describe(&file_t);
-        assert!(note.starts_with("frame clock repaired: 3 dropped frames (a jump in the swing's phase at t = 1.33, 3.27 s"), "{note}");
-        assert!(note.contains("1 doubled frame (the previous frame's position repeated at t = 2.60 s): left out"), "{note}");
+        assert!(note.starts_with("frame clock repaired: 3 dropped frame(s) at t = 1.33, 3.27 s"), "{note}");
+        assert!(note.contains("1 doubled frame(s) at t = 2.60 s: left out"), "{note}");
     }
 
     #[test]
