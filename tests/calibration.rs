@@ -6,8 +6,9 @@ use pendulum::diagnose::misspec;
 /// 300 cases of the calibration series (the realistic generator, hidden effects at 3–100 % of
 /// their drawn magnitude: from clearly visible to below the detection limit): in every bin of
 /// stated probability that holds 20 or more verdicts, stated and observed agree within 7
-/// percentage points. Measured (`pendulum blind --calibration --seed 1 --count 300`): 247 verdicts
-/// stated at 0.9–1.0 (mean 0.999) were right in 95.1 %; no other bin reaches 20.
+/// percentage points. Measured (`pendulum blind --calibration --seed 1 --count 300`, 2026-12-17,
+/// with the recalibration): 246 verdicts stated at 0.9–1.0 (mean 0.957) right in 93.1 %, 39 at
+/// 0.8–0.9 (0.854) right in 92.3 %; 15 at 0.7–0.8 right in 40 % (below the 20 a bin needs).
 #[test]
 fn stated_probabilities_are_calibrated_on_300_blind_cases() {
     let start = std::time::Instant::now();
@@ -44,8 +45,12 @@ fn posteriors_sum_to_one_and_exclude_impossible_fits() {
     assert_eq!(d.pairs.len(), physical * (physical - 1) / 2, "every pair");
     let effects_total: f64 = hyps.iter().map(|e| e.probability).sum();
     // none's own share is what the effects leave; its class may hold effects the record
-    // cannot tell from it.
-    assert!(effects_total <= 1.0 + 1e-9 && effects_total + d.none_probability >= 1.0 - 1e-9, "{effects_total} + {}", d.none_probability);
+    // cannot tell from it. The recalibration (diagnose::recalibrate) leaves the total at one
+    // unless no hypothesis outside the verdict's class has any posterior at all: then the total
+    // is the verdict's probability, the rest held by nothing in the library.
+    let outside = hyps.iter().any(|e| !d.verdict.class.contains(&e.effect) && e.probability > 0.0) || d.none_probability > 0.0;
+    let floor = if outside { 1.0 } else { d.verdict.probability };
+    assert!(effects_total <= 1.0 + 1e-9 && effects_total + d.none_probability >= floor - 1e-9, "{effects_total} + {}", d.none_probability);
     for e in &hyps {
         assert!((0.0..=1.0).contains(&e.probability));
         if !e.possible {
@@ -63,24 +68,29 @@ fn posteriors_sum_to_one_and_exclude_impossible_fits() {
 
 /// The misspecified series (`pendulum blind --misspecified --calibration`): records from physics
 /// and sensors the diagnoser does not contain, one or two departures in every case. Held out:
-/// the discrepancy scale was chosen on seed 1; this is seed 2. Asserted: no record refused,
-/// accuracy, the verdicts stated at 0.9 or more right within 7 pp of what they state, and the
-/// bins below 0.9 populated (a tool that states 0.999 to everything fails). Not asserted, and
-/// open in docs/diagnosis.md: the bins at 0.5–0.7 are under-confident, and a conical swing is
-/// read as damping.
+/// the discrepancy scale and the recalibration map (`diagnose::recalibrate`) were fitted on seed
+/// 1; this is seed 2, all 400 cases (at 200 a bin of 40 verdicts misses 7 pp by chance: one
+/// standard error is 6 pp there). Asserted: no record refused, accuracy, every bin holding 20 or more
+/// verdicts right within 7 pp of what it states, the bins below 0.9 populated (a tool that states
+/// 0.999 to everything fails), and few verdicts wrong at 0.9 or more. Not asserted, and open in
+/// docs/diagnosis.md: accuracy 90 % (a conical swing is read as damping).
 #[test]
-fn misspecified_series_keeps_its_high_probabilities_honest() {
+fn misspecified_series_keeps_its_probabilities_honest() {
     let start = std::time::Instant::now();
     let now = move || start.elapsed().as_secs_f64() * 1e3;
-    let (report, _) = misspec::run(2, 200, &now, |_, _| {});
+    let (report, _) = misspec::run(2, 400, &now, |_, _| {});
     assert!(report.truth_unfitted().is_empty(), "the truth is not among the fitted hypotheses (issue 14 §3): {:?}", report.truth_unfitted());
     let refused: Vec<_> = report.results.iter().filter(|r| r.error.is_some()).map(|r| (r.case.index, r.error.clone())).collect();
     assert!(refused.is_empty(), "refused: {refused:?}");
     assert!(report.accuracy >= 0.85, "accuracy {:.3}", report.accuracy);
     let bins = report.calibration(10);
-    let top = &bins[9];
-    let diff = (top.observed - top.stated) * 100.0;
-    assert!(top.count >= 20 && diff.abs() <= 7.0, "0.9–1.0: {} verdicts stated {:.3}, right {:.3} ({diff:+.1} pp)", top.count, top.stated, top.observed);
+    for b in bins.iter().filter(|b| b.count >= 20) {
+        let diff = (b.observed - b.stated) * 100.0;
+        assert!(diff.abs() <= 7.0, "bin {:.1}–{:.1}: {} verdicts stated {:.3}, right {:.3} ({diff:+.1} pp)", b.lo, b.hi, b.count, b.stated, b.observed);
+    }
     let below: usize = bins[..9].iter().map(|b| b.count).sum();
-    assert!(below >= 30, "only {below} of 200 verdicts below 0.9");
+    assert!(below >= 60, "only {below} of 400 verdicts below 0.9");
+    // The issue's bound: wrong at a stated 0.9 or more in at most 2 % of the cases.
+    let sure_and_wrong = report.results.iter().filter(|r| r.probability >= 0.9 && !r.correct).count();
+    assert!(sure_and_wrong <= 8, "{sure_and_wrong} of 400 verdicts wrong at a stated 0.9 or more");
 }

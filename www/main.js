@@ -566,13 +566,13 @@ function effectRow(e, on) {
 }
 
 /** Each hypothesis' own probability as ranked bars and the detection limits as a table, from the
- * core's diagnosis JSON (`effects[].probability`, `pairs[].probability`, `limits`). `none`'s own
- * share is what the others leave (`none_probability` is its class', which may hold twins). */
+ * core's diagnosis JSON (`effects[].probability`, `pairs[].probability`, `none_own_probability`,
+ * `limits`; `none_probability` is none's class', which may hold twins). */
 function showSure(d) {
   $('diagnose-sure').hidden = !d;
   if (!d) return;
   const others = [...d.effects, ...d.pairs].map((e) => ({ name: e.effect, p: e.probability }));
-  const hyps = [{ name: 'none', p: Math.max(0, 1 - others.reduce((s, h) => s + h.p, 0)) }, ...others]
+  const hyps = [{ name: 'none', p: d.none_own_probability }, ...others]
     .filter((h) => Number.isFinite(h.p)).sort((a, b) => b.p - a.p);
   // The ranked head: every hypothesis above 0.1 %, at least the best three.
   const shown = hyps.filter((h, i) => i < 3 || h.p >= 1e-3);

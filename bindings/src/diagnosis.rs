@@ -287,7 +287,8 @@ pub struct DiagnosisView {
     pub verdict_text: String,
     /// "Sensor (fitted in every hypothesis, not physics): …", empty without sensor terms.
     pub sensor_text: String,
-    /// "Confidence: high (probability that the verdict is right: 0.990): notes."
+    /// "Confidence: high (probability that the verdict is right: 0.959, recalibrated from a
+    /// posterior of 1.000); keep in mind: notes."
     pub confidence_text: String,
     /// "Baseline (paper's model, C fitted): C = … , RMS …°" and the paper's two C values.
     pub baseline: String,
@@ -360,11 +361,11 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
     }
     let verdict_text = format!("Verdict: {summary}");
     let sensor_text = if v.sensor.is_empty() { String::new() } else { format!("{}.", v.sensor_line()) };
-    let confidence_text = if v.flags.is_empty() {
-        format!("Confidence: {} (probability that the verdict is right: {:.3}).", v.confidence, v.probability)
-    } else {
-        format!("Confidence: {} (probability that the verdict is right: {:.3}); keep in mind: {}.", v.confidence, v.probability, v.flags.join("; "))
-    };
+    let head = format!(
+        "Confidence: {} (probability that the verdict is right: {:.3}, recalibrated from a posterior of {:.3})",
+        v.confidence, v.probability, v.posterior
+    );
+    let confidence_text = if v.flags.is_empty() { format!("{head}.") } else { format!("{head}; keep in mind: {}.", v.flags.join("; ")) };
     let pairs_text = if d.pairs.is_empty() {
         String::new()
     } else {

@@ -652,6 +652,27 @@ fn blind(a: &BlindArgs) -> Result<(), CliError> {
                 if b.count > 0 { format!("{diff:+.1} pp{}", if b.count >= 20 && diff.abs() > 7.0 { " (!)" } else { "" }) } else { "–".into() }
             ));
         }
+        // The posteriors before the recalibration, and the map's fit to these cases.
+        let mut raw = report.clone();
+        for r in &mut raw.results {
+            r.probability = r.posterior;
+        }
+        let raw_bins: Vec<String> = raw
+            .calibration(10)
+            .iter()
+            .filter(|b| b.count > 0)
+            .map(|b| format!("{:.1}–{:.1}: {} at {:.3}, right {:.3}", b.lo, b.hi, b.count, b.stated, b.observed))
+            .collect();
+        t.push_str(&format!(
+            "the posteriors before the recalibration: {}
+",
+            raw_bins.join("; ")
+        ));
+        use pendulum::diagnose::recalibrate::{PLATT_A, PLATT_B};
+        t.push_str(&match report.recalibration_fit() {
+            Some((fa, fb)) => format!("the recalibration map fitted to these cases: a = {fa:.3}, b = {fb:.3} (the diagnosis uses a = {PLATT_A}, b = {PLATT_B}: --misspecified --seed 1 --count 400)\n"),
+            None => "the recalibration map cannot be fitted to these cases (too few, or all right or all wrong)\n".into(),
+        });
         return write_out(&None, &t);
     }
     if a.json {

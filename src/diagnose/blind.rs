@@ -456,6 +456,8 @@ pub struct CaseResult {
     /// The verdict's stated probability of being right (`verdict.probability`; NaN without a
     /// baseline or on an error).
     pub probability: f64,
+    /// The verdict class' posterior before the recalibration (`verdict.posterior`; NaN as above).
+    pub posterior: f64,
 }
 
 /// The blind test over many cases.
@@ -556,6 +558,7 @@ impl CaseResult {
             millis,
             error: Some(error),
             probability: f64::NAN,
+            posterior: f64::NAN,
         }
     }
 
@@ -571,6 +574,7 @@ impl CaseResult {
             truth_fitted,
             verdict: v.effect,
             probability: v.probability,
+            posterior: v.posterior,
             ambiguous_with: v.ambiguous_with.clone(),
             combined_with: v.combined_with,
             sensor: v.sensor.iter().map(|s| s.effect).collect(),
@@ -664,6 +668,14 @@ impl BlindReport {
                 CalibrationBin { lo, hi, count: n, stated: mean(&|r| r.probability), observed: mean(&|r| if r.correct { 1.0 } else { 0.0 }) }
             })
             .collect()
+    }
+
+    /// The recalibration map's maximum-likelihood fit (a, b) to these verdicts' posteriors and
+    /// outcomes ([`super::recalibrate::fit`]): on the misspecified series at seed 1, the
+    /// constants of [`super::recalibrate`].
+    pub fn recalibration_fit(&self) -> Option<(f64, f64)> {
+        let cases: Vec<(f64, bool)> = self.results.iter().filter(|r| r.posterior.is_finite()).map(|r| (r.posterior, r.correct)).collect();
+        super::recalibrate::fit(&cases)
     }
 
     /// The confusion matrix, accuracy and timing as text.

@@ -15,7 +15,8 @@
 //!    rest) and whether the fitted magnitude is physically plausible for this geometry.
 //! 5. **Verdict** ([`hypothesis`]): posteriors from the BICs under a prior on model size, twins
 //!    merged into classes, `none` while its class holds P ≥ 0.5, else the most probable class;
-//!    the confidence words from its probability alone.
+//!    the probabilities stated recalibrated on records whose physics the library lacks
+//!    ([`recalibrate`]); the confidence words from the verdict's stated probability alone.
 //!
 //! BIC uses an effective number of samples n_eff = n/τ, τ the integrated autocorrelation time
 //! of the best fit's residual ([`effective_n`]): quantised or oversampled records have
@@ -31,6 +32,7 @@ pub mod loss;
 pub mod misspec;
 pub mod plots;
 pub mod realism;
+pub mod recalibrate;
 
 use serde::Serialize;
 
@@ -161,8 +163,9 @@ pub struct EffectReport {
     pub phase_locked: bool,
     /// True when the optimiser converged.
     pub converged: bool,
-    /// Posterior probability that this hypothesis is the truth, among none, every single effect
-    /// and every pair ([`hypothesis::posteriors`]); 0 for an impossible fit.
+    /// Probability that this hypothesis is the truth, among none, every single effect and every
+    /// pair: its posterior ([`hypothesis::posteriors`]) rescaled with the verdict's
+    /// ([`recalibrate::Rescale`]); 0 for an impossible fit.
     pub probability: f64,
 }
 
@@ -191,8 +194,12 @@ pub struct Verdict {
     pub advice: Vec<advice::Advice>,
     /// For a damping verdict: the loss it adds to, e.g. "the paper's quadratic drag (62 % …)".
     pub on_top_of: Option<String>,
-    /// The posterior probability of the verdict's class ([`hypothesis::decide`]).
+    /// The probability that the verdict is right: its class' posterior ([`hypothesis::decide`])
+    /// recalibrated on records whose physics the library lacks ([`recalibrate`]).
     pub probability: f64,
+    /// The verdict class' posterior as the library's hypotheses weigh it, before the
+    /// recalibration (what [`recalibrate::fit`] is fitted on).
+    pub posterior: f64,
     /// The probability that something beyond the paper's model is at work: 1 − P(none).
     pub something_probability: f64,
     /// `high` (P ≥ 0.9), `moderate` (≥ 0.6) or `low`, from the probability alone.
@@ -234,8 +241,13 @@ pub struct Diagnosis {
     pub rest: Option<loss::RestAtEnd>,
     /// Every candidate effect, best first.
     pub effects: Vec<EffectReport>,
-    /// Posterior probability of `none`'s class ([`hypothesis::decide`]).
+    /// Probability of `none`'s class: its posterior ([`hypothesis::decide`]) rescaled with the
+    /// verdict's ([`recalibrate::Rescale`]).
     pub none_probability: f64,
+    /// Probability of `none` alone (its class may hold effects the record cannot tell from it),
+    /// rescaled the same way: with the effects' and the pairs' it sums to one, or to the
+    /// verdict's probability where nothing outside its class has any posterior.
+    pub none_own_probability: f64,
     /// Every pair of candidate effects, best first.
     pub pairs: Vec<EffectReport>,
     /// The conclusion.
@@ -740,8 +752,17 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     let prediction = |i: usize| if i == 0 { &base.model_observed } else { &reports[i - 1].1.model_observed };
     let classes = hypothesis::classes(&scores, &post, |i, j| hypothesis::twins(prediction(i), prediction(j), sigma2, eta * n_eff));
     let decision = hypothesis::decide(&scores, &classes).ok_or_else(|| FitError("no hypothesis could be scored on this record".into()))?;
-    let none_probability = decision.none_probability;
     let class = &classes[decision.class];
+    // The probabilities stated: the posteriors recalibrated on records whose physics the
+    // library lacks (`recalibrate`), the verdict's class to its map, the rest in proportion.
+    let in_class = |i: usize| class.members.contains(&i);
+    let outside: f64 = post.iter().enumerate().filter(|&(i, _)| !in_class(i)).map(|(_, p)| p).sum();
+    let rescale = recalibrate::Rescale::new(decision.probability, outside);
+    for (k, (r, _, _)) in reports.iter_mut().enumerate() {
+        r.probability = rescale.apply(r.probability, in_class(k + 1));
+    }
+    let none_probability = rescale.apply(decision.none_probability, in_class(0));
+    let none_own_probability = rescale.apply(post[0], in_class(0));
     let leader = scores[class.members[0]].hypothesis;
     let fit_of = |h: Hypothesis| reports.iter().find(|r| r.2 == h);
     let verdict_fit: Option<Fit> = (leader != Hypothesis::None).then(|| fit_of(leader).map(|r| r.1.clone())).flatten();
@@ -788,9 +809,10 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         separate_by: main.zip(twins_of.first()).map(|(m, &t)| separating_measurement(m, t)),
         advice: vec![],
         on_top_of: None,
-        probability: decision.probability,
+        probability: rescale.verdict,
+        posterior: decision.probability,
         something_probability: 1.0 - none_probability,
-        confidence: Confidence::of(decision.probability),
+        confidence: Confidence::of(rescale.verdict),
         flags: vec![],
         sensor: vec![],
         summary: String::new(),
@@ -916,6 +938,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         rest,
         effects: single_reports,
         none_probability,
+        none_own_probability,
         pairs,
         verdict,
         limits: vec![],
@@ -1417,9 +1440,10 @@ impl Diagnosis {
         }
         let _ = writeln!(
             s,
-            "Probability that the verdict is right: {:.3} (the posterior of its class{}; P(none) = {:.3}; {} hypotheses fitted: none, {} effects alone, {} pairs; a model discrepancy of {:.2}{} ({} % of the swing, its scale averaged over {}–{} %){})",
+            "Probability that the verdict is right: {:.3} (its class' posterior {:.3}, recalibrated on records whose physics the library lacks{}; P(none) = {:.3}; {} hypotheses fitted: none, {} effects alone, {} pairs; a model discrepancy of {:.2}{} ({} % of the swing, its scale averaged over {}–{} %){})",
             v.probability,
-            if v.class.len() > 1 { format!(": {}", v.class.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(", ")) } else { String::new() },
+            v.posterior,
+            if v.class.len() > 1 { format!("; the class: {}", v.class.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(", ")) } else { String::new() },
             self.none_probability,
             1 + self.effects.len() + self.pairs.len(),
             self.effects.len(),

@@ -63,7 +63,7 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 7 ranked
     assert.match(await text(page, '#diagnose-baseline'), /C = .* ± .*RMS/);
     assert.match(await text(page, '#diagnose-check'), /^Baseline check: .*phase locked/);
     assert.match(await text(page, '#diagnose-release'), /^Release: /);
-    assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|moderate|low) \(probability that the verdict is right: [\d.]+\)/);
+    assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|moderate|low) \(probability that the verdict is right: [\d.]+, recalibrated from a posterior of [\d.]+\)/);
     const rows = await rowsOf(page);
     assert.equal(rows.length, 7, JSON.stringify(rows));
     assert.equal(rows[0].effect, TRUTH.effect, 'ranked first');
@@ -292,7 +292,7 @@ test('a raw rotary-arm export: imported as saved, diagnosed in lumped mode: coul
     const verdict = await text(page, '#diagnose-verdict');
     assert.match(verdict, /^Verdict: coulomb_friction( together with [a-z_]+)? (probably )?explains? the gap/, verdict);
     assert.match(await text(page, '#diagnose-check'), /^Baseline check: phase locked/);
-    assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|moderate|low) \(probability that the verdict is right: [\d.]+\)/);
+    assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|moderate|low) \(probability that the verdict is right: [\d.]+, recalibrated from a posterior of [\d.]+\)/);
     assert.equal(await page.isVisible('#loss-table'), true, 'the loss budget is shown');
     assert.match(await text(page, '#loss-table caption'), /dominant: coulomb friction/);
     const loss = await lossRows(page);
