@@ -297,6 +297,11 @@ impl Model {
     /// V0(t) + draft and its derivative on the mode's flow piece, m/s and m/s².
     #[inline]
     fn flow(&self, t: f64, mode: &Mode) -> (f64, f64) {
+        // Still air with no draft: nothing to evaluate (the same zeros, without the flow's match
+        // on every right-hand side).
+        if self.still {
+            return (0.0, 0.0);
+        }
         let (v, dv) = self.params.flow.eval_piece(t, mode.piece);
         (v + self.params.effects.background_draft_m_s, dv)
     }
