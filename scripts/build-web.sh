@@ -28,7 +28,9 @@ echo "[build-web] wasm-opt -Oz --converge (npm binaryen: $(wasm-opt --version))"
 # --low-memory-unused, --zero-filled-memory (1.6 KB gzipped): both hold for this module: rustc's
 # wasm32 layout puts the stack first and the data at 1 MiB (nothing addresses the first 1024
 # bytes), and the memory is the module's own (exported, not imported), so it starts zeroed.
-wasm-opt -Oz --converge --low-memory-unused --zero-filled-memory --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+# --strip-producers, --strip-target-features (0.2 KB gzipped): two custom sections for tools (who
+# compiled it, which features it was built for); no browser reads them.
+wasm-opt -Oz --converge --low-memory-unused --zero-filled-memory --strip-producers --strip-target-features --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
   --enable-mutable-globals --enable-reference-types --enable-multivalue \
   "$BG" -o "$BG.opt"
 mv "$BG.opt" "$BG"

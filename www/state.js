@@ -57,11 +57,12 @@ export let EFFECTS = [];
 export function setEffects(rows) {
   EFFECTS = rows;
 }
-/** An effect's field; a sensor effect (one kind of record only) says which sensor, e.g. "(angle sensor)". */
+/** An effect's field; an effect that shows in one kind of record only (a sensor's own term, or a
+ * motion only a camera's angle shows, such as a conical swing) says which, e.g. "(angle records)". */
 function effectField({ name, label, unit, min, max, step, neutral, sensor }) {
   const lab = field('effect', [name, label, unit, min, max, step, neutral]);
   if (sensor) {
-    const note = Object.assign(document.createElement('span'), { className: 'muted', textContent: `(${sensor.replace('_', ' ')} sensor) ` });
+    const note = Object.assign(document.createElement('span'), { className: 'muted', textContent: `(${sensor.replace('_', ' ')} records) ` });
     lab.insertBefore(note, lab.querySelector('.unit, input'));
   }
   return lab;

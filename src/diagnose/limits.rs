@@ -14,11 +14,14 @@
 //!    it, so the record's own residual, its noise, stays), the model without it is refitted, and
 //!    the excess RSS is measured against the same refit of the uninjected record. The excess
 //!    grows as m² while the refit cannot absorb the effect, so m is rescaled by
-//!    (target/measured)^(1/slope), the slope 2 at first and then the measured log–log slope of
-//!    the last two injections, until within 20 % (at most [`MAX_INJECTIONS`]): where the refit
-//!    absorbs the effect non-linearly (dry friction into the drag, a hinge into the frequency),
-//!    or the effect's signature grows faster than linearly (a phase drift), the limit moves
-//!    accordingly.
+//!    √(target/measured) (by 4 where the refit absorbed it all), and once the target is
+//!    bracketed m is the geometric mean of the brackets, until within 20 % (at most
+//!    [`MAX_INJECTIONS`]): where the refit absorbs the effect non-linearly (dry friction into the
+//!    drag, a hinge into the frequency), or the effect's signature grows faster than linearly (a
+//!    phase drift), the limit moves accordingly. (A regula falsi on the measured log–log slope
+//!    was tried, 2026-12-22, and kept out: the refits' excess is not monotone in m to better than
+//!    a factor of a few, and on the six measured records it settled one more limit and lost
+//!    another, for 5 % more simulations.)
 //!
 //! The magnitude is a departure from the effect's neutral value, in the positive direction (a
 //! clock ratio 1 + m). Where the limit would lie beyond the effect's fit range the record cannot

@@ -270,9 +270,6 @@ fn finite<const N: usize>(y: &[f64; N]) -> bool {
 /// ~1e-300 has extrema that mean nothing and would fire endlessly).
 const SWITCH_FLOOR: f64 = 1e-280;
 
-/// ln(1e-4): the step controller's memory of the last error at a (re)start, as in DOPRI5.
-const LN_FACOLD_START: f64 = -9.210_340_371_976_184;
-
 fn sign_change(a: f64, b: f64) -> bool {
     a.abs().max(b.abs()) > SWITCH_FLOOR && ((a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0))
 }
@@ -328,7 +325,7 @@ where
     }
     .min(opts.h_max)
     .max(opts.h_min);
-    let mut ln_facold: f64 = LN_FACOLD_START;
+    let mut facold: f64 = 1e-4;
     let mut last_rejected = false;
     let mut bp = sys.next_breakpoint(t).filter(|&b| b > t);
     let mut chatter = 0u32;
@@ -406,17 +403,14 @@ where
         // PI step-size control (DOPRI5 defaults: beta = 0.04, safety 0.9, factors in [0.2, 10]).
         const BETA: f64 = 0.04;
         const EXPO1: f64 = 0.2 - BETA * 0.75;
-        // err^EXPO1 / facold^BETA as one exp of logarithms (facold is kept as its logarithm):
-        // two `powf` per step cost as much as two right-hand sides of a lumped model, and the
-        // step factor needs no last-ulp accuracy.
-        let ln_err = err.max(1e-300).ln();
-        let mut fac = (EXPO1 * ln_err - BETA * ln_facold).exp();
+        let fac11 = err.powf(EXPO1);
+        let mut fac = fac11 / facold.powf(BETA);
         fac = (fac / 0.9).clamp(0.1, 5.0);
         let mut h_new = h / fac;
 
         if err > 1.0 {
             stats.rejected += 1;
-            h_new = h / ((EXPO1 * ln_err).exp() / 0.9).min(5.0);
+            h_new = h / (fac11 / 0.9).min(5.0);
             if h_new < opts.h_min {
                 return Err(IntegrateError { t, kind: ErrorKind::StepTooSmall(h_new) });
             }
@@ -427,7 +421,7 @@ where
 
         // Accepted.
         stats.accepted += 1;
-        ln_facold = ln_err.max(LN_FACOLD_START);
+        facold = err.max(1e-4);
         if last_rejected {
             h_new = h_new.min(h);
         }
@@ -509,7 +503,7 @@ where
             stats.switch_evals += 1;
             // Restart with a step no larger than the one that found the event.
             h = h_new.min(h).max(opts.h_min * 10.0).min(opts.h_max);
-            ln_facold = LN_FACOLD_START;
+            facold = 1e-4;
             continue;
         }
 
@@ -532,7 +526,7 @@ where
             n_sw = sys.switches(t, &y, &mode, &mut g_old);
             stats.switch_evals += 1;
             bp = sys.next_breakpoint(t).filter(|&b| b > t);
-            ln_facold = LN_FACOLD_START;
+            facold = 1e-4;
         }
         h = h_new.min(opts.h_max).max(opts.h_min);
     }
