@@ -304,8 +304,11 @@ test('the effect fields are the wasm’s effect table (gyro_bias included); the 
       if (r.unit) assert.ok(f.text.includes(`[${r.unit}]`), `${r.name}: unit in "${f.text}"`);
       assert.deepEqual([f.min, f.max, f.value], [String(r.min), String(r.max), String(r.neutral)], r.name);
     }
-    assert.match(fields[names.indexOf('gyro_bias')].text, /^gyroscope bias b_g \(angular velocity sensor\) \[deg\/s\]/);
-    assert.match(fields[names.indexOf('angle_offset')].text, /\(angle sensor\)/);
+    assert.match(fields[names.indexOf('gyro_bias')].text, /^gyroscope bias b_g \(angular velocity records\) \[deg\/s\]/);
+    assert.match(fields[names.indexOf('angle_offset')].text, /\(angle records\)/);
+    // A motion only a camera's angle shows says so too; an effect any record shows says nothing.
+    assert.match(fields[names.indexOf('conical_swing')].text, /\(angle records\)/);
+    assert.doesNotMatch(fields[names.indexOf('viscous_damping')].text, /records\)/);
     await page.locator('#effect-fields').screenshot({ path: join(SCREENSHOTS, 'effect-fields.png') });
     // Neutral values stay out of the link; a set one is `effect=name=value`, as before.
     assert.doesNotMatch(page.url(), /effect=/);
