@@ -691,3 +691,23 @@ fn blind_misspecified_prints_its_mechanisms_and_writes_a_case() {
     let (report, _) = ok(&["diagnose", p, "--lumped"]);
     assert!(report.contains("Verdict"), "{report}");
 }
+
+/// `diagnose --rule-out`: effects the rig cannot have are neither fitted, nor weighed, nor given a
+/// limit, and the notes say so; a name that is not an effect is refused with the list of names.
+#[test]
+fn diagnose_rules_out_what_the_rig_cannot_have() {
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/data/realdata/rotary_arm_encoder_1kHz_63deg.csv");
+    let (out, _) = ok(&["diagnose", p, "--lumped", "--no-forecast", "--json", "--rule-out", "conical_swing,zero_drift"]);
+    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
+    let names =
+        |k: &str| -> Vec<String> { v[k].as_array().unwrap_or_else(|| panic!("{k}")).iter().map(|e| e["effect"].as_str().unwrap_or("").to_string()).collect() };
+    assert!(names("effects").contains(&"coulomb_friction".to_string()), "{:?}", names("effects"));
+    assert!(!names("limits").is_empty(), "the other effects still get their limits");
+    for k in ["effects", "pairs", "limits"] {
+        assert!(names(k).iter().all(|n| !n.contains("conical_swing") && !n.contains("zero_drift")), "{k}: {:?}", names(k));
+    }
+    let notes: Vec<&str> = v["notes"].as_array().unwrap().iter().filter_map(|n| n.as_str()).collect();
+    assert!(notes.iter().any(|n| n.contains("ruled out by the settings") && n.contains("conical_swing, zero_drift")), "{notes:?}");
+    let err = fails(2, &["diagnose", p, "--lumped", "--rule-out", "conical"]);
+    assert!(err.contains("unknown effect 'conical'") && err.contains("conical_swing"), "{err}");
+}

@@ -75,6 +75,32 @@ fn encoder_63deg_is_dry_friction_of_two_degrees_per_half_swing() {
     assert!(d.verdict.shrink_pct > 80.0, "{}", d.verdict.summary);
 }
 
+/// The same arm, diagnosed with what its owner knows: it is rigid, so it cannot swing conically
+/// (`ruled_out`, the CLI's `--rule-out conical_swing`). The conical swing is neither fitted nor
+/// given a limit (the CLI's notes say so: tests/cli.rs), and the verdict is the same dry friction,
+/// surer: the posterior share a conical start took without that knowledge goes back to it.
+#[test]
+fn a_rigid_arm_rules_out_the_conical_swing() {
+    let name = "rotary_arm_encoder_1kHz_63deg.csv";
+    let path = format!("{}/data/realdata/{name}", env!("CARGO_MANIFEST_DIR"));
+    let m = import_csv(&std::fs::read(&path).unwrap(), &ImportOptions::default()).unwrap();
+    let opts = DiagnoseOptions { lumped: true, no_geometry: true, no_forecast: true, ..DiagnoseOptions::default() };
+    let free = diagnose(&m, &Params::default(), &opts).unwrap();
+    let rigid = diagnose(&m, &Params::default(), &DiagnoseOptions { ruled_out: vec![Effect::ConicalSwing], ..opts }).unwrap();
+    assert_words_follow_numbers(name, &rigid);
+    assert_eq!(rigid.verdict.effect, Hypothesis::One(Effect::CoulombFriction), "{}", rigid.verdict.summary);
+    assert!(rigid.effects.iter().all(|r| !r.effect.contains(Effect::ConicalSwing)));
+    assert!(rigid.pairs.iter().all(|r| !r.effect.contains(Effect::ConicalSwing)));
+    assert!(rigid.limits.iter().all(|l| l.effect != Effect::ConicalSwing) && !rigid.limits.is_empty());
+    assert!(free.effects.iter().any(|r| r.effect.contains(Effect::ConicalSwing)), "the control has it");
+    assert!(
+        rigid.verdict.posterior > free.verdict.posterior + 0.02,
+        "posterior {} with the arm known rigid, {} without",
+        rigid.verdict.posterior,
+        free.verdict.posterior
+    );
+}
+
 /// Tracker, heavy bob released at 80°, 375 s, 174 cycles: the baseline locks, its RMS is a few
 /// times the noise, and quadratic drag dominates the loss.
 #[test]

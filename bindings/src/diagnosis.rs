@@ -476,7 +476,7 @@ pub fn geometry(p: &Params) -> Params {
 /// in the diagnosis).
 #[allow(clippy::type_complexity)]
 pub fn run(m: &Measurement, params: &Params, lumped: bool, t_start_s: Option<f64>) -> Result<(Diagnosis, DiagnosisView, DiagCharts, Option<FollowUp>), String> {
-    let opts = DiagnoseOptions { lumped, t_start_s, no_forecast: false, no_limits: false, no_geometry: lumped };
+    let opts = DiagnoseOptions { lumped, t_start_s, no_forecast: false, no_limits: false, no_geometry: lumped, ruled_out: vec![] };
     let (d, job) = diagnose_staged(m, &geometry(params), &opts).map_err(|e| e.to_string())?;
     let (v, charts) = (view(&d), DiagCharts::new(&d));
     Ok((d, v, charts, job))

@@ -9,7 +9,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use pendulum::model::{Control, Effects, Flow, FluidTorque, Initial, ParamError, Params};
+use pendulum::model::{Control, Effect, Effects, Flow, FluidTorque, Initial, ParamError, Params};
 use pendulum::sim::{self, SimError, SimOptions};
 
 #[derive(Parser)]
@@ -109,6 +109,10 @@ struct DiagnoseArgs {
     /// Skip the detection limits of the effects not found (faster).
     #[arg(long)]
     no_limits: bool,
+    /// Effects this rig cannot have, comma-separated (a rigid arm: conical_swing): not fitted,
+    /// weighed or given a limit.
+    #[arg(long, value_name = "EFFECT[,EFFECT]", value_delimiter = ',')]
+    rule_out: Vec<Effect>,
     /// Print one JSON object instead of the readable report.
     #[arg(long)]
     json: bool,
@@ -545,8 +549,12 @@ fn diagnose(a: &DiagnoseArgs) -> Result<(), CliError> {
         no_forecast: a.no_forecast,
         no_limits: a.no_limits,
         no_geometry: a.length.is_none() || a.width.is_none() || a.mass.is_none(),
+        ruled_out: a.rule_out.clone(),
     };
-    let diag = diagnose(&m, &params, &dopts).map_err(|e| CliError::Run(e.to_string()))?;
+    let mut diag = diagnose(&m, &params, &dopts).map_err(|e| CliError::Run(e.to_string()))?;
+    if !dopts.ruled_out.is_empty() {
+        diag.notes.push(pendulum::diagnose::ruled_out_note(&dopts.ruled_out));
+    }
     if a.json {
         let mut v = serde_json::to_value(&diag).map_err(|e| CliError::Run(e.to_string()))?;
         v["import"] = serde_json::Value::String(m.report.summary());
@@ -732,11 +740,11 @@ fn main() -> ExitCode {
 
 /// The `--effect` help: every effect of the table with its CLI unit and what it adds.
 fn effect_help() -> String {
-    let rows: Vec<String> = pendulum::model::Effect::ALL
+    let rows: Vec<String> = Effect::ALL
         .iter()
         .map(|e| {
             let i = e.info();
-            let extra = if *e == pendulum::model::Effect::AddedInertia { ", or `theory` for ρπB²L³/12" } else { "" };
+            let extra = if *e == Effect::AddedInertia { ", or `theory` for ρπB²L³/12" } else { "" };
             format!("{} ({}{extra}): {}", i.name, i.cli_unit, i.description)
         })
         .collect();

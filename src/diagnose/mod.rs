@@ -78,6 +78,11 @@ pub struct DiagnoseOptions {
     pub no_geometry: bool,
     /// Skip the detection limits (faster; `limits` is then empty).
     pub no_limits: bool,
+    /// Effects the rig cannot have, as its owner knows (a rigid arm makes no conical swing; an
+    /// encoder on the axle has no zero offset worth fitting): never fitted, weighed or given a
+    /// limit. (The caller says so in the notes: `ruled_out_note`; the page, whose wasm has a
+    /// size budget, does not offer it.)
+    pub ruled_out: Vec<Effect>,
 }
 
 /// A fitted parameter with its uncertainty.
@@ -585,7 +590,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
 
     // 1b. The sensor's own terms (zero offset and drift, a gyroscope's bias): nuisance
     // parameters, decided once on the baseline and then fitted in every hypothesis.
-    let (sensor, sensor_alone, s_sims) = sensor_terms(&data, &base);
+    let (sensor, sensor_alone, s_sims) = sensor_terms(&data, &base, &opts.ruled_out);
     sims += s_sims;
     if let Some(f) = sensor.fit {
         free = f.free.clone();
@@ -616,7 +621,8 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
 
     // 3. Each physical effect (and the clock), refitted from the baseline.
     let (dec_x, dec_y) = gap::decrements(&data);
-    let candidates: Vec<Effect> = Effect::candidates(lumped, data.observable).into_iter().filter(|e| e.info().sensor.is_none()).collect();
+    let candidates: Vec<Effect> =
+        Effect::candidates(lumped, data.observable).into_iter().filter(|e| e.info().sensor.is_none() && !opts.ruled_out.contains(e)).collect();
     let effect_fits = par_map(&candidates, |&e| {
         let mut s = base.setup.clone();
         s.set(Free::Effect(e), e.info().neutral);
@@ -957,6 +963,12 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     Ok((d, Some(FollowUp { data, limits: limits_job, advice: advice_job })))
 }
 
+/// The note of a diagnosis with effects ruled out by its settings ([`DiagnoseOptions::ruled_out`]).
+pub fn ruled_out_note(ruled_out: &[Effect]) -> String {
+    let names: Vec<&str> = ruled_out.iter().map(|e| e.name()).collect();
+    format!("ruled out by the settings (the rig cannot have them): {}; not fitted, weighed or given a limit", names.join(", "))
+}
+
 /// Optimiser settings of every fit in a diagnosis: the relative cost change of 1e-7 that stops
 /// it moves a BIC by n_eff·1e-7, far below any threshold used.
 pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 25, ftol: 1e-5, xtol: 1e-8, fd_step: 1e-5 };
@@ -1289,8 +1301,8 @@ const PAIR_OPTIONS: LmOptions = LmOptions { max_iter: 15, ..FIT_OPTIONS };
 /// [`tempered_dbic`]).
 /// Returns the decision (with the baseline refitted with the kept terms), the RSS of every
 /// term's fit alone (for the limits of those not kept) and the simulations run.
-fn sensor_terms(data: &Prepared, base: &Fit) -> (SensorDecision, Vec<(Effect, f64)>, usize) {
-    let terms: Vec<Effect> = Effect::ALL.into_iter().filter(|e| e.info().sensor == Some(data.observable)).collect();
+fn sensor_terms(data: &Prepared, base: &Fit, ruled_out: &[Effect]) -> (SensorDecision, Vec<(Effect, f64)>, usize) {
+    let terms: Vec<Effect> = Effect::ALL.into_iter().filter(|e| e.info().sensor == Some(data.observable) && !ruled_out.contains(e)).collect();
     let mut sims = 0;
     let n = base.n;
     let with = |from: &Fit, e: Effect| {

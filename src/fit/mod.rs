@@ -46,7 +46,11 @@ pub const FIT_RTOL_LOOSEST_NONSMOOTH: f64 = 1e-7;
 /// The phase error of DOPRI5 grows about linearly with the swing count, by about `rtol · A` per
 /// cycle (measured: 6.2e-4 rad after 337 cycles of 86° at rtol 1e-6, against rtol 1e-8), so
 /// `rtol = 0.05 σ / (A · cycles)`. A solver error that small moves no fit by more than a twentieth
-/// of its noise.
+/// of its noise. Measured again 2026-12-22 against rtol 1e-12, on the lumped model of the 371 s
+/// string record (86°, ω_n 5.7 rad/s, k 0.0028/rad, 325 cycles, σ = 6.9e-3 rad, so rtol 6.9e-7):
+/// the raw error is larger, 7.1e-4 rad RMS (≈ 3 rtol·A per cycle, 10 % of σ), but nearly all of
+/// it is a clock error of 2e-6 that the fitted ω_n takes up; what is left after that rescaling is
+/// 6.1e-5 rad RMS (0.9 % of σ; with dry or viscous friction 4.3e-5 and 2.8e-5 rad).
 pub fn fit_rtol(noise_rad: f64, amplitude_rad: f64, cycles: f64) -> f64 {
     let r = 0.05 * noise_rad / (amplitude_rad.abs().max(1e-3) * cycles.max(1.0));
     if r.is_finite() { r.clamp(FIT_RTOL, FIT_RTOL_LOOSEST) } else { FIT_RTOL }
