@@ -50,6 +50,26 @@ fn assert_words_follow_numbers(name: &str, d: &Diagnosis) {
     let text = d.to_text();
     assert!(text.contains(&format!("Confidence: {}", v.confidence)), "{name}");
     assert!(!text.contains("no diagnosis"), "{name}: refused");
+    // A fit with an effect at its neutral value (a pair whose friction went to 0) is the
+    // smaller hypothesis, which was fitted too: "nested" there, never "impossible".
+    let all: Vec<_> = d.effects.iter().chain(&d.pairs).collect();
+    for r in &all {
+        let at_neutral: Vec<Effect> =
+            r.effect.effects().filter(|&e| r.params.iter().any(|p| p.name == e.param_name() && p.value == e.info().neutral)).collect();
+        let (status, why) = r.status();
+        if at_neutral.is_empty() {
+            assert_eq!(r.nested_in, None, "{name}: {}", r.effect);
+            continue;
+        }
+        let smaller = at_neutral.iter().fold(r.effect, |h, &e| h.without(e));
+        assert_eq!(r.nested_in, Some(smaller), "{name}: {}", r.effect);
+        assert!(!r.possible && r.probability == 0.0, "{name}: {} is scored in {smaller}", r.effect);
+        assert!(smaller == Hypothesis::None || all.iter().any(|o| o.effect == smaller), "{name}: {smaller} was not fitted");
+        if r.impossible_because.is_none() {
+            assert_eq!(status, pendulum::diagnose::FitStatus::Nested, "{name}: {}: {why}", r.effect);
+            assert!(text.contains(&format!("nested ({why})")), "{name}: {}", r.effect);
+        }
+    }
 }
 
 /// A rotary-encoder arm hand-released from about 63°: the amplitude falls by a near-constant

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use pendulum::data::Measurement;
 use pendulum::diagnose::loss::LossBudget;
-use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, FollowUp, Hypothesis, Verdict, blind, diagnose_staged};
+use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, FitStatus, FollowUp, Hypothesis, Verdict, blind, diagnose_staged};
 use pendulum::model::{Effect, Params};
 
 /// Line colour of each effect's improved fit, in [`Effect::ALL`] order (the paper's model is
@@ -134,8 +134,10 @@ pub struct EffectRow {
     pub forecast: String,
     /// Posterior probability of this hypothesis, `0.703`.
     pub probability: String,
-    /// `typical`, `unusual` (outside its typical range: flagged, not vetoed), `impossible`
-    /// (physically impossible, disqualified) or `phase lost` (the refit did not hold the phase).
+    /// [`FitStatus::name`]: `typical`, `unusual` (outside its typical range: flagged, not
+    /// vetoed), `impossible` (physically impossible, disqualified), `nested` (an effect fitted to
+    /// its neutral value: the smaller hypothesis, scored there) or `phase lost` (the refit did
+    /// not hold the phase).
     pub status: String,
     /// Why, in words (the impossibility, or the plausibility reasoning).
     pub why: String,
@@ -150,19 +152,6 @@ pub fn fixed(x: Option<f64>, d: usize) -> String {
     }
 }
 
-/// Typical / unusual / impossible / phase lost, as the CLI's report says it.
-fn status(e: &EffectReport) -> (&'static str, String) {
-    if !e.possible {
-        ("impossible", e.impossible_because.clone().unwrap_or_else(|| e.plausibility.clone()))
-    } else if !e.phase_locked {
-        ("phase lost", format!("the refitted model does not hold the record's phase; {}", e.plausibility))
-    } else if e.plausible {
-        ("typical", e.plausibility.clone())
-    } else {
-        ("unusual", e.plausibility.clone())
-    }
-}
-
 fn row(e: &EffectReport) -> EffectRow {
     let param = e
         .effect
@@ -170,7 +159,7 @@ fn row(e: &EffectReport) -> EffectRow {
         .filter_map(|n| e.params.iter().find(|p| p.name == n.param_name()).map(|p| param_text(n, p.value, Some(p.sigma))))
         .collect::<Vec<_>>()
         .join("; ");
-    let (status, why) = status(e);
+    let (status, why) = e.status();
     EffectRow {
         effect: e.effect,
         color: if e.effect.size() == 1 { hex(effect_color(e.effect)) } else { String::new() },
@@ -179,7 +168,7 @@ fn row(e: &EffectReport) -> EffectRow {
         delta_bic: fixed(Some(e.delta_bic), 1),
         forecast: fixed(e.forecast_rms_deg, 3),
         probability: fixed(Some(e.probability), 3),
-        status: status.into(),
+        status: status.name().into(),
         why: minus_numbers(&why),
         converged: e.converged,
     }
@@ -374,13 +363,13 @@ pub fn view(d: &Diagnosis) -> DiagnosisView {
             .pairs
             .iter()
             .map(|p| {
-                let (st, _) = status(p);
+                let (st, _) = p.status();
                 format!(
                     "{} RMS {}{u}, ΔBIC {}{}",
                     p.effect,
                     fixed(Some(p.rms_deg), 3),
                     fixed(Some(p.delta_bic), 1),
-                    if st == "typical" { String::new() } else { format!(" ({st})") }
+                    if st == FitStatus::Typical { String::new() } else { format!(" ({})", st.name()) }
                 )
             })
             .collect();

@@ -256,7 +256,13 @@ pub(super) fn read_rows(text: &Text<'_>, plan: &Plan<'_>) -> Result<Rows, Import
             Ok(false) => break,
             Err(e) => {
                 let line = e.position().map_or(data_line, |p| data_line + p.line() as usize);
-                return Err(ImportError::NotText { line, detail: e.to_string() });
+                // Not `e.to_string()`: csv's Display links std's I/O error texts into the page's
+                // wasm (0.8 KB) for a reader over bytes in memory, which has no I/O to fail.
+                let detail = match e.kind() {
+                    csv::ErrorKind::Utf8 { err, .. } => format!("invalid UTF-8 in field {}", err.field() + 1),
+                    _ => "not readable as CSV".into(),
+                };
+                return Err(ImportError::NotText { line, detail });
             }
         }
         let line = rec.position().map_or(data_line, |p| {

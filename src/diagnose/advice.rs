@@ -34,8 +34,9 @@ use crate::fit::lm::LmOptions;
 use crate::fit::{Fit, Prepared, Setup, fit_with};
 use crate::model::{Effect, Initial, Observable};
 
-/// Optimiser settings of a rival's fit to a simulated experiment (it starts at its own fit).
-const ADVICE_OPTIONS: LmOptions = LmOptions { max_iter: 12, ..FIT_OPTIONS };
+/// Optimiser settings of a rival's fit to a simulated experiment (it starts at its own fit;
+/// only its RSS is used, so no covariance).
+const ADVICE_OPTIONS: LmOptions = LmOptions { max_iter: 12, covariance: false, ..FIT_OPTIONS };
 
 /// A change of the experiment.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]

@@ -49,6 +49,16 @@ impl Hypothesis {
         self.effects().any(|x| x == e)
     }
 
+    /// It without `e` (itself when it does not hold `e`): a pair's other effect, or none.
+    pub fn without(self, e: Effect) -> Hypothesis {
+        match self {
+            Hypothesis::One(a) if a == e => Hypothesis::None,
+            Hypothesis::Pair(a, b) if a == e => Hypothesis::One(b),
+            Hypothesis::Pair(a, b) if b == e => Hypothesis::One(a),
+            h => h,
+        }
+    }
+
     /// How many effects it adds (its model size: 0, 1 or 2).
     pub fn size(self) -> usize {
         self.effects().count()
@@ -317,6 +327,17 @@ mod tests {
         }
         assert!("viscous_damping+wind".parse::<Hypothesis>().is_err());
         assert_eq!(Hypothesis::None.size(), 0);
+    }
+
+    #[test]
+    fn without_an_effect_is_the_smaller_hypothesis() {
+        let p = Hypothesis::pair(CoulombFriction, ViscousDamping);
+        assert_eq!(p.without(CoulombFriction), Hypothesis::One(ViscousDamping));
+        assert_eq!(p.without(ViscousDamping), Hypothesis::One(CoulombFriction));
+        assert_eq!(p.without(ViscousDamping).without(CoulombFriction), Hypothesis::None);
+        assert_eq!(p.without(HingeStiffness), p);
+        assert_eq!(Hypothesis::One(HingeStiffness).without(HingeStiffness), Hypothesis::None);
+        assert_eq!(Hypothesis::None.without(HingeStiffness), Hypothesis::None);
     }
 
     #[test]

@@ -42,8 +42,11 @@ pub const LONG_RECORD_PERIODS: f64 = 60.0;
 /// An injection within this fraction of the target excess RSS ends the search (ΔBIC within
 /// about ±2 of the threshold).
 const CONVERGED: f64 = 0.2;
-/// Optimiser settings of the refit without the injected effect (it starts at the solution).
-const INJECT_OPTIONS: LmOptions = LmOptions { max_iter: 12, ..FIT_OPTIONS };
+/// Optimiser settings of the refit without the injected effect (it starts at the solution; only
+/// its RSS is used, so no covariance).
+const INJECT_OPTIONS: LmOptions = LmOptions { max_iter: 12, covariance: false, ..FIT_OPTIONS };
+/// The same refit through growing windows, where the refit from the solution lost the phase.
+const INJECT_LOCKED_OPTIONS: LmOptions = LmOptions { covariance: false, ..FIT_OPTIONS };
 
 /// What a record rules out about one effect.
 #[derive(Clone, Debug, Serialize)]
@@ -249,7 +252,7 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
         // the diagnosis would refit it in growing windows, so this does too.
         if !long
             && (!refit.converged || !phase_check(&d, &refit.model_observed, period_s).passed)
-            && let Ok(g) = fit_locked(&d, &reference.setup, &reference.free, period_s, &FIT_OPTIONS)
+            && let Ok(g) = fit_locked(&d, &reference.setup, &reference.free, period_s, &INJECT_LOCKED_OPTIONS)
         {
             sims += g.evals;
             if g.fit.rss < refit.rss {

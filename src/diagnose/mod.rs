@@ -159,11 +159,14 @@ pub struct EffectReport {
     pub plausible: bool,
     /// The magnitude against its typical range, in words.
     pub plausibility: String,
-    /// False when the magnitude is physically impossible (see [`impossible`]): only then is it
-    /// disqualified.
+    /// False when the magnitude is physically impossible (see [`impossible`]) or an effect
+    /// fitted to its neutral value (`nested_in`): only then is it disqualified.
     pub possible: bool,
     /// Why it is impossible.
     pub impossible_because: Option<String>,
+    /// The smaller hypothesis this fit is, where an effect of it fitted to its neutral value,
+    /// the edge of its range (no friction at all): disqualified here, it is scored there.
+    pub nested_in: Option<Hypothesis>,
     /// True when the fit passed the phase check over the whole record.
     pub phase_locked: bool,
     /// True when the optimiser converged.
@@ -172,6 +175,51 @@ pub struct EffectReport {
     /// pair: its posterior ([`hypothesis::posteriors`]) rescaled with the verdict's
     /// ([`recalibrate::Rescale`]); 0 for an impossible fit.
     pub probability: f64,
+}
+
+/// What a fit's magnitude says of its hypothesis, as the reports show it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FitStatus {
+    /// In its typical range.
+    Typical,
+    /// Outside its typical range: flagged, not vetoed.
+    Unusual,
+    /// Physically impossible: disqualified.
+    Impossible,
+    /// An effect fitted to its neutral value: the smaller hypothesis, scored there.
+    Nested,
+    /// The refit did not hold the record's phase.
+    PhaseLost,
+}
+
+impl FitStatus {
+    /// `typical`, `unusual`, `impossible`, `nested`, `phase lost`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FitStatus::Typical => "typical",
+            FitStatus::Unusual => "unusual",
+            FitStatus::Impossible => "impossible",
+            FitStatus::Nested => "nested",
+            FitStatus::PhaseLost => "phase lost",
+        }
+    }
+}
+
+impl EffectReport {
+    /// Its status and why, in words: the one rule the text report and the page both show.
+    pub fn status(&self) -> (FitStatus, String) {
+        if let Some(why) = &self.impossible_because {
+            (FitStatus::Impossible, why.clone())
+        } else if let Some(n) = self.nested_in {
+            (FitStatus::Nested, format!("an effect fitted to its neutral value (none of it): the same fit as {n}, scored there"))
+        } else if !self.phase_locked {
+            (FitStatus::PhaseLost, format!("the refitted model does not hold the record's phase; {}", self.plausibility))
+        } else if self.plausible {
+            (FitStatus::Typical, self.plausibility.clone())
+        } else {
+            (FitStatus::Unusual, self.plausibility.clone())
+        }
+    }
 }
 
 /// The conclusion.
@@ -406,10 +454,12 @@ const REFIT_SCREEN_PERIODS: f64 = 10.0;
 const REFIT_SCREEN_GAIN: f64 = 0.02;
 /// Optimiser settings of a damping effect's second fit, from the decrement regression's values.
 const REFIT_OPTIONS: LmOptions = LmOptions { max_iter: 6, ..FIT_OPTIONS };
+/// …and of its two screening fits on the first periods, which only compare their RSS.
+const SCREEN_OPTIONS: LmOptions = LmOptions { covariance: false, ..REFIT_OPTIONS };
 
 /// Optimiser settings of a forecast's fit to the head of the record: it starts at the full fit's
-/// solution, and a forecast RMS needs two digits, not the last 1e-7 of the cost.
-const FORECAST_OPTIONS: LmOptions = LmOptions { max_iter: 12, ftol: 1e-5, ..FIT_OPTIONS };
+/// solution, and a forecast RMS needs two digits, not the last 1e-7 of the cost (nor a covariance).
+const FORECAST_OPTIONS: LmOptions = LmOptions { max_iter: 12, ftol: 1e-5, covariance: false, ..FIT_OPTIONS };
 
 /// Fit on the head of the record starting from `full`'s solution; forecast the rest.
 ///
@@ -646,8 +696,8 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
             let screen = window(&data, data.t_s[0] + REFIT_SCREEN_PERIODS * period);
             let mut screened = 0;
             if screen.t_s.len() < data.t_s.len() {
-                let first = fit_seeded(&screen, &f.setup, &fr, &REFIT_OPTIONS, f.prefix_seed(screen.t_s.len()).as_ref());
-                let other = fit_locked(&screen, &s2, &fr, period, &REFIT_OPTIONS);
+                let first = fit_seeded(&screen, &f.setup, &fr, &SCREEN_OPTIONS, f.prefix_seed(screen.t_s.len()).as_ref());
+                let other = fit_locked(&screen, &s2, &fr, period, &SCREEN_OPTIONS);
                 screened = first.as_ref().map_or(0, |x| x.evals) + other.as_ref().map_or(0, |x| x.evals);
                 if let (Ok(a), Ok(b)) = (&first, &other)
                     && !(b.fit.rss < (1.0 - REFIT_SCREEN_GAIN) * a.rss)
@@ -971,7 +1021,7 @@ pub fn ruled_out_note(ruled_out: &[Effect]) -> String {
 
 /// Optimiser settings of every fit in a diagnosis: the relative cost change of 1e-7 that stops
 /// it moves a BIC by n_eff·1e-7, far below any threshold used.
-pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 25, ftol: 1e-5, xtol: 1e-8, fd_step: 1e-5 };
+pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 25, ftol: 1e-5, xtol: 1e-8, fd_step: 1e-5, covariance: true };
 
 fn lumped_note() -> String {
     let untested: Vec<&str> = Effect::ALL.into_iter().filter(|e| !e.info().lumped_candidate).map(Effect::name).collect();
@@ -1057,9 +1107,14 @@ fn effect_report(h: Hypothesis, f: &Fit, delta_bic: f64, data: &Prepared, period
     let mut typical = true;
     let mut words = vec![];
     let mut why_not = vec![];
+    let mut nested = h;
     for e in h.effects() {
         let (v, sg) = f.value(Free::Effect(e)).unwrap_or((f64::NAN, f64::NAN));
-        if let Some(w) = impossible(e, v, sg, &f.setup, release_rad) {
+        // At its neutral value (a one-sided effect's bound) the fit is the smaller hypothesis.
+        let neutral = e.info().neutral;
+        if (v - neutral).abs() <= 1e-9 * (1.0 + neutral.abs()) {
+            nested = nested.without(e);
+        } else if let Some(w) = impossible(e, v, sg, &f.setup, release_rad) {
             why_not.push(format!("{e}: {w}"));
         }
         let (ok, w) = plausibility(e, v, &f.setup, lumped);
@@ -1075,8 +1130,9 @@ fn effect_report(h: Hypothesis, f: &Fit, delta_bic: f64, data: &Prepared, period
         forecast_rms_deg: None,
         plausible: typical,
         plausibility: words.join("; "),
-        possible: why_not.is_empty(),
+        possible: why_not.is_empty() && nested == h,
         impossible_because: if why_not.is_empty() { None } else { Some(why_not.join("; ")) },
+        nested_in: (nested != h).then_some(nested),
         phase_locked: check.passed,
         converged: f.converged,
         probability: 0.0,
@@ -1424,6 +1480,7 @@ impl Diagnosis {
                 .collect::<Vec<_>>()
                 .join(", ");
             let fc = e.forecast_rms_deg.map(|f| format!("{f:.3}")).unwrap_or_else(|| "—".into());
+            let (status, why) = e.status();
             let _ = writeln!(
                 s,
                 "{:<20} {:>9.3} {:>9.1} {:>7.3} {:>10}  {:<40} {} ({})",
@@ -1433,16 +1490,8 @@ impl Diagnosis {
                 e.probability,
                 fc,
                 par,
-                if !e.possible {
-                    "IMPOSSIBLE"
-                } else if !e.phase_locked {
-                    "phase lost"
-                } else if e.plausible {
-                    "typical"
-                } else {
-                    "unusual"
-                },
-                e.impossible_because.as_deref().unwrap_or(&e.plausibility)
+                if status == FitStatus::Impossible { "IMPOSSIBLE" } else { status.name() },
+                why
             );
         }
         let v = &self.verdict;
@@ -1514,5 +1563,48 @@ impl Diagnosis {
             }
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn report(h: Hypothesis) -> EffectReport {
+        EffectReport {
+            effect: h,
+            rms_deg: 1.0,
+            delta_bic: -20.0,
+            params: vec![],
+            forecast_rms_deg: None,
+            plausible: true,
+            plausibility: "in range".into(),
+            possible: true,
+            impossible_because: None,
+            nested_in: None,
+            phase_locked: true,
+            converged: true,
+            probability: 0.5,
+        }
+    }
+
+    #[test]
+    fn status_follows_one_rule_in_order() {
+        let pair = Hypothesis::pair(Effect::ViscousDamping, Effect::CoulombFriction);
+        let r = report(pair);
+        assert_eq!(r.status(), (FitStatus::Typical, "in range".to_string()));
+        let unusual = EffectReport { plausible: false, ..report(pair) };
+        assert_eq!(unusual.status().0, FitStatus::Unusual);
+        let lost = EffectReport { phase_locked: false, ..unusual.clone() };
+        assert_eq!(lost.status().0, FitStatus::PhaseLost);
+        // An effect at its neutral value: the smaller hypothesis, named with the effect that went.
+        let nested = EffectReport { possible: false, nested_in: Some(Hypothesis::One(Effect::ViscousDamping)), ..lost.clone() };
+        let (st, why) = nested.status();
+        assert_eq!(st, FitStatus::Nested);
+        assert!(why.starts_with("coulomb_friction fitted to its neutral value") && why.ends_with("the same fit as viscous_damping, scored there"), "{why}");
+        // Impossibility outranks everything.
+        let bad = EffectReport { impossible_because: Some("negative damping".into()), ..nested };
+        assert_eq!(bad.status(), (FitStatus::Impossible, "negative damping".to_string()));
+        assert_eq!(FitStatus::PhaseLost.name(), "phase lost");
     }
 }

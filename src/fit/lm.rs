@@ -18,11 +18,16 @@ pub struct LmOptions {
     pub xtol: f64,
     /// Forward-difference step in scaled units.
     pub fd_step: f64,
+    /// Difference the Jacobian again at the solution for (JᵀJ)⁻¹ when the last accepted step
+    /// moved x (p simulations). Off where only the cost and residuals are used: the returned
+    /// Jacobian and (JᵀJ)⁻¹ are then those of the last Jacobian differenced, one step short of
+    /// the solution.
+    pub covariance: bool,
 }
 
 impl Default for LmOptions {
     fn default() -> Self {
-        LmOptions { max_iter: 40, ftol: 1e-9, xtol: 1e-8, fd_step: 1e-6 }
+        LmOptions { max_iter: 40, ftol: 1e-9, xtol: 1e-8, fd_step: 1e-6, covariance: true }
     }
 }
 
@@ -263,7 +268,7 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
         }
     }
     // Covariance at the solution: recompute the Jacobian if the last accepted step moved x.
-    if !fresh_jac {
+    if !fresh_jac && opts.covariance {
         let ks: Vec<usize> = (0..p).collect();
         evals += p;
         for (k, col) in ks.iter().zip(difference_columns(f, &x, hi, &ks, opts.fd_step)) {

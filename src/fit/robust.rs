@@ -214,8 +214,9 @@ pub fn fit_locked(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, 
     loop {
         let full = t0 + span >= t_last;
         let w = if full { data.clone() } else { window(data, t0 + span) };
-        // An intermediate window only has to lock the phase for the next: a loose stop will do.
-        let wopts = if full { *opts } else { LmOptions { ftol: opts.ftol.max(1e-4), ..*opts } };
+        // An intermediate window only has to lock the phase for the next: a loose stop will do,
+        // and no covariance.
+        let wopts = if full { *opts } else { LmOptions { ftol: opts.ftol.max(1e-4), covariance: false, ..*opts } };
         let mut f = fit_with(&w, &setup, free, &wopts)?;
         evals += f.evals;
         let mut check = phase_check(&w, &f.model_observed, period_s);

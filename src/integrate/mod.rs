@@ -325,7 +325,9 @@ where
     }
     .min(opts.h_max)
     .max(opts.h_min);
-    let mut facold: f64 = 1e-4;
+    // err_old^(1/16), err_old no smaller than 1e-4 (as DOPRI5's facold).
+    const FACOLD16_MIN: f64 = 0.562_341_325_190_349_1; // (1e-4)^(1/16)
+    let mut facold16: f64 = FACOLD16_MIN;
     let mut last_rejected = false;
     let mut bp = sys.next_breakpoint(t).filter(|&b| b > t);
     let mut chatter = 0u32;
@@ -400,11 +402,13 @@ where
             continue;
         }
 
-        // PI step-size control (DOPRI5 defaults: beta = 0.04, safety 0.9, factors in [0.2, 10]).
-        const BETA: f64 = 0.04;
-        const EXPO1: f64 = 0.2 - BETA * 0.75;
-        let fac11 = err.powf(EXPO1);
-        let mut fac = fac11 / facold.powf(BETA);
+        // PI step-size control (Hairer's DOPRI5: safety 0.9, factors in [0.2, 10], the exponents
+        // related by α = 1/5 − 0.75β): h_new = h·0.9/(err^α · err_old^−β), with α = 3/16 and
+        // β = 1/64 (DOPRI5 has 0.17 and 0.04) so that both powers are square roots, a machine
+        // instruction, where two `powf` cost 14 % of a long record's simulation.
+        let s16 = err.sqrt().sqrt().sqrt().sqrt(); // err^(1/16)
+        let fac11 = s16 * s16 * s16;
+        let mut fac = fac11 / facold16.sqrt().sqrt();
         fac = (fac / 0.9).clamp(0.1, 5.0);
         let mut h_new = h / fac;
 
@@ -421,7 +425,7 @@ where
 
         // Accepted.
         stats.accepted += 1;
-        facold = err.max(1e-4);
+        facold16 = s16.max(FACOLD16_MIN);
         if last_rejected {
             h_new = h_new.min(h);
         }
@@ -503,7 +507,7 @@ where
             stats.switch_evals += 1;
             // Restart with a step no larger than the one that found the event.
             h = h_new.min(h).max(opts.h_min * 10.0).min(opts.h_max);
-            facold = 1e-4;
+            facold16 = FACOLD16_MIN;
             continue;
         }
 
@@ -526,7 +530,7 @@ where
             n_sw = sys.switches(t, &y, &mode, &mut g_old);
             stats.switch_evals += 1;
             bp = sys.next_breakpoint(t).filter(|&b| b > t);
-            facold = 1e-4;
+            facold16 = FACOLD16_MIN;
         }
         h = h_new.min(opts.h_max).max(opts.h_min);
     }

@@ -73,8 +73,8 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 7 ranked
       assert.match(r.cells[3], /^\d+\.\d{3}$/, `RMS of ${r.effect}`);
       assert.match(r.cells[4], /^−?\d+\.\d$/, `ΔBIC of ${r.effect}`);
       assert.match(r.cells[5], /^(\d+\.\d{3}|–)$/, `forecast of ${r.effect}`);
-      assert.match(r.cells[6], /^(typical|unusual|impossible|phase lost)./, `magnitude of ${r.effect}`);
-      assert.equal(r.status, r.cells[6].match(/^(typical|unusual|impossible|phase lost)/)[1]);
+      assert.match(r.cells[6], /^(typical|unusual|impossible|nested|phase lost)./, `magnitude of ${r.effect}`);
+      assert.equal(r.status, r.cells[6].match(/^(typical|unusual|impossible|nested|phase lost)/)[1]);
       assert.match(r.cells[7], /^\d\.\d{3}$/, `probability of ${r.effect}`);
     }
     assert.equal(new Set(rows.map((r) => r.effect)).size, 7);
@@ -307,7 +307,7 @@ test('a raw rotary-arm export: imported as saved, diagnosed in lumped mode: coul
     }
     const rows = await rowsOf(page);
     assert.equal(rows.length, 4, 'the four physical lumped candidates (the sensor terms are fitted in each)');
-    assert.ok(rows.every((r) => ['typical', 'unusual', 'impossible', 'phase lost'].includes(r.status)), JSON.stringify(rows));
+    assert.ok(rows.every((r) => ['typical', 'unusual', 'impossible', 'nested', 'phase lost'].includes(r.status)), JSON.stringify(rows));
     clean(log);
   } finally {
     await page.close();
