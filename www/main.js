@@ -20,7 +20,8 @@ if (bundle) {
 } else {
   await init();
 }
-setEffects(effect_table());
+const EFFECT_ROWS = effect_table();
+setEffects(EFFECT_ROWS);
 
 const session = new Session();
 const form = $('settings');
@@ -285,6 +286,7 @@ function importBytes(bytes, name, choice, mystery = false) {
   updateDiagnoseButton();
   if (measured.omegaOnly) {
     $('diagnose-lumped').checked = true;
+    ruleOutBoxes();
     status(`Imported ${name}: ${report.rows.toLocaleString('en')} rows of angular velocity only: press Diagnose (it fits the model's φ̇ to the rate; “lumped” ticked, as a phone is no plate).`);
     document.documentElement.dataset.compare = 'unsupported';
     return true;
@@ -409,8 +411,28 @@ const mystery = { open: false, revealed: false };
 const DIAG_CHARTS = ['diag-fit', 'diag-residual', 'diag-gap'];
 const DIAG_TEXTS = ['diagnose-error', 'diagnose-confidence', 'diagnose-sensor', 'diagnose-separate', 'diagnose-stale', 'diagnose-baseline', 'diagnose-check',
   'diagnose-release', 'diagnose-gap', 'diagnose-damping', 'diagnose-rest', 'diagnose-pairs', 'diagnose-elapsed', 'loss-summary'];
-const EFFECTS = diagnosis_effects();
+const EFFECTS = diagnosis_effects(false);
 $('mystery-guess').append(...EFFECTS.map((e) => new Option(e, e)));
+
+/** One box per candidate of the mode (the wasm's list, the form's labels); ticks kept by name. */
+function ruleOutBoxes() {
+  const box = $('diagnose-rule-out');
+  const ticked = new Set(ruledOut());
+  const label = Object.fromEntries(EFFECT_ROWS.map((r) => [r.name, r.label]));
+  const boxes = diagnosis_effects($('diagnose-lumped').checked).map((name) => {
+    const input = Object.assign(document.createElement('input'), { type: 'checkbox', checked: ticked.has(name) });
+    input.dataset.ruleOut = name;
+    const l = document.createElement('label');
+    l.append(input, ` ${label[name] ?? name}`);
+    return l;
+  });
+  box.replaceChildren(box.querySelector('legend'), ...boxes);
+}
+/** The names ticked as ruled out. */
+function ruledOut() {
+  return [...$('diagnose-rule-out').querySelectorAll('input[data-rule-out]:checked')].map((b) => b.dataset.ruleOut);
+}
+ruleOutBoxes();
 
 function setText(id, text) { $(id).textContent = text ?? ''; }
 
@@ -464,7 +486,7 @@ async function runDiagnosis() {
   const t0 = performance.now();
   const tick = setInterval(() => setText('diagnose-elapsed', `diagnosing… ${((performance.now() - t0) / 1000).toFixed(1)} s`), 100);
   try {
-    const r = await work.run('diagnose', { bytes: measured.bytes, choice: measured.choice, query, lumped: $('diagnose-lumped').checked, tStart });
+    const r = await work.run('diagnose', { bytes: measured.bytes, choice: measured.choice, query, lumped: $('diagnose-lumped').checked, tStart, ruleOut: ruledOut() });
     if (seq !== diagSeq) return null;
     session.set_diagnosis(r.charts);
     diagnosisData = { ...r.diagnosis, import: r.import };
@@ -675,7 +697,7 @@ $('diagnose-table').addEventListener('change', (e) => {
   plots.redraw(['diag-fit', 'diag-residual']);
 });
 $('diagnose-run').addEventListener('click', () => runDiagnosis());
-$('diagnose-lumped').addEventListener('change', () => { if (diagnosisData) markStale(); });
+$('diagnose-lumped').addEventListener('change', () => { ruleOutBoxes(); if (diagnosisData) markStale(); });
 $('export-diagnosis').addEventListener('click', () => {
   if (!diagnosisData) return;
   const text = JSON.stringify({ settings: diagnosisQuery ?? session.query(), measurement: measured?.name ?? '', lumped: $('diagnose-lumped').checked, diagnosis: diagnosisData });
@@ -698,6 +720,7 @@ $('mystery-new').addEventListener('click', () => {
   const set = (k, v) => { form.elements[k].value = String(+v.toPrecision(5)); };
   set('L', r.length_m); set('B', r.width_m); set('m', r.mass_kg); set('rho', r.density_kg_m3);
   $('diagnose-lumped').checked = false;
+  ruleOutBoxes();
   simulateNow();
   mystery.open = true;
   mystery.revealed = false;

@@ -14,7 +14,7 @@ const jobs = {
   },
   diagnose(m) {
     const t0 = performance.now();
-    const { diagnosis, import: read, view, charts } = diagnose_record(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined);
+    const { diagnosis, import: read, view, charts } = diagnose_record(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined, m.ruleOut ?? []);
     return { diagnosis, import: read, view, charts, ms: performance.now() - t0 };
   },
   followUp() {

@@ -459,13 +459,20 @@ pub fn geometry(p: &Params) -> Params {
 }
 
 /// Diagnose `m` with the plate of `params` (see [`geometry`]). `lumped`: the pendulum is not a
-/// plate; the form's geometry is then not used (the paper's C values are not tried). Returns
+/// plate; the form's geometry is then not used (the paper's C values are not tried).
+/// `ruled_out`: effects the rig cannot have ([`DiagnoseOptions::ruled_out`]). Returns
 /// the core's diagnosis, the panel's view, the chart series and what is left to compute after
 /// the verdict (the detection limits and a tie's advice: `limits` and `verdict.advice` are empty
 /// in the diagnosis).
 #[allow(clippy::type_complexity)]
-pub fn run(m: &Measurement, params: &Params, lumped: bool, t_start_s: Option<f64>) -> Result<(Diagnosis, DiagnosisView, DiagCharts, Option<FollowUp>), String> {
-    let opts = DiagnoseOptions { lumped, t_start_s, no_forecast: false, no_limits: false, no_geometry: lumped, ruled_out: vec![] };
+pub fn run(
+    m: &Measurement,
+    params: &Params,
+    lumped: bool,
+    t_start_s: Option<f64>,
+    ruled_out: Vec<Effect>,
+) -> Result<(Diagnosis, DiagnosisView, DiagCharts, Option<FollowUp>), String> {
+    let opts = DiagnoseOptions { lumped, t_start_s, no_forecast: false, no_limits: false, no_geometry: lumped, ruled_out };
     let (d, job) = diagnose_staged(m, &geometry(params), &opts).map_err(|e| e.to_string())?;
     let (v, charts) = (view(&d), DiagCharts::new(&d));
     Ok((d, v, charts, job))
@@ -614,7 +621,7 @@ mod tests {
         assert_eq!((again.csv, again.length_m), (r.csv.clone(), r.length_m), "deterministic");
 
         let meas = import_csv(r.csv.as_bytes(), &ImportOptions::default()).unwrap();
-        let (d, view, charts, job) = run(&meas, &m.case.geometry, false, None).unwrap();
+        let (d, view, charts, job) = run(&meas, &m.case.geometry, false, None, vec![]).unwrap();
         assert!(d.limits.is_empty() && job.is_some(), "the limits are left to compute");
         // An offset is the sensor's, not physics: fitted in every hypothesis and named there.
         assert_eq!(d.verdict.effect, Hypothesis::None, "{}", d.verdict.summary);

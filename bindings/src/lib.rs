@@ -585,17 +585,21 @@ fn object(pairs: &[(&str, JsValue)]) -> JsValue {
 
 /// Diagnose a measured record (imported with `choice`) with the geometry, fluid and gravity of
 /// `query` (`pendulum::diagnose`, forecasts included); `lumped`: not a plate (the form's geometry
-/// is not used); `t_start_s` as for [`compare_record`]. Returns `{ diagnosis, import, view,
+/// is not used); `t_start_s` as for [`compare_record`]; `rule_out`: names of effects the rig
+/// cannot have (`pendulum::diagnose::DiagnoseOptions::ruled_out`, the CLI's `--rule-out`; an
+/// unknown name is an error naming the known ones). Returns `{ diagnosis, import, view,
 /// charts }`: the core's diagnosis as a JSON-shaped object (the page exports it, with `import`,
 /// what was read), the panel's formatted view, and the chart series for
 /// [`Session::set_diagnosis`]. Runs in the worker (0.1–3 s). The detection limits and a tie's
 /// advice are not in it: they are kept for [`diagnosis_follow_up`], which the page calls next.
 #[wasm_bindgen]
-pub fn diagnose_record(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>) -> Result<JsValue, JsValue> {
+pub fn diagnose_record(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>, rule_out: Vec<String>) -> Result<JsValue, JsValue> {
     let choice = ImportChoice::from_js(choice)?;
+    let ruled_out =
+        rule_out.iter().map(|n| n.parse::<Effect>()).collect::<Result<Vec<_>, _>>().map_err(|e| js_error(&e.to_string(), &[("kind", "options")]))?;
     let m = import(bytes, &choice)?;
     let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
-    let (d, view, charts, job) = diagnosis::run(&m, &s.params, lumped, t_start_s).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
+    let (d, view, charts, job) = diagnosis::run(&m, &s.params, lumped, t_start_s, ruled_out).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
     PENDING.with(|p| *p.borrow_mut() = job);
     Ok(object(&[("diagnosis", to_plain_js(&d)?), ("import", JsValue::from_str(&m.report.summary())), ("view", to_js(&view)?), ("charts", to_js(&charts)?)]))
 }
@@ -616,11 +620,12 @@ pub fn diagnosis_follow_up() -> Result<JsValue, JsValue> {
     to_plain_js(&job.run(true))
 }
 
-/// The candidate effects of the diagnosis (plate mode), in the core's order: the mystery
-/// mode's guess list.
+/// The candidate effects of the diagnosis of an angle record (plate mode, or `lumped`), in the
+/// core's order: the mystery mode's guess list (plate mode) and the effects the page offers to
+/// rule out.
 #[wasm_bindgen]
-pub fn diagnosis_effects() -> Vec<String> {
-    pendulum::diagnose::candidates(false).iter().map(|e| e.to_string()).collect()
+pub fn diagnosis_effects(lumped: bool) -> Vec<String> {
+    pendulum::diagnose::candidates(lumped).iter().map(|e| e.to_string()).collect()
 }
 
 /// One unmodelled effect as the page's form shows it ([`effect_table`]): the effect's row of the

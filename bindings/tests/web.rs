@@ -146,7 +146,9 @@ fn mystery_records_are_deterministic_for_a_seed() {
     assert!(string(&a, "csv").starts_with("t_s,phi_deg\n"));
     assert_eq!(string(&a, "name"), "mystery measurement", "the name gives nothing away");
     assert!(num(&a, "rows") > 100.0);
-    assert_eq!(diagnosis_effects().len(), pendulum::diagnose::blind::angle_effects().len(), "every effect an angle record can show");
+    assert_eq!(diagnosis_effects(false).len(), pendulum::diagnose::blind::angle_effects().len(), "every effect an angle record can show");
+    let lumped = diagnosis_effects(true);
+    assert!(lumped.contains(&"conical_swing".to_string()) && !lumped.contains(&"time_scale".to_string()), "{lumped:?}: lumped mode absorbs the clock");
 }
 
 #[wasm_bindgen_test]
@@ -183,7 +185,7 @@ fn import_choices_time_unit_and_angular_velocity_only() {
     assert_eq!(get(&e, "kind").as_string().unwrap(), "omega_only");
     assert!(message(&e).contains("angular velocity only") && !message(&e).contains("0 samples"), "{}", message(&e));
     // The diagnosis fits the rate: its figures are in °/s.
-    let out = diagnose_record(gyro.as_bytes(), JsValue::UNDEFINED, "", true, None).unwrap_or_else(|e| panic!("{}", message(&e)));
+    let out = diagnose_record(gyro.as_bytes(), JsValue::UNDEFINED, "", true, None, vec![]).unwrap_or_else(|e| panic!("{}", message(&e)));
     let view = get(&out, "view");
     assert_eq!(string(&view, "unit"), "°/s");
     assert!(string(&view, "baseline").contains("fitted on the angular velocity"), "{}", string(&view, "baseline"));
@@ -200,7 +202,10 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     let csv = string(&r, "csv");
     s.import_file(csv.as_bytes(), JsValue::UNDEFINED).unwrap();
     let q = format!("L={}&B={}&m={}&rho={}", num(&r, "length_m"), num(&r, "width_m"), num(&r, "mass_kg"), num(&r, "density_kg_m3"));
-    let out = diagnose_record(csv.as_bytes(), JsValue::UNDEFINED, &q, false, None).unwrap_or_else(|e| panic!("{}", message(&e)));
+    // A name the core does not know is refused, naming the ones it does.
+    let bad = diagnose_record(csv.as_bytes(), JsValue::UNDEFINED, &q, false, None, vec!["wind".into()]).unwrap_err();
+    assert!(message(&bad).contains("unknown effect 'wind'") && message(&bad).contains("conical_swing"), "{}", message(&bad));
+    let out = diagnose_record(csv.as_bytes(), JsValue::UNDEFINED, &q, false, None, vec![]).unwrap_or_else(|e| panic!("{}", message(&e)));
     let view = get(&out, "view");
     // An offset is the sensor's: the physics verdict is none, the offset on the sensor line.
     let verdict = get(&get(&out, "diagnosis"), "verdict");
@@ -211,7 +216,7 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     assert_eq!(effects.length() as usize, physical);
     assert!(string(&effects.get(0), "probability").starts_with("0.") || string(&effects.get(0), "probability").starts_with("1."));
     assert!(string(&effects.get(0), "param").contains(" = "));
-    assert!(["typical", "unusual", "impossible", "phase lost"].contains(&string(&effects.get(0), "status").as_str()));
+    assert!(["typical", "unusual", "impossible", "nested", "phase lost"].contains(&string(&effects.get(0), "status").as_str()));
     assert!(string(&view, "verdict_text").starts_with("Verdict: none"), "{}", string(&view, "verdict_text"));
     assert!(string(&view, "baseline_check").starts_with("Baseline check: "));
     assert!(string(&view, "confidence_text").starts_with("Confidence: "));
@@ -263,7 +268,7 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     assert_ne!(pixels(&s, "diag-fit"), with);
 
     // Errors: a record with no swing says so.
-    let e = diagnose_record(b"t_s,phi_deg\n0,1\n0.1,1\n0.2,1\n", JsValue::UNDEFINED, "", false, None).unwrap_err();
+    let e = diagnose_record(b"t_s,phi_deg\n0,1\n0.1,1\n0.2,1\n", JsValue::UNDEFINED, "", false, None, vec![]).unwrap_err();
     assert!(!message(&e).is_empty());
     s.mystery_forget();
     assert!(!s.mystery_open());

@@ -551,10 +551,7 @@ fn diagnose(a: &DiagnoseArgs) -> Result<(), CliError> {
         no_geometry: a.length.is_none() || a.width.is_none() || a.mass.is_none(),
         ruled_out: a.rule_out.clone(),
     };
-    let mut diag = diagnose(&m, &params, &dopts).map_err(|e| CliError::Run(e.to_string()))?;
-    if !dopts.ruled_out.is_empty() {
-        diag.notes.push(pendulum::diagnose::ruled_out_note(&dopts.ruled_out));
-    }
+    let diag = diagnose(&m, &params, &dopts).map_err(|e| CliError::Run(e.to_string()))?;
     if a.json {
         let mut v = serde_json::to_value(&diag).map_err(|e| CliError::Run(e.to_string()))?;
         v["import"] = serde_json::Value::String(m.report.summary());

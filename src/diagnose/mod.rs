@@ -80,8 +80,7 @@ pub struct DiagnoseOptions {
     pub no_limits: bool,
     /// Effects the rig cannot have, as its owner knows (a rigid arm makes no conical swing; an
     /// encoder on the axle has no zero offset worth fitting): never fitted, weighed or given a
-    /// limit. (The caller says so in the notes: `ruled_out_note`; the page, whose wasm has a
-    /// size budget, does not offer it.)
+    /// limit; a note says so ([`ruled_out_note`]).
     pub ruled_out: Vec<Effect>,
 }
 
@@ -970,6 +969,9 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     let mut notes = data.notes.clone();
     if lumped {
         notes.push(lumped_note());
+    }
+    if !opts.ruled_out.is_empty() {
+        notes.push(ruled_out_note(&opts.ruled_out));
     }
     notes.extend(phase_note);
     let d = Diagnosis {

@@ -308,6 +308,23 @@ test('a raw rotary-arm export: imported as saved, diagnosed in lumped mode: coul
     const rows = await rowsOf(page);
     assert.equal(rows.length, 4, 'the four physical lumped candidates (the sensor terms are fitted in each)');
     assert.ok(rows.every((r) => ['typical', 'unusual', 'impossible', 'nested', 'phase lost'].includes(r.status)), JSON.stringify(rows));
+    // Its owner knows the arm is rigid: ruled out, the conical swing is neither fitted nor
+    // weighed, a note says so, and the verdict's probability rises (0.865 → 0.89 natively).
+    const offered = await page.$$eval('#diagnose-rule-out input[data-rule-out]', (b) => b.map((x) => x.dataset.ruleOut));
+    assert.deepEqual(offered.filter((n) => ['viscous_damping', 'coulomb_friction', 'hinge_stiffness', 'conical_swing'].includes(n)).sort(),
+      ['conical_swing', 'coulomb_friction', 'hinge_stiffness', 'viscous_damping'], `the lumped candidates are offered: ${offered}`);
+    const pOf = (s) => Number(s.match(/probability that the verdict is right: ([\d.]+)/)[1]);
+    const before = pOf(await text(page, '#diagnose-confidence'));
+    await page.check('#diagnose-rule-out input[data-rule-out="conical_swing"]');
+    await page.click('#diagnose-run');
+    assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
+    const rigid = await rowsOf(page);
+    assert.deepEqual(rigid.map((r) => r.effect).sort(), rows.map((r) => r.effect).filter((e) => e !== 'conical_swing').sort(), JSON.stringify(rigid));
+    assert.match(await text(page, '#diagnose-notes'), /ruled out by the settings \(the rig cannot have them\): conical_swing/);
+    assert.match(await text(page, '#diagnose-verdict'), /^Verdict: coulomb_friction/);
+    const after = pOf(await text(page, '#diagnose-confidence'));
+    assert.ok(after > before, `ruling out the conical swing raises P: ${before} → ${after}`);
+    await page.locator('.diagnose').screenshot({ path: join(SCREENSHOTS, 'diagnose-rotary-arm-rule-out.png') });
     clean(log);
   } finally {
     await page.close();
