@@ -210,7 +210,8 @@ impl EffectReport {
         if let Some(why) = &self.impossible_because {
             (FitStatus::Impossible, why.clone())
         } else if let Some(n) = self.nested_in {
-            (FitStatus::Nested, format!("an effect fitted to its neutral value (none of it): the same fit as {n}, scored there"))
+            let gone: Vec<String> = self.effect.effects().filter(|&x| !n.contains(x)).map(|x| x.to_string()).collect();
+            (FitStatus::Nested, format!("{} fitted to its neutral value (none of it): the same fit as {n}, scored there", gone.join(" and ")))
         } else if !self.phase_locked {
             (FitStatus::PhaseLost, format!("the refitted model does not hold the record's phase; {}", self.plausibility))
         } else if self.plausible {
