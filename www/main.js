@@ -284,9 +284,9 @@ function importBytes(bytes, name, choice, mystery = false) {
   measured.omegaOnly = Boolean(report.omega_only);
   setText('import-limit', report.omega_only ? `Imported, not compared: ${report.omega_only}.` : '');
   updateDiagnoseButton();
+  if (measured.omegaOnly) $('diagnose-lumped').checked = true;
+  ruleOutBoxes();
   if (measured.omegaOnly) {
-    $('diagnose-lumped').checked = true;
-    ruleOutBoxes();
     status(`Imported ${name}: ${report.rows.toLocaleString('en')} rows of angular velocity only: press Diagnose (it fits the model's φ̇ to the rate; “lumped” ticked, as a phone is no plate).`);
     document.documentElement.dataset.compare = 'unsupported';
     return true;
@@ -411,15 +411,16 @@ const mystery = { open: false, revealed: false };
 const DIAG_CHARTS = ['diag-fit', 'diag-residual', 'diag-gap'];
 const DIAG_TEXTS = ['diagnose-error', 'diagnose-confidence', 'diagnose-sensor', 'diagnose-separate', 'diagnose-stale', 'diagnose-baseline', 'diagnose-check',
   'diagnose-release', 'diagnose-gap', 'diagnose-damping', 'diagnose-rest', 'diagnose-pairs', 'diagnose-elapsed', 'loss-summary'];
-const EFFECTS = diagnosis_effects(false);
+const EFFECTS = diagnosis_effects(false, false);
 $('mystery-guess').append(...EFFECTS.map((e) => new Option(e, e)));
 
-/** One box per candidate of the mode (the wasm's list, the form's labels); ticks kept by name. */
+/** One box per candidate of the mode and the record's kind (the wasm's list, the form's labels);
+ * ticks kept by name. */
 function ruleOutBoxes() {
   const box = $('diagnose-rule-out');
   const ticked = new Set(ruledOut());
   const label = Object.fromEntries(EFFECT_ROWS.map((r) => [r.name, r.label]));
-  const boxes = diagnosis_effects($('diagnose-lumped').checked).map((name) => {
+  const boxes = diagnosis_effects($('diagnose-lumped').checked, Boolean(measured?.omegaOnly)).map((name) => {
     const input = Object.assign(document.createElement('input'), { type: 'checkbox', checked: ticked.has(name) });
     input.dataset.ruleOut = name;
     const l = document.createElement('label');

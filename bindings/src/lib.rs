@@ -620,12 +620,14 @@ pub fn diagnosis_follow_up() -> Result<JsValue, JsValue> {
     to_plain_js(&job.run(true))
 }
 
-/// The candidate effects of the diagnosis of an angle record (plate mode, or `lumped`), in the
-/// core's order: the mystery mode's guess list (plate mode) and the effects the page offers to
+/// The candidate effects of the diagnosis (plate mode, or `lumped`) of an angle record, or of an
+/// angular-velocity one (`rate`: a gyroscope, whose sensor term is its bias), in the core's
+/// order: the mystery mode's guess list (plate mode, angle) and the effects the page offers to
 /// rule out.
 #[wasm_bindgen]
-pub fn diagnosis_effects(lumped: bool) -> Vec<String> {
-    pendulum::diagnose::candidates(lumped).iter().map(|e| e.to_string()).collect()
+pub fn diagnosis_effects(lumped: bool, rate: bool) -> Vec<String> {
+    let observable = if rate { Observable::AngularVelocity } else { Observable::Angle };
+    Effect::candidates(lumped, observable).iter().map(|e| e.to_string()).collect()
 }
 
 /// One unmodelled effect as the page's form shows it ([`effect_table`]): the effect's row of the

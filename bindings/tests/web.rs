@@ -146,9 +146,12 @@ fn mystery_records_are_deterministic_for_a_seed() {
     assert!(string(&a, "csv").starts_with("t_s,phi_deg\n"));
     assert_eq!(string(&a, "name"), "mystery measurement", "the name gives nothing away");
     assert!(num(&a, "rows") > 100.0);
-    assert_eq!(diagnosis_effects(false).len(), pendulum::diagnose::blind::angle_effects().len(), "every effect an angle record can show");
-    let lumped = diagnosis_effects(true);
-    assert!(lumped.contains(&"conical_swing".to_string()) && !lumped.contains(&"time_scale".to_string()), "{lumped:?}: lumped mode absorbs the clock");
+    assert_eq!(diagnosis_effects(false, false).len(), pendulum::diagnose::blind::angle_effects().len(), "every effect an angle record can show");
+    let has = |v: &[String], n: &str| v.iter().any(|x| x == n);
+    let lumped = diagnosis_effects(true, false);
+    assert!(has(&lumped, "conical_swing") && !has(&lumped, "time_scale"), "{lumped:?}: lumped mode absorbs the clock");
+    let gyro = diagnosis_effects(true, true);
+    assert!(has(&gyro, "gyro_bias") && !has(&gyro, "angle_offset") && !has(&gyro, "zero_drift"), "{gyro:?}: a gyroscope's sensor term is its bias");
 }
 
 #[wasm_bindgen_test]

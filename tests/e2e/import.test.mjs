@@ -69,6 +69,8 @@ test('an angular-velocity-only record imports, is not compared, and is diagnosed
     assert.doesNotMatch(await text(page, '#status'), /0 samples/);
     assert.match(await text(page, '#status'), /angular velocity only: press Diagnose/);
     assert.equal(await page.isChecked('#diagnose-lumped'), true, 'a phone is no plate: lumped');
+    const offered = await page.$$eval('#diagnose-rule-out input[data-rule-out]', (b) => b.map((x) => x.dataset.ruleOut));
+    assert.ok(offered.includes('gyro_bias') && !offered.includes('angle_offset') && !offered.includes('conical_swing'), `a gyroscope's candidates to rule out: ${offered}`);
     assert.equal(await page.isDisabled('#diagnose-run'), false, 'the rate can be diagnosed');
     await page.click('#diagnose-run');
     assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
