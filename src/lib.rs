@@ -23,6 +23,7 @@ pub mod diagnose;
 pub mod fit;
 pub mod integrate;
 pub mod model;
+pub mod order;
 pub mod paper;
 pub mod plot;
 pub mod sim;

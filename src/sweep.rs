@@ -97,8 +97,7 @@ pub fn nelder_mead(mut f: impl FnMut([f64; 2]) -> f64, x0: [f64; 2], step: f64, 
     let lerp = |a: [f64; 2], b: [f64; 2], t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
     while evals < max_evals {
         // Order: best, middle, worst.
-        let mut idx = [0, 1, 2];
-        idx.sort_by(|&i, &j| vals[i].total_cmp(&vals[j]));
+        let idx = crate::order::order_by(&vals);
         pts = [pts[idx[0]], pts[idx[1]], pts[idx[2]]];
         vals = [vals[idx[0]], vals[idx[1]], vals[idx[2]]];
         if (vals[2] - vals[0]).abs() <= 1e-9 * vals[0].abs().max(1e-12) {

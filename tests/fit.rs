@@ -197,7 +197,7 @@ fn release_after_rest_lift_and_hold_is_found() {
     let rec = Measurement { t_s: t, phi_rad: phi, omega_rad_s: Vec::new(), report: ImportReport::default() };
     let p = prepare(&rec, None).unwrap();
     assert!((p.t_start_s - 3.57).abs() < 0.03, "model starts at {}: {:?}", p.t_start_s, p.notes);
-    let why = p.notes.join(" ");
+    let why = p.release.clone().unwrap_or_default();
     assert!(why.contains("released at t = 3.5") && why.contains("at rest") && why.contains("by hand") && why.contains("held"), "{why}");
     let cmp = compare(&rec, &Params::default(), &CompareOptions::default()).unwrap();
     assert!((cmp.best_c - 0.5).abs() < 0.02, "{}", cmp.best_c);

@@ -69,7 +69,7 @@ fn angle_offset_limit_matches_the_closed_form() {
     for key in ["effect", "magnitude", "unit", "words"] {
         assert!(!first[key].is_null(), "limits[0].{key} missing: {first}");
     }
-    assert!(d.to_text().contains("Ruled out"));
+    assert!(d.to_text().contains("What this record rules out: the smallest magnitude"), "{}", d.to_text());
 }
 
 /// Dry friction, friction-like: more noise, a higher limit. The claim is made on the residual

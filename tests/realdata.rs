@@ -176,7 +176,8 @@ fn rotary_arm_90deg_first_swing_is_honestly_unexplained() {
     // The record starts after the trigger while the arm is still being pushed out (it gains
     // energy to −136°): the model starts at that turning point, and the report says why.
     assert!((0.2..0.3).contains(&d.t_start_s), "{}", d.t_start_s);
-    assert!(d.notes.iter().any(|n| n.contains("released at t = 0.2") && n.contains("by hand")), "{:?}", d.notes);
+    let release = d.release.as_deref().unwrap_or_default();
+    assert!(release.contains("released at t = 0.2") && release.contains("by hand"), "{release}");
 }
 
 /// The raw original of the 63° record, as its author saved it (a `trigger_start_deg,

@@ -528,8 +528,8 @@ async function fillLimits(seq, verdictMs) {
     d.verdict.advice = r.advice;
     d.simulations += r.simulations;
     root.limits = 'done';
-    showSure(d);
-    showAdvice(d.verdict);
+    showSure(d, r.limits_report);
+    showAdvice(r.advice_report);
     setText('diagnose-elapsed', `diagnosed in ${(verdictMs / 1000).toFixed(2)} s, detection limits${d.verdict.advice.length ? ' and advice' : ''} in ${(r.ms / 1000).toFixed(2)} s (${work.mode})`);
   } catch (e) {
     if (seq !== diagSeq) return;
@@ -550,7 +550,8 @@ function textRow(cells) {
   return tr;
 }
 
-function effectRow(e, on) {
+/** A row of the effects table: the report's formatted row `e` with its overlay colour. */
+function effectRow(e, color, on) {
   const tr = document.createElement('tr');
   tr.dataset.effect = e.effect;
   tr.dataset.status = e.status;
@@ -570,7 +571,7 @@ function effectRow(e, on) {
   box.setAttribute('aria-label', `overlay the fit with ${e.effect}`);
   const swatch = document.createElement('span');
   swatch.className = 'swatch';
-  swatch.style.backgroundColor = e.color; // CSSOM, not a style attribute: allowed by the CSP
+  swatch.style.backgroundColor = color; // CSSOM, not a style attribute: allowed by the CSP
   toggle.append(box, swatch);
   const name = document.createElement('th');
   name.scope = 'row';
@@ -588,10 +589,11 @@ function effectRow(e, on) {
   return tr;
 }
 
-/** Each hypothesis' own probability as ranked bars and the detection limits as a table, from the
- * core's diagnosis JSON (`effects[].probability`, `pairs[].probability`, `none_own_probability`,
- * `limits`; `none_probability` is none's class', which may hold twins). */
-function showSure(d) {
+/** Each hypothesis' own probability as ranked bars, from the core's diagnosis JSON
+ * (`effects[].probability`, `pairs[].probability`, `none_own_probability`; `none_probability` is
+ * none's class', which may hold twins), and the detection limits as the report words them
+ * (`limits`: the report's `limits`, null while they are computed). */
+function showSure(d, limits) {
   $('diagnose-sure').hidden = !d;
   if (!d) return;
   const others = [...d.effects, ...d.pairs].map((e) => ({ name: e.effect, p: e.probability }));
@@ -615,77 +617,70 @@ function showSure(d) {
     li.append(label, bar, value);
     return li;
   }));
-  const v = d.verdict;
-  const verdict = v.effect === 'none' ? 'the baseline' : `the verdict's model (${[v.effect, v.combined_with].filter(Boolean).join(' + ')})`;
-  const misfit = v.rms_deg > 3 * d.noise_deg ? `; the residual is ${(v.rms_deg / d.noise_deg).toFixed(0)} × the noise, so they are set by what the model misses` : '';
-  const pending = document.documentElement.dataset.limits === 'running';
-  $('limits-table').caption.textContent = pending ? 'What this record rules out: computing the detection limits…'
-    : d.limits.length ? `What this record rules out: the smallest magnitude of each effect it would have detected (ΔBIC −10) on top of ${verdict}${misfit}`
-      : 'What this record rules out: every candidate effect is in the verdict';
-  $('limits-table').tBodies[0].replaceChildren(...d.limits.map((l) => {
-    const m = l.magnitude;
-    const mag = m == null ? '—' : `${m < 0.01 || m >= 1e4 ? m.toExponential(1) : m.toPrecision(2)}${l.unit === '1' ? '' : ` ${l.unit}`}`;
-    const tr = textRow([l.effect, mag, l.words]);
+  $('limits-table').caption.textContent = limits ? limits.caption : 'What this record rules out: computing the detection limits…';
+  $('limits-table').tBodies[0].replaceChildren(...(limits?.rows ?? []).map((l) => {
+    const tr = textRow([l.effect, l.magnitude, l.words]);
     tr.dataset.effect = l.effect;
     return tr;
   }));
 }
 
-/** A tie's advice: the candidate experiments, best first, with the ΔBIC each is expected to put
- * between the verdict's effect and its tied rivals (the core's `verdict.advice`). */
-function showAdvice(v) {
-  const list = $('diagnose-advice');
-  const best = v.advice[0];
-  list.hidden = !best;
-  if (!best) return;
-  const settles = best.delta_bic >= 10;
-  $('advice-caption').textContent = settles
-    ? `To tell the twins apart: ${best.experiment} would separate ${v.effect} from ${v.ambiguous_with.join(' and ')} by ΔBIC ≈ ${best.delta_bic.toFixed(0)} (expected, simulated with the fitted models; diagnose the new record on its own):`
-    : `No candidate experiment is expected to settle the tie (best: ${best.experiment}, ΔBIC ≈ ${best.delta_bic.toFixed(0)}); an independent measurement is needed.`;
-  $('advice-list').replaceChildren(...v.advice.map((a) => {
+/** A tie's advice as the report words it (`advice`: the report's `advice`, null without a tie):
+ * the candidate experiments, best first, with the ΔBIC each is expected to put between the
+ * verdict's effect and its tied rivals. */
+function showAdvice(advice) {
+  $('diagnose-advice').hidden = !advice;
+  if (!advice) return;
+  const kinds = diagnosisData.verdict.advice.map((a) => a.change.kind);
+  $('advice-caption').textContent = advice.caption;
+  $('advice-list').replaceChildren(...advice.lines.map((line, i) => {
     const li = document.createElement('li');
-    li.dataset.experiment = a.change.kind;
-    li.textContent = `${a.experiment}: ΔBIC ≈ ${a.delta_bic.toFixed(0)} (${a.against.map((x) => `${x.effect} ${x.delta_bic.toFixed(0)}`).join(', ')})`;
+    li.dataset.experiment = kinds[i];
+    li.textContent = line;
     return li;
   }));
 }
 
-/** Places the view's text (bindings/src/diagnosis.rs formats every number). */
+/** Places the core's report (src/diagnose/report.rs words and formats every sentence; the view
+ * adds the overlay colours and the loss table). */
 function showDiagnosis(v, ms) {
+  const r = v.report;
   $('diagnose-results').hidden = false;
   $('diagnose-verdict').hidden = false;
-  setText('diagnose-verdict', v.verdict_text);
-  setText('diagnose-confidence', v.confidence_text);
+  setText('diagnose-verdict', r.verdict);
+  setText('diagnose-confidence', r.confidence);
   const verdict = diagnosisData.verdict; // the core's verdict, as the diagnosis JSON has it
   $('diagnose-confidence').dataset.level = verdict.confidence;
-  setText('diagnose-sensor', v.sensor_text);
-  setText('diagnose-separate', verdict.separate_by ? `To separate them: ${verdict.separate_by}.` : '');
-  setText('diagnose-baseline', v.baseline);
-  setText('diagnose-check', v.baseline_check);
-  setText('diagnose-release', v.release);
-  setText('diagnose-gap', `Where the gap lies: ${v.gap_summary}`);
-  setText('diagnose-damping', `Damping-law evidence: ${v.damping_summary}`);
-  setText('diagnose-rest', v.rest);
+  setText('diagnose-keep', r.keep_in_mind ?? '');
+  setText('diagnose-sensor', r.sensor ?? '');
+  setText('diagnose-separate', r.separate ?? '');
+  setText('diagnose-baseline', r.baseline);
+  setText('diagnose-check', r.baseline_check);
+  setText('diagnose-release', r.release);
+  setText('diagnose-gap', r.gap);
+  setText('diagnose-damping', r.damping);
+  setText('diagnose-rest', r.rest ?? '');
+  setText('diagnose-evidence', r.evidence);
   setText('diagnose-stale', '');
   $('diagnose-loss').hidden = !v.loss;
   $('loss-table').caption.textContent = v.loss?.caption ?? '';
-  $('loss-table').tBodies[0].replaceChildren(...(v.loss?.rows ?? []).map((r) => {
-    const tr = textRow([r.term, r.model, r.regression, r.share, r.si, r.agrees]);
-    tr.dataset.term = r.key;
-    tr.classList.toggle('dominant', r.key === v.loss.dominant);
+  $('loss-table').tBodies[0].replaceChildren(...(v.loss?.rows ?? []).map((row) => {
+    const tr = textRow([row.term, row.model, row.regression, row.share, row.si, row.agrees]);
+    tr.dataset.term = row.key;
+    tr.classList.toggle('dominant', row.key === v.loss.dominant);
     return tr;
   }));
-  setText('loss-summary', v.loss ? `Loss budget: ${v.loss.summary}.` : '');
+  setText('loss-summary', r.loss ?? '');
   const on = new Set(session.overlay());
   // RMS and forecast columns: ° for an angle record, °/s for an angular-velocity record.
   const head = $('diagnose-table').tHead.rows[0].cells;
-  head[3].textContent = `RMS [${v.unit}]`;
-  head[5].textContent = `Forecast RMS [${v.unit}]`;
-  $('diagnose-table').tBodies[0].replaceChildren(...v.effects.map((e) => effectRow(e, on)));
-  setText('diagnose-pairs', v.pairs_text);
-  showSure(diagnosisData);
+  head[3].textContent = `RMS [${r.unit}]`;
+  head[5].textContent = `Forecast RMS [${r.unit}]`;
+  $('diagnose-table').tBodies[0].replaceChildren(...r.rows.slice(0, v.singles).map((e, i) => effectRow(e, v.colors[i], on)));
+  setText('diagnose-pairs', r.pairs);
+  showSure(diagnosisData, null);
   $('diagnose-advice').hidden = true;
-  $('diagnose-notes').replaceChildren(...v.notes.map((n) => { const li = document.createElement('li'); li.textContent = n; return li; }));
+  $('diagnose-notes').replaceChildren(...r.notes.map((n) => { const li = document.createElement('li'); li.textContent = n; return li; }));
   $('export-diagnosis').disabled = false;
   plots.redraw(DIAG_CHARTS);
   status(`Diagnosed in ${ms.toFixed(0)} ms (${work.mode}): ${verdict.effect}.`);
@@ -737,20 +732,6 @@ $('mystery-new').addEventListener('click', () => {
   importBytes(new TextEncoder().encode(r.csv), r.name, {}, true);
   status(`Mystery measurement loaded (${r.rows} samples); its plate is in the model form. Guess, then reveal.`);
 });
-/** How sure the diagnosis was, and whether that was honest for this case: the verdict's stated
- * probability against the outcome, and the probability it gave the truth. One case cannot show
- * calibration, so the words say what a stated probability means over many. */
-function honesty(d, r) {
-  const p = d.verdict.probability;
-  if (!Number.isFinite(p)) return '';
-  const pct = (x) => `${(x * 100).toFixed(x >= 0.999 || x < 0.001 ? 1 : 0)} %`;
-  const truthP = r.truth === 'none' ? d.none_probability : d.effects.find((e) => e.effect === r.truth)?.probability;
-  const gave = Number.isFinite(truthP) ? ` It gave the truth, ${r.truth}, a probability of ${pct(truthP)}.` : '';
-  let judged;
-  if (r.diagnoser_right) judged = p >= 0.5 ? 'right, as it said it probably was' : 'right, though it said it was unsure (under-confident here)';
-  else judged = p >= 0.9 ? `wrong despite stating ${pct(p)}: overconfident here` : p >= 0.5 ? 'wrong, and it had said it was not certain' : 'wrong, and it had said it was unsure (honest)';
-  return `How sure it was: ${pct(p)} that its verdict was right, and it was ${judged}.${gave} One case cannot prove a probability honest: over many, verdicts stated at ${pct(p)} should be right about that often (the calibration table in docs/diagnosis.md).`;
-}
 $('mystery-guess').addEventListener('change', (e) => { $('mystery-reveal').disabled = !e.target.value || mystery.revealed; });
 $('mystery-reveal').addEventListener('click', async () => {
   const guess = $('mystery-guess').value;
@@ -771,7 +752,7 @@ $('mystery-reveal').addEventListener('click', async () => {
   box.textContent = r.summary;
   box.classList.toggle('right', r.guess_right);
   box.classList.toggle('wrong', !r.guess_right);
-  setText('mystery-honesty', honesty(diagnosisData, r));
+  setText('mystery-honesty', r.honesty);
   setText('mystery-conditions', r.conditions);
   document.documentElement.dataset.mystery = 'revealed';
   updateDiagnoseButton();

@@ -3,16 +3,16 @@
 //!
 //! The diagnosis runs in the Web Worker ([`run`], called through `diagnose_record`); the main
 //! thread gets three things back: the core's [`Diagnosis`] as a plain object (exported as JSON
-//! by the page), a [`DiagnosisView`] with every number the panel shows already formatted with its unit,
+//! by the page), a [`DiagnosisView`]: the core's [`Report`], every sentence the panel shows,
 //! and the [`DiagCharts`] series the charts are drawn from (the core's `curves` are not part of
 //! its JSON). All text here is plain text: the page sets it with `textContent`.
 
-use pendulum::plot::superscript;
 use serde::{Deserialize, Serialize};
 
 use pendulum::data::Measurement;
 use pendulum::diagnose::loss::LossBudget;
-use pendulum::diagnose::{DiagnoseOptions, Diagnosis, EffectReport, FitStatus, FollowUp, Hypothesis, Verdict, blind, diagnose_staged};
+use pendulum::diagnose::report::{AdviceReport, LimitsReport, fixed, param_text, value_pm};
+use pendulum::diagnose::{Confidence, DiagnoseOptions, Diagnosis, FollowUp, Hypothesis, Report, Verdict, blind, diagnose_staged};
 use pendulum::model::{Effect, Params};
 
 /// Line colour of each effect's improved fit, in [`Effect::ALL`] order (the paper's model is
@@ -46,18 +46,6 @@ pub fn hex(c: (u8, u8, u8)) -> String {
     format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
 }
 
-/// How an effect's parameter is shown: symbol, unit, and the factor from the core's SI value
-/// (rad → °, m → mm), from the effect's descriptor.
-pub fn display_unit(e: Effect) -> (&'static str, &'static str, f64) {
-    let info = e.info();
-    (info.symbol, info.page_unit.0, info.page_unit.1)
-}
-
-/// Minus sign instead of hyphen (for formatted numbers).
-fn minus(s: String) -> String {
-    s.replace('-', "−")
-}
-
 /// Minus sign instead of the hyphen of a negative number inside a sentence (`-0.12°`, `(-3`),
 /// hyphens between words (`half-swing`) kept.
 pub fn minus_numbers(s: &str) -> String {
@@ -74,104 +62,6 @@ pub fn minus_numbers(s: &str) -> String {
         prev = Some(c);
     }
     out
-}
-
-/// `v ± s` with the value rounded to the uncertainty's second significant digit; a common
-/// power of ten for small or large magnitudes: `(1.186 ± 0.004)·10⁻²`. Without a usable `s`,
-/// four significant digits.
-pub fn value_pm(v: f64, s: Option<f64>) -> String {
-    if !v.is_finite() {
-        return "–".into();
-    }
-    let mag = v.abs().max(s.filter(|s| s.is_finite()).unwrap_or(0.0));
-    let exp = if mag > 0.0 && !(1e-2..1e4).contains(&mag) { mag.log10().floor() as i32 } else { 0 };
-    let k = 10f64.powi(exp);
-    let (m, ms) = (v / k, s.map(|s| s / k));
-    let body = match ms.filter(|s| s.is_finite() && *s > 0.0) {
-        Some(ms) => {
-            let d = (1 - ms.log10().floor() as i32).clamp(0, 8) as usize;
-            format!("{m:.d$} ± {ms:.d$}")
-        }
-        None => {
-            let d = if m == 0.0 { 3 } else { (3 - m.abs().log10().floor() as i32).clamp(0, 8) as usize };
-            format!("{m:.d$}")
-        }
-    };
-    let body = minus(body);
-    if exp == 0 {
-        body
-    } else if s.is_some_and(|s| s.is_finite() && s > 0.0) {
-        format!("({body})·10{}", superscript(exp))
-    } else {
-        format!("{body}·10{}", superscript(exp))
-    }
-}
-
-/// An effect's value as the page shows it: `k_h = (1.186 ± 0.004)·10⁻² N·m/rad`.
-pub fn param_text(effect: Effect, value: f64, sigma: Option<f64>) -> String {
-    let (sym, unit, f) = display_unit(effect);
-    let unit = match unit {
-        "" => String::new(),
-        "°" | "°/s" => unit.to_string(),
-        u => format!(" {u}"),
-    };
-    format!("{sym} = {}{unit}", value_pm(value * f, sigma.map(|s| s * f)))
-}
-
-/// One row of the ranked effects table (every number formatted).
-#[derive(Clone, Debug, Serialize)]
-pub struct EffectRow {
-    pub effect: Hypothesis,
-    /// Line colour of its overlay, `#rrggbb` (empty for pairs, which have no curve).
-    pub color: String,
-    /// The effect's parameter(s) ± uncertainty with unit.
-    pub param: String,
-    /// RMS residual, `0.123`.
-    pub rms: String,
-    /// ΔBIC against the baseline, `−12.3`.
-    pub delta_bic: String,
-    /// Forecast RMS of the last 40 %, `0.123` or `–`.
-    pub forecast: String,
-    /// Posterior probability of this hypothesis, `0.703`.
-    pub probability: String,
-    /// [`FitStatus::name`]: `typical`, `unusual` (outside its typical range: flagged, not
-    /// vetoed), `impossible` (physically impossible, disqualified), `nested` (an effect fitted to
-    /// its neutral value: the smaller hypothesis, scored there) or `phase lost` (the refit did
-    /// not hold the phase).
-    pub status: String,
-    /// Why, in words (the impossibility, or the plausibility reasoning).
-    pub why: String,
-    pub converged: bool,
-}
-
-/// `x` with `d` decimals and a minus sign, `–` when absent or not finite.
-pub fn fixed(x: Option<f64>, d: usize) -> String {
-    match x {
-        Some(x) if x.is_finite() => minus(format!("{x:.d$}")),
-        _ => "–".into(),
-    }
-}
-
-fn row(e: &EffectReport) -> EffectRow {
-    let param = e
-        .effect
-        .effects()
-        .filter_map(|n| e.params.iter().find(|p| p.name == n.param_name()).map(|p| param_text(n, p.value, Some(p.sigma))))
-        .collect::<Vec<_>>()
-        .join("; ");
-    let (status, why) = e.status();
-    EffectRow {
-        effect: e.effect,
-        color: if e.effect.size() == 1 { hex(effect_color(e.effect)) } else { String::new() },
-        param,
-        rms: fixed(Some(e.rms_deg), 3),
-        delta_bic: fixed(Some(e.delta_bic), 1),
-        forecast: fixed(e.forecast_rms_deg, 3),
-        probability: fixed(Some(e.probability), 3),
-        status: status.name().into(),
-        why: minus_numbers(&why),
-        converged: e.converged,
-    }
 }
 
 /// One row of the loss budget (loss per half-swing at the reference amplitude).
@@ -219,10 +109,10 @@ fn loss_view(l: &LossBudget) -> LossView {
             LossRow {
                 key: t.term.to_string(),
                 term: words(t.term),
-                model: fixed(Some(t.model_deg), 3),
-                regression: if t.regression_deg.is_finite() { value_pm(t.regression_deg, Some(t.regression_sigma_deg)) } else { "–".into() },
-                share: fixed(Some(t.share_pct), 0),
-                si: format!("{sym} = {} {}", value_pm(t.si_value, None), t.si_unit),
+                model: minus_numbers(&fixed(Some(t.model_deg), 3)),
+                regression: if t.regression_deg.is_finite() { minus_numbers(&value_pm(t.regression_deg, Some(t.regression_sigma_deg))) } else { "–".into() },
+                share: minus_numbers(&fixed(Some(t.share_pct), 0)),
+                si: minus_numbers(&format!("{sym} = {} {}", value_pm(t.si_value, None), t.si_unit)),
                 agrees: if t.agrees { "yes" } else { "no" }.into(),
             }
         })
@@ -248,15 +138,36 @@ pub struct VerdictNames {
     /// In words, for the reveal: "hinge_stiffness (twins: time_scale)", "none, with the sensor's
     /// angle_offset".
     pub said: String,
+    /// The probability it stated that it is right (`verdict.probability`).
+    pub probability: f64,
+    /// The probability it gave each hypothesis the truth can be: `none` (its class') and every
+    /// effect alone, for the reveal.
+    pub given: Vec<(Hypothesis, f64)>,
 }
 
 impl VerdictNames {
+    /// What the reveal needs of diagnosis `d`.
+    pub fn of_diagnosis(d: &Diagnosis) -> VerdictNames {
+        let mut given = vec![(Hypothesis::None, d.none_probability)];
+        for e in &d.effects {
+            given.push((e.effect, e.probability));
+        }
+        VerdictNames { probability: d.verdict.probability, given, ..VerdictNames::of(&d.verdict) }
+    }
+
     pub fn of(v: &Verdict) -> VerdictNames {
         let mut said = v.short();
         if !v.sensor.is_empty() {
             said.push_str(&format!(", with the sensor's {}", v.sensor.iter().map(|s| s.effect.name()).collect::<Vec<_>>().join(", ")));
         }
-        VerdictNames { effect: v.effect, combined_with: v.combined_with, named: Effect::ALL.into_iter().filter(|&e| v.names(e)).collect(), said }
+        VerdictNames {
+            effect: v.effect,
+            combined_with: v.combined_with,
+            named: Effect::ALL.into_iter().filter(|&e| v.names(e)).collect(),
+            said,
+            probability: v.probability,
+            given: vec![],
+        }
     }
 
     /// Whether the verdict names `truth` (`none` only as the verdict itself).
@@ -268,133 +179,66 @@ impl VerdictNames {
     }
 }
 
-/// Everything the diagnosis panel shows, formatted.
+/// Everything the diagnosis panel shows: the core's [`Report`], every sentence and table cell
+/// of it with the minus sign of a negative number ([`minus_numbers`]), the overlay colour of
+/// each row and the loss budget as a table.
 #[derive(Clone, Debug, Serialize)]
 pub struct DiagnosisView {
-    /// The unit of the RMS and forecast figures: "°", or "°/s" for an angular-velocity record.
-    pub unit: &'static str,
-    /// The verdict line: "Verdict: coulomb_friction explains the gap (P = …), on top of …: RMS …".
-    pub verdict_text: String,
-    /// "Sensor (fitted in every hypothesis, not physics): …", empty without sensor terms.
-    pub sensor_text: String,
-    /// "Confidence: high (probability that the verdict is right: 0.959, recalibrated from a
-    /// posterior of 1.000); keep in mind: notes."
-    pub confidence_text: String,
-    /// "Baseline (paper's model, C fitted): C = … , RMS …°" and the paper's two C values.
-    pub baseline: String,
-    /// "Baseline check: phase locked: …" (with the clock-free reference when the paper's model
-    /// cannot hold the phase with its own period).
-    pub baseline_check: String,
-    /// Where the model starts: the release found (and why), or the first sample.
-    pub release: String,
-    pub gap_summary: String,
-    pub damping_summary: String,
+    pub report: Report,
+    /// `#rrggbb` per row of `report.rows` (empty for a pair, which has no curve of its own).
+    pub colors: Vec<String>,
+    /// How many of `report.rows` are effects alone (the table); the rest are pairs.
+    pub singles: usize,
     pub loss: Option<LossView>,
-    /// "At the end: …" when the pendulum comes to rest.
-    pub rest: Option<String>,
-    /// The notes other than the release.
-    pub notes: Vec<String>,
-    /// Best first (by ΔBIC), as the core ranks them.
-    pub effects: Vec<EffectRow>,
-    /// Every pair in one sentence, best first.
-    pub pairs_text: String,
-    pub noise_deg: f64,
-    pub n: usize,
-    pub t_start_s: f64,
-    /// `plate` or `lumped`.
-    pub mode: String,
 }
 
-fn is_release_note(n: &str) -> bool {
-    n.starts_with("released at t =") || n.starts_with("model starts at t =")
+/// The report of `d` for the page: [`minus_numbers`] applied to every sentence and cell.
+pub fn page_report(mut r: Report) -> Report {
+    let m = |s: &mut String| *s = minus_numbers(s);
+    for s in [&mut r.heading, &mut r.release, &mut r.baseline, &mut r.baseline_check, &mut r.gap, &mut r.damping, &mut r.pairs, &mut r.verdict] {
+        m(s);
+    }
+    for s in [&mut r.confidence, &mut r.evidence] {
+        m(s);
+    }
+    for s in [&mut r.loss, &mut r.rest, &mut r.sensor, &mut r.keep_in_mind, &mut r.separate].into_iter().flatten() {
+        m(s);
+    }
+    r.notes.iter_mut().for_each(m);
+    for w in &mut r.rows {
+        for s in [&mut w.param, &mut w.rms, &mut w.delta_bic, &mut w.forecast, &mut w.probability, &mut w.why] {
+            m(s);
+        }
+    }
+    r.limits = page_limits(r.limits);
+    r.advice = r.advice.map(page_advice);
+    r
+}
+
+/// [`page_report`]'s treatment of the detection limits (which arrive after the verdict).
+pub fn page_limits(mut l: LimitsReport) -> LimitsReport {
+    l.caption = minus_numbers(&l.caption);
+    for row in &mut l.rows {
+        row.magnitude = minus_numbers(&row.magnitude);
+        row.words = minus_numbers(&row.words);
+    }
+    l
+}
+
+/// [`page_report`]'s treatment of a tie's advice.
+pub fn page_advice(mut a: AdviceReport) -> AdviceReport {
+    a.caption = minus_numbers(&a.caption);
+    a.lines.iter_mut().for_each(|s| *s = minus_numbers(s));
+    a
 }
 
 /// The panel's view of a diagnosis.
 pub fn view(d: &Diagnosis) -> DiagnosisView {
-    let b = &d.baseline;
-    // "°", or "°/s" for an angular-velocity record (RMS, noise and forecasts are then rates).
-    let u = d.unit_deg();
-    let mut baseline = if b.mode == "lumped" {
-        let get = |n: &str| b.params.iter().find(|p| p.name == n).map(|p| value_pm(p.value, Some(p.sigma))).unwrap_or_else(|| "–".into());
-        format!(
-            "Baseline (lumped φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}{u}",
-            get("omega_n_rad_s"),
-            get("drag_factor_per_rad"),
-            b.rms_deg
-        )
-    } else {
-        format!("Baseline (paper's model, C fitted): C = {}, RMS {:.3}{u}", value_pm(b.c, Some(b.c_sigma)), b.rms_deg)
-    };
-    for p in d.paper.iter().filter(|p| p.rms_deg.is_finite()) {
-        baseline.push_str(&format!("; with C = {}: RMS {:.3}{u}", p.c, p.rms_deg));
+    let mut colors = Vec::with_capacity(d.effects.len() + d.pairs.len());
+    for e in d.effects.iter().chain(&d.pairs) {
+        colors.push(if e.effect.size() == 1 { hex(effect_color(e.effect)) } else { String::new() });
     }
-    let fitted = if d.observable == pendulum::model::Observable::AngularVelocity { ", fitted on the angular velocity" } else { "" };
-    baseline.push_str(&format!(" (noise ≈ {:.3}{u}, {} samples from t = {:.3} s{fitted})", d.noise_deg, d.n, d.t_start_s));
-    if !b.converged {
-        baseline = baseline.replacen("Baseline (", "Best attempt at a baseline (", 1);
-    }
-    let baseline_check = match &b.reference_phase {
-        Some(r) => format!(
-            "Baseline check: the paper's model cannot hold the phase with its own period ({}); with the clock free it does ({}), so the record can be followed and the period is part of the gap.",
-            b.phase.summary, r.summary
-        ),
-        None if b.converged => format!("Baseline check: {}.", b.phase.summary),
-        None => format!("Baseline check failed: {}.", b.phase.summary),
-    };
-    let release = d.notes.iter().find(|n| is_release_note(n)).map(|n| format!("Release: {n}.")).unwrap_or_else(|| {
-        format!("Release: the model starts at the first sample (t = {:.3} s); no hold or lead-in before the release was found.", d.t_start_s)
-    });
-    let v = &d.verdict;
-    let mut summary = v.summary.clone();
-    if let Some(o) = v.on_top_of.as_deref().filter(|o| !summary.contains(*o)) {
-        summary.push_str(&format!(" (on top of {o})"));
-    }
-    let verdict_text = format!("Verdict: {summary}");
-    let sensor_text = if v.sensor.is_empty() { String::new() } else { format!("{}.", v.sensor_line()) };
-    let head = format!(
-        "Confidence: {} (probability that the verdict is right: {:.3}, recalibrated from a posterior of {:.3})",
-        v.confidence, v.probability, v.posterior
-    );
-    let confidence_text = if v.flags.is_empty() { format!("{head}.") } else { format!("{head}; keep in mind: {}.", v.flags.join("; ")) };
-    let pairs_text = if d.pairs.is_empty() {
-        String::new()
-    } else {
-        let p: Vec<String> = d
-            .pairs
-            .iter()
-            .map(|p| {
-                let (st, _) = p.status();
-                format!(
-                    "{} RMS {}{u}, ΔBIC {}{}",
-                    p.effect,
-                    fixed(Some(p.rms_deg), 3),
-                    fixed(Some(p.delta_bic), 1),
-                    if st == FitStatus::Typical { String::new() } else { format!(" ({})", st.name()) }
-                )
-            })
-            .collect();
-        format!("Every pair of candidates, best first: {}.", p.join("; "))
-    };
-    DiagnosisView {
-        unit: u,
-        verdict_text: minus_numbers(&verdict_text),
-        sensor_text: minus_numbers(&sensor_text),
-        confidence_text: minus_numbers(&confidence_text),
-        baseline,
-        baseline_check: minus_numbers(&baseline_check),
-        release: minus_numbers(&release),
-        gap_summary: d.gap.summary.clone(),
-        damping_summary: d.damping.summary.clone(),
-        loss: d.loss.as_ref().map(loss_view),
-        rest: d.rest.as_ref().map(|r| minus_numbers(&format!("At the end: {}.", r.summary))),
-        notes: d.notes.iter().filter(|n| !is_release_note(n)).cloned().collect(),
-        effects: d.effects.iter().map(row).collect(),
-        pairs_text: minus_numbers(&pairs_text),
-        noise_deg: d.noise_deg,
-        n: d.n,
-        t_start_s: d.t_start_s,
-        mode: b.mode.to_string(),
-    }
+    DiagnosisView { report: page_report(Report::of(d)), colors, singles: d.effects.len(), loss: d.loss.as_ref().map(loss_view) }
 }
 
 /// The series of the diagnosis charts, in degrees (the core's `Diagnosis::curves` and gap map).
@@ -440,7 +284,7 @@ impl DiagCharts {
                 .iter()
                 .map(|s| if s.half_period_model_s > 0.0 { (s.half_period_data_s / s.half_period_model_s - 1.0) * 100.0 } else { f64::NAN })
                 .collect(),
-            verdict: VerdictNames::of(&d.verdict),
+            verdict: VerdictNames::of_diagnosis(d),
             lumped: d.baseline.mode == "lumped",
             rate: d.observable == pendulum::model::Observable::AngularVelocity,
         }
@@ -515,6 +359,8 @@ pub struct Reveal {
     pub summary: String,
     /// How the record was made (C, release, frame rate, noise, …).
     pub conditions: String,
+    /// How sure the diagnosis was, whether that was honest here, and what it gave the truth.
+    pub honesty: String,
 }
 
 impl Mystery {
@@ -542,7 +388,7 @@ impl Mystery {
     pub fn reveal(&self, guess: &str, verdict: &VerdictNames) -> Reveal {
         let t = &self.case.truth;
         let truth_text = match t.effect {
-            Hypothesis::One(e) => format!("{e}: {}", param_text(e, t.value, None)),
+            Hypothesis::One(e) => minus_numbers(&format!("{e}: {}", param_text(e, t.value, None))),
             _ => "none: no hidden effect".to_string(),
         };
         let guess_right = guess.parse::<Hypothesis>().is_ok_and(|g| g == t.effect);
@@ -565,8 +411,47 @@ impl Mystery {
             if c.quant_deg > 0.0 { format!(", {}° steps", c.quant_deg) } else { String::new() },
             c.skip_s
         );
-        Reveal { truth: t.effect, truth_text, guess: guess.to_string(), guess_right, diagnoser_right, summary: minus(summary), conditions: minus(conditions) }
+        let honesty = honesty(verdict, t.effect, diagnoser_right);
+        Reveal {
+            truth: t.effect,
+            truth_text,
+            guess: guess.to_string(),
+            guess_right,
+            diagnoser_right,
+            summary: minus_numbers(&summary),
+            conditions: minus_numbers(&conditions),
+            honesty,
+        }
     }
+}
+
+/// How sure the diagnosis said it was against whether it was right (`right`) about `truth`: right
+/// at a probability more than even, right though unsure, wrong at a high confidence
+/// ([`Confidence::High`]: overconfident), wrong though not certain, wrong and unsure (honest).
+/// One case cannot show calibration, so the words say what a stated probability means over many.
+fn honesty(v: &VerdictNames, truth: Hypothesis, right: bool) -> String {
+    let p = v.probability;
+    if !p.is_finite() {
+        return String::new();
+    }
+    let pct = |x: f64| if !(0.001..0.999).contains(&x) { format!("{:.1} %", x * 100.0) } else { format!("{:.0} %", x * 100.0) };
+    let more_than_even = p >= 0.5;
+    let judged = match (right, Confidence::of(p)) {
+        (true, _) if more_than_even => "right, as it said it probably was".to_string(),
+        (true, _) => "right, though it said it was unsure (under-confident here)".to_string(),
+        (false, Confidence::High) => format!("wrong despite stating {}: overconfident here", pct(p)),
+        (false, _) if more_than_even => "wrong, and it had said it was not certain".to_string(),
+        (false, _) => "wrong, and it had said it was unsure (honest)".to_string(),
+    };
+    let gave = match v.given.iter().find(|g| g.0 == truth) {
+        Some(&(_, q)) if q.is_finite() => format!(" It gave the truth, {truth}, a probability of {}.", pct(q)),
+        _ => String::new(),
+    };
+    format!(
+        "How sure it was: {} that its verdict was right, and it was {judged}.{gave} One case cannot prove a probability honest: over many, verdicts stated at {} should be right about that often (the calibration table in docs/diagnosis.md).",
+        pct(p),
+        pct(p)
+    )
 }
 
 #[cfg(test)]
@@ -575,25 +460,33 @@ mod tests {
     use pendulum::data::{ImportOptions, import_csv};
 
     #[test]
-    fn values_with_uncertainties_read_well() {
-        assert_eq!(value_pm(1.1862e-2, Some(3.8e-5)), "0.011862 ± 0.000038");
-        assert_eq!(value_pm(1.1862e-3, Some(3.8e-6)), "(1.1862 ± 0.0038)·10⁻³");
-        assert_eq!(value_pm(0.946, Some(0.012)), "0.946 ± 0.012");
-        assert_eq!(value_pm(-0.57, Some(0.02)), "−0.570 ± 0.020");
-        assert_eq!(value_pm(2.5, None), "2.500");
-        assert_eq!(value_pm(-3.0e-4, None), "−3.000·10⁻⁴");
-        assert_eq!(value_pm(f64::NAN, Some(1.0)), "–");
-        assert_eq!(param_text(Effect::AngleOffset, 0.01, Some(0.001)), "δ = 0.573 ± 0.057°");
-        assert_eq!(param_text(Effect::PivotOffset, 0.0525, None), "d = 52.50 mm");
-        assert_eq!(param_text(Effect::ZeroDrift, 0.001, None), "ε = 0.05730°/s");
+    fn the_page_gets_minus_signs_and_colours() {
+        assert_eq!(minus_numbers(&value_pm(-0.57, Some(0.02))), "−0.570 ± 0.020");
+        assert_eq!(minus_numbers(&value_pm(-3.0e-4, None)), "−3.000·10⁻⁴");
         assert_eq!(hex(effect_color(Hypothesis::One(Effect::AddedInertia))), "#9467bd");
         assert_eq!(minus_numbers("off by -0.12° at a half-swing (-3 s), x-2"), "off by −0.12° at a half-swing (−3 s), x-2");
-        assert_eq!((fixed(Some(-1.26), 1), fixed(None, 3), fixed(Some(f64::NAN), 2)), ("−1.3".to_string(), "–".to_string(), "–".to_string()));
+        assert_eq!(minus_numbers(&fixed(Some(-1.26), 1)), "−1.3");
         let mut seen = EFFECT_COLORS.to_vec();
         seen.push(BASELINE_COLOR);
         seen.sort();
         seen.dedup();
         assert_eq!(seen.len(), Effect::ALL.len() + 1, "every overlay has its own colour");
+    }
+
+    /// The reveal's words follow its two numbers: the stated probability and the outcome.
+    #[test]
+    fn the_reveal_judges_the_stated_probability_by_one_rule() {
+        let v = |p: f64| VerdictNames { probability: p, given: vec![(Hypothesis::One(Effect::HingeStiffness), 0.0004)], ..VerdictNames::default() };
+        let hinge = Hypothesis::One(Effect::HingeStiffness);
+        assert!(honesty(&v(0.95), hinge, false).contains("wrong despite stating 95 %: overconfident here"));
+        assert!(honesty(&v(0.89), hinge, false).contains("wrong, and it had said it was not certain"));
+        assert!(honesty(&v(0.4), hinge, false).contains("wrong, and it had said it was unsure (honest)"));
+        assert!(honesty(&v(0.5), hinge, true).contains("right, as it said it probably was"));
+        assert!(honesty(&v(0.49), hinge, true).contains("under-confident here"));
+        assert!(honesty(&v(0.9995), hinge, true).starts_with("How sure it was: 100.0 % that"));
+        assert!(honesty(&v(0.7), hinge, true).contains("It gave the truth, hinge_stiffness, a probability of 0.0 %."));
+        assert!(!honesty(&v(0.7), Hypothesis::None, true).contains("It gave the truth"), "nothing given, nothing said");
+        assert_eq!(honesty(&v(f64::NAN), hinge, true), "");
     }
 
     #[test]
@@ -625,11 +518,17 @@ mod tests {
         assert!(d.limits.is_empty() && job.is_some(), "the limits are left to compute");
         // An offset is the sensor's, not physics: fitted in every hypothesis and named there.
         assert_eq!(d.verdict.effect, Hypothesis::None, "{}", d.verdict.summary);
-        assert_eq!(d.verdict.sensor.iter().map(|s| s.effect).collect::<Vec<_>>(), vec![Effect::AngleOffset], "{}", view.sensor_text);
-        assert!(view.sensor_text.contains("sensor zero off by"), "{}", view.sensor_text);
+        let sensor = view.report.sensor.clone().unwrap_or_default();
+        assert_eq!(d.verdict.sensor.iter().map(|s| s.effect).collect::<Vec<_>>(), vec![Effect::AngleOffset], "{sensor}");
+        assert!(sensor.contains("sensor zero off by"), "{sensor}");
         let physical = Effect::candidates(false, pendulum::model::Observable::Angle).iter().filter(|e| e.info().sensor.is_none()).count();
-        assert_eq!(view.effects.len(), physical, "every physical effect of plate mode");
-        assert!(view.effects.iter().all(|e| !e.param.is_empty() && e.color.starts_with('#')), "{:?}", view.effects);
+        assert_eq!(view.singles, physical, "every physical effect of plate mode");
+        let rows = &view.report.rows[..view.singles];
+        assert!(rows.iter().zip(&view.colors).all(|(e, c)| !e.param.is_empty() && c.starts_with('#')), "{rows:?}");
+        assert!(view.colors[view.singles..].iter().all(|c| c.is_empty()), "pairs have no curve of their own");
+        // The page's text has minus signs, never a hyphen before a digit.
+        let all = format!("{:?}", view.report);
+        assert!(!all.contains(" -0") && !all.contains("(-"), "{all}");
         assert_eq!(charts.effects.len(), physical);
         assert_eq!(charts.t_s.len(), charts.data_deg.len());
         assert!(charts.effect(Hypothesis::One(Effect::ViscousDamping)).is_some_and(|v| v.len() == charts.t_s.len()));

@@ -610,14 +610,18 @@ thread_local! {
 }
 
 /// What the last [`diagnose_record`] left to compute (`pendulum::diagnose::FollowUp`):
-/// `{ limits: […], advice: […], simulations }`, the diagnosis' `limits` and `verdict.advice` and
-/// the simulations they added; an error when there is nothing to compute (no diagnosis yet,
+/// `{ limits: […], advice: […], simulations, limits_report, advice_report }`, the diagnosis'
+/// `limits` and `verdict.advice`, the simulations they added and their part of the report (the
+/// panel's `report.limits` and `report.advice`, minus signs as in the view); an error when there is nothing to compute (no diagnosis yet,
 /// already computed, or a diagnosis without a baseline). Runs in the worker, after the verdict
 /// is on screen.
 #[wasm_bindgen]
 pub fn diagnosis_follow_up() -> Result<JsValue, JsValue> {
     let job = PENDING.with(|p| p.borrow_mut().take()).ok_or_else(|| js_error("no diagnosis is waiting for its detection limits", &[]))?;
-    to_plain_js(&job.run(true))
+    let mut r = job.run(true);
+    r.limits_report = diagnosis::page_limits(r.limits_report);
+    r.advice_report = r.advice_report.map(diagnosis::page_advice);
+    to_plain_js(&r)
 }
 
 /// The candidate effects of the diagnosis (plate mode, or `lumped`) of an angle record, or of an

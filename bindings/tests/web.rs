@@ -189,9 +189,10 @@ fn import_choices_time_unit_and_angular_velocity_only() {
     assert!(message(&e).contains("angular velocity only") && !message(&e).contains("0 samples"), "{}", message(&e));
     // The diagnosis fits the rate: its figures are in °/s.
     let out = diagnose_record(gyro.as_bytes(), JsValue::UNDEFINED, "", true, None, vec![]).unwrap_or_else(|e| panic!("{}", message(&e)));
-    let view = get(&out, "view");
-    assert_eq!(string(&view, "unit"), "°/s");
-    assert!(string(&view, "baseline").contains("fitted on the angular velocity"), "{}", string(&view, "baseline"));
+    let report = get(&get(&out, "view"), "report");
+    assert_eq!(string(&report, "unit"), "°/s");
+    assert!(string(&report, "heading").contains("fitted on the angular velocity"), "{}", string(&report, "heading"));
+    assert!(string(&report, "baseline").contains("°/s"), "{}", string(&report, "baseline"));
 }
 
 #[wasm_bindgen_test]
@@ -210,19 +211,24 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     assert!(message(&bad).contains("unknown effect 'wind'") && message(&bad).contains("conical_swing"), "{}", message(&bad));
     let out = diagnose_record(csv.as_bytes(), JsValue::UNDEFINED, &q, false, None, vec![]).unwrap_or_else(|e| panic!("{}", message(&e)));
     let view = get(&out, "view");
+    let report = get(&view, "report");
     // An offset is the sensor's: the physics verdict is none, the offset on the sensor line.
     let verdict = get(&get(&out, "diagnosis"), "verdict");
     assert_eq!(string(&verdict, "effect"), "none", "{}", string(&verdict, "summary"));
-    assert!(string(&view, "sensor_text").contains("sensor zero off by"), "{}", string(&view, "sensor_text"));
+    assert!(string(&report, "sensor").contains("sensor zero off by"), "{}", string(&report, "sensor"));
     let physical = pendulum::diagnose::blind::angle_effects().iter().filter(|e| e.info().sensor.is_none()).count();
-    let effects: js_sys::Array = get(&view, "effects").dyn_into().unwrap();
-    assert_eq!(effects.length() as usize, physical);
+    assert_eq!(num(&view, "singles") as usize, physical);
+    let effects: js_sys::Array = get(&report, "rows").dyn_into().unwrap();
+    let colors: js_sys::Array = get(&view, "colors").dyn_into().unwrap();
+    assert_eq!(colors.length(), effects.length(), "a colour per row");
+    assert!(colors.get(0).as_string().is_some_and(|c| c.starts_with('#')));
     assert!(string(&effects.get(0), "probability").starts_with("0.") || string(&effects.get(0), "probability").starts_with("1."));
     assert!(string(&effects.get(0), "param").contains(" = "));
     assert!(["typical", "unusual", "impossible", "nested", "phase lost"].contains(&string(&effects.get(0), "status").as_str()));
-    assert!(string(&view, "verdict_text").starts_with("Verdict: none"), "{}", string(&view, "verdict_text"));
-    assert!(string(&view, "baseline_check").starts_with("Baseline check: "));
-    assert!(string(&view, "confidence_text").starts_with("Confidence: "));
+    assert!(string(&report, "verdict").starts_with("Verdict: none"), "{}", string(&report, "verdict"));
+    assert!(string(&report, "baseline_check").starts_with("Baseline check: "));
+    assert!(string(&report, "confidence").starts_with("Confidence: "));
+    assert!(string(&report, "evidence").starts_with("How sure: "));
     // The core's diagnosis as a JSON-shaped object: what the page exports with JSON.stringify.
     let json: String = js_sys::JSON::stringify(&get(&out, "diagnosis")).unwrap().into();
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
@@ -240,6 +246,13 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     assert!(list.iter().all(|l| l["effect"] != "angle_offset" && l["words"].as_str().is_some_and(|w| !w.is_empty())), "{text}");
     assert!(v["simulations"].as_u64().unwrap() > 0);
     assert_eq!(v["advice"], serde_json::json!([]), "no tie, no advice");
+    // Their part of the report, worded by the core: the caption on top of the baseline, a row each.
+    assert!(
+        v["limits_report"]["caption"].as_str().is_some_and(|c| c.starts_with("What this record rules out: the smallest magnitude") && c.contains("ΔBIC −10")),
+        "{text}"
+    );
+    assert_eq!(v["limits_report"]["rows"].as_array().map(|r| r.len()), Some(list.len()), "{text}");
+    assert!(v["advice_report"].is_null(), "{text}");
     assert!(diagnosis_follow_up().is_err(), "computed once: nothing is waiting any more");
 
     s.set_diagnosis(get(&out, "charts")).unwrap();

@@ -77,8 +77,7 @@ fn median(v: &mut [f64]) -> Option<f64> {
         return None;
     }
     let mid = v.len() / 2;
-    let (_, m, _) = v.select_nth_unstable_by(mid, f64::total_cmp);
-    Some(*m)
+    Some(crate::order::kth(v, mid))
 }
 
 /// Statistics of one profiled column.

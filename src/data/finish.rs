@@ -133,8 +133,7 @@ pub(super) fn closing_notes(text: &Text<'_>, time: &TimeChoice, rows: &Rows, not
             })
             .collect();
         let mid = steps.len() / 2;
-        let (_, median, _) = steps.select_nth_unstable_by(mid, f64::total_cmp);
-        let median = *median;
+        let median = crate::order::kth(&mut steps, mid);
         if big > 1.5 * median {
             notes.push(format!(
                 "uneven time steps: median {} s, largest {} s before line {big_line} (dropped frames or a paused clock?)",

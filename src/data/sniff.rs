@@ -168,8 +168,8 @@ pub(crate) fn reader(bytes: &[u8], d: Delim) -> csv::Reader<&[u8]> {
 
 /// Modal value and how many share it.
 fn mode(counts: &[usize]) -> (usize, usize) {
-    let mut sorted = counts.to_vec();
-    sorted.sort_unstable();
+    let keys: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
+    let sorted: Vec<usize> = crate::order::order_by(&keys).into_iter().map(|i| counts[i]).collect();
     let (mut best, mut best_n, mut i) = (0usize, 0usize, 0usize);
     while let Some(&v) = sorted.get(i) {
         let n = sorted.get(i..).map_or(0, |s| s.iter().take_while(|&&x| x == v).count());

@@ -121,10 +121,11 @@ impl Decider<'_> {
             Kind::Counts => Some(3),
             _ => None,
         };
-        let mut ranked: Vec<(u8, usize)> =
+        let ranked: Vec<(u8, usize)> =
             self.table.cols.iter().enumerate().filter(|(j, _)| Some(*j) != self.opts.time_column).filter_map(|(j, c)| rank(c).map(|r| (r, j))).collect();
-        ranked.sort_unstable();
-        ranked.iter().map(|&(_, j)| j).collect()
+        // By rank, ties in column order (the order they were listed in).
+        let keys: Vec<f64> = ranked.iter().map(|&(r, _)| f64::from(r)).collect();
+        crate::order::order_by(&keys).into_iter().map(|i| ranked[i].1).collect()
     }
 
     /// The time, avoiding the columns in `exclude` (those of the angle): `time_column`, else a

@@ -150,8 +150,8 @@ pub struct AdviceJob {
 
 impl AdviceJob {
     /// The candidate experiments for the record `data` (as fitted), best first (largest
-    /// expected ΔBIC), and the simulations run.
-    pub fn run(&self, data: &Prepared) -> (Vec<Advice>, usize) {
+    /// expected ΔBIC; the simulations counted in `data.sims`).
+    pub fn run(&self, data: &Prepared) -> Vec<Advice> {
         let (_, a) = &self.verdict;
         let n = data.t_s.len();
         let sigma2 = a.rss / n as f64 + self.floor_per_sample;
@@ -167,9 +167,8 @@ impl AdviceJob {
             let n_eff = ratio * n2;
             let dp = b.free.len() as f64 - a.free.len() as f64;
             let dbic = n_eff * ((f.rss + noise2) / noise2).ln() + dp * n_eff.max(2.0).ln();
-            Some((x, k, dbic, f.evals + 1))
+            Some((x, k, dbic))
         });
-        let sims = out.iter().flatten().map(|o| o.3).sum();
         let mut advice: Vec<Advice> = vec![];
         for x in experiments {
             let per: Vec<(usize, f64)> = out.iter().flatten().filter(|o| o.0 == x).map(|o| (o.1, o.2)).collect();
@@ -183,7 +182,7 @@ impl AdviceJob {
             }
         }
         advice.sort_by(|p, q| q.delta_bic.total_cmp(&p.delta_bic));
-        (advice, sims)
+        advice
     }
 
     /// The new record under `x`, noise-free, from the verdict's fitted model.
@@ -191,7 +190,7 @@ impl AdviceJob {
         let (_, a) = &self.verdict;
         let t = x.times(&data.t_s);
         let truth = x.setup(&a.setup);
-        let samples = truth.predict(&t, truth.rtol_for(data.rtol, &a.free)).ok()?;
+        let samples = data.simulate(&truth, &t, truth.rtol_for(data.rtol, &a.free)).ok()?;
         let mut d = data.clone();
         d.rate_rad_s = if d.observable == Observable::AngularVelocity { samples.omega_rad_s } else { vec![] };
         d.phi_rad = samples.phi_rad;

@@ -15,6 +15,7 @@ use std::str::FromStr;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::model::{Effect, UnknownEffect};
+use crate::order::order_by;
 
 /// One hypothesis about what is at work besides the paper's model.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -212,15 +213,6 @@ pub fn classes(scores: &[Score], post: &[f64], twins: impl Fn(usize, usize) -> b
         sorted.push(Class { members: std::mem::take(&mut out[k].members), probability: out[k].probability });
     }
     sorted
-}
-
-/// The indices of `keys` in ascending order (ties in index order; NaN last). Every ordering of
-/// the diagnosis goes through this one function: each `sort_by` with its own closure is a copy
-/// of the sort in the page's wasm, which has a size budget.
-pub fn order_by(keys: &[f64]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..keys.len()).collect();
-    order.sort_by(|&a, &b| keys[a].total_cmp(&keys[b]));
-    order
 }
 
 /// `none` is the verdict only while its class holds at least this probability: below it,

@@ -152,8 +152,8 @@ pub struct LimitsJob {
 }
 
 impl LimitsJob {
-    /// The limits on the record `data` (as fitted) and the simulations they took.
-    pub fn run(&self, data: &Prepared) -> (Vec<Limit>, usize) {
+    /// The limits on the record `data` (as fitted; its simulations counted in `data.sims`).
+    pub fn run(&self, data: &Prepared) -> Vec<Limit> {
         detection_limits(data, &self.reference, &self.effects, self.n_eff, self.floor_rss, self.period_s)
     }
 }
@@ -162,51 +162,43 @@ impl LimitsJob {
 /// the baseline's for `none`) on the record `data` with `n_eff` effective samples, the model
 /// discrepancy's `floor_rss` added to every RSS, and swings of period `period_s`. `known_rss`
 /// gives, where the diagnosis has it, the RSS of `reference` with the effect fitted (its own
-/// effect fit when `reference` is the baseline). Also returns the simulations run.
+/// effect fit when `reference` is the baseline).
 ///
 /// The excess RSS of an injection is measured against a control: the same refit, from the same
 /// start, on the record without an injection. A long record's fit stops at a relative cost change
 /// of 1e-5, which there can be worth a few units of BIC; against the control that slack cancels.
-pub fn detection_limits(data: &Prepared, reference: &Fit, effects: &[(Effect, Option<f64>)], n_eff: f64, floor_rss: f64, period_s: f64) -> (Vec<Limit>, usize) {
+pub fn detection_limits(data: &Prepared, reference: &Fit, effects: &[(Effect, Option<f64>)], n_eff: f64, floor_rss: f64, period_s: f64) -> Vec<Limit> {
     let control = fit_seeded(data, &reference.setup, &reference.free, &INJECT_OPTIONS, Some(reference)).ok();
-    let mut sims = control.as_ref().map_or(0, |c| c.evals);
     let rss0 = control.as_ref().map_or(reference.rss, |c| c.rss.min(reference.rss));
-    let out = par_map(effects, |&(e, known)| limit_of(data, reference, rss0, e, known, n_eff, floor_rss, period_s));
-    sims += out.iter().map(|(_, s)| s).sum::<usize>();
-    (out.into_iter().map(|(l, _)| l).collect(), sims)
+    par_map(effects, |&(e, known)| limit_of(data, reference, rss0, e, known, n_eff, floor_rss, period_s))
 }
 
 #[allow(clippy::too_many_arguments)]
-fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: Option<f64>, n_eff: f64, floor_rss: f64, period_s: f64) -> (Limit, usize) {
+fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: Option<f64>, n_eff: f64, floor_rss: f64, period_s: f64) -> Limit {
     let info = e.info();
     let scale = reference.setup.scale();
     let (h, lo, hi) = reference.setup.scale_and_bounds(Free::Effect(e));
-    let mut sims = 0;
     let free_e: Vec<Free> = reference.free.iter().copied().chain([Free::Effect(e)]).collect();
     let rtol = reference.setup.rtol_for(data.rtol, &free_e);
     let model_at = |v: f64| -> Option<Vec<f64>> {
         let mut s = reference.setup.clone();
         s.set(Free::Effect(e), info.neutral + v);
-        s.predict(&data.t_s, rtol).ok().map(|p| data.model_observed(p))
+        data.predict(&s, rtol).ok()
     };
-    let fail = |why: &str, lin: f64, k: usize, sims: usize| {
-        let l = Limit {
-            effect: e,
-            magnitude: None,
-            direction: 1.0,
-            unit: info.si_unit,
-            words: format!("{}: {why}", info.label),
-            linear_magnitude: lin,
-            delta_bic_at_limit: f64::NAN,
-            injections: k,
-            converged: false,
-        };
-        (l, sims)
+    let fail = |why: &str, lin: f64, k: usize| Limit {
+        effect: e,
+        magnitude: None,
+        direction: 1.0,
+        unit: info.si_unit,
+        words: format!("{}: {why}", info.label),
+        linear_magnitude: lin,
+        delta_bic_at_limit: f64::NAN,
+        injections: k,
+        converged: false,
     };
     // The model without the effect at the same tolerance as with it (one solver error in both).
-    let Some(base) = model_at(0.0) else { return fail("the fitted model could not be simulated", f64::NAN, 0, 1) };
-    let Some(plus) = model_at(h) else { return fail("the model with it could not be simulated", f64::NAN, 0, 2) };
-    sims += 2;
+    let Some(base) = model_at(0.0) else { return fail("the fitted model could not be simulated", f64::NAN, 0) };
+    let Some(plus) = model_at(h) else { return fail("the model with it could not be simulated", f64::NAN, 0) };
     let observed = data.observed();
     let j: Vec<f64> = plus.iter().zip(&base).map(|(a, b)| (a - b) / h).collect();
     // The fit's Jacobian is of the residual in scaled units; a projection ignores both the sign
@@ -214,7 +206,7 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
     let jp = off_columns(&reference.jacobian, reference.free.len(), &j);
     let q2: f64 = jp.iter().map(|v| v * v).sum();
     if q2 <= 0.0 {
-        return fail("the fitted model absorbs it completely", f64::INFINITY, 0, sims);
+        return fail("the fitted model absorbs it completely", f64::INFINITY, 0);
     }
     // The record's own reading of the effect, ê = j⊥·r/‖j⊥‖² (not claimed, but not zero), and
     // the RSS with it fitted.
@@ -243,21 +235,17 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
     let budget = if long { MAX_INJECTIONS / 2 } else { MAX_INJECTIONS };
     while k < budget {
         let Some(with) = model_at(direction * m) else { break };
-        sims += 1;
         k += 1;
         let d = data.with_observed(observed.iter().zip(with.iter().zip(&base)).map(|(d, (w, b))| d + w - b).collect());
         let Ok(mut refit) = fit_seeded(&d, &reference.setup, &reference.free, &INJECT_OPTIONS, Some(reference)) else { break };
-        sims += refit.evals;
         // A refit that loses the phase has not shown that the model without the effect fails:
         // the diagnosis would refit it in growing windows, so this does too.
         if !long
             && (!refit.converged || !phase_check(&d, &refit.model_observed, period_s).passed)
             && let Ok(g) = fit_locked(&d, &reference.setup, &reference.free, period_s, &INJECT_LOCKED_OPTIONS)
+            && g.fit.rss < refit.rss
         {
-            sims += g.evals;
-            if g.fit.rss < refit.rss {
-                refit = g.fit;
-            }
+            refit = g.fit;
         }
         let without = refit.rss.max(rss_e);
         let excess = without - rss_e;
@@ -278,7 +266,7 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
         };
         if m > max_m {
             if below.is_some_and(|b| b >= max_m) {
-                return fail("this record cannot detect it anywhere in its fit range", linear, k, sims);
+                return fail("this record cannot detect it anywhere in its fit range", linear, k);
             }
             m = max_m;
         }
@@ -286,9 +274,9 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
     // Not within 20 % after the budget: the smallest magnitude seen detected (an upper bound).
     let Some((m_last, last_dbic)) = done.or(above) else {
         let why = if k == 0 { "the injection could not be refitted" } else { "no injection tried was detected" };
-        return fail(why, linear, k, sims);
+        return fail(why, linear, k);
     };
-    let l = Limit {
+    Limit {
         effect: e,
         magnitude: Some(m_last),
         direction,
@@ -302,8 +290,7 @@ fn limit_of(data: &Prepared, reference: &Fit, rss0: f64, e: Effect, known_rss: O
         delta_bic_at_limit: last_dbic,
         injections: k,
         converged: done.is_some(),
-    };
-    (l, sims)
+    }
 }
 
 #[cfg(test)]

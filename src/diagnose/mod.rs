@@ -33,6 +33,7 @@ pub mod misspec;
 pub mod plots;
 pub mod realism;
 pub mod recalibrate;
+pub mod report;
 
 use serde::Serialize;
 
@@ -44,6 +45,7 @@ use crate::model::{Effect, Initial, Observable, Params};
 
 pub use gap::{DampingEvidence, Gap};
 pub use hypothesis::{Confidence, Hypothesis};
+pub use report::Report;
 
 /// "Very strong" evidence (Kass & Raftery): a sensor term is kept, a detection limit is drawn
 /// and an experiment is said to settle twins at a ΔBIC this far below zero.
@@ -223,7 +225,7 @@ impl EffectReport {
 }
 
 /// The conclusion.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Default, Serialize)]
 pub struct Verdict {
     /// The effect that explains the gap, or `none` (serialised as its name).
     pub effect: Hypothesis,
@@ -331,6 +333,9 @@ pub struct Diagnosis {
     /// a lost track): its time and why; the rest of the record is not fitted. `null` when the
     /// record runs free to its end.
     pub free_decay_end: Option<crate::fit::FreeDecayEnd>,
+    /// Where the model starts and why ("released at t = 0.256 s (…)", or "model starts at
+    /// t = … s (set by hand)"); `null` when it starts at the first sample with no lead-in.
+    pub release: Option<String>,
     /// Remarks.
     pub notes: Vec<String>,
     /// Simulations run.
@@ -438,7 +443,7 @@ fn head(p: &Prepared, fraction: f64) -> Prepared {
 
 /// RMS of data − prediction after `k` samples, degrees.
 fn forecast_rms(p: &Prepared, setup: &Setup, k: usize) -> Option<f64> {
-    let pred = p.model_observed(setup.predict(&p.t_s, setup.rtol_for(p.rtol, &[])).ok()?);
+    let pred = p.predict(setup, setup.rtol_for(p.rtol, &[])).ok()?;
     let n = p.t_s.len();
     if k >= n {
         return None;
@@ -520,6 +525,10 @@ pub fn diagnose(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Res
 pub struct FollowUp {
     /// The record as fitted (both jobs use it).
     pub data: Prepared,
+    /// The verdict the limits are on top of and the advice separates (for their report).
+    pub verdict: Verdict,
+    /// The record's noise, in the verdict's unit.
+    pub noise_deg: f64,
     pub limits: limits::LimitsJob,
     pub advice: Option<advice::AdviceJob>,
 }
@@ -533,14 +542,20 @@ pub struct FollowUpResult {
     pub advice: Vec<advice::Advice>,
     /// Simulations run.
     pub simulations: usize,
+    /// Their part of the report ([`Report::limits`], [`Report::advice`]).
+    pub limits_report: report::LimitsReport,
+    pub advice_report: Option<report::AdviceReport>,
 }
 
 impl FollowUp {
     /// The limits (unless `with_limits` is false) and the advice.
     pub fn run(&self, with_limits: bool) -> FollowUpResult {
-        let (limits, s1) = if with_limits { self.limits.run(&self.data) } else { (vec![], 0) };
-        let (advice, s2) = self.advice.as_ref().map(|a| a.run(&self.data)).unwrap_or_default();
-        FollowUpResult { limits, advice, simulations: s1 + s2 }
+        let before = self.data.sims.get();
+        let limits = if with_limits { self.limits.run(&self.data) } else { vec![] };
+        let advice = self.advice.as_ref().map(|a| a.run(&self.data)).unwrap_or_default();
+        let limits_report = report::limits_report(&self.verdict, self.noise_deg, &limits);
+        let advice_report = report::advice_report(&self.verdict, &advice);
+        FollowUpResult { limits, advice, simulations: self.data.sims.get() - before, limits_report, advice_report }
     }
 
     /// [`FollowUp::run`] into `d`: its `limits`, `verdict.advice` and `simulations`.
@@ -556,6 +571,40 @@ impl FollowUp {
 /// the page shows the verdict first and fills the limits and the advice in when
 /// [`FollowUp::run`] is done.
 pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<(Diagnosis, Option<FollowUp>), FitError> {
+    let b = baselined(m, params, opts)?;
+    let fitted = fit_hypotheses(&b, opts);
+    let weighed = weigh(&b, fitted, opts.lumped)?;
+    let decided = decide_verdict(&b, &weighed, opts.lumped);
+    let (d, follow) = assemble(b, weighed, decided, opts);
+    Ok((d, Some(follow)))
+}
+
+/// Stage 1 of a diagnosis ([`diagnose_staged`]): the record as fitted (from the release to the
+/// end of the free decay), the baseline through growing windows, the sensor's nuisance terms
+/// decided on it, the paper's two C values.
+struct Baselined {
+    data: Prepared,
+    /// The first swing's period, s.
+    period: f64,
+    /// ω_n from the swings, rad/s.
+    omega_n_start_rad_s: f64,
+    /// The paper's (or the lumped) model as fitted, with its phase check over the whole record.
+    locked: LockedFit,
+    /// In plate mode, the check of a fit with the clock free, where the model cannot hold the
+    /// phase with its own period.
+    reference: Option<PhaseCheck>,
+    /// The baseline with the kept sensor terms, and its unknowns: every hypothesis adds to it.
+    base: Fit,
+    free: Vec<Free>,
+    /// The sensor terms kept ([`sensor_terms`]), and every term's RSS fitted alone.
+    sensor: Vec<Effect>,
+    sensor_alone: Vec<(Effect, f64)>,
+    paper: Vec<PaperFit>,
+    /// The release's size, rad.
+    release_rad: f64,
+}
+
+fn baselined(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<Baselined, FitError> {
     let data = prepare(m, opts.t_start_s)?;
     let init = initial_state(&data);
     let (_, k_est, _, _) = swing_estimates(&data);
@@ -563,7 +612,6 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         return Err(FitError("the record shows no complete swing above the noise: nothing to diagnose".into()));
     };
     let period = start.first_period_s;
-    let mut sims = 0usize;
     let lumped = opts.lumped;
 
     // 1. Baseline: start values from the swings (ω_n from half-periods against amplitude, the
@@ -589,7 +637,6 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     for c in starts {
         match fit_locked(&data, &base_setup(c, init), &free, period, &FIT_OPTIONS) {
             Ok(f) => {
-                sims += f.evals;
                 let better = match &baseline {
                     None => true,
                     Some(b) => (f.check.passed && !b.check.passed) || (f.check.passed == b.check.passed && f.fit.rss < b.fit.rss),
@@ -614,20 +661,18 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         rfree.push(Free::Effect(Effect::TimeScale));
         let mut rs = base_setup(c_est, init);
         rs.set(Free::Effect(Effect::TimeScale), 1.0);
-        if let Ok(r) = fit_locked(&data, &rs, &rfree, period, &FIT_OPTIONS) {
-            sims += r.evals;
-            if r.check.passed {
-                let mut bs = r.fit.setup.clone();
-                bs.set(Free::Effect(Effect::TimeScale), 1.0);
-                if let Ok(f) = fit_with(&data, &bs, &free, &FIT_OPTIONS) {
-                    sims += f.evals;
-                    if f.rss < locked.fit.rss {
-                        locked.check = phase_check(&data, &f.model_observed, period);
-                        locked.fit = f;
-                    }
-                }
-                reference = Some(r.check);
+        if let Ok(r) = fit_locked(&data, &rs, &rfree, period, &FIT_OPTIONS)
+            && r.check.passed
+        {
+            let mut bs = r.fit.setup.clone();
+            bs.set(Free::Effect(Effect::TimeScale), 1.0);
+            if let Ok(f) = fit_with(&data, &bs, &free, &FIT_OPTIONS)
+                && f.rss < locked.fit.rss
+            {
+                locked.check = phase_check(&data, &f.model_observed, period);
+                locked.fit = f;
             }
+            reference = Some(r.check);
         }
     }
     // No gate: a baseline that cannot hold the phase is the best the paper's model does on this
@@ -635,13 +680,11 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     // hypothesis is still fitted and weighed against it.
     let mut free = free;
     let mut base = locked.fit.clone();
-    let n = base.n;
     let release_rad = (data.phi_rad[0] - median(&data.phi_rad)).abs().max(base.setup.init.phi_rad.abs());
 
     // 1b. The sensor's own terms (zero offset and drift, a gyroscope's bias): nuisance
     // parameters, decided once on the baseline and then fitted in every hypothesis.
-    let (sensor, sensor_alone, s_sims) = sensor_terms(&data, &base, &opts.ruled_out);
-    sims += s_sims;
+    let (sensor, sensor_alone) = sensor_terms(&data, &base, &opts.ruled_out);
     if let Some(f) = sensor.fit {
         free = f.free.clone();
         base = f;
@@ -657,20 +700,42 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         let mut s = Setup::plate(params, base.setup.init, data.t_start_s);
         s.params.interaction_c = c;
         if let Ok(f) = fit_with(&data, &s, &[Free::Phi0, Free::Omega0], &FIT_OPTIONS) {
-            sims += f.evals;
             paper.push(PaperFit { c, rms_deg: f.rms_rad.to_degrees() });
         }
     }
 
-    // 2. Gap map (of the paper's model as it stands, so that it shows what the sensor terms
-    // take up too), damping evidence, a rest at the end.
-    let gap = gap::gap_map(&data, &locked.fit);
-    let damping = gap::damping_evidence(&data, &base.setup);
-    // Where a rate record's pendulum rests is not measured (its angle is known only up to a constant).
-    let rest = if data.observable == Observable::Angle { loss::rest_at_end(&data, &base.setup, period) } else { None };
+    Ok(Baselined {
+        data,
+        period,
+        omega_n_start_rad_s: start.omega_n_rad_s,
+        locked,
+        reference,
+        base,
+        free,
+        sensor: sensor.effects,
+        sensor_alone,
+        paper,
+        release_rad,
+    })
+}
 
+/// Stage 2: every candidate effect alone and every pair of them, fitted on top of the baseline.
+struct Fitted {
+    /// The candidate effects (the mode's physical ones less those ruled out).
+    candidates: Vec<Effect>,
+    /// How many pairs the candidates make (the prior's count, whether or not each was fitted).
+    n_pairs_space: usize,
+    singles: Vec<(Effect, Fit)>,
+    pairs: Vec<(Hypothesis, Fit)>,
+    /// The decrements per half-swing against amplitude ([`gap::decrements`]).
+    dec: (Vec<f64>, Vec<f64>),
+}
+
+fn fit_hypotheses(b: &Baselined, opts: &DiagnoseOptions) -> Fitted {
+    let Baselined { data, period, locked, base, free, .. } = b;
+    let (period, lumped) = (*period, opts.lumped);
     // 3. Each physical effect (and the clock), refitted from the baseline.
-    let (dec_x, dec_y) = gap::decrements(&data);
+    let (dec_x, dec_y) = gap::decrements(data);
     let candidates: Vec<Effect> =
         Effect::candidates(lumped, data.observable).into_iter().filter(|e| e.info().sensor.is_none() && !opts.ruled_out.contains(e)).collect();
     let effect_fits = par_map(&candidates, |&e| {
@@ -678,7 +743,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         s.set(Free::Effect(e), e.info().neutral);
         let mut fr = free.clone();
         fr.push(Free::Effect(e));
-        let mut f = fit_seeded(&data, &s, &fr, &FIT_OPTIONS, Some(&base)).ok()?;
+        let mut f = fit_seeded(data, &s, &fr, &FIT_OPTIONS, Some(base)).ok()?;
         // A damping effect also starts from what the decrements say (the two-term regression of
         // the drag with this loss): from the baseline, where the drag has absorbed all the loss,
         // a large friction is a long way off and the fit can stall short of it.
@@ -693,42 +758,33 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
             // A second opinion, on a budget: it mostly confirms the first (on all five measured
             // records it ends at the same optimum), so it is not let crawl, and on a long record
             // it must first do better on the first swings, both fitted there.
-            let screen = window(&data, data.t_s[0] + REFIT_SCREEN_PERIODS * period);
-            let mut screened = 0;
+            let screen = window(data, data.t_s[0] + REFIT_SCREEN_PERIODS * period);
             if screen.t_s.len() < data.t_s.len() {
                 let first = fit_seeded(&screen, &f.setup, &fr, &SCREEN_OPTIONS, f.prefix_seed(screen.t_s.len()).as_ref());
                 let other = fit_locked(&screen, &s2, &fr, period, &SCREEN_OPTIONS);
-                screened = first.as_ref().map_or(0, |x| x.evals) + other.as_ref().map_or(0, |x| x.evals);
                 if let (Ok(a), Ok(b)) = (&first, &other)
                     && !(b.fit.rss < (1.0 - REFIT_SCREEN_GAIN) * a.rss)
                 {
-                    f.evals += screened;
                     continue;
                 }
             }
-            if let Ok(g) = fit_locked(&data, &s2, &fr, period, &REFIT_OPTIONS).map(|l| Fit { evals: l.evals + screened, ..l.fit }) {
-                let evals = f.evals + g.evals;
-                if g.rss < f.rss {
-                    f = g;
-                }
-                f.evals = evals;
+            if let Ok(g) = fit_locked(data, &s2, &fr, period, &REFIT_OPTIONS)
+                && g.fit.rss < f.rss
+            {
+                f = g.fit;
             }
         }
         // From a baseline that cannot hold the phase, an effect that fixes the period may need
         // the growing windows too.
         if !locked.check.passed
-            && !phase_check(&data, &f.model_observed, period).passed
-            && let Ok(g) = fit_locked(&data, &s, &fr, period, &FIT_OPTIONS)
+            && !phase_check(data, &f.model_observed, period).passed
+            && let Ok(g) = fit_locked(data, &s, &fr, period, &FIT_OPTIONS)
         {
-            let evals = f.evals + g.evals;
-            let mut g = if g.fit.rss < f.rss { g.fit } else { f };
-            g.evals = evals;
-            return Some((e, g));
+            return Some((e, if g.fit.rss < f.rss { g.fit } else { f }));
         }
         Some((e, f))
     });
     let singles: Vec<(Effect, Fit)> = effect_fits.into_iter().flatten().collect();
-    sims += singles.iter().map(|(_, f)| f.evals).sum::<usize>();
 
     // 3b. Every pair of candidates, each from the better of its two single fits (the other
     // effect added at its neutral value).
@@ -753,11 +809,41 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         fr.push(Free::Effect(b));
         let mut s = seed.setup.clone();
         s.set(Free::Effect(b), b.info().neutral);
-        fit_seeded(&data, &s, &fr, &PAIR_OPTIONS, Some(seed)).ok().map(|f| (Hypothesis::pair(a, b), f))
+        fit_seeded(data, &s, &fr, &PAIR_OPTIONS, Some(seed)).ok().map(|f| (Hypothesis::pair(a, b), f))
     });
     let pair_list: Vec<(Hypothesis, Fit)> = pair_fits.into_iter().flatten().collect();
-    sims += pair_list.iter().map(|(_, f)| f.evals).sum::<usize>();
 
+    Fitted { candidates, n_pairs_space, singles, pairs: pair_list, dec: (dec_x, dec_y) }
+}
+
+/// Stage 3: every hypothesis scored on one effective sample count and tempered by the misfit,
+/// its posterior averaged over the discrepancy's scales, the classes of twins, the decision and
+/// its recalibration.
+struct Weighed {
+    /// Each fitted hypothesis' report, fit and name, in fitting order (singles, then pairs); the
+    /// probabilities recalibrated.
+    reports: Vec<(EffectReport, Fit, Hypothesis)>,
+    /// `none` first, then `reports`' hypotheses.
+    scores: Vec<hypothesis::Score>,
+    /// The decided class' members (indices into `scores`), most probable first.
+    class: Vec<usize>,
+    decision: hypothesis::Decision,
+    rescale: recalibrate::Rescale,
+    none_probability: f64,
+    none_own_probability: f64,
+    n_eff: f64,
+    /// The model discrepancy at the middle of its scale, as an RSS.
+    floor: f64,
+    /// The tempering η.
+    eta: f64,
+    /// The decrements per half-swing against amplitude ([`gap::decrements`]).
+    dec: (Vec<f64>, Vec<f64>),
+}
+
+fn weigh(b: &Baselined, fitted: Fitted, lumped: bool) -> Result<Weighed, FitError> {
+    let Baselined { data, period, base, free, release_rad, .. } = b;
+    let (period, release_rad, n) = (*period, *release_rad, base.n);
+    let Fitted { candidates, n_pairs_space, singles, pairs: pair_list, dec } = fitted;
     // 4. Scores on one effective sample count: that of the best fit's residual (its
     // integrated autocorrelation time), so that a misfit no hypothesis removes, correlated over
     // a swing, counts as the few independent pieces of evidence it is.
@@ -769,7 +855,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     }
     fitted.extend(pair_list);
     let best_rss = fitted.iter().map(|(_, f)| f.rss).fold(base.rss, f64::min);
-    let best_fit = fitted.iter().map(|(_, f)| f).find(|f| f.rss == best_rss).unwrap_or(&base);
+    let best_fit = fitted.iter().map(|(_, f)| f).find(|f| f.rss == best_rss).unwrap_or(base);
     let n_eff = effective_n(&best_fit.residual_rad);
     let swing_ss = discrepancy_floor(&best_fit.model_observed, 1.0);
     let floor_at = |d: f64| d * d * swing_ss;
@@ -786,7 +872,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     let mut scores = vec![hypothesis::Score { hypothesis: Hypothesis::None, delta_bic: 0.0, possible: true }];
     for (h, f) in fitted {
         let d_bic = dbic_at(f.rss, f.free.len(), floor);
-        let r = effect_report(h, &f, d_bic, &data, period, lumped, release_rad);
+        let r = effect_report(h, &f, d_bic, data, period, lumped, release_rad);
         scores.push(hypothesis::Score { hypothesis: h, delta_bic: tempered_at(f.rss, f.free.len(), floor), possible: r.possible });
         reports.push((r, f, h));
     }
@@ -819,7 +905,25 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     }
     let none_probability = rescale.apply(decision.none_probability, in_class(0));
     let none_own_probability = rescale.apply(post[0], in_class(0));
-    let leader = scores[class.members[0]].hypothesis;
+    let class = class.members.clone();
+    Ok(Weighed { reports, scores, class, decision, rescale, none_probability, none_own_probability, n_eff, floor, eta, dec })
+}
+
+/// Stage 4: the verdict: the decided class' leader, the effect named first and its partner, its
+/// twins, the sensor's terms in its fit.
+struct Decided {
+    verdict: Verdict,
+    /// The leader's fit (`None` for `none`).
+    verdict_fit: Option<Fit>,
+    leader: Hypothesis,
+    main: Option<Effect>,
+}
+
+fn decide_verdict(b: &Baselined, w: &Weighed, lumped: bool) -> Decided {
+    let Baselined { base, sensor, .. } = b;
+    let Weighed { reports, scores, class, decision, rescale, none_probability, .. } = w;
+    let none_probability = *none_probability;
+    let leader = scores[class[0]].hypothesis;
     let fit_of = |h: Hypothesis| reports.iter().find(|r| r.2 == h);
     let verdict_fit: Option<Fit> = (leader != Hypothesis::None).then(|| fit_of(leader).map(|r| r.1.clone())).flatten();
     // The effect named first: a pair's member whose single fit scored better.
@@ -833,8 +937,8 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
     // Twins: the effects of the class' other members, except those of a member that only adds
     // to a simpler member (a pair holding an effect that is in the class alone: the record does
     // not show its second effect).
-    let mut in_class: Vec<Hypothesis> = Vec::with_capacity(class.members.len());
-    for &i in &class.members {
+    let mut in_class: Vec<Hypothesis> = Vec::with_capacity(class.len());
+    for &i in class {
         in_class.push(scores[i].hypothesis);
     }
     let mut twins_of: Vec<Effect> = vec![];
@@ -851,9 +955,8 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         }
     }
     let base_rms = base.rms_rad.to_degrees();
-    let noise_deg = data.fit_noise.to_degrees();
     let rms_deg = verdict_fit.as_ref().map_or(base_rms, |f| f.rms_rad.to_degrees());
-    let sensor_fit = verdict_fit.as_ref().unwrap_or(&base);
+    let sensor_fit = verdict_fit.as_ref().unwrap_or(base);
     let mut verdict = Verdict {
         effect: main.map_or(Hypothesis::None, Hypothesis::One),
         combined_with: partner,
@@ -873,12 +976,32 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         sensor: vec![],
         summary: String::new(),
     };
-    for &e in &sensor.effects {
+    for &e in sensor {
         verdict.sensor.push(sensor_term(e, sensor_fit, lumped));
     }
+    Decided { verdict, verdict_fit, leader, main }
+}
+
+/// Stage 5: the report: hypotheses best first, forecasts, the gap and the loss budget, the
+/// verdict's words and flags, notes, curves; and the follow-up (limits, advice) left to run.
+fn assemble(b: Baselined, w: Weighed, v: Decided, opts: &DiagnoseOptions) -> (Diagnosis, FollowUp) {
+    let Baselined { data, period, omega_n_start_rad_s, locked, reference, base, free, sensor_alone, paper, release_rad, .. } = b;
+    let Weighed { reports, scores, none_probability, none_own_probability, n_eff, floor, eta, dec: (dec_x, dec_y), .. } = w;
+    let Decided { mut verdict, verdict_fit, leader, main } = v;
+    let lumped = opts.lumped;
+    let n = base.n;
+    let base_rms = base.rms_rad.to_degrees();
+    let noise_deg = data.fit_noise.to_degrees();
+    // 2. Gap map (of the paper's model as it stands, so that it shows what the sensor terms
+    // take up too), damping evidence, a rest at the end.
+    let gap = gap::gap_map(&data, &locked.fit);
+    let damping = gap::damping_evidence(&data, &base.setup);
+    // Where a rate record's pendulum rests is not measured (its angle is known only up to a constant).
+    let rest = if data.observable == Observable::Angle { loss::rest_at_end(&data, &base.setup, period) } else { None };
+
     // Best first: the singles keep their fits (forecasts, limits, advice, curves), the pairs
     // only their reports.
-    let by_bic = hypothesis::order_by(&scores[1..].iter().map(|s| s.delta_bic).collect::<Vec<_>>());
+    let by_bic = crate::order::order_by(&scores[1..].iter().map(|s| s.delta_bic).collect::<Vec<_>>());
     let mut slots: Vec<Option<(EffectReport, Fit, Hypothesis)>> = Vec::with_capacity(reports.len());
     for r in reports {
         slots.push(Some(r));
@@ -987,7 +1110,7 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
             converged: true,
             phase: locked.check.clone(),
             reference_phase: reference.clone(),
-            omega_n_start_rad_s: start.omega_n_rad_s,
+            omega_n_start_rad_s,
             windows_s: locked.windows_s.clone(),
         },
         paper,
@@ -1009,11 +1132,13 @@ pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions)
         discrepancy_deg: (floor / n as f64).sqrt().to_degrees(),
         t_start_s: data.t_start_s,
         free_decay_end: data.end.clone(),
+        release: data.release.clone(),
         notes,
-        simulations: sims,
+        simulations: data.sims.get(),
         curves,
     };
-    Ok((d, Some(FollowUp { data, limits: limits_job, advice: advice_job })))
+    let follow = FollowUp { verdict: d.verdict.clone(), noise_deg, data, limits: limits_job, advice: advice_job };
+    (d, follow)
 }
 
 /// The note of a diagnosis with effects ruled out by its settings ([`DiagnoseOptions::ruled_out`]).
@@ -1359,10 +1484,9 @@ const PAIR_OPTIONS: LmOptions = LmOptions { max_iter: 15, ..FIT_OPTIONS };
 /// The gain is on the n_eff of the fit with the term and tempered by its misfit ([`tempering`],
 /// [`tempered_dbic`]).
 /// Returns the decision (with the baseline refitted with the kept terms), the RSS of every
-/// term's fit alone (for the limits of those not kept) and the simulations run.
-fn sensor_terms(data: &Prepared, base: &Fit, ruled_out: &[Effect]) -> (SensorDecision, Vec<(Effect, f64)>, usize) {
+/// term's fit alone (for the limits of those not kept).
+fn sensor_terms(data: &Prepared, base: &Fit, ruled_out: &[Effect]) -> (SensorDecision, Vec<(Effect, f64)>) {
     let terms: Vec<Effect> = Effect::ALL.into_iter().filter(|e| e.info().sensor == Some(data.observable) && !ruled_out.contains(e)).collect();
-    let mut sims = 0;
     let n = base.n;
     let with = |from: &Fit, e: Effect| {
         let mut s = from.setup.clone();
@@ -1372,18 +1496,11 @@ fn sensor_terms(data: &Prepared, base: &Fit, ruled_out: &[Effect]) -> (SensorDec
         fit_seeded(data, &s, &fr, &FIT_OPTIONS, Some(from)).ok()
     };
     let alone: Vec<(Effect, Fit)> = par_map(&terms, |&e| with(base, e).map(|f| (e, f))).into_iter().flatten().collect();
-    sims += alone.iter().map(|(_, f)| f.evals).sum::<usize>();
-    let order: Vec<&(Effect, Fit)> = hypothesis::order_by(&alone.iter().map(|a| a.1.rss).collect::<Vec<_>>()).into_iter().map(|i| &alone[i]).collect();
+    let order: Vec<&(Effect, Fit)> = crate::order::order_by(&alone.iter().map(|a| a.1.rss).collect::<Vec<_>>()).into_iter().map(|i| &alone[i]).collect();
     let (mut kept, mut current): (Vec<Effect>, Option<Fit>) = (vec![], None);
     for (e, f) in order {
         let now = current.as_ref().unwrap_or(base);
-        let next = if current.is_none() {
-            Some(f.clone())
-        } else {
-            let g = with(now, *e);
-            sims += g.as_ref().map_or(0, |g| g.evals);
-            g
-        };
+        let next = if current.is_none() { Some(f.clone()) } else { with(now, *e) };
         let Some(next) = next else { continue };
         // On the effective sample count of the better fit's residual and tempered by its misfit,
         // as every score is.
@@ -1396,7 +1513,7 @@ fn sensor_terms(data: &Prepared, base: &Fit, ruled_out: &[Effect]) -> (SensorDec
             current = Some(next);
         }
     }
-    (SensorDecision { effects: kept, fit: current }, alone.into_iter().map(|(e, f)| (e, f.rss)).collect(), sims)
+    (SensorDecision { effects: kept, fit: current }, alone.into_iter().map(|(e, f)| (e, f.rss)).collect())
 }
 
 /// Which sensor terms a record needs, and the baseline refitted with them.
@@ -1412,160 +1529,6 @@ impl Diagnosis {
             Observable::Angle => "°",
             Observable::AngularVelocity => "°/s",
         }
-    }
-
-    /// A readable report.
-    pub fn to_text(&self) -> String {
-        use std::fmt::Write;
-        let mut s = String::new();
-        let b = &self.baseline;
-        let u = self.unit_deg();
-        let what = match self.observable {
-            Observable::Angle => "",
-            Observable::AngularVelocity => ", fitted on the angular velocity",
-        };
-        let _ = writeln!(s, "Diagnosis ({} mode{what}), {} samples from t = {:.3} s, noise ≈ {:.3}{u}", b.mode, self.n, self.t_start_s, self.noise_deg);
-        for n in &self.notes {
-            let _ = writeln!(s, "  note: {n}");
-        }
-        if b.mode == "lumped" {
-            let get = |n: &str| b.params.iter().find(|p| p.name == n).map(|p| format!("{:.5} ± {:.5}", p.value, p.sigma)).unwrap_or_default();
-            let _ = writeln!(
-                s,
-                "\nBaseline (φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}{u}",
-                get("omega_n_rad_s"),
-                get("drag_factor_per_rad"),
-                b.rms_deg
-            );
-        } else {
-            let _ = writeln!(s, "\nBaseline (paper's model, C fitted): C = {:.4} ± {:.4}, RMS {:.3}{u}", b.c, b.c_sigma, b.rms_deg);
-        }
-        for p in self.paper.iter().filter(|p| p.rms_deg.is_finite()) {
-            let _ = writeln!(s, "Paper's model with C = {}: RMS {:.3}{u}", p.c, p.rms_deg);
-        }
-        let _ = writeln!(
-            s,
-            "Baseline check: {} (ω_n from the swings {:.4} rad/s; windows to {} s)",
-            match &b.reference_phase {
-                Some(r) => format!(
-                    "the paper's model cannot hold the phase with its own period ({}); with the clock free it does ({}), so the record can be followed and the period is part of the gap",
-                    b.phase.summary, r.summary
-                ),
-                None => b.phase.summary.clone(),
-            },
-            b.omega_n_start_rad_s,
-            b.windows_s.iter().map(|w| format!("{w:.1}")).collect::<Vec<_>>().join(", ")
-        );
-        let _ = writeln!(s, "\nWhere the gap lies: {}", self.gap.summary);
-        let _ = writeln!(s, "Damping-law evidence: {}", self.damping.summary);
-        if let Some(l) = &self.loss {
-            let _ = writeln!(s, "Loss budget: {}", l.summary);
-        }
-        if let Some(r) = &self.rest {
-            let _ = writeln!(s, "At the end: {}", r.summary);
-        }
-        let _ = writeln!(
-            s,
-            "\n{:<20} {:>9} {:>9} {:>7} {:>10}  {:<40} plausible",
-            "effect",
-            format!("RMS [{u}]"),
-            "ΔBIC",
-            "P",
-            format!("forecast{u}"),
-            "parameter"
-        );
-        for e in self.effects.iter().chain(&self.pairs) {
-            let par = e
-                .params
-                .iter()
-                .filter(|p| !matches!(p.name.as_str(), "phi0_rad" | "omega0_rad_s" | "C" | "omega_n_rad_s" | "drag_factor_per_rad"))
-                .map(|p| format!("{} = {:.4e} ± {:.1e}", p.name, p.value, p.sigma))
-                .collect::<Vec<_>>()
-                .join(", ");
-            let fc = e.forecast_rms_deg.map(|f| format!("{f:.3}")).unwrap_or_else(|| "—".into());
-            let (status, why) = e.status();
-            let _ = writeln!(
-                s,
-                "{:<20} {:>9.3} {:>9.1} {:>7.3} {:>10}  {:<40} {} ({})",
-                e.effect,
-                e.rms_deg,
-                e.delta_bic,
-                e.probability,
-                fc,
-                par,
-                if status == FitStatus::Impossible { "IMPOSSIBLE" } else { status.name() },
-                why
-            );
-        }
-        let v = &self.verdict;
-        let _ = writeln!(s, "\nVerdict: {}", v.summary);
-        if !v.sensor.is_empty() {
-            let _ = writeln!(s, "{}", v.sensor_line());
-        }
-        let _ = writeln!(
-            s,
-            "Probability that the verdict is right: {:.3} (its class' posterior {:.3}, recalibrated on records whose physics the library lacks{}; P(none) = {:.3}; {} hypotheses fitted: none, {} effects alone, {} pairs; a model discrepancy of {:.2}{} ({} % of the swing, its scale averaged over {}–{} %){})",
-            v.probability,
-            v.posterior,
-            if v.class.len() > 1 { format!("; the class: {}", v.class.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(", ")) } else { String::new() },
-            self.none_probability,
-            1 + self.effects.len() + self.pairs.len(),
-            self.effects.len(),
-            self.pairs.len(),
-            self.discrepancy_deg,
-            self.unit_deg(),
-            DISCREPANCY * 100.0,
-            DISCREPANCY * 100.0 / DISCREPANCY_SPREAD,
-            DISCREPANCY * 100.0 * DISCREPANCY_SPREAD,
-            if self.tempering < 1.0 {
-                format!("; evidence tempered by η = {:.2}: even the best fit leaves {:.1} × the noise", self.tempering, MISFIT_RATIO / self.tempering.sqrt())
-            } else {
-                String::new()
-            }
-        );
-        let _ = writeln!(s, "Confidence: {} (from the probability alone: high ≥ 0.9, moderate ≥ 0.6, low below)", v.confidence);
-        for f in &v.flags {
-            let _ = writeln!(s, "  note: {f}");
-        }
-        if let Some(sep) = &self.verdict.separate_by {
-            let _ = writeln!(s, "To separate them: {sep}");
-        }
-        if !self.verdict.advice.is_empty() {
-            let _ = writeln!(s, "To tell the twins apart (expected ΔBIC between {} and the closest of them, simulated):", self.verdict.effect);
-            for a in &self.verdict.advice {
-                let each: Vec<String> = a.against.iter().map(|x| format!("{} {:.0}", x.effect, x.delta_bic)).collect();
-                let _ = writeln!(s, "  {}: ΔBIC ≈ {:.0} ({})", a.experiment, a.delta_bic, each.join(", "));
-            }
-            if self.verdict.advice[0].delta_bic < -CLAIM_DELTA_BIC {
-                let _ = writeln!(
-                    s,
-                    "  none is expected to settle it (ΔBIC ≥ {}): an independent measurement is needed (see \"To separate them\")",
-                    -CLAIM_DELTA_BIC
-                );
-            }
-        }
-        if !self.limits.is_empty() {
-            let v = &self.verdict;
-            let on = match (v.combined_with, v.effect) {
-                (_, Hypothesis::None) => "the baseline".to_string(),
-                (Some(o), e) => format!("the verdict's model ({e} + {o})"),
-                (None, e) => format!("the verdict's model ({e})"),
-            };
-            let _ = writeln!(s, "\nRuled out (the smallest magnitude this record would have detected, at ΔBIC {CLAIM_DELTA_BIC}, on top of {on}):");
-            // Limits scale with the residual: where the model leaves far more than the noise, it
-            // is the misfit that hides an effect, and a better model would rule out more.
-            if v.rms_deg > MISFIT_RATIO * self.noise_deg {
-                let _ = writeln!(
-                    s,
-                    "  (the residual is {:.0} × the noise, so these limits are set by what the model misses, not by the noise)",
-                    v.rms_deg / self.noise_deg.max(1e-12)
-                );
-            }
-            for l in &self.limits {
-                let _ = writeln!(s, "  {}", l.words);
-            }
-        }
-        s
     }
 }
 

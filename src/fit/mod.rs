@@ -221,10 +221,30 @@ impl Setup {
     }
 
     /// The model at the data times, integrated at relative tolerance `rtol`: φ as an angle
-    /// sensor records it, φ̇ as a gyroscope does, and the model's extrema.
-    pub fn predict(&self, t: &[f64], rtol: f64) -> Result<Samples, FitError> {
+    /// sensor records it, φ̇ as a gyroscope does, and the model's extrema. Private: against a
+    /// record, [`Prepared::simulate`] runs it and counts it.
+    fn predict(&self, t: &[f64], rtol: f64) -> Result<Samples, FitError> {
         let model = Model::new(self.params.clone()).map_err(|e| FitError(e.to_string()))?;
         sample_at(&model, &self.init, self.t0_s, t, rtol, 2_000_000).map_err(|e| FitError(e.to_string()))
+    }
+}
+
+/// The simulations run against one record, counted in one place ([`Prepared::simulate`], the
+/// only way a fit, a check or a follow-up simulates the model at a record's times). Every copy
+/// and window of the record ([`Prepared::prefix`], [`Prepared::with_observed`]) shares the
+/// count, so a diagnosis reads its total as the difference of two [`SimCount::get`]s, on any
+/// number of threads.
+#[derive(Clone, Debug, Default)]
+pub struct SimCount(std::sync::Arc<std::sync::atomic::AtomicUsize>);
+
+impl SimCount {
+    /// Simulations so far.
+    pub fn get(&self) -> usize {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    fn add(&self) {
+        self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     }
 }
 
@@ -259,11 +279,29 @@ pub struct Prepared {
     pub released_from_hold: bool,
     /// Where the free decay ends before the record does ([`find_end`]), the rest cut.
     pub end: Option<FreeDecayEnd>,
+    /// Where the model starts and why, where that is not simply the first sample: the release
+    /// found ([`find_release`]) or the start set by hand.
+    pub release: Option<String>,
     /// Remarks for the report.
     pub notes: Vec<String>,
+    /// The simulations run against this record and its copies.
+    #[serde(skip)]
+    pub sims: SimCount,
 }
 
 impl Prepared {
+    /// `setup` simulated at the times `t_s` (the record's, or a planned experiment's), counted
+    /// in [`Prepared::sims`].
+    pub fn simulate(&self, setup: &Setup, t_s: &[f64], rtol: f64) -> Result<Samples, FitError> {
+        self.sims.add();
+        setup.predict(t_s, rtol)
+    }
+
+    /// `setup`'s counterpart of [`Prepared::observed`] at the record's times (counted).
+    pub fn predict(&self, setup: &Setup, rtol: f64) -> Result<Vec<f64>, FitError> {
+        Ok(self.model_observed(self.simulate(setup, &self.t_s, rtol)?))
+    }
+
     /// The fitted data: the angle (rad), or an angular-velocity record's rate (rad/s).
     pub fn observed(&self) -> &[f64] {
         match self.observable {
@@ -392,6 +430,7 @@ pub fn prepare_with(m: &Measurement, t_start_s: Option<f64>, cut_end: bool) -> R
         }
     }
     let mut notes = vec![];
+    let mut release = None;
     let mut start = 0usize;
     let mut released_from_hold = false;
     if let Some(ts) = t_start_s {
@@ -399,13 +438,11 @@ pub fn prepare_with(m: &Measurement, t_start_s: Option<f64>, cut_end: bool) -> R
             return Err(FitError(format!("the start time {ts} s is not inside the record ({} s to {} s)", t[0], t[n - 1])));
         }
         start = t.partition_point(|&x| x < ts);
-        notes.push(format!("model starts at t = {:.4} s (set by hand)", t[start]));
+        release = Some(format!("model starts at t = {:.4} s (set by hand)", t[start]));
     } else if let Some(r) = find_release(&t[..n], &phi[..n], sigma) {
         start = r.index;
         released_from_hold = r.index > 0;
-        if let Some(why) = r.why {
-            notes.push(why);
-        }
+        release = r.why;
     }
     // Where the free decay ends (a hand, a knock, a second lift, rest, a lost track): the rest
     // is cut. Angle records only: a rate record's analysis angle is an integral.
@@ -497,7 +534,9 @@ pub fn prepare_with(m: &Measurement, t_start_s: Option<f64>, cut_end: bool) -> R
         t_start_s: t[start],
         released_from_hold,
         end,
+        release,
         notes,
+        sims: SimCount::default(),
     })
 }
 
@@ -706,8 +745,8 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
     let first = at(t[0] + period);
     // The first period's peak rate, robustly: its 90th percentile (one glitch must not raise it).
     let mut rates: Vec<f64> = (1..=first).map(|i| ((phi[i] - phi[i - 1]) / (t[i] - t[i - 1]).max(1e-12)).abs()).collect();
-    rates.sort_by(f64::total_cmp);
-    let peak_rate = rates.get(rates.len() * 9 / 10).copied().unwrap_or(0.0) * 1.1;
+    let k90 = rates.len() * 9 / 10;
+    let peak_rate = if k90 < rates.len() { crate::order::kth(&mut rates, k90) } else { 0.0 } * 1.1;
     // Lost: φ leaves the last good sample faster than any swing could, and does not come back
     // within the next three samples (a single bad sample, a tracker's mis-hit, is not a loss).
     let implausible = |from: usize, to: usize| (phi[to] - phi[from]).abs() > 3.0 * peak_rate * (t[to] - t[from]).max(1e-12) + 8.0 * sigma;
@@ -883,8 +922,6 @@ pub struct Fit {
     /// Model extrema (data clock).
     #[serde(skip)]
     pub extrema: Vec<Extremum>,
-    /// Simulations run.
-    pub evals: usize,
     /// True when the optimiser converged.
     pub converged: bool,
     /// The Jacobian of the residuals at the solution, in the optimiser's scaled units
@@ -1036,7 +1073,7 @@ pub fn fit_seeded(data: &Prepared, setup: &Setup, free: &[Free], opts: &lm::LmOp
     let rtol = setup.rtol_for(data.rtol, free);
     let f = |x: &[f64]| -> Option<Vec<f64>> {
         let s = build(x);
-        let m = data.model_observed(s.predict(&data.t_s, rtol).ok()?);
+        let m = data.predict(&s, rtol).ok()?;
         Some(data.observed().iter().zip(&m).map(|(d, m)| d - m).collect())
     };
     // Known columns of the first Jacobian (same data, same unknown, same scale).
@@ -1053,7 +1090,7 @@ pub fn fit_seeded(data: &Prepared, setup: &Setup, free: &[Free], opts: &lm::LmOp
     });
     let res = lm::minimize_seeded(&f, &x0, &lo, &hi, opts, seed.as_deref()).map_err(|e| FitError(format!("fit failed: {e}")))?;
     let best = build(&res.x);
-    let predicted = best.predict(&data.t_s, rtol)?;
+    let predicted = data.simulate(&best, &data.t_s, rtol)?;
     let (model_phi, extrema) = (predicted.phi_rad.clone(), predicted.extrema.clone());
     let model_observed = data.model_observed(predicted);
     let n = data.t_s.len();
@@ -1076,7 +1113,6 @@ pub fn fit_seeded(data: &Prepared, setup: &Setup, free: &[Free], opts: &lm::LmOp
         model_observed,
         n,
         extrema,
-        evals: res.evals,
         converged: res.converged,
         jacobian: res.jacobian,
     })
@@ -1194,7 +1230,7 @@ pub fn compare(m: &Measurement, params: &Params, opts: &CompareOptions) -> Resul
     let start = if fits[0].rss <= fits[1].rss { &fits[0] } else { &fits[1] };
     let free_c = fit(&data, &start.setup, &[Free::Phi0, Free::Omega0, Free::InteractionC])?;
     let (best_c, best_c_sigma) = free_c.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN));
-    let mut notes = data.notes.clone();
+    let mut notes: Vec<String> = data.release.iter().chain(&data.notes).cloned().collect();
     if !free_c.converged {
         notes.push("the best-fit C search stopped at its iteration limit".into());
     }

@@ -196,8 +196,6 @@ pub struct LockedFit {
     pub check: PhaseCheck,
     /// Windows fitted (end times, s).
     pub windows_s: Vec<f64>,
-    /// Simulations run in all windows.
-    pub evals: usize,
 }
 
 /// Fit `free` of `start` to the whole of `data` through windows that start at
@@ -210,7 +208,6 @@ pub fn fit_locked(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, 
     let mut setup = start.clone();
     let mut span = FIRST_WINDOW_PERIODS * period_s;
     let mut windows = vec![];
-    let mut evals = 0usize;
     loop {
         let full = t0 + span >= t_last;
         let w = if full { data.clone() } else { window(data, t0 + span) };
@@ -218,45 +215,40 @@ pub fn fit_locked(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, 
         // and no covariance.
         let wopts = if full { *opts } else { LmOptions { ftol: opts.ftol.max(1e-4), covariance: false, ..*opts } };
         let mut f = fit_with(&w, &setup, free, &wopts)?;
-        evals += f.evals;
         let mut check = phase_check(&w, &f.model_observed, period_s);
         if !check.passed && !windows.is_empty() {
             // Grow more slowly from the last locked solution.
             let last = *windows.last().unwrap_or(&t0);
             let shorter = window(data, last + 0.5 * (t0 + span - last));
-            if let Ok(g) = fit_with(&shorter, &setup, free, &wopts) {
-                evals += g.evals;
-                if phase_check(&shorter, &g.model_observed, period_s).passed {
-                    setup = g.setup.clone();
-                    windows.push(*shorter.t_s.last().unwrap_or(&t0));
-                    f = fit_with(&w, &setup, free, &wopts)?;
-                    evals += f.evals;
-                    check = phase_check(&w, &f.model_observed, period_s);
-                }
+            if let Ok(g) = fit_with(&shorter, &setup, free, &wopts)
+                && phase_check(&shorter, &g.model_observed, period_s).passed
+            {
+                setup = g.setup.clone();
+                windows.push(*shorter.t_s.last().unwrap_or(&t0));
+                f = fit_with(&w, &setup, free, &wopts)?;
+                check = phase_check(&w, &f.model_observed, period_s);
             }
         }
         windows.push(*w.t_s.last().unwrap_or(&t0));
         if full || !check.passed {
             if !full {
                 // Report the check over the whole record from the last solution.
-                let model = data.model_observed(f.setup.predict(&data.t_s, f.setup.rtol_for(data.rtol, free))?);
+                let model = data.predict(&f.setup, f.setup.rtol_for(data.rtol, free))?;
                 check = phase_check(data, &model, period_s);
                 if check.passed {
                     // The window failed only at its cut (a half-swing cut short at its end), and
                     // the solution holds the whole record: fit the whole record from it.
                     let f_all = fit_with(data, &f.setup, free, opts)?;
                     let check = phase_check(data, &f_all.model_observed, period_s);
-                    let evals = evals + f_all.evals;
                     windows.push(*data.t_s.last().unwrap_or(&t0));
-                    return Ok(LockedFit { fit: f_all, check, windows_s: windows, evals });
+                    return Ok(LockedFit { fit: f_all, check, windows_s: windows });
                 }
                 // The last solution over the whole record, not refitted (a fit cannot recover a
                 // lost phase; it is returned so the report can show where it went wrong).
                 let f_all = fit_with(data, &f.setup, free, &LmOptions { max_iter: 0, ..*opts })?;
-                evals += f_all.evals;
-                return Ok(LockedFit { fit: f_all, check, windows_s: windows, evals });
+                return Ok(LockedFit { fit: f_all, check, windows_s: windows });
             }
-            return Ok(LockedFit { fit: f, check, windows_s: windows, evals });
+            return Ok(LockedFit { fit: f, check, windows_s: windows });
         }
         setup = f.setup;
         span *= WINDOW_GROWTH;

@@ -191,8 +191,8 @@ pub fn window_noise_rad(phi: &[f64]) -> Option<f64> {
         return None;
     }
     let mid = rss.len() / 2;
-    let (_, median, _) = rss.select_nth_unstable_by(mid, f64::total_cmp);
-    Some((*median / (5.0 * 0.87)).sqrt())
+    let median = crate::order::kth(&mut rss, mid);
+    Some((median / (5.0 * 0.87)).sqrt())
 }
 
 /// Dropped and doubled frames in a record `t` (s), `phi` (rad) of noise at most `sigma` (rad)
@@ -236,8 +236,8 @@ pub fn find_frame_slips(t: &[f64], phi: &[f64], sigma: f64) -> Option<FrameSlips
     let tail = &phi[n - (n / 7).max(2 * HALF)..n];
     let mut speeds: Vec<f64> = tail.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
     let k95 = ((speeds.len() * 95) / 100).min(speeds.len() - 1);
-    let (_, v_end, _) = speeds.select_nth_unstable_by(k95, f64::total_cmp);
-    let clock_repaired = dropped.is_empty() || v_seen <= SEEN_FRACTION * *v_end;
+    let v_end = crate::order::kth(&mut speeds, k95);
+    let clock_repaired = dropped.is_empty() || v_seen <= SEEN_FRACTION * v_end;
     let mut t_s = t[..n].to_vec();
     if clock_repaired {
         let mut shift = 0.0;

@@ -9,6 +9,8 @@
 
 use serde::Serialize;
 
+use crate::order::kth;
+
 /// One half-swing of a record.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct HalfSwing {
@@ -43,8 +45,8 @@ pub fn noise_rad(phi: &[f64]) -> f64 {
     // Median absolute deviation: robust to the few large second differences at turning points.
     let mad = |v: &mut Vec<f64>| {
         v.iter_mut().for_each(|x| *x = x.abs());
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
+        let k = v.len() / 2;
+        kth(v, k)
     };
     let plain = 1.4826 * mad(&mut d2.clone()) / 6f64.sqrt();
     let centre = median(phi);
@@ -58,8 +60,8 @@ pub fn noise_rad(phi: &[f64]) -> f64 {
     // floor is then at least q/√12, which second differences (mostly 0 or ±q) underestimate.
     let mut steps: Vec<f64> = phi.windows(2).map(|w| (w[1] - w[0]).abs()).filter(|d| *d > 1e-12).collect();
     if steps.len() >= 10 {
-        steps.sort_by(f64::total_cmp);
-        let q = steps[steps.len() / 50];
+        let k = steps.len() / 50;
+        let q = kth(&mut steps, k);
         let on_lattice = steps.iter().filter(|d| {
             let k = *d / q;
             (k - k.round()).abs() < 0.05 * k.round().max(1.0)
@@ -77,9 +79,10 @@ pub fn median(v: &[f64]) -> f64 {
         return f64::NAN;
     }
     let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
     let n = s.len();
-    if n % 2 == 1 { s[n / 2] } else { 0.5 * (s[n / 2 - 1] + s[n / 2]) }
+    let upper = kth(&mut s, n / 2);
+    // After the selection the lower half holds the smaller values: its largest is the one below.
+    if n % 2 == 1 { upper } else { 0.5 * (s[..n / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max) + upper) }
 }
 
 /// Split a record into half-swings about `centre` (rad), with a hysteresis band `band` (rad).

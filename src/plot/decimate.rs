@@ -101,8 +101,9 @@ pub(crate) fn min_max_runs(pts: &[(f64, f64)], column: impl Fn((f64, f64)) -> i6
             keep[k] = end;
             k += 1;
         }
-        let keep = &mut keep[..k];
-        keep.sort_unstable();
+        // In order already: the run's first sample (start ≤ both), its extremes in time order,
+        // its last (end ≥ both); no sort (a `sort_unstable` costs the page's wasm 3 KB).
+        let keep = &keep[..k];
         let mut last = usize::MAX;
         for &idx in keep.iter() {
             if idx != last {
