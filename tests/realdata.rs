@@ -4,6 +4,7 @@
 //! (none is the paper's plate with a known geometry).
 
 use pendulum::data::{ImportOptions, Measurement, import_csv};
+use pendulum::diagnose::loss::LossLaw;
 use pendulum::diagnose::{Confidence, DiagnoseOptions, Diagnosis, Hypothesis, diagnose};
 use pendulum::model::{Effect, Params};
 
@@ -87,9 +88,9 @@ fn encoder_63deg_is_dry_friction_of_two_degrees_per_half_swing() {
     // (diagnose::recalibrate): moderate.
     assert!(d.verdict.posterior > 0.85 && d.verdict.probability > 0.8, "{} ({})", d.verdict.probability, d.verdict.posterior);
     let loss = d.loss.as_ref().expect("a loss budget");
-    let friction = loss.terms.iter().find(|t| t.term == "coulomb_friction").unwrap();
+    let friction = loss.terms.iter().find(|t| t.term == LossLaw::CoulombFriction).unwrap();
     assert!((2.0..=2.5).contains(&friction.model_deg), "{} ° per half-swing", friction.model_deg);
-    assert_eq!(loss.dominant, "coulomb_friction");
+    assert_eq!(loss.dominant, LossLaw::CoulombFriction);
     assert!(friction.agrees, "{}", loss.summary);
     assert!(d.verdict.on_top_of.as_deref().unwrap_or("").contains("quadratic drag"), "{:?}", d.verdict.on_top_of);
     assert!(d.verdict.shrink_pct > 80.0, "{}", d.verdict.summary);
@@ -131,7 +132,7 @@ fn tracker_heavy_bob_375s_locks_and_quadratic_drag_dominates() {
     assert_words_follow_numbers(name, &d);
     assert!(d.baseline.rms_deg < 6.0 * d.noise_deg, "{} vs noise {}", d.baseline.rms_deg, d.noise_deg);
     assert!(d.verdict.rms_deg < 2.0 * d.noise_deg, "{}", d.verdict.summary);
-    assert_eq!(d.loss.as_ref().unwrap().dominant, "quadratic_drag", "{}", d.loss.as_ref().unwrap().summary);
+    assert_eq!(d.loss.as_ref().unwrap().dominant, LossLaw::QuadraticDrag, "{}", d.loss.as_ref().unwrap().summary);
     // The whole record is fitted (no 150 s cap).
     assert!(d.curves.t_s.last().copied().unwrap_or(0.0) > 370.0);
 }
@@ -144,7 +145,7 @@ fn tracker_string_371s_locks_and_its_drifting_centre_is_found() {
     let d = lumped(name);
     assert_locked(name, &d);
     assert!(d.baseline.rms_deg < 10.0 * d.noise_deg, "{} vs noise {}", d.baseline.rms_deg, d.noise_deg);
-    assert_eq!(d.loss.as_ref().unwrap().dominant, "quadratic_drag", "{}", d.loss.as_ref().unwrap().summary);
+    assert_eq!(d.loss.as_ref().unwrap().dominant, LossLaw::QuadraticDrag, "{}", d.loss.as_ref().unwrap().summary);
     assert_words_follow_numbers(name, &d);
     // The drift is the sensor's (camera or track), fitted in every hypothesis, not the physics.
     assert!(d.verdict.names(Effect::ZeroDrift) && !d.verdict.effect.contains(Effect::ZeroDrift), "{}", d.verdict.summary);
@@ -161,7 +162,7 @@ fn opencv_string_pendulum_keeps_its_offset_verdict() {
     assert_locked(name, &d);
     assert_words_follow_numbers(name, &d);
     assert!(d.verdict.sensor.iter().any(|s| s.effect == Effect::AngleOffset), "{}", d.verdict.summary);
-    assert_eq!(d.loss.as_ref().unwrap().dominant, "quadratic_drag");
+    assert_eq!(d.loss.as_ref().unwrap().dominant, LossLaw::QuadraticDrag);
 }
 
 /// The 90° rotary arm's first swing is driven by its coupled rotary base (it climbs from −90° to
@@ -191,7 +192,7 @@ fn raw_encoder_export_is_diagnosed_as_saved() {
     assert_words_follow_numbers("raw 63°", &d);
     assert!((0.1..0.16).contains(&d.t_start_s), "{}", d.t_start_s);
     assert_eq!(d.verdict.effect.to_string(), "coulomb_friction", "{}", d.verdict.summary);
-    let friction = d.loss.as_ref().unwrap().terms.iter().find(|t| t.term == "coulomb_friction").unwrap().model_deg;
+    let friction = d.loss.as_ref().unwrap().terms.iter().find(|t| t.term == LossLaw::CoulombFriction).unwrap().model_deg;
     assert!((2.0..=2.5).contains(&friction), "{friction}");
 }
 
@@ -238,8 +239,8 @@ fn pasco_paper_baffle_is_viscous_damping_on_top_of_quadratic_drag() {
     // Released at about 3.57 s after a hand lift and hold.
     assert!((3.4..3.8).contains(&d.t_start_s), "{}", d.t_start_s);
     let loss = d.loss.as_ref().unwrap();
-    let share = |t: &str| loss.terms.iter().find(|x| x.term == t).map_or(0.0, |x| x.share_pct);
-    assert!(share("viscous_damping") > 25.0 && share("quadratic_drag") > 25.0, "{}", loss.summary);
+    let share = |t: LossLaw| loss.terms.iter().find(|x| x.term == t).map_or(0.0, |x| x.share_pct);
+    assert!(share(LossLaw::ViscousDamping) > 25.0 && share(LossLaw::QuadraticDrag) > 25.0, "{}", loss.summary);
     assert!(d.verdict.on_top_of.as_deref().unwrap_or("").contains("quadratic drag"), "{:?}", d.verdict.on_top_of);
 }
 
@@ -253,6 +254,6 @@ fn raw_tracker_exports_are_diagnosed_as_their_converted_twins() {
         let (r, c) = (raw(raw_name), lumped(converted));
         assert_words_follow_numbers(raw_name, &r);
         assert_eq!(r.verdict.short(), c.verdict.short(), "{raw_name}: {} vs {}", r.verdict.summary, c.verdict.summary);
-        assert_eq!(r.loss.as_ref().unwrap().dominant, "quadratic_drag", "{raw_name}");
+        assert_eq!(r.loss.as_ref().unwrap().dominant, LossLaw::QuadraticDrag, "{raw_name}");
     }
 }

@@ -409,7 +409,7 @@ let diagnosisQuery = null;
 let diagSeq = 0;
 const mystery = { open: false, revealed: false };
 const DIAG_CHARTS = ['diag-fit', 'diag-residual', 'diag-gap'];
-const DIAG_TEXTS = ['diagnose-error', 'diagnose-confidence', 'diagnose-sensor', 'diagnose-separate', 'diagnose-stale', 'diagnose-baseline', 'diagnose-check',
+const DIAG_TEXTS = ['diagnose-error', 'diagnose-confidence', 'diagnose-keep', 'diagnose-sensor', 'diagnose-separate', 'diagnose-stale', 'diagnose-baseline', 'diagnose-check',
   'diagnose-release', 'diagnose-gap', 'diagnose-damping', 'diagnose-rest', 'diagnose-pairs', 'diagnose-elapsed', 'loss-summary'];
 const EFFECTS = diagnosis_effects(false, false);
 $('mystery-guess').append(...EFFECTS.map((e) => new Option(e, e)));
@@ -660,14 +660,13 @@ function showDiagnosis(v, ms) {
   setText('diagnose-gap', r.gap);
   setText('diagnose-damping', r.damping);
   setText('diagnose-rest', r.rest ?? '');
-  setText('diagnose-evidence', r.evidence);
   setText('diagnose-stale', '');
   $('diagnose-loss').hidden = !v.loss;
   $('loss-table').caption.textContent = v.loss?.caption ?? '';
   $('loss-table').tBodies[0].replaceChildren(...(v.loss?.rows ?? []).map((row) => {
     const tr = textRow([row.term, row.model, row.regression, row.share, row.si, row.agrees]);
     tr.dataset.term = row.key;
-    tr.classList.toggle('dominant', row.key === v.loss.dominant);
+    tr.classList.toggle('dominant', row.dominant);
     return tr;
   }));
   setText('loss-summary', r.loss ?? '');

@@ -68,9 +68,11 @@ pub fn minus_numbers(s: &str) -> String {
 #[derive(Clone, Debug, Serialize)]
 pub struct LossRow {
     /// The term's core name (`coulomb_friction`).
-    pub key: String,
+    pub key: &'static str,
     /// In words (`coulomb friction`).
-    pub term: String,
+    pub term: &'static str,
+    /// The term with the largest share.
+    pub dominant: bool,
     /// The fitted model's loss, `0.123`.
     pub model: String,
     /// The decrement regression's, `0.120 ± 0.004` (`–` when it could not be regressed).
@@ -83,45 +85,31 @@ pub struct LossRow {
     pub agrees: String,
 }
 
-/// The loss budget as a table.
+/// The loss budget as a table (the report's sentence is `Report::loss`).
 #[derive(Clone, Debug, Serialize)]
 pub struct LossView {
     /// "Loss per half-swing at A = 12.3° (fit: baseline); dominant: coulomb friction".
     pub caption: String,
-    pub dominant: String,
     pub rows: Vec<LossRow>,
-    /// The core's sentence.
-    pub summary: String,
 }
 
 fn loss_view(l: &LossBudget) -> LossView {
-    let words = |t: &str| t.replace('_', " ");
-    let rows = l
-        .terms
-        .iter()
-        .map(|t| {
-            let sym = match t.term {
-                "quadratic_drag" => "k",
-                "coulomb_friction" => "τ_f",
-                "viscous_damping" => "β",
-                _ => "",
-            };
-            LossRow {
-                key: t.term.to_string(),
-                term: words(t.term),
-                model: minus_numbers(&fixed(Some(t.model_deg), 3)),
-                regression: if t.regression_deg.is_finite() { minus_numbers(&value_pm(t.regression_deg, Some(t.regression_sigma_deg))) } else { "–".into() },
-                share: minus_numbers(&fixed(Some(t.share_pct), 0)),
-                si: minus_numbers(&format!("{sym} = {} {}", value_pm(t.si_value, None), t.si_unit)),
-                agrees: if t.agrees { "yes" } else { "no" }.into(),
-            }
-        })
-        .collect();
+    let mut rows = Vec::with_capacity(l.terms.len());
+    for t in &l.terms {
+        rows.push(LossRow {
+            key: t.term.name(),
+            term: t.term.words(),
+            dominant: t.term == l.dominant,
+            model: minus_numbers(&fixed(Some(t.model_deg), 3)),
+            regression: if t.regression_deg.is_finite() { minus_numbers(&value_pm(t.regression_deg, Some(t.regression_sigma_deg))) } else { "–".into() },
+            share: minus_numbers(&fixed(Some(t.share_pct), 0)),
+            si: minus_numbers(&format!("{} = {} {}", t.term.symbol(), value_pm(t.si_value, None), t.si_unit)),
+            agrees: if t.agrees { "yes" } else { "no" }.into(),
+        });
+    }
     LossView {
-        caption: format!("Loss per half-swing at A = {:.1}° (fit: {}); dominant: {}", l.amplitude_deg, words(&l.model), words(l.dominant)),
-        dominant: l.dominant.to_string(),
+        caption: format!("Loss per half-swing at A = {:.1}° (fit: {}); dominant: {}", l.amplitude_deg, l.model.replace('_', " "), l.dominant.words()),
         rows,
-        summary: minus_numbers(&l.summary.clone()),
     }
 }
 
@@ -140,19 +128,15 @@ pub struct VerdictNames {
     pub said: String,
     /// The probability it stated that it is right (`verdict.probability`).
     pub probability: f64,
-    /// The probability it gave each hypothesis the truth can be: `none` (its class') and every
-    /// effect alone, for the reveal.
-    pub given: Vec<(Hypothesis, f64)>,
+    /// The probability it gave `none` (its class'), for the reveal; each effect's is in
+    /// [`DiagCharts::probabilities`].
+    pub none_probability: f64,
 }
 
 impl VerdictNames {
     /// What the reveal needs of diagnosis `d`.
     pub fn of_diagnosis(d: &Diagnosis) -> VerdictNames {
-        let mut given = vec![(Hypothesis::None, d.none_probability)];
-        for e in &d.effects {
-            given.push((e.effect, e.probability));
-        }
-        VerdictNames { probability: d.verdict.probability, given, ..VerdictNames::of(&d.verdict) }
+        VerdictNames { probability: d.verdict.probability, none_probability: d.none_probability, ..VerdictNames::of(&d.verdict) }
     }
 
     pub fn of(v: &Verdict) -> VerdictNames {
@@ -166,7 +150,7 @@ impl VerdictNames {
             named: Effect::ALL.into_iter().filter(|&e| v.names(e)).collect(),
             said,
             probability: v.probability,
-            given: vec![],
+            none_probability: f64::NAN,
         }
     }
 
@@ -195,10 +179,7 @@ pub struct DiagnosisView {
 /// The report of `d` for the page: [`minus_numbers`] applied to every sentence and cell.
 pub fn page_report(mut r: Report) -> Report {
     let m = |s: &mut String| *s = minus_numbers(s);
-    for s in [&mut r.heading, &mut r.release, &mut r.baseline, &mut r.baseline_check, &mut r.gap, &mut r.damping, &mut r.pairs, &mut r.verdict] {
-        m(s);
-    }
-    for s in [&mut r.confidence, &mut r.evidence] {
+    for s in [&mut r.release, &mut r.baseline, &mut r.baseline_check, &mut r.gap, &mut r.damping, &mut r.pairs, &mut r.verdict, &mut r.confidence] {
         m(s);
     }
     for s in [&mut r.loss, &mut r.rest, &mut r.sensor, &mut r.keep_in_mind, &mut r.separate].into_iter().flatten() {
@@ -210,7 +191,7 @@ pub fn page_report(mut r: Report) -> Report {
             m(s);
         }
     }
-    r.limits = page_limits(r.limits);
+    r.limits = r.limits.map(page_limits);
     r.advice = r.advice.map(page_advice);
     r
 }
@@ -252,6 +233,9 @@ pub struct DiagCharts {
     pub baseline_deg: Vec<f64>,
     /// Each effect's improved fit (best first, as the table).
     pub effects: Vec<(Hypothesis, Vec<f64>)>,
+    /// Each effect's own probability, in `effects`' order (for the mystery reveal).
+    #[serde(default)]
+    pub probabilities: Vec<f64>,
     /// Per half-swing: time of the data's extremum, s; amplitude data − model, °; half-period
     /// (data/model − 1) × 100, %.
     pub swing_t_s: Vec<f64>,
@@ -278,6 +262,7 @@ impl DiagCharts {
             data_deg: deg(&c.data_rad),
             baseline_deg: deg(&c.baseline_rad),
             effects: c.effect_rad.iter().map(|(n, v)| (*n, deg(v))).collect(),
+            probabilities: d.effects.iter().map(|e| e.probability).collect(),
             swing_t_s: sw.iter().map(|s| s.t_s).collect(),
             amp_gap_deg: sw.iter().map(|s| s.amp_data_deg - s.amp_model_deg).collect(),
             half_period_gap_pct: sw
@@ -285,7 +270,7 @@ impl DiagCharts {
                 .map(|s| if s.half_period_model_s > 0.0 { (s.half_period_data_s / s.half_period_model_s - 1.0) * 100.0 } else { f64::NAN })
                 .collect(),
             verdict: VerdictNames::of_diagnosis(d),
-            lumped: d.baseline.mode == "lumped",
+            lumped: d.baseline.mode == pendulum::diagnose::Mode::Lumped,
             rate: d.observable == pendulum::model::Observable::AngularVelocity,
         }
     }
@@ -385,7 +370,8 @@ impl Mystery {
 
     /// The truth against `guess` and the diagnosis' verdict.
     /// `guess` is the name the page's guess list holds (`none` or an effect's), read here once.
-    pub fn reveal(&self, guess: &str, verdict: &VerdictNames) -> Reveal {
+    pub fn reveal(&self, guess: &str, charts: &DiagCharts) -> Reveal {
+        let verdict = &charts.verdict;
         let t = &self.case.truth;
         let truth_text = match t.effect {
             Hypothesis::One(e) => minus_numbers(&format!("{e}: {}", param_text(e, t.value, None))),
@@ -411,7 +397,11 @@ impl Mystery {
             if c.quant_deg > 0.0 { format!(", {}° steps", c.quant_deg) } else { String::new() },
             c.skip_s
         );
-        let honesty = honesty(verdict, t.effect, diagnoser_right);
+        let given = match t.effect {
+            Hypothesis::None => Some(verdict.none_probability),
+            h => charts.effects.iter().position(|(e, _)| *e == h).and_then(|i| charts.probabilities.get(i).copied()),
+        };
+        let honesty = honesty(verdict.probability, given, t.effect, diagnoser_right);
         Reveal {
             truth: t.effect,
             truth_text,
@@ -429,11 +419,11 @@ impl Mystery {
 /// at a probability more than even, right though unsure, wrong at a high confidence
 /// ([`Confidence::High`]: overconfident), wrong though not certain, wrong and unsure (honest).
 /// One case cannot show calibration, so the words say what a stated probability means over many.
-fn honesty(v: &VerdictNames, truth: Hypothesis, right: bool) -> String {
-    let p = v.probability;
+fn honesty(p: f64, given: Option<f64>, truth: Hypothesis, right: bool) -> String {
     if !p.is_finite() {
         return String::new();
     }
+    // One decimal only near 0 and 1 (99.9 %, 0.1 %), where whole percents would read as certain.
     let pct = |x: f64| if !(0.001..0.999).contains(&x) { format!("{:.1} %", x * 100.0) } else { format!("{:.0} %", x * 100.0) };
     let more_than_even = p >= 0.5;
     let judged = match (right, Confidence::of(p)) {
@@ -443,8 +433,8 @@ fn honesty(v: &VerdictNames, truth: Hypothesis, right: bool) -> String {
         (false, _) if more_than_even => "wrong, and it had said it was not certain".to_string(),
         (false, _) => "wrong, and it had said it was unsure (honest)".to_string(),
     };
-    let gave = match v.given.iter().find(|g| g.0 == truth) {
-        Some(&(_, q)) if q.is_finite() => format!(" It gave the truth, {truth}, a probability of {}.", pct(q)),
+    let gave = match given {
+        Some(q) if q.is_finite() => format!(" It gave the truth, {truth}, a probability of {}.", pct(q)),
         _ => String::new(),
     };
     format!(
@@ -476,17 +466,17 @@ mod tests {
     /// The reveal's words follow its two numbers: the stated probability and the outcome.
     #[test]
     fn the_reveal_judges_the_stated_probability_by_one_rule() {
-        let v = |p: f64| VerdictNames { probability: p, given: vec![(Hypothesis::One(Effect::HingeStiffness), 0.0004)], ..VerdictNames::default() };
         let hinge = Hypothesis::One(Effect::HingeStiffness);
-        assert!(honesty(&v(0.95), hinge, false).contains("wrong despite stating 95 %: overconfident here"));
-        assert!(honesty(&v(0.89), hinge, false).contains("wrong, and it had said it was not certain"));
-        assert!(honesty(&v(0.4), hinge, false).contains("wrong, and it had said it was unsure (honest)"));
-        assert!(honesty(&v(0.5), hinge, true).contains("right, as it said it probably was"));
-        assert!(honesty(&v(0.49), hinge, true).contains("under-confident here"));
-        assert!(honesty(&v(0.9995), hinge, true).starts_with("How sure it was: 100.0 % that"));
-        assert!(honesty(&v(0.7), hinge, true).contains("It gave the truth, hinge_stiffness, a probability of 0.0 %."));
-        assert!(!honesty(&v(0.7), Hypothesis::None, true).contains("It gave the truth"), "nothing given, nothing said");
-        assert_eq!(honesty(&v(f64::NAN), hinge, true), "");
+        let h = |p: f64, right: bool| honesty(p, Some(0.0004), hinge, right);
+        assert!(h(0.95, false).contains("wrong despite stating 95 %: overconfident here"));
+        assert!(h(0.89, false).contains("wrong, and it had said it was not certain"));
+        assert!(h(0.4, false).contains("wrong, and it had said it was unsure (honest)"));
+        assert!(h(0.5, true).contains("right, as it said it probably was"));
+        assert!(h(0.49, true).contains("under-confident here"));
+        assert!(h(0.9995, true).starts_with("How sure it was: 100.0 % that"));
+        assert!(h(0.7, true).contains("It gave the truth, hinge_stiffness, a probability of 0.0 %."));
+        assert!(!honesty(0.7, None, hinge, true).contains("It gave the truth"), "nothing given, nothing said");
+        assert_eq!(h(f64::NAN, true), "");
     }
 
     #[test]
@@ -534,11 +524,11 @@ mod tests {
         assert!(charts.effect(Hypothesis::One(Effect::ViscousDamping)).is_some_and(|v| v.len() == charts.t_s.len()));
         assert!(!charts.swing_t_s.is_empty() && charts.swing_t_s.len() == charts.amp_gap_deg.len());
 
-        let rv = m.reveal("angle_offset", &charts.verdict);
+        let rv = m.reveal("angle_offset", &charts);
         assert!(rv.guess_right && rv.diagnoser_right, "{rv:?}");
         assert!(rv.truth_text.starts_with("angle_offset: δ = "), "{}", rv.truth_text);
         assert!(rv.summary.contains("was right") && rv.summary.contains(": right."), "{}", rv.summary);
-        let rv = m.reveal("none", &charts.verdict);
+        let rv = m.reveal("none", &charts);
         assert!(!rv.guess_right && rv.summary.contains("was wrong"), "{}", rv.summary);
     }
 }

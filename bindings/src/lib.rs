@@ -539,7 +539,7 @@ impl Session {
     pub fn mystery_reveal(&self, guess: &str) -> Result<JsValue, JsValue> {
         let m = self.mystery.as_ref().ok_or_else(|| js_error("no mystery measurement is open", &[]))?;
         let g = self.diagnosis.as_ref().ok_or_else(|| js_error("diagnose the mystery measurement first", &[]))?;
-        to_js(&m.reveal(guess, &g.verdict))
+        to_js(&m.reveal(guess, g))
     }
 }
 

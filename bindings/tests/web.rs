@@ -191,8 +191,11 @@ fn import_choices_time_unit_and_angular_velocity_only() {
     let out = diagnose_record(gyro.as_bytes(), JsValue::UNDEFINED, "", true, None, vec![]).unwrap_or_else(|e| panic!("{}", message(&e)));
     let report = get(&get(&out, "view"), "report");
     assert_eq!(string(&report, "unit"), "°/s");
-    assert!(string(&report, "heading").contains("fitted on the angular velocity"), "{}", string(&report, "heading"));
-    assert!(string(&report, "baseline").contains("°/s"), "{}", string(&report, "baseline"));
+    assert!(
+        string(&report, "baseline").contains("°/s") && string(&report, "baseline").contains("fitted on the angular velocity"),
+        "{}",
+        string(&report, "baseline")
+    );
 }
 
 #[wasm_bindgen_test]
@@ -228,7 +231,6 @@ fn diagnose_a_small_generated_case_in_the_browser_and_reveal_it() {
     assert!(string(&report, "verdict").starts_with("Verdict: none"), "{}", string(&report, "verdict"));
     assert!(string(&report, "baseline_check").starts_with("Baseline check: "));
     assert!(string(&report, "confidence").starts_with("Confidence: "));
-    assert!(string(&report, "evidence").starts_with("How sure: "));
     // The core's diagnosis as a JSON-shaped object: what the page exports with JSON.stringify.
     let json: String = js_sys::JSON::stringify(&get(&out, "diagnosis")).unwrap().into();
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();

@@ -181,8 +181,10 @@ impl AdviceJob {
                 advice.push(Advice { experiment: x.words(), change: x, delta_bic: d, weakest_against: self.rivals[k].0.to_string(), against });
             }
         }
-        advice.sort_by(|p, q| q.delta_bic.total_cmp(&p.delta_bic));
-        advice
+        // Best first (ties in the candidates' order), through the one ordering (crate::order).
+        let keys: Vec<f64> = advice.iter().map(|a| -a.delta_bic).collect();
+        let mut slots: Vec<Option<Advice>> = advice.into_iter().map(Some).collect();
+        crate::order::order_by(&keys).into_iter().filter_map(|i| slots[i].take()).collect()
     }
 
     /// The new record under `x`, noise-free, from the verdict's fitted model.

@@ -15,11 +15,63 @@ use serde::Serialize;
 use super::gap::basis_fit;
 use crate::fit::{Prepared, Setup, half_swings, median};
 
+/// A damping law of the loss budget, serialised as its name (`quadratic_drag`, …).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LossLaw {
+    /// The paper's drag, k·φ̇|φ̇|: a loss per half-swing ∝ A².
+    QuadraticDrag,
+    /// Dry friction at the pivot, τ_f: a constant loss.
+    CoulombFriction,
+    /// Viscous damping β·φ̇: a loss ∝ A.
+    ViscousDamping,
+}
+
+impl LossLaw {
+    /// In the budget's order (the model's terms of `loss_budget`).
+    pub const ALL: [LossLaw; 3] = [LossLaw::QuadraticDrag, LossLaw::CoulombFriction, LossLaw::ViscousDamping];
+
+    /// Its name: `quadratic_drag`, `coulomb_friction`, `viscous_damping`.
+    pub fn name(self) -> &'static str {
+        match self {
+            LossLaw::QuadraticDrag => "quadratic_drag",
+            LossLaw::CoulombFriction => "coulomb_friction",
+            LossLaw::ViscousDamping => "viscous_damping",
+        }
+    }
+
+    /// In words: `quadratic drag`, …
+    pub fn words(self) -> &'static str {
+        match self {
+            LossLaw::QuadraticDrag => "quadratic drag",
+            LossLaw::CoulombFriction => "coulomb friction",
+            LossLaw::ViscousDamping => "viscous damping",
+        }
+    }
+
+    /// The symbol of its coefficient: `k` (1/rad), `τ_f` (N·m), `β` (N·m·s/rad).
+    pub fn symbol(self) -> &'static str {
+        match self {
+            LossLaw::QuadraticDrag => "k",
+            LossLaw::CoulombFriction => "τ_f",
+            LossLaw::ViscousDamping => "β",
+        }
+    }
+
+    /// The SI unit of its coefficient.
+    pub fn si_unit(self) -> &'static str {
+        match self {
+            LossLaw::QuadraticDrag => "1/rad",
+            LossLaw::CoulombFriction => "N·m",
+            LossLaw::ViscousDamping => "N·m·s/rad",
+        }
+    }
+}
+
 /// One loss term.
 #[derive(Clone, Debug, Serialize)]
 pub struct LossTerm {
-    /// `quadratic_drag`, `coulomb_friction` or `viscous_damping`.
-    pub term: &'static str,
+    pub term: LossLaw,
     /// Loss per half-swing at the reference amplitude predicted by the fitted model, degrees.
     pub model_deg: f64,
     /// The same from the decrement regression, degrees (NaN when it could not be regressed).
@@ -46,7 +98,7 @@ pub struct LossBudget {
     /// The terms, largest model share first.
     pub terms: Vec<LossTerm>,
     /// The term with the largest model share.
-    pub dominant: &'static str,
+    pub dominant: LossLaw,
     /// True when every term agrees with the regression.
     pub agrees: bool,
     /// The budget in words.
@@ -97,27 +149,28 @@ pub fn loss_budget(model: &str, setup: &Setup, amp: f64, decrements: (&[f64], &[
             reg_sigma[i] = sg[j] * basis[i](amp);
         }
     }
-    let names = ["quadratic_drag", "coulomb_friction", "viscous_damping"];
-    let units = ["1/rad", "N·m", "N·m·s/rad"];
     let si = [k, tau, beta];
     let total: f64 = model_rad.iter().sum();
-    let mut terms: Vec<LossTerm> = (0..3)
+    let terms: Vec<LossTerm> = (0..3)
         .map(|i| {
             let (m, r, s) = (model_rad[i].to_degrees(), reg[i].to_degrees(), reg_sigma[i].to_degrees());
             let agrees = if r.is_finite() { (m - r).abs() <= 2.0 * s + (0.25 * m.abs().max(r.abs())).max(0.05) } else { m.abs() < 0.05 };
             LossTerm {
-                term: names[i],
+                term: LossLaw::ALL[i],
                 model_deg: m,
                 regression_deg: r,
                 regression_sigma_deg: s,
                 share_pct: if total > 0.0 { 100.0 * model_rad[i] / total } else { f64::NAN },
                 si_value: si[i],
-                si_unit: units[i],
+                si_unit: LossLaw::ALL[i].si_unit(),
                 agrees,
             }
         })
         .collect();
-    terms.sort_by(|a, b| b.model_deg.total_cmp(&a.model_deg));
+    // Largest first (ties in the budget's order), through the one ordering (crate::order).
+    let keys: Vec<f64> = terms.iter().map(|t| -t.model_deg).collect();
+    let mut slots: Vec<Option<LossTerm>> = terms.into_iter().map(Some).collect();
+    let terms: Vec<LossTerm> = crate::order::order_by(&keys).into_iter().filter_map(|i| slots[i].take()).collect();
     let dominant = terms[0].term;
     let agrees = terms.iter().all(|t| t.agrees);
     let words: Vec<String> = terms
@@ -126,22 +179,22 @@ pub fn loss_budget(model: &str, setup: &Setup, amp: f64, decrements: (&[f64], &[
         .map(|t| {
             let reg =
                 if t.regression_deg.is_finite() { format!(", regression {:.3}° ± {:.3}°", t.regression_deg, t.regression_sigma_deg) } else { String::new() };
-            format!("{} {:.3}° ({:.0} %; {:.3e} {}{reg})", t.term.replace('_', " "), t.model_deg, t.share_pct, t.si_value, t.si_unit)
+            format!("{} {:.3}° ({:.0} %; {:.3e} {}{reg})", t.term.words(), t.model_deg, t.share_pct, t.si_value, t.si_unit)
         })
         .collect();
-    let disagree: Vec<&str> = terms.iter().filter(|t| !t.agrees).map(|t| t.term).collect();
+    let disagree: Vec<&str> = terms.iter().filter(|t| !t.agrees).map(|t| t.term.words()).collect();
     let mut summary = format!(
         "loss per half-swing at {:.1}° ({model}): {}; {} dominates",
         amp.to_degrees(),
         if words.is_empty() { "none".to_string() } else { words.join(", ") },
-        dominant.replace('_', " ")
+        dominant.words()
     );
     if terms.iter().all(|t| !t.regression_deg.is_finite()) {
         summary.push_str("; too few swings for the regression to check it");
     } else if disagree.is_empty() {
         summary.push_str("; the decrement regression agrees term by term");
     } else {
-        summary.push_str(&format!("; the decrement regression disagrees on {}", disagree.join(", ").replace('_', " ")));
+        summary.push_str(&format!("; the decrement regression disagrees on {}", disagree.join(", ")));
     }
     LossBudget { model: model.to_string(), amplitude_deg: amp.to_degrees(), terms, dominant, agrees, summary }
 }

@@ -35,6 +35,8 @@ pub mod realism;
 pub mod recalibrate;
 pub mod report;
 
+use std::fmt;
+
 use serde::Serialize;
 
 use crate::data::Measurement;
@@ -110,8 +112,8 @@ pub struct Baseline {
     pub rms_deg: f64,
     /// BIC.
     pub bic: f64,
-    /// "plate" or "lumped".
-    pub mode: &'static str,
+    /// `plate` or `lumped`.
+    pub mode: Mode,
     /// Fitted parameters (state, C or ω_n and k).
     pub params: Vec<Param>,
     /// Forecast RMS on the last 40 % after fitting the first 60 %, degrees.
@@ -221,6 +223,25 @@ impl EffectReport {
         } else {
             (FitStatus::Unusual, self.plausibility.clone())
         }
+    }
+}
+
+/// What the baseline is: the paper's plate model (C fitted) or, for pendulums that are not the
+/// paper's plate, the lumped model (ω_n and a drag factor fitted). Serialised as `plate`,
+/// `lumped`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    Plate,
+    Lumped,
+}
+
+impl fmt::Display for Mode {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(match self {
+            Mode::Plate => "plate",
+            Mode::Lumped => "lumped",
+        })
     }
 }
 
@@ -526,7 +547,7 @@ pub struct FollowUp {
     /// The record as fitted (both jobs use it).
     pub data: Prepared,
     /// The verdict the limits are on top of and the advice separates (for their report).
-    pub verdict: Verdict,
+    pub verdict: report::VerdictModel,
     /// The record's noise, in the verdict's unit.
     pub noise_deg: f64,
     pub limits: limits::LimitsJob,
@@ -553,8 +574,8 @@ impl FollowUp {
         let before = self.data.sims.get();
         let limits = if with_limits { self.limits.run(&self.data) } else { vec![] };
         let advice = self.advice.as_ref().map(|a| a.run(&self.data)).unwrap_or_default();
-        let limits_report = report::limits_report(&self.verdict, self.noise_deg, &limits);
-        let advice_report = report::advice_report(&self.verdict, &advice);
+        let limits_report = report::limits_report(self.verdict, self.noise_deg, &limits);
+        let advice_report = report::advice_report(self.verdict, &advice);
         FollowUpResult { limits, advice, simulations: self.data.sims.get() - before, limits_report, advice_report }
     }
 
@@ -1062,7 +1083,7 @@ fn assemble(b: Baselined, w: Weighed, v: Decided, opts: &DiagnoseOptions) -> (Di
     let budget_fit = if damping_verdict { verdict_fit.as_ref().unwrap_or(&base) } else { &base };
     let label = if damping_verdict { verdict.effect.to_string() } else { "baseline".to_string() };
     let loss = loss::loss_budget(&label, &budget_fit.setup, loss::reference_amplitude(&data), (&dec_x, &dec_y));
-    if damping_verdict && let Some(q) = loss.terms.iter().find(|t| t.term == "quadratic_drag").filter(|t| t.share_pct >= 10.0) {
+    if damping_verdict && let Some(q) = loss.terms.iter().find(|t| t.term == loss::LossLaw::QuadraticDrag).filter(|t| t.share_pct >= 10.0) {
         verdict.on_top_of = Some(format!("the paper's quadratic drag ({:.0} % of the loss per half-swing at {:.0}°)", q.share_pct, loss.amplitude_deg));
     }
     let single_reports: Vec<EffectReport> = singles_r.iter().map(|r| r.0.clone()).collect();
@@ -1104,7 +1125,7 @@ fn assemble(b: Baselined, w: Weighed, v: Decided, opts: &DiagnoseOptions) -> (Di
             c_sigma,
             rms_deg: base_rms,
             bic: bic(base.rss + floor, n, free.len(), n_eff),
-            mode: if lumped { "lumped" } else { "plate" },
+            mode: if lumped { Mode::Lumped } else { Mode::Plate },
             params: params_of(&base),
             forecast_rms_deg: base_forecast,
             converged: true,
@@ -1137,7 +1158,7 @@ fn assemble(b: Baselined, w: Weighed, v: Decided, opts: &DiagnoseOptions) -> (Di
         simulations: data.sims.get(),
         curves,
     };
-    let follow = FollowUp { verdict: d.verdict.clone(), noise_deg, data, limits: limits_job, advice: advice_job };
+    let follow = FollowUp { verdict: report::VerdictModel::of(&d.verdict), noise_deg, data, limits: limits_job, advice: advice_job };
     (d, follow)
 }
 

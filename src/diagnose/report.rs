@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use super::advice::Advice;
 use super::limits::Limit;
-use super::{CLAIM_DELTA_BIC, DISCREPANCY, DISCREPANCY_SPREAD, Diagnosis, EffectReport, FitStatus, Hypothesis, MISFIT_RATIO, Verdict};
+use super::{CLAIM_DELTA_BIC, DISCREPANCY, DISCREPANCY_SPREAD, Diagnosis, EffectReport, FitStatus, Hypothesis, MISFIT_RATIO, Mode, Verdict};
 use crate::model::{Effect, Observable};
 use crate::plot::superscript;
 
@@ -23,14 +23,12 @@ pub struct Report {
     /// The unit of the RMS, noise and forecast figures: "°", or "°/s" for an angular-velocity
     /// record.
     pub unit: &'static str,
-    /// "Diagnosis (lumped mode, fitted on the angular velocity)".
-    pub heading: String,
     /// "Release: released at t = … s (…)." or where the model starts without one.
     pub release: String,
     /// The diagnosis' other notes, each a sentence.
     pub notes: Vec<String>,
     /// "Baseline (paper's model, C fitted): C = …, RMS …° (noise ≈ …°, n samples from t = … s)",
-    /// with the paper's two C values.
+    /// with the paper's two C values ("…, fitted on the angular velocity)" for a rate record).
     pub baseline: String,
     /// "Baseline check: …" (the phase held or where it is lost, the windows fitted).
     pub baseline_check: String,
@@ -55,13 +53,11 @@ pub struct Report {
     pub confidence: String,
     /// "Keep in mind: …" (the verdict's flags), where there are any.
     pub keep_in_mind: Option<String>,
-    /// How the probability was reached: the class, P(none), the hypotheses fitted, the model
-    /// discrepancy, the tempering, the rule of the confidence words.
-    pub evidence: String,
     /// "To separate them: …" for twins.
     pub separate: Option<String>,
-    /// The detection limits (empty until they are computed).
-    pub limits: LimitsReport,
+    /// The detection limits, once computed (`None` before the follow-up has run, and with
+    /// `--no-limits`).
+    pub limits: Option<LimitsReport>,
     /// A tie's advice, where there is any.
     pub advice: Option<AdviceReport>,
 }
@@ -122,9 +118,8 @@ impl Report {
         let b = &d.baseline;
         let u = d.unit_deg();
         let rate = d.observable == Observable::AngularVelocity;
-        let heading = format!("Diagnosis ({} mode{})", b.mode, if rate { ", fitted on the angular velocity" } else { "" });
         let what = if b.converged { "Baseline" } else { "Best attempt at a baseline" };
-        let mut baseline = if b.mode == "lumped" {
+        let mut baseline = if b.mode == Mode::Lumped {
             let get = |n: &str| b.params.iter().find(|p| p.name == n).map(|p| value_pm(p.value, Some(p.sigma))).unwrap_or_else(|| "–".into());
             format!(
                 "{what} (lumped φ̈ = −ω_n² sin φ − k φ̇|φ̇|, fitted): ω_n = {} rad/s, k = {} 1/rad, RMS {:.3}{u}",
@@ -138,7 +133,8 @@ impl Report {
         for p in d.paper.iter().filter(|p| p.rms_deg.is_finite()) {
             baseline.push_str(&format!("; with C = {}: RMS {:.3}{u}", p.c, p.rms_deg));
         }
-        baseline.push_str(&format!(" (noise ≈ {:.3}{u}, {} samples from t = {:.3} s)", d.noise_deg, d.n, d.t_start_s));
+        let fitted_on = if rate { ", fitted on the angular velocity" } else { "" };
+        baseline.push_str(&format!(" (noise ≈ {:.3}{u}, {} samples from t = {:.3} s{fitted_on})", d.noise_deg, d.n, d.t_start_s));
         let check = match &b.reference_phase {
             Some(r) => format!(
                 "the paper's model cannot hold the phase with its own period ({}); with the clock free it does ({}), so the record can be followed and the period is part of the gap",
@@ -173,33 +169,8 @@ impl Report {
             pairs.push(format!("{} RMS {}{u}, ΔBIC {}{flag}", p.effect, fixed(Some(p.rms_deg), 3), fixed(Some(p.delta_bic), 1)));
         }
         let pairs = if pairs.is_empty() { String::new() } else { format!("Every pair of candidates, best first: {}.", pairs.join("; ")) };
-        let class = if v.class.len() > 1 {
-            let names: Vec<String> = v.class.iter().map(|h| h.to_string()).collect();
-            format!(" ({})", names.join(", "))
-        } else {
-            String::new()
-        };
-        let tempered = if d.tempering < 1.0 {
-            format!("; evidence tempered by η = {:.2}: even the best fit leaves {:.1} × the noise", d.tempering, MISFIT_RATIO / d.tempering.sqrt())
-        } else {
-            String::new()
-        };
-        let evidence = format!(
-            "How sure: the verdict's class{class} has a posterior of {:.3}, recalibrated to {:.3} on records whose physics the library lacks; P(none) = {:.3}; {} hypotheses fitted: none, {} effects alone, {} pairs; a model discrepancy of {:.2}{u} ({} % of the swing, its scale averaged over {}–{} %){tempered}; the confidence word from the probability alone: high ≥ 0.9, moderate ≥ 0.6, low below.",
-            v.posterior,
-            v.probability,
-            d.none_probability,
-            1 + d.effects.len() + d.pairs.len(),
-            d.effects.len(),
-            d.pairs.len(),
-            d.discrepancy_deg,
-            DISCREPANCY * 100.0,
-            DISCREPANCY * 100.0 / DISCREPANCY_SPREAD,
-            DISCREPANCY * 100.0 * DISCREPANCY_SPREAD,
-        );
         Report {
             unit: u,
-            heading,
             release,
             notes: d.notes.clone(),
             baseline,
@@ -217,18 +188,67 @@ impl Report {
                 v.confidence, v.probability, v.posterior
             ),
             keep_in_mind: (!v.flags.is_empty()).then(|| format!("Keep in mind: {}.", v.flags.join("; "))),
-            evidence,
             separate: v.separate_by.as_ref().map(|s| format!("To separate them: {s}.")),
-            limits: limits_report(v, d.noise_deg, &d.limits),
-            advice: advice_report(v, &v.advice),
+            limits: (!d.limits.is_empty()).then(|| limits_report(VerdictModel::of(v), d.noise_deg, &d.limits)),
+            advice: advice_report(VerdictModel::of(v), &v.advice),
         }
+    }
+}
+
+impl Report {
+    /// How the probability was reached, for the text report (the page shows it as its bars and
+    /// the confidence line): the verdict's class and its posterior, P(none), the hypotheses
+    /// fitted, the model discrepancy, the tempering, the rule of the confidence words.
+    pub fn evidence(d: &Diagnosis) -> String {
+        let v = &d.verdict;
+        let u = d.unit_deg();
+        let class = if v.class.len() > 1 {
+            let names: Vec<String> = v.class.iter().map(|h| h.to_string()).collect();
+            format!(" ({})", names.join(", "))
+        } else {
+            String::new()
+        };
+        let tempered = if d.tempering < 1.0 {
+            format!("; evidence tempered by η = {:.2}: even the best fit leaves {:.1} × the noise", d.tempering, MISFIT_RATIO / d.tempering.sqrt())
+        } else {
+            String::new()
+        };
+        format!(
+            "How sure: the verdict's class{class} has a posterior of {:.3}, recalibrated to {:.3} on records whose physics the library lacks; P(none) = {:.3}; {} hypotheses fitted: none, {} effects alone, {} pairs; a model discrepancy of {:.2}{u} ({} % of the swing, its scale averaged over {}–{} %){tempered}; the confidence word from the probability alone: high ≥ 0.9, moderate ≥ 0.6, low below.",
+            v.posterior,
+            v.probability,
+            d.none_probability,
+            1 + d.effects.len() + d.pairs.len(),
+            d.effects.len(),
+            d.pairs.len(),
+            d.discrepancy_deg,
+            DISCREPANCY * 100.0,
+            DISCREPANCY * 100.0 / DISCREPANCY_SPREAD,
+            DISCREPANCY * 100.0 * DISCREPANCY_SPREAD,
+        )
+    }
+}
+
+/// What the follow-up's part of the report needs of the verdict: the model the limits are on top
+/// of, and its misfit.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct VerdictModel {
+    pub effect: Hypothesis,
+    pub combined_with: Option<Effect>,
+    /// The verdict's RMS, in the record's unit.
+    pub rms_deg: f64,
+}
+
+impl VerdictModel {
+    pub fn of(v: &Verdict) -> VerdictModel {
+        VerdictModel { effect: v.effect, combined_with: v.combined_with, rms_deg: v.rms_deg }
     }
 }
 
 /// What the record rules out, on top of the verdict `v`'s model, from the `limits` found on a
 /// record of noise `noise_deg` (the verdict's unit): the page fills this in when the follow-up
 /// is done ([`super::FollowUp::run`]).
-pub fn limits_report(v: &Verdict, noise_deg: f64, limits: &[Limit]) -> LimitsReport {
+pub fn limits_report(v: VerdictModel, noise_deg: f64, limits: &[Limit]) -> LimitsReport {
     if limits.is_empty() {
         return LimitsReport { caption: "What this record rules out: every candidate effect is in the verdict".into(), rows: vec![] };
     }
@@ -262,29 +282,39 @@ pub fn limits_report(v: &Verdict, noise_deg: f64, limits: &[Limit]) -> LimitsRep
 
 /// A tie's `advice` for the verdict `v`, best first, and whether any experiment is expected to
 /// settle it (ΔBIC ≥ 10 against every twin).
-pub fn advice_report(v: &Verdict, advice: &[Advice]) -> Option<AdviceReport> {
+pub fn advice_report(v: VerdictModel, advice: &[Advice]) -> Option<AdviceReport> {
     let best = advice.first()?;
-    let twins: Vec<String> = v.ambiguous_with.iter().map(|e| e.to_string()).collect();
+    let twins: Vec<String> = best.against.iter().map(|x| x.effect.to_string()).collect();
     let caption = if best.delta_bic >= -CLAIM_DELTA_BIC {
         format!(
-            "To tell the twins apart: {} would separate {} from {} by ΔBIC ≈ {:.0} (expected, simulated with the fitted models; diagnose the new record on its own):",
+            "To tell the twins apart: {} would separate {} from {} by ΔBIC ≈ {} (expected, simulated with the fitted models; diagnose the new record on its own):",
             best.experiment,
             v.effect,
             twins.join(" and "),
-            best.delta_bic
+            settling(best.delta_bic)
         )
     } else {
         format!(
-            "No candidate experiment is expected to settle the tie (ΔBIC ≥ {}; best: {}, ΔBIC ≈ {:.1}): an independent measurement is needed.",
-            -CLAIM_DELTA_BIC, best.experiment, best.delta_bic
+            "No candidate experiment is expected to settle the tie (ΔBIC ≥ {}; best: {}, ΔBIC ≈ {}): an independent measurement is needed.",
+            -CLAIM_DELTA_BIC,
+            best.experiment,
+            settling(best.delta_bic)
         )
     };
     let mut lines = Vec::with_capacity(advice.len());
     for a in advice {
-        let each: Vec<String> = a.against.iter().map(|x| format!("{} {:.0}", x.effect, x.delta_bic)).collect();
-        lines.push(format!("{}: ΔBIC ≈ {:.0} ({})", a.experiment, a.delta_bic, each.join(", ")));
+        let each: Vec<String> = a.against.iter().map(|x| format!("{} {}", x.effect, settling(x.delta_bic))).collect();
+        lines.push(format!("{}: ΔBIC ≈ {} ({})", a.experiment, settling(a.delta_bic), each.join(", ")));
     }
     Some(AdviceReport { caption, lines })
+}
+
+/// An expected ΔBIC as the advice words it: whole units, except just below the threshold that
+/// settles a tie (10), where it is rounded down to a tenth, so that no figure short of it reads
+/// as reaching it (9.96 is `9.9`, not `10`).
+fn settling(x: f64) -> String {
+    let claim = -CLAIM_DELTA_BIC;
+    if x < claim && x.round() >= claim { format!("{:.1}", (x * 10.0).floor() / 10.0) } else { format!("{x:.0}") }
 }
 
 fn row(e: &EffectReport) -> Row {
@@ -321,7 +351,11 @@ fn two_digits(m: f64) -> String {
     if !m.is_finite() || m == 0.0 {
         return fixed(Some(m), 1);
     }
-    let exp = m.abs().log10().floor() as i32;
+    let mut exp = m.abs().log10().floor() as i32;
+    // Rounded to two digits first: 9.96·10⁻⁶ is 1.0·10⁻⁵, not 10.0·10⁻⁶.
+    if (m.abs() / 10f64.powi(exp) * 10.0).round() >= 100.0 {
+        exp += 1;
+    }
     if (-2..4).contains(&exp) {
         let d = (1 - exp).max(0) as usize;
         return format!("{m:.d$}");
@@ -380,7 +414,7 @@ impl Diagnosis {
             s.push_str(t);
             s.push('\n');
         };
-        line(&r.heading);
+        line(&format!("Diagnosis ({} mode)", self.baseline.mode));
         line(&r.release);
         for n in &r.notes {
             line(&format!("  note: {n}"));
@@ -420,18 +454,18 @@ impl Diagnosis {
         for t in [&r.keep_in_mind, &r.separate].into_iter().flatten() {
             line(t);
         }
-        line(&r.evidence);
+        line(&Report::evidence(self));
         if let Some(a) = &r.advice {
             line(&a.caption);
             for l in &a.lines {
                 line(&format!("  {l}"));
             }
         }
-        if !self.limits.is_empty() {
+        if let Some(l) = &r.limits {
             line("");
-            line(&format!("{}:", r.limits.caption));
-            for l in &r.limits.rows {
-                line(&format!("  {}", l.words));
+            line(&format!("{}:", l.caption));
+            for row in &l.rows {
+                line(&format!("  {}", row.words));
             }
         }
         s
@@ -474,24 +508,24 @@ mod tests {
     /// The misfit clause follows the 3 × noise rule, on the verdict's model; a missing limit is `–`.
     #[test]
     fn the_limits_caption_follows_its_numbers() {
-        let friction = Verdict { effect: Hypothesis::One(Effect::CoulombFriction), rms_deg: 0.29, ..Verdict::default() };
+        let friction = VerdictModel { effect: Hypothesis::One(Effect::CoulombFriction), rms_deg: 0.29, ..VerdictModel::default() };
         let ls = [limit(Effect::ViscousDamping, Some(1.34e-5)), limit(Effect::HingeStiffness, None)];
-        let at = |rms: f64, noise: f64| limits_report(&Verdict { rms_deg: rms, ..friction.clone() }, noise, &ls);
+        let at = |rms: f64, noise: f64| limits_report(VerdictModel { rms_deg: rms, ..friction }, noise, &ls);
         let fits = at(0.29, 0.1);
         assert!(fits.caption.ends_with("(ΔBIC -10) on top of the verdict's model (coulomb_friction)"), "{}", fits.caption);
         assert!(at(0.31, 0.1).caption.contains("the residual is 3 × the noise, so they are set by what the model misses"));
         assert!(!at(0.30, 0.1).caption.contains("residual"), "at 3 × the noise exactly, not over it");
         assert_eq!((fits.rows[0].magnitude.as_str(), fits.rows[1].magnitude.as_str()), ("1.3·10⁻⁵ N·m", "–"));
-        let none = limits_report(&Verdict::default(), 0.1, &ls);
+        let none = limits_report(VerdictModel::default(), 0.1, &ls);
         assert!(none.caption.ends_with("on top of the baseline"), "{}", none.caption);
-        assert_eq!(limits_report(&friction, 0.1, &[]).caption, "What this record rules out: every candidate effect is in the verdict");
+        assert_eq!(limits_report(friction, 0.1, &[]).caption, "What this record rules out: every candidate effect is in the verdict");
     }
 
     /// A tie is settled by an experiment expected to reach ΔBIC 10 against every twin, no less.
     #[test]
     fn the_advice_says_whether_it_settles_the_tie() {
         use super::super::advice::{Experiment, Separation};
-        let v = Verdict { effect: Hypothesis::One(Effect::HingeStiffness), ambiguous_with: vec![Effect::TimeScale], ..Verdict::default() };
+        let v = VerdictModel { effect: Hypothesis::One(Effect::HingeStiffness), ..VerdictModel::default() };
         let advice = |d: f64| Advice {
             experiment: "a release from 60°".into(),
             change: Experiment::LargerRelease { release_deg: 60.0 },
@@ -499,16 +533,23 @@ mod tests {
             weakest_against: "time_scale".into(),
             against: vec![Separation { effect: Effect::TimeScale, delta_bic: d }],
         };
-        assert!(advice_report(&v, &[]).is_none());
-        let settles = advice_report(&v, &[advice(10.0)]).unwrap();
+        assert!(advice_report(v, &[]).is_none());
+        let settles = advice_report(v, &[advice(10.0)]).unwrap();
         assert!(
             settles.caption.starts_with("To tell the twins apart: a release from 60° would separate hinge_stiffness from time_scale by ΔBIC ≈ 10"),
             "{}",
             settles.caption
         );
         assert_eq!(settles.lines, vec!["a release from 60°: ΔBIC ≈ 10 (time_scale 10)".to_string()]);
-        let short = advice_report(&v, &[advice(9.9)]).unwrap();
-        assert!(short.caption.starts_with("No candidate experiment is expected to settle the tie (ΔBIC ≥ 10; best: a release from 60°"), "{}", short.caption);
+        let short = advice_report(v, &[advice(9.96)]).unwrap();
+        assert!(
+            short.caption.starts_with("No candidate experiment is expected to settle the tie (ΔBIC ≥ 10; best: a release from 60°, ΔBIC ≈ 9.9)"),
+            "{}",
+            short.caption
+        );
+        assert_eq!(short.lines, vec!["a release from 60°: ΔBIC ≈ 9.9 (time_scale 9.9)".to_string()], "no figure short of 10 reads as 10");
+        assert_eq!(settling(9.4), "9");
+        assert_eq!(settling(10.4), "10");
     }
 
     #[test]
@@ -518,5 +559,9 @@ mod tests {
         assert_eq!(two_digits(2.345), "2.3");
         assert_eq!(two_digits(345.0), "345");
         assert_eq!(two_digits(12345.0), "1.2·10⁴");
+        assert_eq!(two_digits(9.96e-6), "1.0·10⁻⁵", "rounded before its power of ten is chosen");
+        assert_eq!(two_digits(0.00999), "0.010");
+        assert_eq!(two_digits(9999.7), "1.0·10⁴");
+        assert_eq!(two_digits(0.996), "1.0");
     }
 }

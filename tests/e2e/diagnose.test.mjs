@@ -96,7 +96,8 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 7 ranked
     assert.equal(limits.length, 8, `every candidate but the verdict's: ${JSON.stringify(limits)}`);
     assert.ok(!limits.some((l) => l[0] === TRUTH.effect));
     for (const l of limits) {
-      assert.match(l[1], /^(\d[\d.e+-]* \S+|\d[\d.e+-]*|—)$/, `limit of ${l[0]}: ${l[1]}`);
+      // Two significant digits, a power of ten below 0.01 (the core's report: "1.3·10⁻⁵ N·m"), – for none.
+      assert.match(l[1], /^(\d\.?\d*(·10[⁻⁰¹²³⁴⁵⁶⁷⁸⁹]+)?( \S+)?|–)$/, `limit of ${l[0]}: ${l[1]}`);
       assert.match(l[2], /^(no .+ above .+ \(.+\)|.+: .+)/, `words of ${l[0]}: ${l[2]}`);
     }
     await page.locator('#diagnose-sure').screenshot({ path: join(SCREENSHOTS, 'diagnose-how-sure.png') });
