@@ -205,3 +205,34 @@ fn a_release_from_170_degrees_gets_a_locked_baseline() {
     assert!((d.baseline.c - 0.5).abs() < 0.05, "C {}", d.baseline.c);
     assert_eq!(d.verdict.effect.to_string(), "none", "{}", d.verdict.summary);
 }
+
+/// 17 % more inertia than the plate's (the issue-14 case the old gate refused): over 100 s the
+/// paper's model with its own period drifts by periods. The growing windows bring the hypothesis
+/// that holds the truth into its basin: the verdict names the added inertia (or its exact twin
+/// once C is fitted, a slower clock), its fit holds the phase over the whole record, and the
+/// inertia comes back within 5 %.
+#[test]
+fn seventeen_percent_more_inertia_is_found_though_the_baseline_drifts_by_periods() {
+    use pendulum::diagnose::Hypothesis;
+    use pendulum::model::{Effects, Initial, Params};
+    use pendulum::sim::{SimOptions, simulate};
+    let plate = Params { interaction_c: 0.5, ..Params::default() };
+    let added = 0.17 * plate.plate_inertia_kgm2();
+    let truth = Params { effects: Effects { added_inertia_kgm2: added, ..Effects::default() }, ..plate.clone() };
+    let tr =
+        simulate(&truth, &Initial { phi_rad: 0.6, omega_rad_s: 0.0 }, &SimOptions { t_end_s: 100.0, dt_out_s: 0.02, rtol: 1e-11, ..SimOptions::default() })
+            .unwrap();
+    let mut phi = tr.phi_rad.clone();
+    blind::add_noise(&mut phi, 0.1f64.to_radians(), 7);
+    let m = pendulum::data::Measurement { t_s: tr.t_s.clone(), phi_rad: phi, ..Default::default() };
+    let d = diagnose(&m, &plate, &DiagnoseOptions { no_forecast: true, no_limits: true, ..DiagnoseOptions::default() }).unwrap();
+    eprintln!("{}", d.to_text());
+    // The case as claimed: the paper's model, C fitted, loses the phase by more than a period.
+    assert!(!d.baseline.phase.passed && d.baseline.phase.max_error_periods > 1.0, "{}", d.baseline.phase.summary);
+    let inertia = Hypothesis::One(Effect::AddedInertia);
+    assert!(d.verdict.class.contains(&inertia), "{}", d.verdict.summary);
+    let fit = d.effects.iter().find(|e| e.effect == inertia).unwrap();
+    assert!(fit.phase_locked, "the added inertia's fit holds the phase");
+    let value = fit.params.iter().find(|p| p.name == Effect::AddedInertia.param_name()).unwrap().value;
+    assert!((value / added - 1.0).abs() < 0.05, "ΔJ {value} against {added}");
+}
