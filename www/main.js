@@ -575,7 +575,7 @@ function effectRow(e, color, on) {
   toggle.append(box, swatch);
   const name = document.createElement('th');
   name.scope = 'row';
-  name.textContent = e.effect + (e.converged ? '' : ' (fit did not converge)');
+  name.textContent = e.name;
   tr.append(name);
   cell(e.param, 'param');
   cell(e.rms);

@@ -208,6 +208,13 @@ impl FitStatus {
     }
 }
 
+/// Serialised as its name ([`FitStatus::name`]).
+impl Serialize for FitStatus {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
 impl EffectReport {
     /// Its status and why, in words: the one rule the text report and the page both show.
     pub fn status(&self) -> (FitStatus, String) {

@@ -66,7 +66,10 @@ pub struct Report {
 #[derive(Clone, Debug, Serialize)]
 pub struct Row {
     pub effect: Hypothesis,
-    /// The effect's parameter(s) ± uncertainty with unit: `k_h = (1.19 ± 0.04)·10^-2 N·m/rad`.
+    /// Its name as the table shows it: `viscous_damping`, or `viscous_damping (fit did not
+    /// converge)` when the optimiser stopped at its iteration limit.
+    pub name: String,
+    /// The effect's parameter(s) ± uncertainty with unit: `k_h = (1.19 ± 0.04)·10⁻² N·m/rad`.
     pub param: String,
     /// RMS residual, `0.123`.
     pub rms: String,
@@ -76,11 +79,10 @@ pub struct Row {
     pub forecast: String,
     /// Its own posterior probability, `0.703`.
     pub probability: String,
-    /// [`FitStatus::name`].
-    pub status: &'static str,
+    /// Serialised as [`FitStatus::name`].
+    pub status: FitStatus,
     /// Why, in words.
     pub why: String,
-    pub converged: bool,
 }
 
 /// What the record rules out.
@@ -332,9 +334,9 @@ fn row(e: &EffectReport) -> Row {
         delta_bic: fixed(Some(e.delta_bic), 1),
         forecast: fixed(e.forecast_rms_deg, 3),
         probability: fixed(Some(e.probability), 3),
-        status: status.name(),
+        status,
         why,
-        converged: e.converged,
+        name: if e.converged { e.effect.to_string() } else { format!("{} (fit did not converge)", e.effect) },
     }
 }
 
@@ -432,16 +434,15 @@ impl Diagnosis {
         let u = r.unit;
         line(&format!("{:<34} {:>9} {:>9} {:>7} {:>10}  {:<44} status", "hypothesis", format!("RMS [{u}]"), "ΔBIC", "P", format!("forecast{u}"), "parameter"));
         for w in &r.rows {
-            let flag = if w.converged { "" } else { " (fit did not converge)" };
             line(&format!(
-                "{:<34} {:>9} {:>9} {:>7} {:>10}  {:<44} {} ({}){flag}",
-                w.effect.to_string(),
+                "{:<34} {:>9} {:>9} {:>7} {:>10}  {:<44} {} ({})",
+                w.name,
                 w.rms,
                 w.delta_bic,
                 w.probability,
                 w.forecast,
                 w.param,
-                if w.status == FitStatus::Impossible.name() { "IMPOSSIBLE" } else { w.status },
+                if w.status == FitStatus::Impossible { "IMPOSSIBLE" } else { w.status.name() },
                 w.why
             ));
         }
