@@ -15,8 +15,13 @@ BG="$OUT/pendulum_web_bg.wasm"
 kib() { awk -v b="$1" 'BEGIN { printf "%.1f KiB", b / 1024 }'; }
 sizes() { echo "$(kib "$(stat -c %s "$1")") raw, $(kib "$(gzip -9c "$1" | wc -c)") gzipped"; }
 
-echo "[build-web] cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm"
-cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm
+# PANIC_HOOK=1: a debugging build whose panics print their message in the browser console
+# (console_error_panic_hook, 0.6 KB gzipped; off by default, the page's budget has no room for
+# it). Without it a panic reaches the page as the worker's "unreachable" error.
+FEATURES=()
+[ "${PANIC_HOOK:-0}" = 1 ] && FEATURES=(--features console_error_panic_hook)
+echo "[build-web] cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm ${FEATURES[*]}"
+cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm "${FEATURES[@]}"
 
 echo "[build-web] wasm-bindgen --target web --out-dir $OUT"
 rm -rf "$OUT"
@@ -36,7 +41,9 @@ wasm-opt -Oz --converge --low-memory-unused --zero-filled-memory --strip-produce
 mv "$BG.opt" "$BG"
 echo "[build-web] $BG: after wasm-bindgen $before; after wasm-opt -Oz $(sizes "$BG")"
 gz="$(gzip -9c "$BG" | wc -c)"
-if [ "$gz" -ge 300000 ]; then
+if [ "$gz" -ge 300000 ] && [ "${PANIC_HOOK:-0}" = 1 ]; then
+  echo "[build-web] note: the debugging build (PANIC_HOOK=1) is $gz bytes gzipped, over the page's budget of 300 KB"
+elif [ "$gz" -ge 300000 ]; then
   echo "[build-web] error: the wasm is $gz bytes gzipped, over the page's budget of 300 KB (300000 bytes)" >&2
   exit 1
 fi

@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use crate::integrate::{self, Dense, Flow as Go, IntegrateError, Options, Report, Stats};
 use crate::model::conical::{ConicalView, PlaneTurn};
-use crate::model::{Initial, Model, Motion, ParamError, Params, check_range};
+use crate::model::{Effect, Initial, Model, Motion, Observable, ParamError, Params, check_range};
 
 /// The most samples one run may produce (memory bound: 10⁷ rows × 9 columns × 8 B ≈ 0.7 GB).
 pub const MAX_SAMPLES: usize = 10_000_000;
@@ -391,6 +391,21 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
     Ok(out)
 }
 
+/// How what a sensor records changes with one of its own terms: ∂(recorded)/∂θ at a sample
+/// `t_since_start_s` after the model's start, for the terms [`sample_at`] adds to the motion
+/// (φ + δ + ε·(t − t0) for an angle record, φ̇ + b_g for a rate record): 1 for the angle offset
+/// δ and the gyroscope bias b_g, t − t0 for the zero drift ε. `None` for anything else (the
+/// motion's own parameters, the clock, a term the record's sensor does not add), which only a
+/// simulation can tell. The recorded value is affine in these terms and the motion does not
+/// depend on them, so a fit need not simulate to difference them.
+pub fn sensor_term_slope(effect: Effect, observable: Observable, t_since_start_s: f64) -> Option<f64> {
+    match (effect, observable) {
+        (Effect::AngleOffset, Observable::Angle) | (Effect::GyroBias, Observable::AngularVelocity) => Some(1.0),
+        (Effect::ZeroDrift, Observable::Angle) => Some(t_since_start_s),
+        _ => None,
+    }
+}
+
 /// What a camera records of the swing's angle: the swing itself, or its projection once its
 /// plane turns (`conical_swing`, [`crate::model::conical`]), the turn carried from the run's
 /// t = 0 along the integrator's accepted steps.
@@ -447,5 +462,39 @@ mod tests {
         assert!(e.to_string().contains("--dt-out"), "{e}");
         let e = simulate(&Params::default(), &Initial { phi_rad: f64::NAN, omega_rad_s: 0.0 }, &SimOptions::default()).unwrap_err();
         assert!(e.to_string().contains("--phi0-deg"), "{e}");
+    }
+
+    /// The slopes a fit uses instead of simulating are those of the simulation itself: each
+    /// sensor term moved by h moves every recorded sample by h·slope, and the motion not at all.
+    #[test]
+    fn sensor_term_slopes_are_the_samples_differences() {
+        let mut params = Params::default();
+        params.effects.viscous_damping_nms = 2e-4;
+        let init = Initial { phi_rad: 0.5, omega_rad_s: 0.0 };
+        let (t0, times): (f64, Vec<f64>) = (0.3, (0..200).map(|i| 0.3 + 0.05 * i as f64).collect());
+        let base = sample_at(&Model::new(params.clone()).unwrap(), &init, t0, &times, 1e-9, 1_000_000).unwrap();
+        let terms = [(Effect::AngleOffset, Observable::Angle), (Effect::ZeroDrift, Observable::Angle), (Effect::GyroBias, Observable::AngularVelocity)];
+        for (effect, observable) in terms {
+            let h = 1e-3;
+            let mut moved = params.clone();
+            *moved.effects.field_mut(effect) += h;
+            let s = sample_at(&Model::new(moved).unwrap(), &init, t0, &times, 1e-9, 1_000_000).unwrap();
+            let (a, b, other_a, other_b) = match observable {
+                Observable::Angle => (&s.phi_rad, &base.phi_rad, &s.omega_rad_s, &base.omega_rad_s),
+                Observable::AngularVelocity => (&s.omega_rad_s, &base.omega_rad_s, &s.phi_rad, &base.phi_rad),
+            };
+            for (i, &t) in times.iter().enumerate() {
+                let slope = sensor_term_slope(effect, observable, t - t0).unwrap();
+                assert!(((a[i] - b[i]) / h - slope).abs() < 1e-9, "{effect}: sample {i}: {} against {slope}", (a[i] - b[i]) / h);
+                assert_eq!(other_a[i], other_b[i], "{effect} moved the other channel");
+            }
+        }
+        // Every other unknown needs a simulation, and a term the sensor does not add has no slope.
+        for e in Effect::ALL.into_iter().filter(|e| !terms.iter().any(|t| t.0 == *e)) {
+            assert_eq!(sensor_term_slope(e, Observable::Angle, 1.0), None, "{e}");
+            assert_eq!(sensor_term_slope(e, Observable::AngularVelocity, 1.0), None, "{e}");
+        }
+        assert_eq!(sensor_term_slope(Effect::GyroBias, Observable::Angle, 1.0), None);
+        assert_eq!(sensor_term_slope(Effect::AngleOffset, Observable::AngularVelocity, 1.0), None);
     }
 }

@@ -62,7 +62,7 @@ export function setEffects(rows) {
 function effectField({ name, label, unit, min, max, step, neutral, sensor }) {
   const lab = field('effect', [name, label, unit, min, max, step, neutral]);
   if (sensor) {
-    const note = Object.assign(document.createElement('span'), { className: 'muted', textContent: `(${sensor.replace('_', ' ')} records) ` });
+    const note = Object.assign(document.createElement('span'), { className: 'muted', textContent: `(${sensor} records) ` });
     lab.insertBefore(note, lab.querySelector('.unit, input'));
   }
   return lab;

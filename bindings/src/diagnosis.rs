@@ -107,10 +107,7 @@ fn loss_view(l: &LossBudget) -> LossView {
             agrees: if t.agrees { "yes" } else { "no" }.into(),
         });
     }
-    LossView {
-        caption: format!("Loss per half-swing at A = {:.1}° (fit: {}); dominant: {}", l.amplitude_deg, l.model.replace('_', " "), l.dominant.words()),
-        rows,
-    }
+    LossView { caption: format!("Loss per half-swing at A = {:.1}° (fit: {}); dominant: {}", l.amplitude_deg, l.fit_words(), l.dominant.words()), rows }
 }
 
 /// What the main thread keeps of the verdict (inside [`DiagCharts`], which crosses back from

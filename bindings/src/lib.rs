@@ -41,7 +41,8 @@ pub fn version() -> String {
     env!("CARGO_PKG_VERSION").to_string()
 }
 
-/// Runs once when the module is instantiated: route Rust panics to the browser console.
+/// Runs once when the module is instantiated: in a debugging build (`PANIC_HOOK=1 bash
+/// scripts/build-web.sh`), route Rust panics to the browser console.
 #[wasm_bindgen(start)]
 pub fn start() {
     #[cfg(feature = "console_error_panic_hook")]
@@ -656,8 +657,9 @@ pub struct EffectRow {
     pub step: f64,
     /// The value meaning "absent", in the CLI unit (a field at it is left out of the query).
     pub neutral: f64,
-    /// The one kind of record it shows in (`angle`, `angular_velocity`), `None` for any record.
-    pub sensor: Option<Observable>,
+    /// The one kind of record it shows in, in words (`angle`, `angular velocity`:
+    /// [`Observable::words`]), `None` for any record.
+    pub sensor: Option<&'static str>,
 }
 
 /// The page's effect fields, one row per effect in `Effect::ALL` order (see [`effect_table`]).
@@ -676,7 +678,7 @@ pub fn effect_rows() -> Vec<EffectRow> {
                 max: i.cli_range.1,
                 step: 10f64.powi(start.log10().floor() as i32),
                 neutral: i.cli.from_si(i.neutral),
-                sensor: i.shows_in(),
+                sensor: i.shows_in().map(Observable::words),
             }
         })
         .collect()
@@ -754,12 +756,9 @@ mod tests {
             assert!((row(n).step / step - 1.0).abs() < 1e-12, "{n}: {:?}", row(n));
         }
         let g = row("gyro_bias");
-        assert_eq!(
-            (g.label, g.unit, g.min, g.max, g.neutral, g.sensor),
-            ("gyroscope bias b_g", "deg/s", -100.0, 100.0, 0.0, Some(Observable::AngularVelocity))
-        );
+        assert_eq!((g.label, g.unit, g.min, g.max, g.neutral, g.sensor), ("gyroscope bias b_g", "deg/s", -100.0, 100.0, 0.0, Some("angular velocity")));
         assert_eq!((row("time_scale").neutral, row("time_scale").unit), (1.0, ""));
-        assert_eq!(row("angle_offset").sensor, Some(Observable::Angle));
+        assert_eq!(row("angle_offset").sensor, Some("angle"));
         assert_eq!(row("viscous_damping").sensor, None);
     }
 

@@ -10,8 +10,9 @@
 //! - Coulomb friction τ_f: ΔA = 2τ_f/K with K = m·g·L/2 (the work τ_f·2A against the energy ½KA²);
 //! - viscous damping β: ΔA = π·β·A/(2Jω).
 
-use serde::Serialize;
+use serde::{Serialize, Serializer};
 
+use super::Hypothesis;
 use super::gap::basis_fit;
 use crate::fit::{Prepared, Setup, half_swings, median};
 
@@ -91,8 +92,10 @@ pub struct LossTerm {
 /// Loss per half-swing, term by term.
 #[derive(Clone, Debug, Serialize)]
 pub struct LossBudget {
-    /// The fit whose terms are shown (`baseline` or an effect name).
-    pub model: String,
+    /// The fit whose terms are shown: the verdict's hypothesis, or [`Hypothesis::None`] for the
+    /// baseline (serialised as `baseline`, or the hypothesis' JSON string).
+    #[serde(serialize_with = "budget_model")]
+    pub model: Hypothesis,
     /// The reference amplitude: the median amplitude of the decrements regressed, degrees.
     pub amplitude_deg: f64,
     /// The terms, largest model share first.
@@ -128,7 +131,7 @@ pub fn reference_amplitude(data: &Prepared) -> f64 {
 /// The loss budget of `setup` (a fitted model, labelled `model`) against the decrement regression
 /// with the model's own terms over `decrements` (Ā, ΔA), at the amplitude `amp` (rad, see
 /// [`reference_amplitude`]).
-pub fn loss_budget(model: &str, setup: &Setup, amp: f64, decrements: (&[f64], &[f64])) -> LossBudget {
+pub fn loss_budget(model: Hypothesis, setup: &Setup, amp: f64, decrements: (&[f64], &[f64])) -> LossBudget {
     let (xs, ys) = decrements;
     let k = drag_factor(setup);
     let kg = setup.gravity_stiffness() + setup.params.effects.hinge_stiffness_nm_per_rad + setup.params.spring_nm_per_rad;
@@ -184,8 +187,9 @@ pub fn loss_budget(model: &str, setup: &Setup, amp: f64, decrements: (&[f64], &[
         .collect();
     let disagree: Vec<&str> = terms.iter().filter(|t| !t.agrees).map(|t| t.term.words()).collect();
     let mut summary = format!(
-        "loss per half-swing at {:.1}° ({model}): {}; {} dominates",
+        "loss per half-swing at {:.1}° ({}): {}; {} dominates",
         amp.to_degrees(),
+        model_name(model),
         if words.is_empty() { "none".to_string() } else { words.join(", ") },
         dominant.words()
     );
@@ -196,7 +200,30 @@ pub fn loss_budget(model: &str, setup: &Setup, amp: f64, decrements: (&[f64], &[
     } else {
         summary.push_str(&format!("; the decrement regression disagrees on {}", disagree.join(", ")));
     }
-    LossBudget { model: model.to_string(), amplitude_deg: amp.to_degrees(), terms, dominant, agrees, summary }
+    LossBudget { model, amplitude_deg: amp.to_degrees(), terms, dominant, agrees, summary }
+}
+
+/// The fit's JSON name: `baseline` for [`Hypothesis::None`], else the hypothesis' string.
+fn model_name(h: Hypothesis) -> String {
+    match h {
+        Hypothesis::None => "baseline".into(),
+        h => h.to_string(),
+    }
+}
+
+fn budget_model<S: Serializer>(h: &Hypothesis, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(&model_name(*h))
+}
+
+impl LossBudget {
+    /// The fit's name in words: `baseline`, or its effects' labels (`viscous damping β + hinge
+    /// stiffness k_h`).
+    pub fn fit_words(&self) -> String {
+        match self.model {
+            Hypothesis::None => "baseline".into(),
+            h => h.effects().map(|e| e.info().label).collect::<Vec<_>>().join(" + "),
+        }
+    }
 }
 
 /// A pendulum at rest after its last swing.
@@ -277,4 +304,24 @@ pub fn rest_at_end(data: &Prepared, setup: &Setup, period_s: f64) -> Option<Rest
         off_centre,
         summary,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Effect;
+
+    fn budget(model: Hypothesis) -> LossBudget {
+        LossBudget { model, amplitude_deg: 10.0, terms: Vec::new(), dominant: LossLaw::QuadraticDrag, agrees: true, summary: String::new() }
+    }
+
+    #[test]
+    fn the_budgets_fit_is_named_in_json_and_in_words() {
+        let json = |h| serde_json::to_value(budget(h)).unwrap()["model"].clone();
+        assert_eq!(json(Hypothesis::None), "baseline");
+        assert_eq!(json(Hypothesis::One(Effect::CoulombFriction)), "coulomb_friction");
+        assert_eq!(json(Hypothesis::pair(Effect::HingeStiffness, Effect::ViscousDamping)), "viscous_damping+hinge_stiffness");
+        assert_eq!(budget(Hypothesis::None).fit_words(), "baseline");
+        assert_eq!(budget(Hypothesis::pair(Effect::HingeStiffness, Effect::ViscousDamping)).fit_words(), "viscous damping β + hinge stiffness k_h");
+    }
 }

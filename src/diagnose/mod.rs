@@ -1088,8 +1088,8 @@ fn assemble(b: Baselined, w: Weighed, v: Decided, opts: &DiagnoseOptions) -> (Di
     // effect that does not touch the damping), term by term against the regression.
     let damping_verdict = [Effect::CoulombFriction, Effect::ViscousDamping].into_iter().any(|e| leader.contains(e));
     let budget_fit = if damping_verdict { verdict_fit.as_ref().unwrap_or(&base) } else { &base };
-    let label = if damping_verdict { verdict.effect.to_string() } else { "baseline".to_string() };
-    let loss = loss::loss_budget(&label, &budget_fit.setup, loss::reference_amplitude(&data), (&dec_x, &dec_y));
+    let budget_of = if damping_verdict { verdict.effect } else { Hypothesis::None };
+    let loss = loss::loss_budget(budget_of, &budget_fit.setup, loss::reference_amplitude(&data), (&dec_x, &dec_y));
     if damping_verdict && let Some(q) = loss.terms.iter().find(|t| t.term == loss::LossLaw::QuadraticDrag).filter(|t| t.share_pct >= 10.0) {
         verdict.on_top_of = Some(format!("the paper's quadratic drag ({:.0} % of the loss per half-swing at {:.0}°)", q.share_pct, loss.amplitude_deg));
     }
@@ -1324,7 +1324,7 @@ fn verdict_flags(
     if !v.ambiguous_with.is_empty() {
         v.flags.push(format!("the record cannot tell it from {}", names_joined(&v.ambiguous_with)));
     }
-    if loss.model != "baseline" && !loss.agrees {
+    if loss.model != Hypothesis::None && !loss.agrees {
         v.flags.push("the decrement regression does not confirm the fitted loss budget term by term".into());
     }
     if v.rms_deg > MISFIT_RATIO * noise_deg {

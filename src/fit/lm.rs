@@ -1,4 +1,6 @@
-//! Levenberg–Marquardt least squares with box bounds and a forward-difference Jacobian.
+//! Levenberg–Marquardt least squares with box bounds and a forward-difference Jacobian (but for
+//! the columns the caller knows, [`Columns`]: a sensor's offset, drift or bias moves the
+//! residuals by a known slope at every x, and a fit spends no simulation on it).
 //!
 //! Written here rather than taken from the `levenberg-marquardt` crate: that crate brings nalgebra
 //! (compile time and wasm size against the page's 300 KB budget) for problems that here never
@@ -161,13 +163,24 @@ fn difference_columns(f: &Residuals<'_>, x: &[f64], hi: &[f64], ks: &[usize], fd
 /// Minimise ½‖f(x)‖² within [lo, hi] from `x0`. `f` returns `None` where the model cannot be
 /// evaluated (a failed simulation): such a trial step is rejected like an uphill one.
 pub fn minimize(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], opts: &LmOptions) -> Result<LmResult, String> {
-    minimize_seeded(f, x0, lo, hi, opts, None)
+    minimize_seeded(f, x0, lo, hi, opts, &Columns::default())
 }
 
-/// [`minimize`] with some columns of the first Jacobian given (scaled units, one `Some(column)`
-/// of n values per known unknown): a fit that extends a converged one by a new unknown knows
-/// the old columns at its start point and need only difference the new one.
-pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], opts: &LmOptions, seed: Option<&[Option<Vec<f64>>]>) -> Result<LmResult, String> {
+/// Jacobian columns a caller knows without differencing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Columns<'a> {
+    /// Columns of the first Jacobian (scaled units, one `Some(column)` of n values per known
+    /// unknown, `None` for the others): a fit that extends a converged one by a new unknown
+    /// knows the old columns at its start point and need only difference the new one.
+    pub first: Option<&'a [Option<Vec<f64>>]>,
+    /// Unknowns whose column in `first` holds at every x: the residuals are affine in them (a
+    /// sensor's offset, say), so no evaluation is spent on them, in any later Jacobian or for
+    /// the covariance.
+    pub affine: &'a [bool],
+}
+
+/// [`minimize`] with some Jacobian columns given ([`Columns`]).
+pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], opts: &LmOptions, given: &Columns<'_>) -> Result<LmResult, String> {
     let p = x0.len();
     let clamp = |x: &mut [f64]| {
         for i in 0..x.len() {
@@ -188,9 +201,10 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
     let mut iterations = 0;
     let mut jac = vec![0.0; n * p];
     let mut fresh_jac = false;
-    // Columns of the first Jacobian that the caller already knows (scaled units).
+    // Columns of the first Jacobian that the caller already knows (scaled units); `constant`
+    // those of them that hold everywhere (never differenced).
     let mut known: Vec<bool> = vec![false; p];
-    if let Some(cols) = seed {
+    if let Some(cols) = given.first {
         for (k, col) in cols.iter().enumerate().take(p) {
             if let Some(col) = col.as_ref().filter(|c| c.len() == n) {
                 for i in 0..n {
@@ -200,12 +214,13 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
             }
         }
     }
+    let constant: Vec<bool> = (0..p).map(|k| known[k] && given.affine.get(k) == Some(&true)).collect();
     let mut have_jac = false;
     while iterations < opts.max_iter {
         iterations += 1;
         if !have_jac {
             // Jacobian of the residuals by forward differences (backward at an upper bound).
-            let ks: Vec<usize> = (0..p).filter(|&k| !known[k]).collect();
+            let ks: Vec<usize> = (0..p).filter(|&k| !known[k] && !constant[k]).collect();
             evals += ks.len();
             for (k, col) in ks.iter().zip(difference_columns(f, &x, hi, &ks, opts.fd_step)) {
                 let (h, rk) = col.ok_or_else(|| format!("the model cannot be evaluated near the current values (unknown {k})"))?;
@@ -213,8 +228,8 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
                     jac[i * p + k] = (rk[i] - r[i]) / h;
                 }
             }
-            // Seeded columns hold only for the first Jacobian.
-            if known.iter().any(|&k| k) {
+            // Seeded columns hold only for the first Jacobian (the constant ones at every x).
+            if known.iter().zip(&constant).any(|(&k, &c)| k && !c) {
                 known.iter_mut().for_each(|k| *k = false);
                 fresh_jac = false;
             } else {
@@ -269,8 +284,8 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
     }
     // Covariance at the solution: recompute the Jacobian if the last accepted step moved x.
     if !fresh_jac && opts.covariance {
-        let ks: Vec<usize> = (0..p).collect();
-        evals += p;
+        let ks: Vec<usize> = (0..p).filter(|&k| !constant[k]).collect();
+        evals += ks.len();
         for (k, col) in ks.iter().zip(difference_columns(f, &x, hi, &ks, opts.fd_step)) {
             if let Some((h, rk)) = col {
                 for i in 0..n {
@@ -304,6 +319,37 @@ mod tests {
         let r = minimize(&f, &[1.0, 0.2], &[0.0, 0.0], &[10.0, 10.0], &LmOptions::default()).unwrap();
         assert!((r.x[0] - 2.0).abs() < 1e-6 && (r.x[1] - 0.7).abs() < 1e-6, "{:?}", r.x);
         assert!(r.converged && r.jtj_inv.is_some());
+    }
+
+    /// A column given as holding at every x is never differenced, and the fit is the same.
+    #[test]
+    fn a_column_known_everywhere_costs_no_evaluations_and_changes_nothing() {
+        // y = 0.3 + 0.05·t + 2·e^(−0.7 t): affine in the offset and the slope (columns −1, −t).
+        let t: Vec<f64> = (0..60).map(|i| i as f64 * 0.1).collect();
+        let y: Vec<f64> = t.iter().map(|t| 0.3 + 0.05 * t + 2.0 * (-0.7 * t).exp()).collect();
+        let calls = std::sync::atomic::AtomicUsize::new(0);
+        let f = |x: &[f64]| {
+            calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            Some(t.iter().zip(&y).map(|(t, y)| y - x[0] * (-x[1] * t).exp() - x[2] - x[3] * t).collect())
+        };
+        let (x0, lo, hi) = ([1.0, 0.2, 0.0, 0.0], [0.0, 0.0, -5.0, -5.0], [10.0, 10.0, 5.0, 5.0]);
+        let plain = minimize(&f, &x0, &lo, &hi, &LmOptions::default()).unwrap();
+        let plain_calls = calls.swap(0, std::sync::atomic::Ordering::Relaxed);
+        let always = [None, None, Some(vec![-1.0; t.len()]), Some(t.iter().map(|t| -t).collect())];
+        let given = Columns { first: Some(&always), affine: &[false, false, true, true] };
+        let known = minimize_seeded(&f, &x0, &lo, &hi, &LmOptions::default(), &given).unwrap();
+        let known_calls = calls.load(std::sync::atomic::Ordering::Relaxed);
+        for (x, truth) in known.x.iter().zip([2.0, 0.7, 0.3, 0.05]) {
+            assert!((x - truth).abs() < 1e-6, "{:?}", known.x);
+        }
+        assert_eq!((known.evals, plain.evals), (known_calls, plain_calls), "evals counts every call");
+        // Two of four columns per Jacobian spared (the covariance's included).
+        let jacobians = (plain.evals - plain.iterations) as f64 / 4.0;
+        assert!(known.evals as f64 <= plain.evals as f64 - 1.5 * jacobians, "{} against {}", known.evals, plain.evals);
+        let (a, b) = (known.jtj_inv.unwrap(), plain.jtj_inv.unwrap());
+        for (a, b) in a.iter().zip(&b) {
+            assert!((a - b).abs() <= 1e-5 * b.abs().max(1e-3), "{a} against {b}");
+        }
     }
 
     #[test]

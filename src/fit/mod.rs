@@ -23,7 +23,7 @@ use serde::Serialize;
 
 use crate::data::Measurement;
 use crate::model::{Effect, Flow, Initial, Model, Observable, Params, Scale};
-use crate::sim::{Extremum, Samples, sample_at};
+use crate::sim::{Extremum, Samples, sample_at, sensor_term_slope};
 pub use swings::{HalfSwing, half_swings, mean_period_s, median, noise_rad};
 
 /// The tightest tolerance a fit integrates at (a record with no measurable noise).
@@ -1077,18 +1077,32 @@ pub fn fit_seeded(data: &Prepared, setup: &Setup, free: &[Free], opts: &lm::LmOp
         Some(data.observed().iter().zip(&m).map(|(d, m)| d - m).collect())
     };
     // Known columns of the first Jacobian (same data, same unknown, same scale).
-    let seed: Option<Vec<Option<Vec<f64>>>> = from.filter(|g| g.n == data.t_s.len() && g.jacobian.len() == g.n * g.free.len()).map(|g| {
-        let q = g.free.len();
-        free.iter()
-            .zip(&scales)
-            .map(|(fr, sc)| {
-                let k = g.free.iter().position(|h| h == fr)?;
-                let (gs, _, _) = g.setup.scale_and_bounds(*fr);
-                (gs == sc.0).then(|| (0..g.n).map(|i| g.jacobian[i * q + k]).collect())
-            })
-            .collect()
-    });
-    let res = lm::minimize_seeded(&f, &x0, &lo, &hi, opts, seed.as_deref()).map_err(|e| FitError(format!("fit failed: {e}")))?;
+    // Known columns of the first Jacobian: `from`'s (same data, same unknown, same scale); and
+    // of every Jacobian, the sensor's own terms, which move the residuals by a known slope
+    // (`sensor_term_slope`) and the motion not at all, so they cost no simulation (residual =
+    // data − model, in scaled units: −scale · slope).
+    let from = from.filter(|g| g.n == data.t_s.len() && g.jacobian.len() == g.n * g.free.len());
+    let mut affine = vec![false; free.len()];
+    let seed: Vec<Option<Vec<f64>>> = free
+        .iter()
+        .zip(&scales)
+        .enumerate()
+        .map(|(k, (fr, sc))| {
+            if let Free::Effect(e) = *fr
+                && sensor_term_slope(e, data.observable, 0.0).is_some()
+            {
+                affine[k] = true;
+                return Some(data.t_s.iter().map(|&t| -sc.0 * sensor_term_slope(e, data.observable, t - setup.t0_s).unwrap_or(0.0)).collect());
+            }
+            let g = from?;
+            let q = g.free.len();
+            let k = g.free.iter().position(|h| h == fr)?;
+            let (gs, _, _) = g.setup.scale_and_bounds(*fr);
+            (gs == sc.0).then(|| (0..g.n).map(|i| g.jacobian[i * q + k]).collect())
+        })
+        .collect();
+    let given = lm::Columns { first: Some(&seed), affine: &affine };
+    let res = lm::minimize_seeded(&f, &x0, &lo, &hi, opts, &given).map_err(|e| FitError(format!("fit failed: {e}")))?;
     let best = build(&res.x);
     let predicted = data.simulate(&best, &data.t_s, rtol)?;
     let (model_phi, extrema) = (predicted.phi_rad.clone(), predicted.extrema.clone());

@@ -63,6 +63,16 @@ pub enum Observable {
     AngularVelocity,
 }
 
+impl Observable {
+    /// In words: `angle`, `angular velocity`.
+    pub fn words(self) -> &'static str {
+        match self {
+            Observable::Angle => "angle",
+            Observable::AngularVelocity => "angular velocity",
+        }
+    }
+}
+
 /// Whether an effect changes the motion or only how it is recorded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
