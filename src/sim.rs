@@ -239,7 +239,7 @@ pub fn simulate_model(model: &Model, init: &Initial, opts: &SimOptions) -> Resul
     opts.validate()?;
     validate_initial(init)?;
     let fx = &model.params.effects;
-    let (scale, offset, drift) = (fx.time_scale, fx.angle_offset_rad, fx.zero_drift_rad_s);
+    let (scale, sensor) = (fx.time_scale, Sensor::of(model));
     let mut camera = Camera::of(model);
     let n = (opts.t_end_s / opts.dt_out_s).floor() as usize + 1;
     let mut tr = Trajectory {
@@ -255,7 +255,7 @@ pub fn simulate_model(model: &Model, init: &Initial, opts: &SimOptions) -> Resul
         ..Trajectory::default()
     };
     if init.omega_rad_s == 0.0 {
-        tr.extrema.push(Extremum { t_s: 0.0, phi_rad: init.phi_rad + offset });
+        tr.extrema.push(Extremum { t_s: 0.0, phi_rad: sensor.angle(init.phi_rad, 0.0) });
     }
     let t_end_true = opts.t_end_s / scale;
     let needs_eval = model.params.damper_nms_per_rad > 0.0 || model.params.control.b_on.is_some_and(|b| b > 0.0);
@@ -281,7 +281,7 @@ pub fn simulate_model(model: &Model, init: &Initial, opts: &SimOptions) -> Resul
                         (y[1], 0.0)
                     };
                     tr.t_s.push(t_rec);
-                    tr.phi_rad.push(seen + offset + drift * t_rec);
+                    tr.phi_rad.push(sensor.angle(seen, t_rec));
                     tr.omega_rad_s.push(omega / scale);
                     tr.v0_m_s.push(model.params.flow.v0(t) + model.params.effects.background_draft_m_s);
                     tr.power_w.push(power);
@@ -297,7 +297,7 @@ pub fn simulate_model(model: &Model, init: &Initial, opts: &SimOptions) -> Resul
                 let t_rec = t * scale;
                 if k == 0 && from.motion == Motion::Free {
                     let seen = camera.at_turning_point(y[0]);
-                    tr.extrema.push(Extremum { t_s: t_rec, phi_rad: seen + offset + drift * t_rec });
+                    tr.extrema.push(Extremum { t_s: t_rec, phi_rad: sensor.angle(seen, t_rec) });
                 }
                 let what = match (from.motion, to.motion) {
                     (Motion::Free, Motion::Stuck) => Some("stick"),
@@ -339,8 +339,10 @@ pub struct Samples {
 pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol: f64, max_steps: u64) -> Result<Samples, SimError> {
     validate_initial(init)?;
     let fx = &model.params.effects;
-    let (scale, offset, drift, bias) = (fx.time_scale, fx.angle_offset_rad, fx.zero_drift_rad_s, fx.gyro_bias_rad_s);
+    let (scale, sensor) = (fx.time_scale, Sensor::of(model));
     let mut camera = Camera::of(model);
+    // The motion last sampled (seen, φ̇), which a time a rounding error past the end repeats.
+    let mut last = (init.phi_rad, init.omega_rad_s);
     let mut out = Samples { phi_rad: Vec::with_capacity(times_s.len()), omega_rad_s: Vec::with_capacity(times_s.len()), extrema: Vec::new() };
     let Some(&t_last) = times_s.last() else { return Ok(out) };
     if times_s[0] < t0_s || !t_last.is_finite() {
@@ -365,8 +367,9 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
                     }
                     let (p, w) = (d.eval_component(t.min(t1), 0), d.eval_component(t.min(t1), 1));
                     let seen = camera.seen(d, t.min(t1), p, w);
-                    phi.push(seen + offset + drift * (times_s[next] - t0_s));
-                    omega.push(w + bias);
+                    phi.push(sensor.angle(seen, times_s[next] - t0_s));
+                    omega.push(sensor.rate(w));
+                    last = (seen, w);
                     next += 1;
                 }
                 camera.step_done(d);
@@ -374,7 +377,7 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
             Report::Switch { k, t, y, from, .. } => {
                 if k == 0 && from.motion == Motion::Free {
                     let seen = camera.at_turning_point(y[0]);
-                    extrema.push(Extremum { t_s: t0_s + t * scale, phi_rad: seen + offset + drift * t * scale });
+                    extrema.push(Extremum { t_s: t0_s + t * scale, phi_rad: sensor.angle(seen, t * scale) });
                 }
             }
         }
@@ -382,17 +385,45 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
     })?;
     // The last time can fall a rounding error past the final segment.
     while out.phi_rad.len() < times_s.len() {
-        let k = out.phi_rad.len();
-        let t = times_s[k] - t0_s;
-        let last = out.phi_rad.last().map(|&p| p - drift * (times_s[k - 1] - t0_s)).unwrap_or(init.phi_rad + offset);
-        out.phi_rad.push(last + drift * t);
-        out.omega_rad_s.push(out.omega_rad_s.last().copied().unwrap_or(init.omega_rad_s + bias));
+        let t = times_s[out.phi_rad.len()] - t0_s;
+        out.phi_rad.push(sensor.angle(last.0, t));
+        out.omega_rad_s.push(sensor.rate(last.1));
     }
     Ok(out)
 }
 
+/// What a sensor adds to the motion it records, the one place its terms enter a recording: an
+/// angle sensor records φ + δ + ε·(t − t0) (angle offset δ, zero drift ε, t − t0 the data time
+/// since the model's start), a gyroscope φ̇ + b_g (bias b_g). [`sensor_term_slope`] is the
+/// derivative of these by each term.
+#[derive(Clone, Copy, Debug)]
+struct Sensor {
+    offset_rad: f64,
+    drift_rad_s: f64,
+    bias_rad_s: f64,
+}
+
+impl Sensor {
+    fn of(model: &Model) -> Sensor {
+        let fx = &model.params.effects;
+        Sensor { offset_rad: fx.angle_offset_rad, drift_rad_s: fx.zero_drift_rad_s, bias_rad_s: fx.gyro_bias_rad_s }
+    }
+
+    /// The angle recorded of the angle `seen`, `t_since_start_s` after the model's start.
+    #[inline]
+    fn angle(&self, seen: f64, t_since_start_s: f64) -> f64 {
+        seen + self.offset_rad + self.drift_rad_s * t_since_start_s
+    }
+
+    /// The rate a gyroscope records of φ̇ = `w`.
+    #[inline]
+    fn rate(&self, w: f64) -> f64 {
+        w + self.bias_rad_s
+    }
+}
+
 /// How what a sensor records changes with one of its own terms: ∂(recorded)/∂θ at a sample
-/// `t_since_start_s` after the model's start, for the terms [`sample_at`] adds to the motion
+/// `t_since_start_s` after the model's start, for the terms [`Sensor`] adds to the motion
 /// (φ + δ + ε·(t − t0) for an angle record, φ̇ + b_g for a rate record): 1 for the angle offset
 /// δ and the gyroscope bias b_g, t − t0 for the zero drift ε. `None` for anything else (the
 /// motion's own parameters, the clock, a term the record's sensor does not add), which only a
