@@ -20,8 +20,8 @@ sizes() { echo "$(kib "$(stat -c %s "$1")") raw, $(kib "$(gzip -9c "$1" | wc -c)
 # it). Without it a panic reaches the page as the worker's "unreachable" error.
 FEATURES=()
 [ "${PANIC_HOOK:-0}" = 1 ] && FEATURES=(--features console_error_panic_hook)
-echo "[build-web] cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm ${FEATURES[*]}"
-cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm "${FEATURES[@]}"
+echo "[build-web] cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm ${FEATURES[*]+${FEATURES[*]}}"
+cargo build -p pendulum-web --target wasm32-unknown-unknown --profile wasm ${FEATURES[@]+"${FEATURES[@]}"}
 
 echo "[build-web] wasm-bindgen --target web --out-dir $OUT"
 rm -rf "$OUT"

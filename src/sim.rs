@@ -392,32 +392,35 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
     Ok(out)
 }
 
-/// What a sensor adds to the motion it records, the one place its terms enter a recording: an
-/// angle sensor records φ + δ + ε·(t − t0) (angle offset δ, zero drift ε, t − t0 the data time
-/// since the model's start), a gyroscope φ̇ + b_g (bias b_g). [`sensor_term_slope`] is the
-/// derivative of these by each term.
+/// What a sensor adds to the motion it records, the one place its terms enter a recording (the
+/// samples a fit compares, [`sample_at`]; a simulation's angle column, [`simulate_model`]; a
+/// synthetic video's bob, `track::render`): an angle sensor records φ + δ + ε·(t − t0) (angle
+/// offset δ, zero drift ε, t − t0 the data time since the model's start), a gyroscope φ̇ + b_g
+/// (bias b_g; a simulation's φ̇ column is the true motion, as its help says). [`sensor_term_slope`]
+/// is the derivative of these by each term.
 #[derive(Clone, Copy, Debug)]
-struct Sensor {
+pub struct Sensor {
     offset_rad: f64,
     drift_rad_s: f64,
     bias_rad_s: f64,
 }
 
 impl Sensor {
-    fn of(model: &Model) -> Sensor {
+    /// The sensor terms of `model`'s effects.
+    pub fn of(model: &Model) -> Sensor {
         let fx = &model.params.effects;
         Sensor { offset_rad: fx.angle_offset_rad, drift_rad_s: fx.zero_drift_rad_s, bias_rad_s: fx.gyro_bias_rad_s }
     }
 
     /// The angle recorded of the angle `seen`, `t_since_start_s` after the model's start.
     #[inline]
-    fn angle(&self, seen: f64, t_since_start_s: f64) -> f64 {
+    pub fn angle(&self, seen: f64, t_since_start_s: f64) -> f64 {
         seen + self.offset_rad + self.drift_rad_s * t_since_start_s
     }
 
     /// The rate a gyroscope records of φ̇ = `w`.
     #[inline]
-    fn rate(&self, w: f64) -> f64 {
+    pub fn rate(&self, w: f64) -> f64 {
         w + self.bias_rad_s
     }
 }

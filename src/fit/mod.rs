@@ -1076,7 +1076,6 @@ pub fn fit_seeded(data: &Prepared, setup: &Setup, free: &[Free], opts: &lm::LmOp
         let m = data.predict(&s, rtol).ok()?;
         Some(data.observed().iter().zip(&m).map(|(d, m)| d - m).collect())
     };
-    // Known columns of the first Jacobian (same data, same unknown, same scale).
     // Known columns of the first Jacobian: `from`'s (same data, same unknown, same scale); and
     // of every Jacobian, the sensor's own terms, which move the residuals by a known slope
     // (`sensor_term_slope`) and the motion not at all, so they cost no simulation (residual =

@@ -22,7 +22,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::model::{Initial, Model, Params};
-use crate::sim::sample_at;
+use crate::sim::{Sensor, sample_at};
 
 /// A hand (an ellipse of uniform grey) passing left to right over the bob.
 #[derive(Clone, Debug)]
@@ -228,11 +228,11 @@ impl Render {
         // angle sensor's effects (offset δ, zero drift ε counted from the release), which
         // `sample_at` applies from t = 0 on — else a sensor effect would make the bob jump by δ at
         // the release.
-        let fx = &sc.params.effects;
+        let sensor = Sensor::of(&model);
         let phi_at = |ts: &[f64]| -> Result<Vec<f64>, String> {
             let start = ts.partition_point(|&t| t < 0.0);
             let s = sample_at(&model, &sc.init, 0.0, &ts[start..], 1e-10, 10_000_000).map_err(|e| e.to_string())?;
-            let mut v: Vec<f64> = ts[..start].iter().map(|&t| sc.init.phi_rad + fx.angle_offset_rad + fx.zero_drift_rad_s * t).collect();
+            let mut v: Vec<f64> = ts[..start].iter().map(|&t| sensor.angle(sc.init.phi_rad, t)).collect();
             v.extend(s.phi_rad);
             Ok(v)
         };

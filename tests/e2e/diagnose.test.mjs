@@ -296,7 +296,9 @@ test('a raw rotary-arm export: imported as saved, diagnosed in lumped mode: coul
     assert.match(await text(page, '#diagnose-confidence'), /^Confidence: (high|moderate|low) \(probability that the verdict is right: [\d.]+, recalibrated from a posterior of [\d.]+\)/);
     assert.equal(await page.isVisible('#loss-table'), true, 'the loss budget is shown');
     // The fit's name in the core's words: the verdict's effects' labels, never a JSON name.
-    assert.match(await text(page, '#loss-table caption'), /\(fit: pivot friction τ_f( \+ [^_)]+)?\); dominant: coulomb friction/);
+    const lossCaption = await text(page, '#loss-table caption');
+    assert.match(lossCaption, /\(fit: pivot friction τ_f( \+ [^)]+)?\); dominant: coulomb friction/, lossCaption);
+    assert.doesNotMatch(lossCaption, /[a-z]{3,}_[a-z]{3,}/, 'no JSON name (coulomb_friction) in the caption');
     const loss = await lossRows(page);
     const dominant = loss.filter((r) => r.dominant);
     assert.deepEqual(dominant.map((r) => r.term), ['coulomb_friction'], JSON.stringify(loss));
