@@ -352,7 +352,7 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
     // of the small-angle period (so no swing, and no sign change of φ̇, fits inside one step).
     let period = model.params.small_angle_period_s();
     let h_max = if model.params.flow.is_still() && period.is_finite() && period > 0.0 { (0.1 * period).clamp(0.005, 0.5) } else { 0.05 };
-    let iopts = Options { rtol, atol: rtol * 1e-2, max_steps, h_max, ..Options::default() };
+    let iopts = Options { max_steps, h_max, ..sample_tolerance(rtol, init, period) };
     let t_end = (t_last - t0_s) / scale;
     let mut next = 0usize;
     let (phi, omega, extrema) = (&mut out.phi_rad, &mut out.omega_rad_s, &mut out.extrema);
@@ -390,6 +390,30 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
         out.omega_rad_s.push(sensor.rate(last.1));
     }
     Ok(out)
+}
+
+/// The step controller's tolerances for a sampled run asked for accuracy `rtol`: a global error
+/// about that of DOPRI5 under a relative control at `rtol` (the measure [`crate::fit::fit_rtol`]
+/// is calibrated in), reached with fewer steps.
+///
+/// A relative control (`atol` ≪ `rtol`·|y|) tightens at every zero of φ and of φ̇, twice a
+/// swing each, though the error that matters to a fit is absolute, on the scale of the swing: on
+/// the string record's fits 16 % of its steps were rejected there. Here the absolute part is
+/// the swing's amplitude A (from the start state, A = √(φ0² + (φ̇0/ω_n)²), ω_n = 2π/period) times
+/// the relative one, and both are a third of `rtol`, which keeps the raw error where it was.
+/// Measured on the string record's first long fit evaluation (251 s, against rtol 1e-12, a probe
+/// outside the tree): relative control at 6.9e-7, 9.9e-4 rad RMS in 52,863 right-hand sides,
+/// 1,446 steps rejected; this one, 9.4e-4 rad in 42,993, 119 rejected (1.23 × fewer; at half the
+/// error 1.25 ×). Where the swing decays to a fraction of a degree the relative control is the
+/// more accurate late in the record, but both stay far inside [`crate::fit::fit_rtol`]'s budget
+/// of rtol·A a cycle (`tests::the_fits_step_control_keeps_the_error_with_fewer_evaluations`).
+fn sample_tolerance(rtol: f64, init: &Initial, period_s: f64) -> Options {
+    let omega_n = if period_s.is_finite() && period_s > 0.0 { std::f64::consts::TAU / period_s } else { f64::INFINITY };
+    // √ rather than hypot: a wasm instruction, where hypot links libm into the page.
+    let amplitude_rad = (init.phi_rad * init.phi_rad + (init.omega_rad_s / omega_n).powi(2)).sqrt();
+    let rtol = rtol / 3.0;
+    // A floor keeps atol positive for a start at rest in the zero (only a flow moves it then).
+    Options { rtol, atol: rtol * amplitude_rad.max(1e-9), ..Options::default() }
 }
 
 /// What a sensor adds to the motion it records, the one place its terms enter a recording (the
@@ -530,5 +554,54 @@ mod tests {
         }
         assert_eq!(sensor_term_slope(Effect::GyroBias, Observable::Angle, 1.0), None);
         assert_eq!(sensor_term_slope(Effect::AngleOffset, Observable::AngularVelocity, 1.0), None);
+    }
+
+    /// The step control of the fits' simulations ([`sample_tolerance`]) keeps the error on the
+    /// scale of the swing that [`crate::fit::fit_rtol`] is calibrated in (that of a relative
+    /// control at the same `rtol`, about rtol·A a cycle) and takes fewer right-hand sides: free
+    /// decays of 100 periods from 80° with the paper's drag, a light plate (down to a few degrees)
+    /// and a twenty times heavier one (still 20° at the end, like the Tracker records), sampled
+    /// 20 times a period against rtol 1e-12.
+    #[test]
+    fn the_fits_step_control_keeps_the_error_with_fewer_evaluations() {
+        for (mass_factor, name) in [(1.0, "light"), (20.0, "heavy")] {
+            let mut params = Params::default();
+            params.mass_kg *= mass_factor;
+            let model = Model::new(params).unwrap();
+            let init = Initial { phi_rad: 80f64.to_radians(), omega_rad_s: 0.0 };
+            let period = model.params.small_angle_period_s();
+            let (cycles, h_max) = (100.0, 0.1 * period);
+            let times: Vec<f64> = (1..=2000).map(|i| i as f64 * cycles * period / 2000.0).collect();
+            let run = |o: Options| {
+                let (mut phi, mut next) = (Vec::new(), 0);
+                let out =
+                    integrate::integrate(&model, 0.0, [init.phi_rad, init.omega_rad_s], cycles * period, &Options { h_max, max_steps: 10_000_000, ..o }, |r| {
+                        if let Report::Segment(d, _) = r {
+                            while next < times.len() && times[next] <= d.t1() * (1.0 + 1e-14) {
+                                phi.push(d.eval_component(times[next].min(d.t1()), 0));
+                                next += 1;
+                            }
+                        }
+                        Go::Continue
+                    })
+                    .unwrap();
+                (phi, out.stats)
+            };
+            let (truth, _) = run(Options { rtol: 1e-12, atol: 1e-14, ..Options::default() });
+            let error = |phi: &[f64]| phi.iter().zip(&truth).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            for rtol in [1e-6, 1e-7] {
+                let (relative, rel_stats) = run(Options { rtol, atol: rtol * 1e-2, ..Options::default() });
+                let (ours, our_stats) = run(sample_tolerance(rtol, &init, period));
+                let (e_rel, e_ours) = (error(&relative), error(&ours));
+                let stats =
+                    format!("{} and {} right-hand sides, {} and {} rejected", our_stats.rhs_evals, rel_stats.rhs_evals, our_stats.rejected, rel_stats.rejected);
+                // fit_rtol's budget: rtol·A per cycle (5 % of the noise over the record).
+                assert!(e_ours < 0.5 * rtol * init.phi_rad * cycles, "{name}, rtol {rtol}: error {e_ours:.2e} rad past the budget");
+                if name == "heavy" {
+                    assert!(e_ours < 1.5 * e_rel, "{name}, rtol {rtol}: error {e_ours:.2e} rad against the relative control's {e_rel:.2e}");
+                }
+                assert!((our_stats.rhs_evals as f64) < 0.85 * rel_stats.rhs_evals as f64, "{name}, rtol {rtol}: {stats}");
+            }
+        }
     }
 }

@@ -5,9 +5,10 @@
 //! Written here rather than taken from the `levenberg-marquardt` crate: that crate brings nalgebra
 //! (compile time and wasm size against the page's 300 KB budget) for problems that here never
 //! have more than ten unknowns, and it cannot treat a failed simulation as a rejected step. The
-//! Jacobian is clean because every residual evaluation integrates at a tight tolerance
-//! (rtol 1e-10, so the solver's noise is ~1e-11 rad against a difference step of 1e-6 in scaled
-//! units), which is what the diagnosis needs for honest uncertainties.
+//! Jacobian is clean because one fit integrates every residual evaluation at one tolerance (set by
+//! the record, [`crate::fit::fit_rtol`], and the same for every difference, so the solver's error
+//! moves smoothly with the parameters), which is what the diagnosis needs for honest
+//! uncertainties.
 
 /// Settings of a fit.
 #[derive(Clone, Copy, Debug)]
