@@ -236,3 +236,65 @@ fn seventeen_percent_more_inertia_is_found_though_the_baseline_drifts_by_periods
     let value = fit.params.iter().find(|p| p.name == Effect::AddedInertia.param_name()).unwrap().value;
     assert!((value / added - 1.0).abs() < 0.05, "ΔJ {value} against {added}");
 }
+
+/// A heavy plate (20 × the paper's mass, released from 80°, 300 s: some 280 periods) in which the
+/// paper's model drifts by tens of periods: with 50 % more inertia the baseline, C fitted, ends
+/// more than 30 periods off, yet the growing windows bring the hypothesis that holds the truth
+/// into its basin: its fit holds the phase over the whole record and returns ΔJ within 1 %,
+/// and the verdict's class holds it.
+#[test]
+fn a_baseline_tens_of_periods_off_loses_no_hypothesis() {
+    use pendulum::diagnose::Hypothesis;
+    use pendulum::model::{Effects, Initial, Params};
+    use pendulum::sim::{SimOptions, simulate};
+    let heavy = Params { interaction_c: 0.5, mass_kg: 20.0 * Params::default().mass_kg, ..Params::default() };
+    let added = 0.5 * heavy.plate_inertia_kgm2();
+    let truth = Params { effects: Effects { added_inertia_kgm2: added, ..Effects::default() }, ..heavy.clone() };
+    let tr =
+        simulate(&truth, &Initial { phi_rad: 1.4, omega_rad_s: 0.0 }, &SimOptions { t_end_s: 300.0, dt_out_s: 0.02, rtol: 1e-11, ..SimOptions::default() })
+            .unwrap();
+    let mut phi = tr.phi_rad.clone();
+    blind::add_noise(&mut phi, 0.1f64.to_radians(), 7);
+    let m = pendulum::data::Measurement { t_s: tr.t_s.clone(), phi_rad: phi, ..Default::default() };
+    let d = diagnose(&m, &heavy, &DiagnoseOptions { no_forecast: true, no_limits: true, ..DiagnoseOptions::default() }).unwrap();
+    assert!(!d.baseline.phase.passed && d.baseline.phase.max_error_periods > 30.0, "{}", d.baseline.phase.summary);
+    let inertia = Hypothesis::One(Effect::AddedInertia);
+    assert!(d.verdict.class.contains(&inertia), "{}", d.verdict.summary);
+    let fit = d.effects.iter().find(|e| e.effect == inertia).unwrap();
+    assert!(fit.phase_locked, "the added inertia's fit holds the phase");
+    let value = fit.params.iter().find(|p| p.name == Effect::AddedInertia.param_name()).unwrap().value;
+    assert!((value / added - 1.0).abs() < 0.01, "ΔJ {value} against {added}");
+}
+
+/// Dry friction that brings a long swing to rest (the heavy plate from 80°, τ_f = 1e-3 N·m: at
+/// rest after about 135 s of a 300 s record), in plate and in lumped mode. The swing goes on
+/// below the crossing band for some periods before friction holds it; the rest is found there
+/// and cut (with one period of it kept), and the verdict is the friction, at its value. (Before
+/// the rest was found below the band, the 165 s of rest were fitted, the friction fit stalled on
+/// where the swing stops, and a pair with a draft of nothing won at P = 0.98.)
+#[test]
+fn dry_friction_that_brings_a_long_swing_to_rest_is_found_at_its_value() {
+    use pendulum::diagnose::Hypothesis;
+    use pendulum::model::{Effects, Initial, Params};
+    use pendulum::sim::{SimOptions, simulate};
+    let heavy = Params { interaction_c: 0.5, mass_kg: 20.0 * Params::default().mass_kg, ..Params::default() };
+    let tau = 1e-3;
+    let truth = Params { effects: Effects { coulomb_friction_nm: tau, ..Effects::default() }, ..heavy.clone() };
+    let tr =
+        simulate(&truth, &Initial { phi_rad: 1.4, omega_rad_s: 0.0 }, &SimOptions { t_end_s: 300.0, dt_out_s: 0.02, rtol: 1e-11, ..SimOptions::default() })
+            .unwrap();
+    let mut phi = tr.phi_rad.clone();
+    blind::add_noise(&mut phi, 0.1f64.to_radians(), 7);
+    let m = pendulum::data::Measurement { t_s: tr.t_s.clone(), phi_rad: phi, ..Default::default() };
+    for lumped in [false, true] {
+        let d = diagnose(&m, &heavy, &DiagnoseOptions { no_forecast: true, no_limits: true, lumped, ..DiagnoseOptions::default() }).unwrap();
+        let end = d.free_decay_end.as_ref().expect("the rest is cut");
+        assert!(end.why.contains("at rest") && (128.0..142.0).contains(&end.t_s), "lumped {lumped}: {end:?}");
+        let friction = Hypothesis::One(Effect::CoulombFriction);
+        assert_eq!(d.verdict.class[0], friction, "lumped {lumped}: {}", d.verdict.summary);
+        assert!(d.verdict.probability >= 0.9, "lumped {lumped}: {}", d.verdict.summary);
+        let fit = d.effects.iter().find(|e| e.effect == friction).unwrap();
+        let value = fit.params.iter().find(|p| p.name == Effect::CoulombFriction.param_name()).unwrap().value;
+        assert!((value / tau - 1.0).abs() < 0.02, "lumped {lumped}: τ_f {value} against {tau}");
+    }
+}

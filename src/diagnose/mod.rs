@@ -840,8 +840,48 @@ fn fit_hypotheses(b: &Baselined, opts: &DiagnoseOptions) -> Fitted {
         fit_seeded(data, &s, &fr, &PAIR_OPTIONS, Some(seed)).ok().map(|f| (Hypothesis::pair(a, b), f))
     });
     let pair_list: Vec<(Hypothesis, Fit)> = pair_fits.into_iter().flatten().collect();
+    let singles = singles_from_pairs(data, free, singles, &pair_list);
 
     Fitted { candidates, n_pairs_space, singles, pairs: pair_list, dec: (dec_x, dec_y) }
+}
+
+/// A pair that fits better than one of its singles, with the other effect within
+/// [`NEUTRAL_SIGMAS`] of its neutral value and more RSS gained than that effect explains, is
+/// that single at a better optimum, one the single's
+/// own fit did not reach (dry friction on a record that comes to rest: the pair's second
+/// unknown gave the search a way round a stick that stalled it). The single is refitted from
+/// the pair's solution with the partner at neutral, and kept where it does better; else the
+/// single would lose to a pair that is itself with nothing added, at full weight.
+fn singles_from_pairs(data: &Prepared, free: &[Free], mut singles: Vec<(Effect, Fit)>, pairs: &[(Hypothesis, Fit)]) -> Vec<(Effect, Fit)> {
+    let mut jobs: Vec<(usize, &Fit, Effect)> = vec![];
+    for (h, pf) in pairs {
+        let Hypothesis::Pair(a, b) = *h else { continue };
+        for (m, o) in [(a, b), (b, a)] {
+            let Some(k) = singles.iter().position(|(e, _)| *e == m) else { continue };
+            let Some((v, sigma)) = pf.value(Free::Effect(o)) else { continue };
+            let t = (v - o.info().neutral).abs() / sigma;
+            // At the single's optimum the pair gains about t²·s² (s² its residual variance, t
+            // the partner's own t-statistic: the F-test's identity); a gain of twice that and
+            // more is an optimum the single missed.
+            let s2 = pf.rss / pf.n.saturating_sub(pf.free.len()).max(1) as f64;
+            if t <= NEUTRAL_SIGMAS && singles[k].1.rss - pf.rss > 2.0 * (1.0 + t * t) * s2 {
+                jobs.push((k, pf, o));
+            }
+        }
+    }
+    let refits = par_map(&jobs, |&(k, pf, o)| {
+        let mut s = pf.setup.clone();
+        s.set(Free::Effect(o), o.info().neutral);
+        let mut fr = free.to_vec();
+        fr.push(Free::Effect(singles[k].0));
+        fit_seeded(data, &s, &fr, &FIT_OPTIONS, None).ok().map(|f| (k, f))
+    });
+    for (k, f) in refits.into_iter().flatten() {
+        if f.rss < singles[k].1.rss {
+            singles[k].1 = f;
+        }
+    }
+    singles
 }
 
 /// Stage 3: every hypothesis scored on one effective sample count and tempered by the misfit,
@@ -1502,6 +1542,10 @@ fn sensor_term(e: Effect, f: &Fit, lumped: bool) -> SensorTerm {
     SensorTerm { effect: e, value, sigma, words }
 }
 
+/// A pair's second effect within this many standard errors of its neutral value makes the pair
+/// its first effect alone ([`singles_from_pairs`]).
+const NEUTRAL_SIGMAS: f64 = 2.0;
+
 /// Optimiser settings of a pair's fit (it starts at one of its singles' solutions).
 const PAIR_OPTIONS: LmOptions = LmOptions { max_iter: 15, ..FIT_OPTIONS };
 
@@ -1600,5 +1644,46 @@ mod tests {
         let bad = EffectReport { impossible_because: Some("negative damping".into()), ..nested };
         assert_eq!(bad.status(), (FitStatus::Impossible, "negative damping".to_string()));
         assert_eq!(FitStatus::PhaseLost.name(), "phase lost");
+    }
+
+    /// A single whose fit stopped short of its optimum is refitted from a pair that holds it
+    /// with the partner at its neutral value, and a single at its optimum is left as it was.
+    #[test]
+    fn a_single_short_of_its_optimum_is_refitted_from_its_pair() {
+        use crate::sim::{SimOptions, simulate};
+        let plate = Params { interaction_c: 0.5, mass_kg: 20.0 * Params::default().mass_kg, ..Params::default() };
+        let tau = 1e-3;
+        let mut truth = plate.clone();
+        truth.effects.coulomb_friction_nm = tau;
+        let tr =
+            simulate(&truth, &Initial { phi_rad: 1.0, omega_rad_s: 0.0 }, &SimOptions { t_end_s: 30.0, dt_out_s: 0.02, rtol: 1e-11, ..SimOptions::default() })
+                .unwrap();
+        let mut phi = tr.phi_rad.clone();
+        blind::add_noise(&mut phi, 0.1f64.to_radians(), 3);
+        let data = prepare(&Measurement { t_s: tr.t_s.clone(), phi_rad: phi, ..Default::default() }, None).unwrap();
+        let free = base_free(false);
+        let setup = Setup::plate(&plate, initial_state(&data), data.t_start_s);
+        let (friction, viscous) = (Free::Effect(Effect::CoulombFriction), Free::Effect(Effect::ViscousDamping));
+        let with = |extra: &[Free]| free.iter().chain(extra).copied().collect::<Vec<_>>();
+        // The single, stopped after one step from a fifth of the friction.
+        let mut far = setup.clone();
+        far.set(friction, 0.2 * tau);
+        let poor = fit_seeded(&data, &far, &with(&[friction]), &LmOptions { max_iter: 1, ..FIT_OPTIONS }, None).unwrap();
+        // The pair, from near the truth, with no viscous damping in it.
+        let mut near = setup.clone();
+        near.set(friction, tau);
+        let pair = fit_seeded(&data, &near, &with(&[friction, viscous]), &FIT_OPTIONS, None).unwrap();
+        let (beta, beta_sigma) = pair.value(viscous).unwrap();
+        assert!(beta.abs() <= NEUTRAL_SIGMAS * beta_sigma && pair.rss < 0.5 * poor.rss, "β {beta:e} ± {beta_sigma:e}, RSS {} against {}", pair.rss, poor.rss);
+        let pairs = [(Hypothesis::pair(Effect::CoulombFriction, Effect::ViscousDamping), pair.clone())];
+        let out = singles_from_pairs(&data, &free, vec![(Effect::CoulombFriction, poor.clone())], &pairs);
+        let refitted = &out[0].1;
+        assert!(refitted.rss <= pair.rss * 1.01, "RSS {} against the pair's {}", refitted.rss, pair.rss);
+        let got = refitted.value(friction).unwrap().0;
+        assert!((got / tau - 1.0).abs() < 0.02, "τ_f {got:e} against {tau:e}");
+        // At its optimum the single gains from the pair no more than the partner explains.
+        let again = singles_from_pairs(&data, &free, out.clone(), &pairs);
+        assert_eq!(again[0].1.rss, refitted.rss);
+        assert_eq!(again[0].1.values, refitted.values);
     }
 }

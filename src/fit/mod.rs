@@ -721,8 +721,19 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
         let d: Vec<f64> = hs.iter().map(|h| h.duration_s).filter(|d| d.is_finite() && *d > 0.0).collect();
         (d.len() >= 2).then(|| 2.0 * median(&d))
     };
-    let period = period_of(&swings(median(&phi[..quarter])))?;
-    let centre = median(&phi[..at(t[0] + 3.0 * period).max(quarter.min(20))]);
+    let prelim = median(&phi[..quarter]);
+    let first_swings = swings(prelim);
+    let period = period_of(&first_swings)?;
+    // The centre: midway between successive extremes over the first three periods, three at a
+    // time ((p₀ + 2p₁ + p₂)/4, which a steady decay does not move). (Not the median of φ there: a
+    // large swing's values crowd at its extremes, and a fraction of a period more of one side
+    // moves that median by degrees, 9° on a release from 80°.)
+    let mids: Vec<f64> = first_swings
+        .windows(3)
+        .take_while(|w| w[2].t_peak_s <= t[0] + 3.0 * period)
+        .map(|w| prelim + 0.25 * (w[0].peak_rad + 2.0 * w[1].peak_rad + w[2].peak_rad))
+        .collect();
+    let centre = if mids.len() >= 2 { median(&mids) } else { median(&phi[..at(t[0] + 3.0 * period).max(quarter.min(20))]) };
     let hs = swings(centre);
     if hs.len() < 4 {
         return None;
@@ -762,7 +773,28 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
         // Half-swing k does not reach the next crossing within 1.5 periods, and lies still.
         let began = if hs[k].t_start_s.is_finite() { hs[k].t_start_s } else { t[0] };
         let next_start = hs.get(k + 1).map_or(t[n - 1], |h| h.t_start_s);
-        if next_start - began > 1.5 * period && still(began + 0.5 * period) {
+        // Dry friction takes the swing below the crossing band, where the half-swings no longer
+        // see it, some periods before it holds the pendulum: the rest begins where it lies still.
+        // (Still over the period from half a period on, as at the last half-swing's start.) The
+        // search goes on only while the swing stays within twice the band (a swing the
+        // half-swings lost sight of is one that went below it, not one round another centre),
+        // and for as long as a steady loss, the typical one, takes to use up twice the band:
+        // friction stops a swing in that time, while a swing that loses in proportion to its
+        // amplitude (viscous damping, drag) fades below the noise far more slowly, and still
+        // swings, though the noise hides it.
+        let below_band = |from: f64| phi[at(from)..at(from + 0.5 * period)].iter().all(|x| (x - centre).abs() <= 2.0 * band);
+        let loss_now = if next_start - began > 1.5 * period { typical(k) } else { 0.0 };
+        let search_end = began + if loss_now > 0.0 { (2.0 * band / loss_now).min(1e3) * period } else { 0.0 };
+        let mut rest_from = began;
+        while next_start - began > 1.5 * period
+            && rest_from + 2.0 * period <= next_start
+            && rest_from + 0.5 * period < search_end
+            && !still(rest_from + 0.5 * period)
+            && below_band(rest_from + 0.5 * period)
+        {
+            rest_from += 0.5 * period;
+        }
+        if next_start - began > 1.5 * period && still(rest_from + 0.5 * period) {
             // What it had left: its largest excursion before it lies still.
             let left = phi[at(began)..=at(began + 0.5 * period)].iter().map(|x| (x - centre).abs()).fold(0.0, f64::max);
             let loss = typical(k);
@@ -779,8 +811,8 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
                 )
             } else {
                 cut(
-                    began + period,
-                    format!("the pendulum is at rest from t = {:.2} s (its last swing {:.2}°): one period of the rest is kept", began, deg(left)),
+                    rest_from + period,
+                    format!("the pendulum is at rest from t = {:.2} s (its last swing {:.2}°): one period of the rest is kept", rest_from, deg(left)),
                 )
             };
             if found.is_some() {
