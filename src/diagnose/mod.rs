@@ -853,7 +853,8 @@ fn fit_hypotheses(b: &Baselined, opts: &DiagnoseOptions) -> Fitted {
 /// the pair's solution with the partner at neutral, and kept where it does better; else the
 /// single would lose to a pair that is itself with nothing added, at full weight.
 fn singles_from_pairs(data: &Prepared, free: &[Free], mut singles: Vec<(Effect, Fit)>, pairs: &[(Hypothesis, Fit)]) -> Vec<(Effect, Fit)> {
-    let mut jobs: Vec<(usize, &Fit, Effect)> = vec![];
+    // A plain loop, not `par_map`: the case is rare, and each instantiation of it is code in the
+    // page's wasm, which has a size budget.
     for (h, pf) in pairs {
         let Hypothesis::Pair(a, b) = *h else { continue };
         for (m, o) in [(a, b), (b, a)] {
@@ -864,21 +865,18 @@ fn singles_from_pairs(data: &Prepared, free: &[Free], mut singles: Vec<(Effect, 
             // the partner's own t-statistic: the F-test's identity); a gain of twice that and
             // more is an optimum the single missed.
             let s2 = pf.rss / pf.n.saturating_sub(pf.free.len()).max(1) as f64;
-            if t <= NEUTRAL_SIGMAS && singles[k].1.rss - pf.rss > 2.0 * (1.0 + t * t) * s2 {
-                jobs.push((k, pf, o));
+            if !(t <= NEUTRAL_SIGMAS && singles[k].1.rss - pf.rss > 2.0 * (1.0 + t * t) * s2) {
+                continue;
             }
-        }
-    }
-    let refits = par_map(&jobs, |&(k, pf, o)| {
-        let mut s = pf.setup.clone();
-        s.set(Free::Effect(o), o.info().neutral);
-        let mut fr = free.to_vec();
-        fr.push(Free::Effect(singles[k].0));
-        fit_seeded(data, &s, &fr, &FIT_OPTIONS, None).ok().map(|f| (k, f))
-    });
-    for (k, f) in refits.into_iter().flatten() {
-        if f.rss < singles[k].1.rss {
-            singles[k].1 = f;
+            let mut s = pf.setup.clone();
+            s.set(Free::Effect(o), o.info().neutral);
+            let mut fr = free.to_vec();
+            fr.push(Free::Effect(m));
+            if let Ok(f) = fit_seeded(data, &s, &fr, &FIT_OPTIONS, None)
+                && f.rss < singles[k].1.rss
+            {
+                singles[k].1 = f;
+            }
         }
     }
     singles

@@ -728,11 +728,10 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
     // time ((p₀ + 2p₁ + p₂)/4, which a steady decay does not move). (Not the median of φ there: a
     // large swing's values crowd at its extremes, and a fraction of a period more of one side
     // moves that median by degrees, 9° on a release from 80°.)
-    let mids: Vec<f64> = first_swings
-        .windows(3)
-        .take_while(|w| w[2].t_peak_s <= t[0] + 3.0 * period)
-        .map(|w| prelim + 0.25 * (w[0].peak_rad + 2.0 * w[1].peak_rad + w[2].peak_rad))
-        .collect();
+    let mut mids = vec![];
+    for w in first_swings.windows(3).take_while(|w| w[2].t_peak_s <= t[0] + 3.0 * period) {
+        mids.push(prelim + 0.25 * (w[0].peak_rad + 2.0 * w[1].peak_rad + w[2].peak_rad));
+    }
     let centre = if mids.len() >= 2 { median(&mids) } else { median(&phi[..at(t[0] + 3.0 * period).max(quarter.min(20))]) };
     let hs = swings(centre);
     if hs.len() < 4 {
