@@ -214,17 +214,11 @@ fn a_release_from_170_degrees_gets_a_locked_baseline() {
 #[test]
 fn seventeen_percent_more_inertia_is_found_though_the_baseline_drifts_by_periods() {
     use pendulum::diagnose::Hypothesis;
-    use pendulum::model::{Effects, Initial, Params};
-    use pendulum::sim::{SimOptions, simulate};
+    use pendulum::model::{Effects, Params};
     let plate = Params { interaction_c: 0.5, ..Params::default() };
     let added = 0.17 * plate.plate_inertia_kgm2();
     let truth = Params { effects: Effects { added_inertia_kgm2: added, ..Effects::default() }, ..plate.clone() };
-    let tr =
-        simulate(&truth, &Initial { phi_rad: 0.6, omega_rad_s: 0.0 }, &SimOptions { t_end_s: 100.0, dt_out_s: 0.02, rtol: 1e-11, ..SimOptions::default() })
-            .unwrap();
-    let mut phi = tr.phi_rad.clone();
-    blind::add_noise(&mut phi, 0.1f64.to_radians(), 7);
-    let m = pendulum::data::Measurement { t_s: tr.t_s.clone(), phi_rad: phi, ..Default::default() };
+    let m = noisy_record(&truth, 0.6, 100.0);
     let d = diagnose(&m, &plate, &DiagnoseOptions { no_forecast: true, no_limits: true, ..DiagnoseOptions::default() }).unwrap();
     eprintln!("{}", d.to_text());
     // The case as claimed: the paper's model, C fitted, loses the phase by more than a period.
@@ -245,17 +239,11 @@ fn seventeen_percent_more_inertia_is_found_though_the_baseline_drifts_by_periods
 #[test]
 fn a_baseline_tens_of_periods_off_loses_no_hypothesis() {
     use pendulum::diagnose::Hypothesis;
-    use pendulum::model::{Effects, Initial, Params};
-    use pendulum::sim::{SimOptions, simulate};
+    use pendulum::model::{Effects, Params};
     let heavy = Params { interaction_c: 0.5, mass_kg: 20.0 * Params::default().mass_kg, ..Params::default() };
     let added = 0.5 * heavy.plate_inertia_kgm2();
     let truth = Params { effects: Effects { added_inertia_kgm2: added, ..Effects::default() }, ..heavy.clone() };
-    let tr =
-        simulate(&truth, &Initial { phi_rad: 1.4, omega_rad_s: 0.0 }, &SimOptions { t_end_s: 300.0, dt_out_s: 0.02, rtol: 1e-11, ..SimOptions::default() })
-            .unwrap();
-    let mut phi = tr.phi_rad.clone();
-    blind::add_noise(&mut phi, 0.1f64.to_radians(), 7);
-    let m = pendulum::data::Measurement { t_s: tr.t_s.clone(), phi_rad: phi, ..Default::default() };
+    let m = noisy_record(&truth, 1.4, 300.0);
     let d = diagnose(&m, &heavy, &DiagnoseOptions { no_forecast: true, no_limits: true, ..DiagnoseOptions::default() }).unwrap();
     assert!(!d.baseline.phase.passed && d.baseline.phase.max_error_periods > 30.0, "{}", d.baseline.phase.summary);
     let inertia = Hypothesis::One(Effect::AddedInertia);
@@ -275,17 +263,11 @@ fn a_baseline_tens_of_periods_off_loses_no_hypothesis() {
 #[test]
 fn dry_friction_that_brings_a_long_swing_to_rest_is_found_at_its_value() {
     use pendulum::diagnose::Hypothesis;
-    use pendulum::model::{Effects, Initial, Params};
-    use pendulum::sim::{SimOptions, simulate};
+    use pendulum::model::{Effects, Params};
     let heavy = Params { interaction_c: 0.5, mass_kg: 20.0 * Params::default().mass_kg, ..Params::default() };
     let tau = 1e-3;
     let truth = Params { effects: Effects { coulomb_friction_nm: tau, ..Effects::default() }, ..heavy.clone() };
-    let tr =
-        simulate(&truth, &Initial { phi_rad: 1.4, omega_rad_s: 0.0 }, &SimOptions { t_end_s: 300.0, dt_out_s: 0.02, rtol: 1e-11, ..SimOptions::default() })
-            .unwrap();
-    let mut phi = tr.phi_rad.clone();
-    blind::add_noise(&mut phi, 0.1f64.to_radians(), 7);
-    let m = pendulum::data::Measurement { t_s: tr.t_s.clone(), phi_rad: phi, ..Default::default() };
+    let m = noisy_record(&truth, 1.4, 300.0);
     for lumped in [false, true] {
         let d = diagnose(&m, &heavy, &DiagnoseOptions { no_forecast: true, no_limits: true, lumped, ..DiagnoseOptions::default() }).unwrap();
         let end = d.free_decay_end.as_ref().expect("the rest is cut");
@@ -297,4 +279,15 @@ fn dry_friction_that_brings_a_long_swing_to_rest_is_found_at_its_value() {
         let value = fit.params.iter().find(|p| p.name == Effect::CoulombFriction.param_name()).unwrap().value;
         assert!((value / tau - 1.0).abs() < 0.02, "lumped {lumped}: τ_f {value} against {tau}");
     }
+}
+
+/// A record of `truth` released at rest from `phi0_rad`, every 20 ms for `t_end_s`, with 0.1° of
+/// white noise (seed 7).
+fn noisy_record(truth: &pendulum::model::Params, phi0_rad: f64, t_end_s: f64) -> pendulum::data::Measurement {
+    use pendulum::sim::{SimOptions, simulate};
+    let init = pendulum::model::Initial { phi_rad: phi0_rad, omega_rad_s: 0.0 };
+    let tr = simulate(truth, &init, &SimOptions { t_end_s, dt_out_s: 0.02, rtol: 1e-11, ..SimOptions::default() }).unwrap();
+    let mut phi = tr.phi_rad.clone();
+    blind::add_noise(&mut phi, 0.1f64.to_radians(), 7);
+    pendulum::data::Measurement { t_s: tr.t_s.clone(), phi_rad: phi, ..Default::default() }
 }
