@@ -405,15 +405,20 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
 /// outside the tree): relative control at 6.9e-7, 9.9e-4 rad RMS in 52,863 right-hand sides,
 /// 1,446 steps rejected; this one, 9.4e-4 rad in 42,993, 119 rejected (1.23 × fewer; at half the
 /// error 1.25 ×). Where the swing decays to a fraction of a degree the relative control is the
-/// more accurate late in the record, but both stay far inside [`crate::fit::fit_rtol`]'s budget
-/// of rtol·A a cycle (`tests::the_fits_step_control_keeps_the_error_with_fewer_evaluations`).
+/// more accurate late in the record; on the test's two decays
+/// (`tests::the_fits_step_control_keeps_the_error_with_fewer_evaluations`) both stay inside half
+/// of rtol·A a cycle, the measure [`crate::fit::fit_rtol`] is built on (the string record's raw
+/// error is about 3 rtol·A a cycle under either control, nearly all of it a clock error the
+/// fitted ω_n takes up: `fit_rtol`'s doc).
 fn sample_tolerance(rtol: f64, init: &Initial, period_s: f64) -> Options {
     let omega_n = if period_s.is_finite() && period_s > 0.0 { std::f64::consts::TAU / period_s } else { f64::INFINITY };
     // √ rather than hypot: a wasm instruction, where hypot links libm into the page.
     let amplitude_rad = (init.phi_rad * init.phi_rad + (init.omega_rad_s / omega_n).powi(2)).sqrt();
     let rtol = rtol / 3.0;
-    // A floor keeps atol positive for a start at rest in the zero (only a flow moves it then).
-    Options { rtol, atol: rtol * amplitude_rad.max(1e-9), ..Options::default() }
+    // The floor (0.03 rad, where this atol meets the old rtol/100) for a start at rest in the
+    // zero, which only a flow or a control moves; on φ̇ the same atol in rad/s, which a slow
+    // pendulum (ω_n < 1 rad/s) scales down so that it is no looser on φ̇ than on φ.
+    Options { rtol, atol: rtol * amplitude_rad.max(0.03) * omega_n.min(1.0), ..Options::default() }
 }
 
 /// What a sensor adds to the motion it records, the one place its terms enter a recording (the
@@ -559,9 +564,9 @@ mod tests {
     /// The step control of the fits' simulations ([`sample_tolerance`]) keeps the error on the
     /// scale of the swing that [`crate::fit::fit_rtol`] is calibrated in (that of a relative
     /// control at the same `rtol`, about rtol·A a cycle) and takes fewer right-hand sides: free
-    /// decays of 100 periods from 80° with the paper's drag, a light plate (down to a few degrees)
-    /// and a twenty times heavier one (still 20° at the end, like the Tracker records), sampled
-    /// 20 times a period against rtol 1e-12.
+    /// decays of 100 periods from 80° with the paper's drag, a light plate (down to half a degree)
+    /// and a twenty times heavier one (still 8° at the end), sampled 20 times a period against
+    /// rtol 1e-12.
     #[test]
     fn the_fits_step_control_keeps_the_error_with_fewer_evaluations() {
         for (mass_factor, name) in [(1.0, "light"), (20.0, "heavy")] {

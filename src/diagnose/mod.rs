@@ -1683,5 +1683,16 @@ mod tests {
         let again = singles_from_pairs(&data, &free, out.clone(), &pairs);
         assert_eq!(again[0].1.rss, refitted.rss);
         assert_eq!(again[0].1.values, refitted.values);
+        // No refit from a pair whose partner is significant (t > 2: a pair of two effects), nor
+        // from one whose gain is no more than its partner explains.
+        let k = pair.free.iter().position(|&f| f == viscous).unwrap();
+        let mut significant = pair.clone();
+        significant.sigma[k] = beta.abs().max(1e-12) / 3.0;
+        let mut small_gain = pair.clone();
+        small_gain.rss = poor.rss - 1.5 * poor.rss / poor.n as f64;
+        for (what, p) in [("significant partner", significant), ("small gain", small_gain)] {
+            let kept = singles_from_pairs(&data, &free, vec![(Effect::CoulombFriction, poor.clone())], &[(pairs[0].0, p)]);
+            assert_eq!(kept[0].1.values, poor.values, "{what}: refitted");
+        }
     }
 }

@@ -784,16 +784,23 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
         let below_band = |from: f64| phi[at(from)..at(from + 0.5 * period)].iter().all(|x| (x - centre).abs() <= 2.0 * band);
         let loss_now = if next_start - began > 1.5 * period { typical(k) } else { 0.0 };
         let search_end = began + if loss_now > 0.0 { (2.0 * band / loss_now).min(1e3) * period } else { 0.0 };
+        // (Counted in half-periods, at most 2,000: `search_end` is at most 1,000 periods on.)
         let mut rest_from = began;
-        while next_start - began > 1.5 * period
-            && rest_from + 2.0 * period <= next_start
-            && rest_from + 0.5 * period < search_end
-            && !still(rest_from + 0.5 * period)
-            && below_band(rest_from + 0.5 * period)
-        {
-            rest_from += 0.5 * period;
+        if next_start - began > 1.5 * period && !still(began + 0.5 * period) {
+            rest_from = f64::NAN;
+            let mut from = began;
+            for _ in 0..2000 {
+                from += 0.5 * period;
+                if from + 2.0 * period > next_start || from + 0.5 * period >= search_end || !below_band(from + 0.5 * period) {
+                    break;
+                }
+                if still(from + 0.5 * period) {
+                    rest_from = from;
+                    break;
+                }
+            }
         }
-        if next_start - began > 1.5 * period && still(rest_from + 0.5 * period) {
+        if next_start - began > 1.5 * period && rest_from.is_finite() && still(rest_from + 0.5 * period) {
             // What it had left: its largest excursion before it lies still.
             let left = phi[at(began)..=at(began + 0.5 * period)].iter().map(|x| (x - centre).abs()).fold(0.0, f64::max);
             let loss = typical(k);
@@ -810,8 +817,12 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
                 )
             } else {
                 cut(
-                    rest_from + period,
-                    format!("the pendulum is at rest from t = {:.2} s (its last swing {:.2}°): one period of the rest is kept", rest_from, deg(left)),
+                    rest_from + 1.5 * period,
+                    format!(
+                        "the pendulum is at rest from t = {:.2} s (its last swing {:.2}°): one period of the rest is kept",
+                        rest_from + 0.5 * period,
+                        deg(left)
+                    ),
                 )
             };
             if found.is_some() {
