@@ -782,12 +782,15 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
         // amplitude (viscous damping, drag) fades below the noise far more slowly, and still
         // swings, though the noise hides it.
         let below_band = |from: f64| phi[at(from)..at(from + 0.5 * period)].iter().all(|x| (x - centre).abs() <= 2.0 * band);
-        let loss_now = if next_start - began > 1.5 * period { typical(k) } else { 0.0 };
-        let search_end = began + if loss_now > 0.0 { (2.0 * band / loss_now).min(1e3) * period } else { 0.0 };
-        // (Counted in half-periods, at most 2,000: `search_end` is at most 1,000 periods on.)
-        let mut rest_from = began;
-        if next_start - began > 1.5 * period && !still(began + 0.5 * period) {
-            rest_from = f64::NAN;
+        let rest_from = if !(next_start - began > 1.5 * period) {
+            None
+        } else if still(began + 0.5 * period) {
+            Some(began)
+        } else {
+            let loss = typical(k);
+            let search_end = began + if loss > 0.0 { (2.0 * band / loss).min(1e3) * period } else { 0.0 };
+            // Counted in half-periods, at most 2,000: `search_end` is at most 1,000 periods on.
+            let mut found = None;
             let mut from = began;
             for _ in 0..2000 {
                 from += 0.5 * period;
@@ -795,12 +798,13 @@ pub fn find_end(t: &[f64], phi: &[f64], sigma: f64) -> Option<FreeDecayEnd> {
                     break;
                 }
                 if still(from + 0.5 * period) {
-                    rest_from = from;
+                    found = Some(from);
                     break;
                 }
             }
-        }
-        if next_start - began > 1.5 * period && rest_from.is_finite() && still(rest_from + 0.5 * period) {
+            found
+        };
+        if let Some(rest_from) = rest_from {
             // What it had left: its largest excursion before it lies still.
             let left = phi[at(began)..=at(began + 0.5 * period)].iter().map(|x| (x - centre).abs()).fold(0.0, f64::max);
             let loss = typical(k);
