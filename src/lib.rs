@@ -25,6 +25,7 @@ pub mod integrate;
 pub mod model;
 pub mod order;
 pub mod paper;
+pub mod par;
 pub mod plot;
 pub mod sim;
 pub mod sweep;

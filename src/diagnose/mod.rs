@@ -44,6 +44,7 @@ use crate::fit::lm::LmOptions;
 use crate::fit::robust::{LockedFit, PhaseCheck, fit_locked, phase_check, swing_start, window};
 use crate::fit::{Fit, FitError, Free, Prepared, Setup, fit_seeded, fit_with, initial_state, median, prepare, swing_estimates};
 use crate::model::{Effect, Initial, Observable, Params};
+use crate::par::par_map;
 
 pub use gap::{DampingEvidence, Gap};
 pub use hypothesis::{Confidence, Hypothesis};
@@ -386,31 +387,6 @@ pub struct Curves {
     pub effect_rad: Vec<(Hypothesis, Vec<f64>)>,
     /// The verdict's model (none for a `none` verdict), rad.
     pub verdict_rad: Option<(Hypothesis, Vec<f64>)>,
-}
-
-/// Map `f` over `items`, in order. Natively the work is shared between two threads (the effect
-/// fits are independent; this machine class has two cores); on wasm32 it runs in sequence.
-fn par_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(2);
-        if threads > 1 && items.len() > 1 {
-            let mid = items.len().div_ceil(2);
-            let (a, b) = items.split_at(mid);
-            let f = &f;
-            return std::thread::scope(|sc| {
-                let h = sc.spawn(move || b.iter().map(f).collect::<Vec<R>>());
-                let mut out: Vec<R> = a.iter().map(f).collect();
-                match h.join() {
-                    Ok(rest) => out.extend(rest),
-                    // A panic in the other half is a bug; redo that half here rather than lose it.
-                    Err(_) => out.extend(b.iter().map(f)),
-                }
-                out
-            });
-        }
-    }
-    items.iter().map(f).collect()
 }
 
 /// BIC with an effective sample count.

@@ -134,9 +134,8 @@ pub fn spd_inverse(a: &[f64], p: usize) -> Option<Vec<f64>> {
 pub type Residuals<'a> = dyn Fn(&[f64]) -> Option<Vec<f64>> + Sync + 'a;
 
 /// Forward-difference evaluations for the unknowns `ks` (backward at an upper bound): the step
-/// and the residuals, per unknown. Natively the evaluations are shared between two threads
-/// (each is a whole simulation, and the machines this runs on have two cores); on wasm32 they
-/// run in turn.
+/// and the residuals, per unknown, spread over threads ([`crate::par::par_map`]: each is a whole
+/// simulation).
 fn difference_columns(f: &Residuals<'_>, x: &[f64], hi: &[f64], ks: &[usize], fd_step: f64) -> Vec<Option<(f64, Vec<f64>)>> {
     let one = |k: usize| {
         let mut xk = x.to_vec();
@@ -144,21 +143,7 @@ fn difference_columns(f: &Residuals<'_>, x: &[f64], hi: &[f64], ks: &[usize], fd
         xk[k] += h;
         f(&xk).map(|r| (h, r))
     };
-    #[cfg(not(target_arch = "wasm32"))]
-    if ks.len() > 1 && std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) > 1 {
-        let mid = ks.len().div_ceil(2);
-        let (a, b) = ks.split_at(mid);
-        return std::thread::scope(|sc| {
-            let h = sc.spawn(|| b.iter().map(|&k| one(k)).collect::<Vec<_>>());
-            let mut out: Vec<_> = a.iter().map(|&k| one(k)).collect();
-            match h.join() {
-                Ok(rest) => out.extend(rest),
-                Err(_) => out.extend(b.iter().map(|&k| one(k))),
-            }
-            out
-        });
-    }
-    ks.iter().map(|&k| one(k)).collect()
+    crate::par::par_map(ks, |&k| one(k))
 }
 
 /// Minimise ½‖f(x)‖² within [lo, hi] from `x0`. `f` returns `None` where the model cannot be

@@ -16,6 +16,7 @@
 
 pub mod lm;
 pub mod robust;
+pub mod shooting;
 pub mod slips;
 pub mod swings;
 

@@ -1,0 +1,148 @@
+//! Multiple shooting (`fit::shooting`): known answers where single shooting from the same start
+//! loses the phase, continuity at the solution, the sensor's terms counted from the record's
+//! start, lumped mode with a hinge (the fit's changed coordinates), and a gyroscope record.
+
+use pendulum::diagnose::blind;
+use pendulum::fit::lm::LmOptions;
+use pendulum::fit::robust::{phase_check, swing_start};
+use pendulum::fit::shooting::fit_shooting;
+use pendulum::fit::{Free, Prepared, Setup, fit_with, initial_state, prepare};
+use pendulum::model::{Effect, Effects, Initial, Params};
+use pendulum::sim::{SimOptions, simulate};
+
+/// `truth` released at rest from `phi0_rad`, every 20 ms for `t_end_s`, 0.1° of white noise on
+/// the angle (or, `rate`, only φ̇ recorded, with 0.01 rad/s of noise).
+fn record(truth: &Params, phi0_rad: f64, t_end_s: f64, rate: bool) -> pendulum::data::Measurement {
+    let init = Initial { phi_rad: phi0_rad, omega_rad_s: 0.0 };
+    let tr = simulate(truth, &init, &SimOptions { t_end_s, dt_out_s: 0.02, rtol: 1e-11, ..SimOptions::default() }).unwrap();
+    let (mut phi, mut w) = (tr.phi_rad.clone(), tr.omega_rad_s.clone());
+    blind::add_noise(&mut phi, 0.1f64.to_radians(), 7);
+    blind::add_noise(&mut w, 0.01, 8);
+    if rate {
+        pendulum::data::Measurement { t_s: tr.t_s.clone(), omega_rad_s: w, ..Default::default() }
+    } else {
+        pendulum::data::Measurement { t_s: tr.t_s.clone(), phi_rad: phi, ..Default::default() }
+    }
+}
+
+/// The paper's plate 20 × as heavy (a light decay over hundreds of periods).
+fn heavy() -> Params {
+    Params { interaction_c: 0.5, mass_kg: 20.0 * Params::default().mass_kg, ..Params::default() }
+}
+
+fn plate_start(data: &Prepared, params: &Params, effect: Effect) -> Setup {
+    let mut s = Setup::plate(params, initial_state(data), data.t_start_s);
+    s.set(Free::Effect(effect), effect.info().neutral);
+    s
+}
+
+fn period(data: &Prepared) -> f64 {
+    swing_start(data).unwrap().first_period_s
+}
+
+/// 50 % added inertia over 300 s (about 280 periods; the period 22 % longer than the start
+/// model's): single shooting from the paper's model falls into a minimum many cycles off, multiple
+/// shooting from the same start returns ΔJ within 0.1 %, holds the phase, and joins its segments
+/// to far below the noise.
+#[test]
+fn a_period_a_fifth_off_is_found_where_single_shooting_is_lost() {
+    let base = heavy();
+    let added = 0.5 * base.plate_inertia_kgm2();
+    let truth = Params { effects: Effects { added_inertia_kgm2: added, ..Effects::default() }, ..base.clone() };
+    let data = prepare(&record(&truth, 1.4, 300.0, false), None).unwrap();
+    let s = plate_start(&data, &base, Effect::AddedInertia);
+    let free = [Free::Phi0, Free::Omega0, Free::InteractionC, Free::Effect(Effect::AddedInertia)];
+    let single = fit_with(&data, &s, &free, &LmOptions::default()).unwrap();
+    assert!(single.rms_rad.to_degrees() > 5.0, "single shooting was expected to lose the phase: {:.3}°", single.rms_rad.to_degrees());
+    let shot = fit_shooting(&data, &s, &free, period(&data), &LmOptions::default()).unwrap();
+    let dj = shot.fit.setup.params.effects.added_inertia_kgm2;
+    assert!((dj / added - 1.0).abs() < 1e-3, "ΔJ {dj} against {added}");
+    assert!(shot.fit.rms_rad.to_degrees() < 0.11, "RMS {:.4}° (noise 0.1°)", shot.fit.rms_rad.to_degrees());
+    assert!(phase_check(&data, &shot.fit.model_observed, period(&data)).passed);
+    assert!(shot.segments > 100 && shot.max_defect_rad < 0.05 * data.noise_rad, "{} segments, defect {:e} rad", shot.segments, shot.max_defect_rad);
+    // The joined segments are the polished fit's trajectory: the same RSS within 2 %.
+    assert!((shot.shooting_rss / shot.fit.rss - 1.0).abs() < 0.02, "{} against {}", shot.shooting_rss, shot.fit.rss);
+}
+
+/// The sensor's terms run outside the segments and count from the record's start: a zero that
+/// drifts 0.5° a minute and sits 1° off, with viscous damping, all fitted from nothing.
+#[test]
+fn a_drifting_zero_is_counted_from_the_records_start() {
+    let base = heavy();
+    let (offset, drift) = (1f64.to_radians(), 0.5f64.to_radians() / 60.0);
+    let beta = 2e-4;
+    let truth =
+        Params { effects: Effects { angle_offset_rad: offset, zero_drift_rad_s: drift, viscous_damping_nms: beta, ..Effects::default() }, ..base.clone() };
+    let data = prepare(&record(&truth, 0.8, 120.0, false), None).unwrap();
+    let mut s = plate_start(&data, &base, Effect::ViscousDamping);
+    s.set(Free::Effect(Effect::AngleOffset), 0.0);
+    s.set(Free::Effect(Effect::ZeroDrift), 0.0);
+    let free = [
+        Free::Phi0,
+        Free::Omega0,
+        Free::InteractionC,
+        Free::Effect(Effect::ViscousDamping),
+        Free::Effect(Effect::AngleOffset),
+        Free::Effect(Effect::ZeroDrift),
+    ];
+    let shot = fit_shooting(&data, &s, &free, period(&data), &LmOptions::default()).unwrap();
+    let fx = &shot.fit.setup.params.effects;
+    let t0 = data.t_start_s;
+    // The release is found a little after t = 0: the offset is read at the model's start.
+    let offset_at_start = offset + drift * t0;
+    assert!(
+        (fx.angle_offset_rad - offset_at_start).abs() < 0.02f64.to_radians(),
+        "offset {}° against {}°",
+        fx.angle_offset_rad.to_degrees(),
+        offset_at_start.to_degrees()
+    );
+    assert!((fx.zero_drift_rad_s / drift - 1.0).abs() < 0.05, "drift {} against {drift}", fx.zero_drift_rad_s);
+    assert!((fx.viscous_damping_nms / beta - 1.0).abs() < 0.05, "β {} against {beta}", fx.viscous_damping_nms);
+    assert!(shot.max_defect_rad < 0.05 * data.noise_rad, "defect {:e}", shot.max_defect_rad);
+}
+
+/// Lumped mode, where ω_n and a hinge stiffness are fitted in changed coordinates (the small-angle
+/// frequency and the hinge's share): from a natural frequency 8 % off and no hinge, over 200 s.
+#[test]
+fn a_lumped_hinge_from_a_period_well_off() {
+    let base = heavy();
+    let kg = 0.5 * base.mass_kg * base.gravity_m_s2 * base.length_m;
+    let truth = Params { effects: Effects { hinge_stiffness_nm_per_rad: 0.15 * kg, ..Effects::default() }, ..base.clone() };
+    let data = prepare(&record(&truth, 1.2, 200.0, false), None).unwrap();
+    let omega_n = (kg / base.plate_inertia_kgm2()).sqrt();
+    let mut s = Setup::lumped(0.92 * omega_n, 0.01, initial_state(&data), data.t_start_s);
+    s.set(Free::Effect(Effect::HingeStiffness), 0.0);
+    let free = [Free::Phi0, Free::Omega0, Free::NaturalFreq, Free::DragFactor, Free::Effect(Effect::HingeStiffness)];
+    let shot = fit_shooting(&data, &s, &free, period(&data), &LmOptions::default()).unwrap();
+    assert!(shot.fit.rms_rad.to_degrees() < 0.12, "RMS {:.4}°", shot.fit.rms_rad.to_degrees());
+    assert!(phase_check(&data, &shot.fit.model_observed, period(&data)).passed);
+    let share = shot.fit.setup.params.effects.hinge_stiffness_nm_per_rad / shot.fit.setup.gravity_stiffness();
+    assert!((share - 0.15).abs() < 0.02, "hinge share {share}");
+}
+
+/// A gyroscope record (only φ̇): the rate is fitted, the states come from the rate and its
+/// analysis angle.
+#[test]
+fn a_gyroscope_record_is_fitted_on_its_rate() {
+    let base = heavy();
+    let added = 0.2 * base.plate_inertia_kgm2();
+    let truth = Params { effects: Effects { added_inertia_kgm2: added, ..Effects::default() }, ..base.clone() };
+    let data = prepare(&record(&truth, 1.0, 150.0, true), None).unwrap();
+    let s = plate_start(&data, &base, Effect::AddedInertia);
+    let free = [Free::Phi0, Free::Omega0, Free::InteractionC, Free::Effect(Effect::AddedInertia)];
+    let shot = fit_shooting(&data, &s, &free, period(&data), &LmOptions::default()).unwrap();
+    let dj = shot.fit.setup.params.effects.added_inertia_kgm2;
+    assert!((dj / added - 1.0).abs() < 0.01, "ΔJ {dj} against {added}");
+    assert!(shot.fit.rms_rad < 1.1 * 0.01, "RMS {} rad/s", shot.fit.rms_rad);
+}
+
+/// What it cannot do is an error that says so, not a wrong fit.
+#[test]
+fn what_it_cannot_restart_is_refused_with_a_reason() {
+    let data = prepare(&record(&heavy(), 1.0, 30.0, false), None).unwrap();
+    let s = plate_start(&data, &heavy(), Effect::ConicalSwing);
+    let e = fit_shooting(&data, &s, &[Free::Phi0, Free::Omega0, Free::Effect(Effect::ConicalSwing)], period(&data), &LmOptions::default()).unwrap_err();
+    assert!(e.0.contains("conical"), "{e}");
+    let e = fit_shooting(&data, &s, &[Free::InteractionC], period(&data), &LmOptions::default()).unwrap_err();
+    assert!(e.0.contains("start state"), "{e}");
+}
