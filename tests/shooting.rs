@@ -146,3 +146,34 @@ fn what_it_cannot_restart_is_refused_with_a_reason() {
     let e = fit_shooting(&data, &s, &[Free::InteractionC], period(&data), &LmOptions::default()).unwrap_err();
     assert!(e.0.contains("start state"), "{e}");
 }
+
+/// The multiple-shooting audit of a diagnosis (`diagnose::audit`), on 20 % added inertia over
+/// 300 s (the baseline, C fitted, loses the phase in plate mode): in lumped mode every
+/// hypothesis the diagnosis fitted is at the optimum multiple shooting reaches; in plate mode the
+/// truth is, and where multiple shooting finds a better optimum within reach of the best
+/// (a miss), the diagnosis' fit of that hypothesis has lost the phase, which its report says
+/// (`phase_locked: false`), so no miss is silent.
+#[test]
+fn the_audit_finds_no_silent_miss() {
+    use pendulum::diagnose::audit::shooting_audit;
+    use pendulum::diagnose::{DiagnoseOptions, Hypothesis};
+    let base = heavy();
+    let truth = Params { effects: Effects { added_inertia_kgm2: 0.2 * base.plate_inertia_kgm2(), ..Effects::default() }, ..base.clone() };
+    let m = record(&truth, 1.4, 300.0, false);
+    for lumped in [true, false] {
+        let a = shooting_audit(&m, &base, &DiagnoseOptions { lumped, no_forecast: true, no_limits: true, ..DiagnoseOptions::default() }).unwrap();
+        let text = a.to_text();
+        assert!(a.rows.len() >= if lumped { 11 } else { 29 }, "every hypothesis audited:\n{text}");
+        let shot = |h: Hypothesis| a.rows.iter().find(|r| r.hypothesis == h).and_then(|r| r.shooting.as_ref().ok());
+        if !lumped {
+            let t = shot(Hypothesis::One(Effect::AddedInertia)).expect("the truth audited");
+            assert!(t.gain_dbic.abs() < 2.0 && t.phase_locked, "{text}");
+        }
+        for r in &a.rows {
+            if let Ok(s) = &r.shooting {
+                assert!(!s.missed() || !r.phase_locked_diagnosis, "a silent miss: {}\n{text}", r.hypothesis);
+                assert!(!lumped || !s.missed(), "lumped: {}\n{text}", r.hypothesis);
+            }
+        }
+    }
+}

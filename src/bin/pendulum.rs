@@ -113,6 +113,10 @@ struct DiagnoseArgs {
     /// weighed or given a limit.
     #[arg(long, value_name = "EFFECT[,EFFECT]", value_delimiter = ',')]
     rule_out: Vec<Effect>,
+    /// Instead of the report: fit every hypothesis the diagnosis fits again by multiple shooting
+    /// (segments of 1.5 periods, each from the data's own state) and compare the two optima.
+    #[arg(long)]
+    audit_shooting: bool,
     /// Print one JSON object instead of the readable report.
     #[arg(long)]
     json: bool,
@@ -551,6 +555,11 @@ fn diagnose(a: &DiagnoseArgs) -> Result<(), CliError> {
         no_geometry: a.length.is_none() || a.width.is_none() || a.mass.is_none(),
         ruled_out: a.rule_out.clone(),
     };
+    if a.audit_shooting {
+        let audit = pendulum::diagnose::audit::shooting_audit(&m, &params, &dopts).map_err(|e| CliError::Run(e.to_string()))?;
+        let text = if a.json { format!("{}\n", serde_json::to_value(&audit).map_err(|e| CliError::Run(e.to_string()))?) } else { audit.to_text() };
+        return write_out(&None, &text);
+    }
     let diag = diagnose(&m, &params, &dopts).map_err(|e| CliError::Run(e.to_string()))?;
     if a.json {
         let mut v = serde_json::to_value(&diag).map_err(|e| CliError::Run(e.to_string()))?;

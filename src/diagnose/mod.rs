@@ -24,6 +24,9 @@
 //! counting either as independent samples would make every small improvement look decisive.
 
 pub mod advice;
+// Native only, as `fit::shooting`.
+#[cfg(not(target_arch = "wasm32"))]
+pub mod audit;
 pub mod blind;
 pub mod gap;
 pub mod hypothesis;

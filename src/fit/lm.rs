@@ -143,7 +143,12 @@ fn difference_columns(f: &Residuals<'_>, x: &[f64], hi: &[f64], ks: &[usize], fd
         xk[k] += h;
         f(&xk).map(|r| (h, r))
     };
-    crate::par::par_map(ks, |&k| one(k))
+    // On wasm32 `par_map` would run them in turn too, but as one more instantiation of it in
+    // the page's wasm (0.4 KB gzipped against its budget).
+    #[cfg(not(target_arch = "wasm32"))]
+    return crate::par::par_map(ks, |&k| one(k));
+    #[cfg(target_arch = "wasm32")]
+    ks.iter().map(|&k| one(k)).collect()
 }
 
 /// Minimise ½‖f(x)‖² within [lo, hi] from `x0`. `f` returns `None` where the model cannot be

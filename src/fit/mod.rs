@@ -16,6 +16,9 @@
 
 pub mod lm;
 pub mod robust;
+// Native only: the page does not run it, and its callers of this module's helpers change how
+// the page's wasm inlines them (+0.4 KB gzipped though nothing there reaches it).
+#[cfg(not(target_arch = "wasm32"))]
 pub mod shooting;
 pub mod slips;
 pub mod swings;
