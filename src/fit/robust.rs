@@ -4,9 +4,9 @@
 //! Why not fit the whole record at once: the residual of an oscillation is a periodic function
 //! of the period, so single shooting over N cycles from a period that is off by more than
 //! ~1/(2N) falls into a local minimum a whole cycle away (seen on 170-cycle Tracker records:
-//! RMS 40° on swings of 80°). Multiple shooting (a start state per segment) removes that too,
-//! but needs a sparse solver over 2 × segments unknowns; the growing window needs none and
-//! costs about 1.7 × one fit of the whole record (the windows grow geometrically), and each
+//! RMS 40° on swings of 80°). Multiple shooting (a start state per segment, [`super::shooting`])
+//! removes that too, and is what these fits are checked against (`diagnose::audit`); the growing
+//! window costs about 1.7 × one fit of the whole record (the windows grow geometrically), and each
 //! window starts from a solution whose period error is ~1/window, which keeps the next,
 //! 2.5 × longer window inside the basin of the right minimum.
 //!

@@ -12,7 +12,7 @@
 //! ordinary [`Fit`] (same unknowns, same RSS, same uncertainties as any other fit).
 //!
 //! In the diagnosis this is the reference the growing windows are checked against
-//! (`pendulum audit-shooting`, [`crate::diagnose::shooting_audit`]): for every hypothesis, does
+//! (`pendulum diagnose FILE --audit-shooting`, [`crate::diagnose::audit`]): for every hypothesis, does
 //! the diagnosis' fit reach the optimum multiple shooting reaches from the data's own states?
 //!
 //! The segments' Jacobian is block-sparse: a segment's residuals depend on the shared
@@ -285,7 +285,7 @@ fn state_from_data(l: &Layout<'_>, s: &Setup, b: usize, period_s: f64) -> Initia
 
 /// Fit `free` of `start` to `data` by multiple shooting over segments of [`SEGMENT_PERIODS`]
 /// periods of `period_s`, each segment after the first started from the state the data show
-/// there ([`state_from_data`]), then polish the joined solution by an ordinary fit.
+/// there (a quadratic through the samples around it), then polish the joined solution by an ordinary fit.
 pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, opts: &LmOptions) -> Result<Shot, FitError> {
     let (Some(i_phi), Some(i_omega)) = (free.iter().position(|&f| f == Free::Phi0), free.iter().position(|&f| f == Free::Omega0)) else {
         return Err(FitError("multiple shooting fits the start state: φ0 and φ̇0 must be among the unknowns".into()));
