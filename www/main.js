@@ -380,7 +380,9 @@ function showComparison(c, ms) {
   const rows = c.curves.map((k) => {
     const tr = document.createElement('tr');
     const meanAmp = k.amplitude_error_deg.length ? k.amplitude_error_deg.reduce((a, v) => a + Math.abs(v), 0) / k.amplitude_error_deg.length : NaN;
-    for (const v of [k.label, k.rms_deg.toFixed(3), k.period_error_pct.toFixed(2), Number.isFinite(meanAmp) ? meanAmp.toFixed(3) : '–']) {
+    // '–' where a figure could not be measured (a model curve with no period: NaN from the core).
+    const fixed = (v, d) => (Number.isFinite(v) ? v.toFixed(d) : '–');
+    for (const v of [k.label, fixed(k.rms_deg, 3), fixed(k.period_error_pct, 2), fixed(meanAmp, 3)]) {
       const td = document.createElement(tr.childElementCount ? 'td' : 'th');
       td.textContent = v;
       tr.append(td);

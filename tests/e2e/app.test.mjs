@@ -150,7 +150,12 @@ test('each import dialect gives the right row count and an overlay', async () =>
       assert.ok((await text(page, '#import-summary')).startsWith(`${base}: `), `${name}: summary says what was read`);
       const after = await canvasStats(page, 'figure[data-chart=compare] canvas.chart');
       assert.notEqual(after.hash, blank.hash, `${name}: the measured data are drawn`);
-      await compareOutcome(page);
+      if ((await compareOutcome(page)) === 'done') {
+        // A figure that could not be measured reads '–', never 'NaN' (the C = 0.25 curve of the
+        // OpenCV record has no period).
+        const cells = await page.$$eval('#compare-table tbody td', (tds) => tds.map((c) => c.textContent));
+        assert.ok(cells.every((c) => !/NaN|undefined/.test(c)), `${name}: ${JSON.stringify(cells)}`);
+      }
       if (base === 'opencv_simple_L065.csv') await shot(page, 'app-import-real-record.png');
     }
     clean(log);
