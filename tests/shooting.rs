@@ -40,6 +40,14 @@ fn period(data: &Prepared) -> f64 {
     swing_start(data).unwrap().first_period_s
 }
 
+/// The joined segments are the polished fit's trajectory (the same RSS within 2 %: a boundary
+/// sample counted twice, or a sensor term counted from a segment's start, would break it), and
+/// the joint fit ended on a tolerance.
+fn joined(shot: &pendulum::fit::shooting::Shot) {
+    assert!((shot.shooting_rss / shot.fit.rss - 1.0).abs() < 0.02, "joined {} against polished {}", shot.shooting_rss, shot.fit.rss);
+    assert!(shot.converged, "the joint fit ran out of iterations ({})", shot.iterations);
+}
+
 /// 50 % added inertia over 300 s (about 280 periods; the period 22 % longer than the start
 /// model's): single shooting from the paper's model falls into a minimum many cycles off, multiple
 /// shooting from the same start returns ΔJ within 0.1 %, holds the phase, and joins its segments
@@ -60,8 +68,7 @@ fn a_period_a_fifth_off_is_found_where_single_shooting_is_lost() {
     assert!(shot.fit.rms_rad.to_degrees() < 0.11, "RMS {:.4}° (noise 0.1°)", shot.fit.rms_rad.to_degrees());
     assert!(phase_check(&data, &shot.fit.model_observed, period(&data)).passed);
     assert!(shot.segments > 100 && shot.max_defect_rad < 0.05 * data.noise_rad, "{} segments, defect {:e} rad", shot.segments, shot.max_defect_rad);
-    // The joined segments are the polished fit's trajectory: the same RSS within 2 %.
-    assert!((shot.shooting_rss / shot.fit.rss - 1.0).abs() < 0.02, "{} against {}", shot.shooting_rss, shot.fit.rss);
+    joined(&shot);
 }
 
 /// The sensor's terms run outside the segments and count from the record's start: a zero that
@@ -99,6 +106,7 @@ fn a_drifting_zero_is_counted_from_the_records_start() {
     assert!((fx.zero_drift_rad_s / drift - 1.0).abs() < 0.05, "drift {} against {drift}", fx.zero_drift_rad_s);
     assert!((fx.viscous_damping_nms / beta - 1.0).abs() < 0.05, "β {} against {beta}", fx.viscous_damping_nms);
     assert!(shot.max_defect_rad < 0.05 * data.noise_rad, "defect {:e}", shot.max_defect_rad);
+    joined(&shot);
 }
 
 /// Lumped mode, where ω_n and a hinge stiffness are fitted in changed coordinates (the small-angle
@@ -118,6 +126,7 @@ fn a_lumped_hinge_from_a_period_well_off() {
     assert!(phase_check(&data, &shot.fit.model_observed, period(&data)).passed);
     let share = shot.fit.setup.params.effects.hinge_stiffness_nm_per_rad / shot.fit.setup.gravity_stiffness();
     assert!((share - 0.15).abs() < 0.02, "hinge share {share}");
+    joined(&shot);
 }
 
 /// A gyroscope record (only φ̇): the rate is fitted, the states come from the rate and its
@@ -134,6 +143,7 @@ fn a_gyroscope_record_is_fitted_on_its_rate() {
     let dj = shot.fit.setup.params.effects.added_inertia_kgm2;
     assert!((dj / added - 1.0).abs() < 0.01, "ΔJ {dj} against {added}");
     assert!(shot.fit.rms_rad < 1.1 * 0.01, "RMS {} rad/s", shot.fit.rms_rad);
+    joined(&shot);
 }
 
 /// What it cannot do is an error that says so, not a wrong fit.
@@ -145,6 +155,10 @@ fn what_it_cannot_restart_is_refused_with_a_reason() {
     assert!(e.0.contains("conical"), "{e}");
     let e = fit_shooting(&data, &s, &[Free::InteractionC], period(&data), &LmOptions::default()).unwrap_err();
     assert!(e.0.contains("start state"), "{e}");
+    let mut gusty = plate_start(&data, &heavy(), Effect::ViscousDamping);
+    gusty.params.flow = pendulum::model::Flow::Harmonic { mean_m_s: 1.0, amp: 0.5, omega_rad_s: 1.0, phase_rad: 0.0 };
+    let e = fit_shooting(&data, &gusty, &[Free::Phi0, Free::Omega0], period(&data), &LmOptions::default()).unwrap_err();
+    assert!(e.0.contains("varies in time"), "{e}");
 }
 
 /// The multiple-shooting audit of a diagnosis (`diagnose::audit`), on 20 % added inertia over

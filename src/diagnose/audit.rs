@@ -47,6 +47,8 @@ pub struct ShotRow {
     pub rss: f64,
     pub phase_locked: bool,
     pub segments: usize,
+    /// The joint fit ended on a tolerance (else on its iteration limit: its optimum may be short).
+    pub converged: bool,
     /// n_eff · ln(RSS_diagnosis / RSS_shooting): how much better multiple shooting did, ΔBIC
     /// units (negative: the diagnosis' optimum is the better one).
     pub gain_dbic: f64,
@@ -78,11 +80,11 @@ impl Audit {
     /// A table for the terminal.
     pub fn to_text(&self) -> String {
         let mut s = format!(
-            "Multiple-shooting audit (n_eff {:.0}): a gain above {SAME_OPTIMUM_DBIC} ΔBIC within {IN_REACH_DBIC} of the best fit is an optimum the diagnosis missed (*)\n",
+            "Multiple-shooting audit (n_eff {:.0}): a gain above {SAME_OPTIMUM_DBIC} ΔBIC within {IN_REACH_DBIC} of the best fit is an optimum the diagnosis missed (*); ~ a joint fit stopped by its iteration limit\n",
             self.n_eff
         );
         s += &format!(
-            "{:<38} {:>11} {:>5} {:>11} {:>5} {:>4} {:>9} {:>9}\n",
+            "{:<38} {:>11} {:>5} {:>11} {:>5} {:>5} {:>9} {:>9}\n",
             "hypothesis", "RSS diag.", "phase", "RSS shoot.", "phase", "segs", "gain ΔBIC", "behind"
         );
         for r in &self.rows {
@@ -90,13 +92,14 @@ impl Audit {
             match &r.shooting {
                 Ok(m) => {
                     s += &format!(
-                        "{:<38} {:>11.4e} {:>5} {:>11.4e} {:>5} {:>4} {:>9.2} {:>9.1}{}\n",
+                        "{:<38} {:>11.4e} {:>5} {:>11.4e} {:>5} {:>4}{:1} {:>9.2} {:>9.1}{}\n",
                         r.hypothesis.to_string(),
                         r.rss_diagnosis,
                         lock(r.phase_locked_diagnosis),
                         m.rss,
                         lock(m.phase_locked),
                         m.segments,
+                        if m.converged { "" } else { "~" },
                         m.gain_dbic,
                         m.behind_best_dbic,
                         if m.missed() { " *" } else { "" }
@@ -136,6 +139,7 @@ pub fn shooting_audit(m: &Measurement, params: &Params, opts: &DiagnoseOptions) 
             rss: shot.fit.rss,
             phase_locked: phase_check(data, &shot.fit.model_observed, b.period).passed,
             segments: shot.segments,
+            converged: shot.converged,
             gain_dbic: n_eff * (f.rss / shot.fit.rss).ln(),
             behind_best_dbic: n_eff * (shot.fit.rss / best.rss).ln(),
         });

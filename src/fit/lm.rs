@@ -151,6 +151,24 @@ fn difference_columns(f: &Residuals<'_>, x: &[f64], hi: &[f64], ks: &[usize], fd
     ks.iter().map(|&k| one(k)).collect()
 }
 
+/// The Levenberg–Marquardt trial point from `x`: (JᵀJ + λ·diag JᵀJ)·δ = −Jᵀr, `x + δ` put back
+/// inside the bounds by `clamp`, and how far it moved; `None` where the damped matrix is not
+/// positive definite (raise λ). Shared by [`minimize_seeded`] and the multiple-shooting fit
+/// ([`crate::fit::shooting`]), whose normal equations are built by segments.
+pub fn damped_step(jtj: &[f64], g: &[f64], lambda: f64, x: &[f64], clamp: &dyn Fn(&mut [f64])) -> Option<(Vec<f64>, f64)> {
+    let p = x.len();
+    let mut a = jtj.to_vec();
+    for d in 0..p {
+        a[d * p + d] += lambda * jtj[d * p + d].max(1e-12);
+    }
+    let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
+    let step = cholesky_solve(&a, &neg_g, p)?;
+    let mut xn: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
+    clamp(&mut xn);
+    let moved = xn.iter().zip(x).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+    Some((xn, moved))
+}
+
 /// Minimise ½‖f(x)‖² within [lo, hi] from `x0`. `f` returns `None` where the model cannot be
 /// evaluated (a failed simulation): such a trial step is rejected like an uphill one.
 pub fn minimize(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], opts: &LmOptions) -> Result<LmResult, String> {
@@ -233,18 +251,10 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
         let mut improved = false;
         let mut small = false;
         for _ in 0..12 {
-            let mut a = jtj.clone();
-            for d in 0..p {
-                a[d * p + d] += lambda * jtj[d * p + d].max(1e-12);
-            }
-            let neg_g: Vec<f64> = g.iter().map(|v| -v).collect();
-            let Some(step) = cholesky_solve(&a, &neg_g, p) else {
+            let Some((xn, step_norm)) = damped_step(&jtj, &g, lambda, &x, &clamp) else {
                 lambda *= 10.0;
                 continue;
             };
-            let mut xn: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
-            clamp(&mut xn);
-            let step_norm = xn.iter().zip(&x).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
             evals += 1;
             if let Some(rn) = f(&xn) {
                 let cn = cost(&rn);

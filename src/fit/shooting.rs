@@ -5,8 +5,9 @@
 //! Why: the residual of an oscillation is periodic in its phase, so a fit that integrates the
 //! whole record from one start state (single shooting) has a local minimum a cycle away for every
 //! cycle of a long record ([`super::robust`]). A segment a few periods long has none nearby: each
-//! segment's start is measured from the data around it, so no segment can be more than a fraction
-//! of a period off, whatever the parameters, and the fit pulls the parameters towards the values
+//! segment's start is measured from the data around it, so no segment drifts by more than its
+//! 1.5 periods times the model's period error (under half a period while that error is below about
+//! a third; the tests go to 22 %), and the fit pulls the parameters towards the values
 //! that join the segments up. At the solution the defects are far below the noise, the segments
 //! are one trajectory, and a last single-shooting fit from segment 0's state polishes it into an
 //! ordinary [`Fit`] (same unknowns, same RSS, same uncertainties as any other fit).
@@ -19,23 +20,27 @@
 //! parameters, its own start state, and (its continuity rows) the next start. So a Jacobian costs
 //! each segment one simulation per shared parameter and two for its state, about (p + 2) whole
 //! records, as single shooting's does; the normal equations are dense in (p + 2S) unknowns
-//! (S ≤ [`MAX_SEGMENTS`]), which a Cholesky solves in well under a millisecond at these sizes.
-//! Written here (not with a sparse solver crate) for that reason: the sizes are small, and the
-//! block structure is only used to skip the simulations, not the algebra.
+//! (S ≤ [`MAX_SEGMENTS`]), which a dense Cholesky solves in 13 ms at 380 unknowns and 45 ms at
+//! 600 (a review's measurement), up to 12 times an iteration: a tenth of the simulations' time on
+//! the longest records. Written here (not with a sparse solver crate): the block structure is only
+//! used to skip simulations, and a banded solve would be the next step if the algebra ever
+//! mattered.
 //!
 //! Restrictions, each an error that says so: the start state must be among the unknowns
 //! (φ0, φ̇0 are segment 0's state); a conical swing's camera turn is carried from the start of a
-//! run, which a segment cannot restart.
+//! run, which a segment cannot restart; a flow that varies in time would restart at each
+//! segment's start (a steady one is allowed; the diagnosis' fits are in still air).
 
-use super::lm::{LmOptions, cholesky_solve};
+use super::lm::{LmOptions, cholesky_solve, damped_step};
 use super::{Coords, Fit, FitError, Free, Prepared, Setup, fit_with};
-use crate::model::{Effect, Initial, Observable};
+use crate::model::{Effect, Flow, Initial, Observable};
 use crate::par::par_map;
 use crate::sim::sensor_term_slope;
 
 /// A segment's length, in periods.
 pub const SEGMENT_PERIODS: f64 = 1.5;
-/// At most this many segments (longer segments on a record of more than 3 × this many periods).
+/// At most this many segments (longer segments on a record of more than 1.5 × this many, 450,
+/// periods).
 pub const MAX_SEGMENTS: usize = 300;
 /// Each segment holds at least this many samples.
 const MIN_SEGMENT_SAMPLES: usize = 12;
@@ -57,6 +62,9 @@ pub struct Shot {
     pub shooting_rss: f64,
     /// The largest continuity defect in φ at the joint fit's solution, rad.
     pub max_defect_rad: f64,
+    /// True when a tolerance (not the iteration limit, nor twelve rejected trials) ended the joint
+    /// fit.
+    pub converged: bool,
 }
 
 /// A differenced column of one segment: the unknown, its data rows, its end state (φ, φ̇).
@@ -138,7 +146,8 @@ impl Layout<'_> {
         let fx = &mut seg.params.effects;
         (fx.angle_offset_rad, fx.zero_drift_rad_s, fx.gyro_bias_rad_s) = (0.0, 0.0, 0.0);
         seg.init = Initial { phi_rad: x[cp] * self.scales[self.i_phi].0, omega_rad_s: x[cw] * self.scales[self.i_omega].0 };
-        seg.t0_s = self.data.t_s[a];
+        // Segment 0 starts where the model does (the first sample can lie after it).
+        seg.t0_s = if k == 0 { s.t0_s } else { self.data.t_s[a] };
         // Up to the next segment's first sample, where continuity is measured.
         let last = if k + 1 < self.segments() { b } else { b - 1 };
         let got = self.data.simulate(&seg, &self.data.t_s[a..=last], self.rtol).ok()?;
@@ -273,7 +282,7 @@ fn state_from_data(l: &Layout<'_>, s: &Setup, b: usize, period_s: f64) -> Initia
     match l.data.observable {
         Observable::Angle => {
             let (phi, slope) = local(&l.data.phi_rad);
-            Initial { phi_rad: phi - l.sensor_at(s, b), omega_rad_s: slope * scale }
+            Initial { phi_rad: phi - l.sensor_at(s, b), omega_rad_s: (slope - s.params.effects.zero_drift_rad_s) * scale }
         }
         Observable::AngularVelocity => {
             let (phi, _) = local(&l.data.phi_rad);
@@ -290,6 +299,12 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
     let (Some(i_phi), Some(i_omega)) = (free.iter().position(|&f| f == Free::Phi0), free.iter().position(|&f| f == Free::Omega0)) else {
         return Err(FitError("multiple shooting fits the start state: φ0 and φ̇0 must be among the unknowns".into()));
     };
+    if !matches!(start.params.flow, Flow::Still | Flow::Constant { .. }) {
+        return Err(FitError(
+            "multiple shooting restarts every segment at its own time zero: a flow that varies in time cannot be fitted so, only still air or a steady flow"
+                .into(),
+        ));
+    }
     if start.params.effects.conical_swing_ratio2 != 0.0 || free.contains(&Free::Effect(Effect::ConicalSwing)) {
         return Err(FitError("multiple shooting cannot restart a conical swing's camera turn inside the record".into()));
     }
@@ -326,7 +341,7 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
         omega_s: std::f64::consts::TAU / period_s,
     };
     let l = &layout;
-    let (p, m, segments) = (l.p(), l.unknowns(), l.segments());
+    let (p, segments) = (l.p(), l.segments());
     let mut lo: Vec<f64> = l.scales.iter().map(|s| s.1 / s.0).collect();
     let mut hi: Vec<f64> = l.scales.iter().map(|s| s.2 / s.0).collect();
     let mut x = l.coords.to_x(start, free, &l.scales);
@@ -342,7 +357,7 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
     let mut legs = l.legs(&x).ok_or_else(|| FitError("multiple shooting: a segment cannot be simulated at the start values".into()))?;
     let mut c = l.cost(&x, &legs);
     let mut lambda = 1e-3;
-    let mut iterations = 0;
+    let (mut iterations, mut converged) = (0, false);
     while iterations < opts.max_iter {
         iterations += 1;
         let (jtj, g) = l
@@ -350,18 +365,10 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
             .ok_or_else(|| FitError("multiple shooting: a segment cannot be simulated near the current values".into()))?;
         let mut done = true;
         for _ in 0..12 {
-            let mut a = jtj.clone();
-            for d in 0..m {
-                a[d * m + d] += lambda * jtj[d * m + d].max(1e-12);
-            }
-            let neg: Vec<f64> = g.iter().map(|v| -v).collect();
-            let Some(step) = cholesky_solve(&a, &neg, m) else {
+            let Some((xn, moved)) = damped_step(&jtj, &g, lambda, &x, &clamp) else {
                 lambda *= 10.0;
                 continue;
             };
-            let mut xn: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
-            clamp(&mut xn);
-            let moved = xn.iter().zip(&x).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
             if let Some(ln) = l.legs(&xn) {
                 let cn = l.cost(&xn, &ln);
                 if cn < c {
@@ -369,10 +376,13 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
                     (x, legs, c) = (xn, ln, cn);
                     lambda = (lambda / 3.0).max(1e-12);
                     done = small;
+                    converged = small;
                     break;
                 }
             }
             if moved < opts.xtol {
+                // A negligible step that does not help: at a minimum.
+                converged = true;
                 break;
             }
             lambda *= 4.0;
@@ -385,5 +395,5 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
     let max_defect_rad = l.defects(&x, &legs).iter().fold(0.0f64, |a, d| a.max(d.0.abs()));
     let joined = l.setup_of(&x[..p]);
     let fit = fit_with(data, &joined, free, opts)?;
-    Ok(Shot { fit, segments, iterations, shooting_rss, max_defect_rad })
+    Ok(Shot { fit, segments, iterations, shooting_rss, max_defect_rad, converged })
 }
