@@ -711,3 +711,30 @@ fn diagnose_rules_out_what_the_rig_cannot_have() {
     let err = fails(2, &["diagnose", p, "--lumped", "--rule-out", "conical"]);
     assert!(err.contains("unknown effect 'conical'") && err.contains("conical_swing"), "{err}");
 }
+
+/// `diagnose --audit-shooting --json`: the multiple-shooting audit's contract (docs/diagnosis.md,
+/// "Command-line contract"): every hypothesis the diagnosis fitted, each with its RSS both ways
+/// or the reason multiple shooting was not run, and no miss on this record (the 63° arm).
+#[test]
+fn diagnose_audit_shooting_json_holds_its_contract() {
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/data/realdata/rotary_arm_encoder_1kHz_63deg.csv");
+    let (out, _) = ok(&["diagnose", p, "--lumped", "--audit-shooting", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).expect("one JSON object");
+    assert!(v["n_eff"].as_f64().is_some_and(|n| n > 1.0), "{out}");
+    let rows = v["rows"].as_array().expect("rows");
+    assert_eq!(rows.len(), 11, "none, 4 singles and 6 pairs: {out}");
+    assert_eq!(rows[0]["hypothesis"], "none");
+    for r in rows {
+        assert!(r["rss_diagnosis"].as_f64().is_some_and(|x| x > 0.0) && r["phase_locked_diagnosis"].is_boolean(), "{r}");
+        match (&r["shooting"]["Ok"], &r["shooting"]["Err"]) {
+            (ok, serde_json::Value::Null) => {
+                for k in ["rss", "gain_dbic", "behind_best_dbic"] {
+                    assert!(ok[k].as_f64().is_some(), "{k}: {r}");
+                }
+                assert!(ok["segments"].as_u64().is_some_and(|s| s >= 2) && ok["phase_locked"].is_boolean() && ok["converged"].is_boolean(), "{r}");
+                assert!(!(ok["gain_dbic"].as_f64().unwrap() > 2.0 && ok["behind_best_dbic"].as_f64().unwrap() < 10.0), "a miss: {r}");
+            }
+            (_, err) => assert!(err.as_str().is_some_and(|e| e.contains("conical")), "{r}"),
+        }
+    }
+}
