@@ -85,6 +85,9 @@ struct Layout<'a> {
     /// Positions in `free` of the unknowns a simulation must difference (not the start state,
     /// not a sensor term).
     motion: Vec<usize>,
+    /// The sensor's own terms among the unknowns (position in `free`, the term, its scale):
+    /// known slopes, no simulation (residual = data − model − sensor).
+    sensor: Vec<(usize, Effect, f64)>,
     rtol: f64,
     /// Continuity rows' units: a rate record's residuals are rad/s, so its φ defect is scaled by
     /// ω (and φ̇'s by 1); an angle record's φ̇ defect is scaled by 1/ω.
@@ -221,13 +224,6 @@ impl Layout<'_> {
                 }
             }
         };
-        // The sensor's own terms: known slopes, no simulation (residual = data − model − sensor).
-        let sensor: Vec<(usize, Effect, f64)> = (0..p)
-            .filter_map(|c| match self.free[c] {
-                Free::Effect(e) if sensor_term_slope(e, self.data.observable, 0.0).is_some() => Some((c, e, self.scales[c].0)),
-                _ => None,
-            })
-            .collect();
         let mut row: Vec<(usize, f64)> = Vec::with_capacity(p + 4);
         for (k, block) in blocks.into_iter().enumerate() {
             let block = block?;
@@ -236,7 +232,7 @@ impl Layout<'_> {
                 row.clear();
                 row.extend(block.iter().map(|(c, col, _)| (*c, col[i])));
                 let t = self.data.t_s[a + i] - s.t0_s;
-                row.extend(sensor.iter().map(|&(c, e, sc)| (c, -sc * sensor_term_slope(e, self.data.observable, t).unwrap_or(0.0))));
+                row.extend(self.sensor.iter().map(|&(c, e, sc)| (c, -sc * sensor_term_slope(e, self.data.observable, t).unwrap_or(0.0))));
                 add_row(&row, r);
             }
             if k + 1 < self.segments() {
@@ -324,9 +320,13 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
     }
     bounds.push(n);
     let scales: Vec<(f64, f64, f64)> = free.iter().map(|&f| start.scale_and_bounds(f)).collect();
-    let motion = (0..free.len())
-        .filter(|&c| c != i_phi && c != i_omega && !matches!(free[c], Free::Effect(e) if sensor_term_slope(e, data.observable, 0.0).is_some()))
+    let sensor: Vec<(usize, Effect, f64)> = (0..free.len())
+        .filter_map(|c| match free[c] {
+            Free::Effect(e) if sensor_term_slope(e, data.observable, 0.0).is_some() => Some((c, e, scales[c].0)),
+            _ => None,
+        })
         .collect();
+    let motion = (0..free.len()).filter(|&c| c != i_phi && c != i_omega && !sensor.iter().any(|s| s.0 == c)).collect();
     let layout = Layout {
         data,
         start,
@@ -337,6 +337,7 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
         i_phi,
         i_omega,
         motion,
+        sensor,
         rtol: start.rtol_for(data.rtol, free),
         omega_s: std::f64::consts::TAU / period_s,
     };
