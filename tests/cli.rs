@@ -737,4 +737,7 @@ fn diagnose_audit_shooting_json_holds_its_contract() {
             (_, err) => assert!(err.as_str().is_some_and(|e| e.contains("conical")), "{r}"),
         }
     }
+    // The audit writes no plots: asking for them is a usage error, not a silent no-op.
+    let err = fails(2, &["diagnose", p, "--lumped", "--audit-shooting", "--plots", "/tmp/x"]);
+    assert!(err.contains("--audit-shooting") && err.contains("--plots"), "{err}");
 }

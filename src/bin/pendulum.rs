@@ -115,7 +115,8 @@ struct DiagnoseArgs {
     rule_out: Vec<Effect>,
     /// Instead of the report: fit every hypothesis the diagnosis fits again by multiple shooting
     /// (segments of 1.5 periods, each from the data's own state) and compare the two optima.
-    #[arg(long)]
+    /// It writes no plots (the audit has no report to plot).
+    #[arg(long, conflicts_with = "plots")]
     audit_shooting: bool,
     /// Print one JSON object instead of the readable report.
     #[arg(long)]

@@ -153,9 +153,8 @@ fn difference_columns(f: &Residuals<'_>, x: &[f64], hi: &[f64], ks: &[usize], fd
 
 /// The Levenberg–Marquardt trial point from `x`: (JᵀJ + λ·diag JᵀJ)·δ = −Jᵀr, `x + δ` put back
 /// inside the bounds by `clamp`, and how far it moved; `None` where the damped matrix is not
-/// positive definite (raise λ). Shared by [`minimize_seeded`] and the multiple-shooting fit
-/// ([`crate::fit::shooting`]), whose normal equations are built by segments.
-pub fn damped_step(jtj: &[f64], g: &[f64], lambda: f64, x: &[f64], clamp: &dyn Fn(&mut [f64])) -> Option<(Vec<f64>, f64)> {
+/// positive definite (raise λ). The step of [`iterate`].
+fn damped_step(jtj: &[f64], g: &[f64], lambda: f64, x: &[f64], clamp: &dyn Fn(&mut [f64])) -> Option<(Vec<f64>, f64)> {
     let p = x.len();
     let mut a = jtj.to_vec();
     for d in 0..p {
@@ -167,6 +166,78 @@ pub fn damped_step(jtj: &[f64], g: &[f64], lambda: f64, x: &[f64], clamp: &dyn F
     clamp(&mut xn);
     let moved = xn.iter().zip(x).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
     Some((xn, moved))
+}
+
+/// How a Levenberg–Marquardt search ([`iterate`]) ended.
+#[derive(Clone, Copy, Debug)]
+pub struct Search {
+    /// Iterations (normal equations formed).
+    pub iterations: usize,
+    /// A tolerance ended it: a relative decrease of the cost below `ftol`, or a step below
+    /// `xtol`·(1 + |x|), or a step below `xtol` that does not lower the cost.
+    pub converged: bool,
+    /// Twelve trials in a row, λ raised each time, did not lower the cost.
+    pub stalled: bool,
+    /// The last iteration moved x (so its normal equations are one step old).
+    pub moved_last: bool,
+}
+
+/// The Levenberg–Marquardt iteration, shared by [`minimize_seeded`] and the multiple-shooting fit
+/// ([`crate::fit::shooting`]), which differ in how they form the normal equations and evaluate
+/// a trial point. From `x` (cost `c`, `s` what the cost was computed from: residuals, segments),
+/// at most `opts.max_iter` times: `normal` forms JᵀJ and Jᵀr at x, then λ is raised from its
+/// last value (×10 where the damped matrix is not positive definite, ×4 after a step that does
+/// not lower the cost) for at most twelve trials; `trial` gives the cost and state at a trial
+/// point (`None` where it cannot be evaluated, taken as uphill). A step that lowers the cost is
+/// taken and λ divided by 3. `x`, `c` and `s` end at the best point found.
+pub fn iterate<S, E>(
+    x: &mut Vec<f64>,
+    c: &mut f64,
+    s: &mut S,
+    opts: &LmOptions,
+    clamp: &dyn Fn(&mut [f64]),
+    mut normal: impl FnMut(&[f64], &S) -> Result<(Vec<f64>, Vec<f64>), E>,
+    mut trial: impl FnMut(&[f64]) -> Option<(f64, S)>,
+) -> Result<Search, E> {
+    let mut lambda = 1e-3;
+    let mut out = Search { iterations: 0, converged: false, stalled: false, moved_last: false };
+    while out.iterations < opts.max_iter {
+        out.iterations += 1;
+        let (jtj, g) = normal(x, s)?;
+        out.moved_last = false;
+        let mut small = false;
+        for _ in 0..12 {
+            let Some((xn, step_norm)) = damped_step(&jtj, &g, lambda, x, clamp) else {
+                lambda *= 10.0;
+                continue;
+            };
+            if let Some((cn, sn)) = trial(&xn)
+                && cn < *c
+            {
+                let rel = (*c - cn) / c.max(1e-300);
+                small = rel < opts.ftol || step_norm < opts.xtol * (1.0 + xn.iter().map(|v| v * v).sum::<f64>().sqrt());
+                (*x, *s, *c) = (xn, sn, cn);
+                lambda = (lambda / 3.0).max(1e-12);
+                out.moved_last = true;
+                break;
+            }
+            if step_norm < opts.xtol {
+                // The step is negligible and still does not help: at a minimum.
+                small = true;
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if small {
+            out.converged = true;
+            break;
+        }
+        if !out.moved_last {
+            out.stalled = true;
+            break;
+        }
+    }
+    Ok(out)
 }
 
 /// Minimise ½‖f(x)‖² within [lo, hi] from `x0`. `f` returns `None` where the model cannot be
@@ -205,11 +276,7 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
         return Err(format!("{n} data points cannot determine {p} unknowns"));
     }
     let mut c = cost(&r);
-    let mut lambda = 1e-3;
-    let mut converged = false;
-    let mut iterations = 0;
     let mut jac = vec![0.0; n * p];
-    let mut fresh_jac = false;
     // Columns of the first Jacobian that the caller already knows (scaled units); `constant`
     // those of them that hold everywhere (never differenced).
     let mut known: Vec<bool> = vec![false; p];
@@ -224,65 +291,32 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
         }
     }
     let constant: Vec<bool> = (0..p).map(|k| known[k] && given.affine.get(k) == Some(&true)).collect();
-    let mut have_jac = false;
-    while iterations < opts.max_iter {
-        iterations += 1;
-        if !have_jac {
-            // Jacobian of the residuals by forward differences (backward at an upper bound).
-            let ks: Vec<usize> = (0..p).filter(|&k| !known[k] && !constant[k]).collect();
-            evals += ks.len();
-            for (k, col) in ks.iter().zip(difference_columns(f, &x, hi, &ks, opts.fd_step)) {
-                let (h, rk) = col.ok_or_else(|| format!("the model cannot be evaluated near the current values (unknown {k})"))?;
-                for i in 0..n {
-                    jac[i * p + k] = (rk[i] - r[i]) / h;
-                }
+    // Whether the last Jacobian used seeded columns (which hold only where they were given).
+    let mut seeded = false;
+    let normal = |x: &[f64], r: &Vec<f64>| -> Result<(Vec<f64>, Vec<f64>), String> {
+        // Jacobian of the residuals by forward differences (backward at an upper bound).
+        let ks: Vec<usize> = (0..p).filter(|&k| !known[k] && !constant[k]).collect();
+        evals += ks.len();
+        for (k, col) in ks.iter().zip(difference_columns(f, x, hi, &ks, opts.fd_step)) {
+            let (h, rk) = col.ok_or_else(|| format!("the model cannot be evaluated near the current values (unknown {k})"))?;
+            for i in 0..n {
+                jac[i * p + k] = (rk[i] - r[i]) / h;
             }
-            // Seeded columns hold only for the first Jacobian (the constant ones at every x).
-            if known.iter().zip(&constant).any(|(&k, &c)| k && !c) {
-                known.iter_mut().for_each(|k| *k = false);
-                fresh_jac = false;
-            } else {
-                fresh_jac = true;
-            }
-            have_jac = true;
         }
-        let (jtj, g) = normal_equations(&jac, p, &r);
-        // Inner loop: raise λ until a step lowers the cost.
-        let mut improved = false;
-        let mut small = false;
-        for _ in 0..12 {
-            let Some((xn, step_norm)) = damped_step(&jtj, &g, lambda, &x, &clamp) else {
-                lambda *= 10.0;
-                continue;
-            };
-            evals += 1;
-            if let Some(rn) = f(&xn) {
-                let cn = cost(&rn);
-                if cn < c {
-                    let rel = (c - cn) / c.max(1e-300);
-                    have_jac = false;
-                    x = xn;
-                    r = rn;
-                    c = cn;
-                    lambda = (lambda / 3.0).max(1e-12);
-                    improved = true;
-                    fresh_jac = false;
-                    small = rel < opts.ftol || step_norm < opts.xtol * (1.0 + x.iter().map(|v| v * v).sum::<f64>().sqrt());
-                    break;
-                }
-            }
-            if step_norm < opts.xtol {
-                // The step is negligible and still does not help: at a minimum.
-                small = true;
-                break;
-            }
-            lambda *= 4.0;
-        }
-        if small || !improved {
-            converged = true;
-            break;
-        }
-    }
+        // Seeded columns hold only for the first Jacobian (the constant ones at every x).
+        seeded = known.iter().zip(&constant).any(|(&k, &c)| k && !c);
+        known.iter_mut().zip(&constant).for_each(|(k, &c)| *k &= c);
+        Ok(normal_equations(&jac, p, r))
+    };
+    let trials = std::cell::Cell::new(0);
+    let trial = |x: &[f64]| {
+        trials.set(trials.get() + 1);
+        f(x).map(|r| (cost(&r), r))
+    };
+    let search = iterate(&mut x, &mut c, &mut r, opts, &clamp, normal, trial)?;
+    evals += trials.get();
+    let (iterations, converged) = (search.iterations, search.converged || search.stalled);
+    let fresh_jac = !search.moved_last && !seeded;
     // Covariance at the solution: recompute the Jacobian if the last accepted step moved x.
     if !fresh_jac && opts.covariance {
         let ks: Vec<usize> = (0..p).filter(|&k| !constant[k]).collect();
@@ -351,6 +385,34 @@ mod tests {
         for (a, b) in a.iter().zip(&b) {
             assert!((a - b).abs() <= 1e-5 * b.abs().max(1e-3), "{a} against {b}");
         }
+    }
+
+    /// How [`iterate`] ends: on a tolerance at a minimum, stalled where no trial helps, and at
+    /// the iteration limit otherwise.
+    #[test]
+    fn the_search_says_how_it_ended() {
+        let opts = LmOptions { max_iter: 50, ..LmOptions::default() };
+        let no_clamp = |_: &mut [f64]| {};
+        // ½(x − 3)²: converges, with x at 3.
+        let (mut x, mut c, mut s) = (vec![0.0], 4.5, ());
+        let normal = |x: &[f64], _: &()| Ok::<_, ()>((vec![1.0], vec![x[0] - 3.0]));
+        let trial = |x: &[f64]| Some((0.5 * (x[0] - 3.0).powi(2), ()));
+        let out = iterate(&mut x, &mut c, &mut s, &opts, &no_clamp, normal, trial).unwrap();
+        assert!(out.converged && !out.stalled && (x[0] - 3.0).abs() < 1e-6, "{out:?} {x:?}");
+        // A gradient that points the wrong way: no trial lowers the cost, x stays put.
+        let (mut x, mut c) = (vec![0.0], 4.5);
+        let wrong = |x: &[f64], _: &()| Ok::<_, ()>((vec![1.0], vec![3.0 - x[0]]));
+        let out = iterate(&mut x, &mut c, &mut s, &opts, &no_clamp, wrong, trial).unwrap();
+        assert!(out.stalled && !out.converged && !out.moved_last && out.iterations == 1 && x[0] == 0.0, "{out:?}");
+        // One iteration allowed, far from the minimum of a steep valley: neither.
+        let (mut x, mut c) = (vec![0.0], 0.5 * 9e6);
+        let steep = |x: &[f64]| Some((0.5 * 1e6 * (x[0] - 3.0).powi(2), ()));
+        let half = |x: &[f64], _: &()| Ok::<_, ()>((vec![1e6], vec![0.5e6 * (x[0] - 3.0)]));
+        let out = iterate(&mut x, &mut c, &mut s, &LmOptions { max_iter: 1, ..opts }, &no_clamp, half, steep).unwrap();
+        assert!(!out.converged && !out.stalled && out.moved_last && out.iterations == 1, "{out:?}");
+        // An error forming the normal equations ends the search with it.
+        let failing = |_: &[f64], _: &()| Err::<(Vec<f64>, Vec<f64>), _>("no Jacobian");
+        assert_eq!(iterate(&mut x, &mut c, &mut s, &opts, &no_clamp, failing, trial).unwrap_err(), "no Jacobian");
     }
 
     #[test]

@@ -31,7 +31,7 @@
 //! run, which a segment cannot restart; a flow that varies in time would restart at each
 //! segment's start (a steady one is allowed; the diagnosis' fits are in still air).
 
-use super::lm::{LmOptions, cholesky_solve, damped_step};
+use super::lm::{LmOptions, Search, cholesky_solve, iterate};
 use super::{Coords, Fit, FitError, Free, Prepared, Setup, fit_with};
 use crate::model::{Effect, Flow, Initial, Observable};
 use crate::par::par_map;
@@ -357,41 +357,13 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
     clamp(&mut x);
     let mut legs = l.legs(&x).ok_or_else(|| FitError("multiple shooting: a segment cannot be simulated at the start values".into()))?;
     let mut c = l.cost(&x, &legs);
-    let mut lambda = 1e-3;
-    let (mut iterations, mut converged) = (0, false);
-    while iterations < opts.max_iter {
-        iterations += 1;
-        let (jtj, g) = l
-            .normal_equations(&x, &legs, opts, &hi)
-            .ok_or_else(|| FitError("multiple shooting: a segment cannot be simulated near the current values".into()))?;
-        let mut done = true;
-        for _ in 0..12 {
-            let Some((xn, moved)) = damped_step(&jtj, &g, lambda, &x, &clamp) else {
-                lambda *= 10.0;
-                continue;
-            };
-            if let Some(ln) = l.legs(&xn) {
-                let cn = l.cost(&xn, &ln);
-                if cn < c {
-                    let small = (c - cn) / c.max(1e-300) < opts.ftol || moved < opts.xtol * (1.0 + xn.iter().map(|v| v * v).sum::<f64>().sqrt());
-                    (x, legs, c) = (xn, ln, cn);
-                    lambda = (lambda / 3.0).max(1e-12);
-                    done = small;
-                    converged = small;
-                    break;
-                }
-            }
-            if moved < opts.xtol {
-                // A negligible step that does not help: at a minimum.
-                converged = true;
-                break;
-            }
-            lambda *= 4.0;
-        }
-        if done {
-            break;
-        }
-    }
+    let normal = |x: &[f64], legs: &Vec<Leg>| {
+        l.normal_equations(x, legs, opts, &hi).ok_or_else(|| FitError("multiple shooting: a segment cannot be simulated near the current values".into()))
+    };
+    let trial = |xn: &[f64]| l.legs(xn).map(|ln| (l.cost(xn, &ln), ln));
+    // Converged only on a tolerance: a search that stalled (twelve trials without a decrease)
+    // is reported as not converged.
+    let Search { iterations, converged, .. } = iterate(&mut x, &mut c, &mut legs, opts, &clamp, normal, trial)?;
     let shooting_rss: f64 = legs.iter().flat_map(|l| &l.r).map(|r| r * r).sum();
     let max_defect_rad = l.defects(&x, &legs).iter().fold(0.0f64, |a, d| a.max(d.0.abs()));
     let joined = l.setup_of(&x[..p]);
