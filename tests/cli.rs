@@ -714,7 +714,7 @@ fn diagnose_rules_out_what_the_rig_cannot_have() {
 
 /// `diagnose --audit-shooting --json`: the multiple-shooting audit's contract (docs/diagnosis.md,
 /// "Command-line contract"): every hypothesis the diagnosis fitted, each with its RSS both ways
-/// or the reason multiple shooting was not run, and no miss on this record (the 63° arm).
+/// (the conical ones too), and no miss on this record (the 63° arm).
 #[test]
 fn diagnose_audit_shooting_json_holds_its_contract() {
     let p = concat!(env!("CARGO_MANIFEST_DIR"), "/data/realdata/rotary_arm_encoder_1kHz_63deg.csv");
@@ -734,7 +734,7 @@ fn diagnose_audit_shooting_json_holds_its_contract() {
                 assert!(ok["segments"].as_u64().is_some_and(|s| s >= 2) && ok["phase_locked"].is_boolean() && ok["converged"].is_boolean(), "{r}");
                 assert!(!(ok["gain_dbic"].as_f64().unwrap() > 2.0 && ok["behind_best_dbic"].as_f64().unwrap() < 10.0), "a miss: {r}");
             }
-            (_, err) => assert!(err.as_str().is_some_and(|e| e.contains("conical")), "{r}"),
+            (_, err) => panic!("every hypothesis of this record can be fitted by multiple shooting, conical swings too: {err} in {r}"),
         }
     }
     // The audit writes no plots: asking for them is a usage error, not a silent no-op.

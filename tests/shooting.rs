@@ -146,13 +146,36 @@ fn a_gyroscope_record_is_fitted_on_its_rate() {
     joined(&shot);
 }
 
+/// A conical swing whose plane turns by about 70° over 200 s, with a period 9 % longer than the
+/// start model's (20 % added inertia), fitted from a planar swing of the paper's plate: each
+/// segment is seen with the turn of all the segments before it (the camera's turn is carried
+/// across the joints), and σ, ΔJ and the phase are found where single shooting from the same start
+/// ends 11.7° RMS off.
+#[test]
+fn a_conical_swing_is_seen_with_the_turn_carried_across_segments() {
+    let base = heavy();
+    let (added, sigma) = (0.2 * base.plate_inertia_kgm2(), 1e-5);
+    let truth = Params { effects: Effects { added_inertia_kgm2: added, conical_swing_ratio2: sigma, ..Effects::default() }, ..base.clone() };
+    let data = prepare(&record(&truth, 1.0, 200.0, false), None).unwrap();
+    let mut s = plate_start(&data, &base, Effect::AddedInertia);
+    s.set(Free::Effect(Effect::ConicalSwing), 0.0);
+    let free = [Free::Phi0, Free::Omega0, Free::InteractionC, Free::Effect(Effect::AddedInertia), Free::Effect(Effect::ConicalSwing)];
+    let single = fit_with(&data, &s, &free, &LmOptions::default()).unwrap();
+    assert!(single.rms_rad.to_degrees() > 1.0, "single shooting was expected to lose the phase: {:.3}°", single.rms_rad.to_degrees());
+    let shot = fit_shooting(&data, &s, &free, period(&data), &LmOptions::default()).unwrap();
+    let fx = &shot.fit.setup.params.effects;
+    assert!((fx.added_inertia_kgm2 / added - 1.0).abs() < 0.01, "ΔJ {} against {added}", fx.added_inertia_kgm2);
+    assert!((fx.conical_swing_ratio2 / sigma - 1.0).abs() < 0.05, "σ {} against {sigma}", fx.conical_swing_ratio2);
+    assert!(shot.fit.rms_rad.to_degrees() < 0.11, "RMS {:.4}° (noise 0.1°)", shot.fit.rms_rad.to_degrees());
+    assert!(phase_check(&data, &shot.fit.model_observed, period(&data)).passed);
+    joined(&shot);
+}
+
 /// What it cannot do is an error that says so, not a wrong fit.
 #[test]
 fn what_it_cannot_restart_is_refused_with_a_reason() {
     let data = prepare(&record(&heavy(), 1.0, 30.0, false), None).unwrap();
     let s = plate_start(&data, &heavy(), Effect::ConicalSwing);
-    let e = fit_shooting(&data, &s, &[Free::Phi0, Free::Omega0, Free::Effect(Effect::ConicalSwing)], period(&data), &LmOptions::default()).unwrap_err();
-    assert!(e.0.contains("conical"), "{e}");
     let e = fit_shooting(&data, &s, &[Free::InteractionC], period(&data), &LmOptions::default()).unwrap_err();
     assert!(e.0.contains("start state"), "{e}");
     let mut gusty = plate_start(&data, &heavy(), Effect::ViscousDamping);

@@ -26,13 +26,27 @@
 //! used to skip simulations, and a banded solve would be the next step if the algebra ever
 //! mattered.
 //!
+//! A conical swing ([`crate::model::conical`]) is seen through the camera's turn Ψ, carried from
+//! the model's start: it does not act on the motion, so a segment is simulated planar and seen
+//! with Ψ at its start = the sum of the earlier segments' own turns (each integrated over its
+//! samples by the trapezoid rule; the polish uses the simulation's exact quadrature). Ψ is thus
+//! eliminated, not a segment unknown (an unknown Ψ_k per segment was tried, 2026-12-22: within a
+//! segment the view's angle and the swing's amplitude trade off, and the joint fit left for
+//! σ = 0 even from the truth). Then a segment's samples also depend on every earlier segment's
+//! state, through its turn: a rank-one coupling u·zᵀ (u = ∂r/∂Ψ over the segment's samples, from
+//! the view alone; z the earlier turns' derivatives, from the segments' own differences), added
+//! to the normal equations without a simulation more; under a step of a shared parameter every
+//! segment's turn moves, so those columns are differenced with all of them moved together.
+//! `tests::the_assembled_normal_equations_are_the_differenced_ones` checks the assembly against
+//! the whole joint residual differenced column by column.
+//!
 //! Restrictions, each an error that says so: the start state must be among the unknowns
-//! (φ0, φ̇0 are segment 0's state); a conical swing's camera turn is carried from the start of a
-//! run, which a segment cannot restart; a flow that varies in time would restart at each
-//! segment's start (a steady one is allowed; the diagnosis' fits are in still air).
+//! (φ0, φ̇0 are segment 0's state); a flow that varies in time would restart at each segment's
+//! start (a steady one is allowed; the diagnosis' fits are in still air).
 
 use super::lm::{LmOptions, Search, cholesky_solve, iterate};
 use super::{Coords, Fit, FitError, Free, Prepared, Setup, fit_with};
+use crate::model::conical::ConicalView;
 use crate::model::{Effect, Flow, Initial, Observable};
 use crate::par::par_map;
 use crate::sim::sensor_term_slope;
@@ -94,10 +108,23 @@ struct Layout<'a> {
     omega_s: f64,
 }
 
-/// One segment simulated: its data residuals and its end state (φ, φ̇).
+/// One segment simulated: its data residuals and its end state (φ, φ̇); for a conical swing also
+/// the swing as the model integrates it and the camera's turn along it ([`Turned`]), from which
+/// the residuals are made once the turn at the segment's start is known ([`Layout::project`]).
 struct Leg {
     r: Vec<f64>,
     end: (f64, f64),
+    /// The plane's turn over the segment, rad (0 for a planar swing).
+    turn: f64,
+    turned: Option<Turned>,
+}
+
+/// A conical swing's segment before the camera's view: per sample the planar φ and φ̇ and the
+/// plane's turn since the segment's start.
+struct Turned {
+    phi: Vec<f64>,
+    omega: Vec<f64>,
+    psi: Vec<f64>,
 }
 
 impl Layout<'_> {
@@ -141,34 +168,105 @@ impl Layout<'_> {
         }
     }
 
-    /// Segment `k` of model `s` started from the state at `x`'s columns for it.
+    /// The camera's view of model `s`'s swing: `None` for a planar swing, and for a rate record
+    /// (a gyroscope turns with the pendulum and reads φ̇ whatever the plane does).
+    fn view(&self, s: &Setup) -> Option<ConicalView> {
+        let omega_n = std::f64::consts::TAU / s.params.small_angle_period_s();
+        ConicalView::new(s.params.effects.conical_swing_ratio2, omega_n).filter(|_| self.data.observable == Observable::Angle)
+    }
+
+    /// Segment `k` of model `s` started from the state at `x`'s columns for it. A conical swing's
+    /// segment is simulated planar (the turn is the camera's, not the motion's) and its residuals
+    /// are left to [`Layout::project`].
     fn leg(&self, s: &Setup, x: &[f64], k: usize) -> Option<Leg> {
         let (a, b) = (self.bounds[k], self.bounds[k + 1]);
         let (cp, cw) = self.state_cols(k);
         let mut seg = s.clone();
         let fx = &mut seg.params.effects;
-        (fx.angle_offset_rad, fx.zero_drift_rad_s, fx.gyro_bias_rad_s) = (0.0, 0.0, 0.0);
+        (fx.angle_offset_rad, fx.zero_drift_rad_s, fx.gyro_bias_rad_s, fx.conical_swing_ratio2) = (0.0, 0.0, 0.0, 0.0);
         seg.init = Initial { phi_rad: x[cp] * self.scales[self.i_phi].0, omega_rad_s: x[cw] * self.scales[self.i_omega].0 };
         // Segment 0 starts where the model does (the first sample can lie after it).
         seg.t0_s = if k == 0 { s.t0_s } else { self.data.t_s[a] };
         // Up to the next segment's first sample, where continuity is measured.
         let last = if k + 1 < self.segments() { b } else { b - 1 };
         let got = self.data.simulate(&seg, &self.data.t_s[a..=last], self.rtol).ok()?;
+        let j = last - a;
+        let end = (got.phi_rad[j], got.omega_rad_s[j]);
+        if let Some(view) = self.view(s) {
+            // The turn Ψ = ∫ Ψ̇ dt on the model's clock, by the trapezoid rule over the samples
+            // from the segment's start state: Ψ̇ follows the swing's amplitude, which changes
+            // slowly (a lighter quadrature than the simulation's own, `sim`'s PlaneTurn; the
+            // polish that ends every fit is an ordinary fit of the exact model).
+            let scale = s.params.effects.time_scale;
+            let times = std::iter::once(seg.t0_s).chain(self.data.t_s[a..=last].iter().copied());
+            let rates = std::iter::once(view.turn_rate(seg.init.phi_rad, seg.init.omega_rad_s))
+                .chain(got.phi_rad.iter().zip(&got.omega_rad_s).map(|(&p, &w)| view.turn_rate(p, w)));
+            let mut psi = Vec::with_capacity(j + 1);
+            let (mut acc, mut prev) = (0.0, None);
+            for (t, rate) in times.zip(rates) {
+                if let Some((t0, r0)) = prev {
+                    acc += 0.5 * (rate + r0) * (t - t0) / scale;
+                    psi.push(acc);
+                }
+                prev = Some((t, rate));
+            }
+            let turn = psi[j];
+            return Some(Leg { r: Vec::new(), end, turn, turned: Some(Turned { phi: got.phi_rad, omega: got.omega_rad_s, psi }) });
+        }
         let model = match self.data.observable {
             Observable::Angle => &got.phi_rad,
             Observable::AngularVelocity => &got.omega_rad_s,
         };
         let observed = self.data.observed();
         let r = (a..b).map(|i| observed[i] - model[i - a] - self.sensor_at(s, i)).collect();
-        let j = last - a;
-        Some(Leg { r, end: (got.phi_rad[j], got.omega_rad_s[j]) })
+        Some(Leg { r, end, turn: 0.0, turned: None })
+    }
+
+    /// A conical swing's segment `k` of model `s` seen by the camera with the plane turned by
+    /// `psi_start` at the segment's start: its residuals (a planar segment's are already made).
+    fn project(&self, s: &Setup, k: usize, leg: &mut Leg, psi_start: f64) {
+        let (Some(t), Some(view)) = (&leg.turned, self.view(s)) else { return };
+        let observed = self.data.observed();
+        let a = self.bounds[k];
+        leg.r =
+            (a..self.bounds[k + 1]).map(|i| observed[i] - view.seen(psi_start + t.psi[i - a], t.phi[i - a], t.omega[i - a]) - self.sensor_at(s, i)).collect();
+    }
+
+    /// ∂(residual)/∂(the turn at the start) of segment `k`'s samples (empty for a planar swing):
+    /// − ∂(seen)/∂Ψ, by a central difference of the view (no simulation).
+    fn turn_slopes(&self, s: &Setup, k: usize, leg: &Leg, psi_start: f64) -> Vec<f64> {
+        let (Some(t), Some(view)) = (&leg.turned, self.view(s)) else { return Vec::new() };
+        const H: f64 = 1e-6;
+        (0..self.bounds[k + 1] - self.bounds[k])
+            .map(|i| {
+                let psi = psi_start + t.psi[i];
+                -(view.seen(psi + H, t.phi[i], t.omega[i]) - view.seen(psi - H, t.phi[i], t.omega[i])) / (2.0 * H)
+            })
+            .collect()
     }
 
     /// Every segment at `x`.
     fn legs(&self, x: &[f64]) -> Option<Vec<Leg>> {
         let s = self.setup_of(x);
         let ks: Vec<usize> = (0..self.segments()).collect();
-        par_map(&ks, |&k| self.leg(&s, x, k)).into_iter().collect()
+        let mut legs: Vec<Leg> = par_map(&ks, |&k| self.leg(&s, x, k)).into_iter().collect::<Option<_>>()?;
+        let mut psi = 0.0;
+        for (k, leg) in legs.iter_mut().enumerate() {
+            self.project(&s, k, leg, psi);
+            psi += leg.turn;
+        }
+        Some(legs)
+    }
+
+    /// The turn at each segment's start, rad.
+    fn turns_at_start(legs: &[Leg]) -> Vec<f64> {
+        legs.iter()
+            .scan(0.0, |psi, l| {
+                let at = *psi;
+                *psi += l.turn;
+                Some(at)
+            })
+            .collect()
     }
 
     /// The continuity defects of `legs` at `x` (φ, φ̇), before weighting.
@@ -196,9 +294,12 @@ impl Layout<'_> {
         let s = self.setup_of(x);
         let (wp, ww) = self.continuity_weights();
         let defects = self.defects(x, legs);
+        let psi = Self::turns_at_start(legs);
         let ks: Vec<usize> = (0..self.segments()).collect();
-        // Per segment: the differenced columns (index, data column, end-state column).
-        let blocks = par_map(&ks, |&k| -> Option<Vec<Column>> {
+        let is_motion = |c: usize| c < p && c != self.i_phi && c != self.i_omega;
+        // Per segment: each differenced unknown, its step, the model it was simulated with, and
+        // the segment so simulated (its residuals still to make for a conical swing).
+        let raw = par_map(&ks, |&k| -> Option<Vec<(usize, f64, Setup, Leg)>> {
             let (cp, cw) = self.state_cols(k);
             let mut cols: Vec<usize> = self.motion.clone();
             cols.extend([cp, cw]);
@@ -207,16 +308,48 @@ impl Layout<'_> {
                     let h = if x[c] + opts.fd_step <= hi[c] { opts.fd_step } else { -opts.fd_step };
                     let mut xc = x.to_vec();
                     xc[c] += h;
-                    let sc = if c < p && c != self.i_phi && c != self.i_omega { self.setup_of(&xc) } else { s.clone() };
+                    let sc = if is_motion(c) { self.setup_of(&xc) } else { s.clone() };
                     let l = self.leg(&sc, &xc, k)?;
-                    let col = l.r.iter().zip(&legs[k].r).map(|(a, b)| (a - b) / h).collect();
-                    Some((c, col, ((l.end.0 - legs[k].end.0) / h, (l.end.1 - legs[k].end.1) / h)))
+                    Some((c, h, sc, l))
                 })
                 .collect()
         });
+        // The differenced columns (index, data column, end-state column) per segment, and how
+        // each segment's turn moves with its own state. A conical swing's segment is seen with
+        // the turn of every segment before it: under a step of a shared parameter every one of
+        // them moved, so its start is their moved turns' sum; under a step of its own state only
+        // it moved (the earlier segments' turns enter through `turn_rows` below).
+        let mut moved_psi = vec![0.0; p];
+        let mut blocks: Vec<Vec<Column>> = Vec::with_capacity(ks.len());
+        let mut own_turn: Vec<[(usize, f64); 2]> = Vec::with_capacity(ks.len());
+        for (k, cols) in raw.into_iter().enumerate() {
+            let mut block = Vec::new();
+            let (cp, cw) = self.state_cols(k);
+            let mut turn = [(cp, 0.0), (cw, 0.0)];
+            for (c, h, sc, mut l) in cols? {
+                let at = if is_motion(c) {
+                    let at = moved_psi[c];
+                    moved_psi[c] += l.turn;
+                    at
+                } else {
+                    psi[k]
+                };
+                self.project(&sc, k, &mut l, at);
+                let d_turn = (l.turn - legs[k].turn) / h;
+                if c == cp {
+                    turn[0].1 = d_turn;
+                } else if c == cw {
+                    turn[1].1 = d_turn;
+                }
+                let col = l.r.iter().zip(&legs[k].r).map(|(a, b)| (a - b) / h).collect();
+                block.push((c, col, ((l.end.0 - legs[k].end.0) / h, (l.end.1 - legs[k].end.1) / h)));
+            }
+            blocks.push(block);
+            own_turn.push(turn);
+        }
         let mut jtj = vec![0.0; m * m];
         let mut g = vec![0.0; m];
-        let mut add_row = |row: &[(usize, f64)], r: f64| {
+        let add_row = |jtj: &mut [f64], g: &mut [f64], row: &[(usize, f64)], r: f64| {
             for &(a, va) in row {
                 g[a] += va * r;
                 for &(b, vb) in row {
@@ -225,15 +358,42 @@ impl Layout<'_> {
             }
         };
         let mut row: Vec<(usize, f64)> = Vec::with_capacity(p + 4);
-        for (k, block) in blocks.into_iter().enumerate() {
-            let block = block?;
+        // A conical swing's samples also depend on every earlier segment's state through the
+        // turn at their segment's start: row = direct part d + u·z, with u = ∂r/∂Ψ per sample
+        // (`turn_slopes`) and z the earlier segments' ∂(turn)/∂(state), so segment k adds
+        // Σdᵢdᵢᵀ + a·zᵀ + z·aᵀ + (Σuᵢ²)·z·zᵀ to JᵀJ (a = Σuᵢdᵢ) and (Σuᵢrᵢ)·z to Jᵀr.
+        let mut z: Vec<(usize, f64)> = Vec::new();
+        let mut a_k = vec![0.0; m];
+        for (k, block) in blocks.iter().enumerate() {
             let a = self.bounds[k];
+            let u = if z.is_empty() { Vec::new() } else { self.turn_slopes(&s, k, &legs[k], psi[k]) };
+            let (mut uu, mut ur) = (0.0, 0.0);
+            a_k.iter_mut().for_each(|v| *v = 0.0);
             for (i, &r) in legs[k].r.iter().enumerate() {
                 row.clear();
                 row.extend(block.iter().map(|(c, col, _)| (*c, col[i])));
                 let t = self.data.t_s[a + i] - s.t0_s;
                 row.extend(self.sensor.iter().map(|&(c, e, sc)| (c, -sc * sensor_term_slope(e, self.data.observable, t).unwrap_or(0.0))));
-                add_row(&row, r);
+                if let Some(&ui) = u.get(i) {
+                    row.iter().for_each(|&(c, v)| a_k[c] += ui * v);
+                    (uu, ur) = (uu + ui * ui, ur + ui * r);
+                }
+                add_row(&mut jtj, &mut g, &row, r);
+            }
+            if !u.is_empty() {
+                for &(zc, zv) in &z {
+                    g[zc] += ur * zv;
+                    for &(c, _) in &row {
+                        jtj[c * m + zc] += a_k[c] * zv;
+                        jtj[zc * m + c] += a_k[c] * zv;
+                    }
+                    for &(zc2, zv2) in &z {
+                        jtj[zc * m + zc2] += uu * zv * zv2;
+                    }
+                }
+            }
+            if legs[k].turned.is_some() {
+                z.extend(own_turn[k]);
             }
             if k + 1 < self.segments() {
                 let (np, nw) = self.state_cols(k + 1);
@@ -242,7 +402,7 @@ impl Layout<'_> {
                     row.clear();
                     row.extend(block.iter().map(|(c, _, end)| (*c, w * if which == 0 { end.0 } else { end.1 })));
                     row.push((next, -w * next_scale));
-                    add_row(&row, w * d);
+                    add_row(&mut jtj, &mut g, &row, w * d);
                 }
             }
         }
@@ -288,22 +448,18 @@ fn state_from_data(l: &Layout<'_>, s: &Setup, b: usize, period_s: f64) -> Initia
     }
 }
 
-/// Fit `free` of `start` to `data` by multiple shooting over segments of [`SEGMENT_PERIODS`]
-/// periods of `period_s`, each segment after the first started from the state the data show
-/// there (a quadratic through the samples around it), then polish the joined solution by an ordinary fit.
-pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, opts: &LmOptions) -> Result<Shot, FitError> {
-    let (Some(i_phi), Some(i_omega)) = (free.iter().position(|&f| f == Free::Phi0), free.iter().position(|&f| f == Free::Omega0)) else {
-        return Err(FitError("multiple shooting fits the start state: φ0 and φ̇0 must be among the unknowns".into()));
-    };
-    if !matches!(start.params.flow, Flow::Still | Flow::Constant { .. }) {
-        return Err(FitError(
-            "multiple shooting restarts every segment at its own time zero: a flow that varies in time cannot be fitted so, only still air or a steady flow"
-                .into(),
-        ));
-    }
-    if start.params.effects.conical_swing_ratio2 != 0.0 || free.contains(&Free::Effect(Effect::ConicalSwing)) {
-        return Err(FitError("multiple shooting cannot restart a conical swing's camera turn inside the record".into()));
-    }
+/// The segments of `data` for a fit of `free` from `start` over segments of [`SEGMENT_PERIODS`]
+/// periods of `period_s`, with the joint unknowns' start values (segment k's state from the
+/// data, [`state_from_data`]) and bounds, scaled.
+#[allow(clippy::type_complexity)]
+fn layout<'a>(
+    data: &'a Prepared,
+    start: &'a Setup,
+    free: &'a [Free],
+    period_s: f64,
+    i_phi: usize,
+    i_omega: usize,
+) -> Result<(Layout<'a>, Vec<f64>, Vec<f64>, Vec<f64>), FitError> {
     let n = data.t_s.len();
     if !(period_s.is_finite() && period_s > 0.0) || n < 2 * MIN_SEGMENT_SAMPLES {
         return Err(FitError(format!("multiple shooting needs a period and at least {} samples", 2 * MIN_SEGMENT_SAMPLES)));
@@ -327,7 +483,7 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
         })
         .collect();
     let motion = (0..free.len()).filter(|&c| c != i_phi && c != i_omega && !sensor.iter().any(|s| s.0 == c)).collect();
-    let layout = Layout {
+    let l = Layout {
         data,
         start,
         free,
@@ -341,20 +497,38 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
         rtol: start.rtol_for(data.rtol, free),
         omega_s: std::f64::consts::TAU / period_s,
     };
-    let l = &layout;
-    let (p, segments) = (l.p(), l.segments());
+    let segments = l.segments();
     let mut lo: Vec<f64> = l.scales.iter().map(|s| s.1 / s.0).collect();
     let mut hi: Vec<f64> = l.scales.iter().map(|s| s.2 / s.0).collect();
     let mut x = l.coords.to_x(start, free, &l.scales);
     for k in 1..segments {
-        let st = state_from_data(l, start, l.bounds[k], period_s);
+        let st = state_from_data(&l, start, l.bounds[k], period_s);
         x.push(st.phi_rad / l.scales[i_phi].0);
         x.push(st.omega_rad_s / l.scales[i_omega].0);
         lo.extend([lo[i_phi], lo[i_omega]]);
         hi.extend([hi[i_phi], hi[i_omega]]);
     }
+    x.iter_mut().zip(lo.iter().zip(&hi)).for_each(|(v, (a, b))| *v = v.clamp(*a, *b));
+    Ok((l, x, lo, hi))
+}
+
+/// Fit `free` of `start` to `data` by multiple shooting over segments of [`SEGMENT_PERIODS`]
+/// periods of `period_s`, each segment after the first started from the state the data show
+/// there (a quadratic through the samples around it), then polish the joined solution by an ordinary fit.
+pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, opts: &LmOptions) -> Result<Shot, FitError> {
+    let (Some(i_phi), Some(i_omega)) = (free.iter().position(|&f| f == Free::Phi0), free.iter().position(|&f| f == Free::Omega0)) else {
+        return Err(FitError("multiple shooting fits the start state: φ0 and φ̇0 must be among the unknowns".into()));
+    };
+    if !matches!(start.params.flow, Flow::Still | Flow::Constant { .. }) {
+        return Err(FitError(
+            "multiple shooting restarts every segment at its own time zero: a flow that varies in time cannot be fitted so, only still air or a steady flow"
+                .into(),
+        ));
+    }
+    let (layout, mut x, lo, hi) = layout(data, start, free, period_s, i_phi, i_omega)?;
+    let l = &layout;
+    let (p, segments) = (l.p(), l.segments());
     let clamp = |x: &mut [f64]| x.iter_mut().zip(lo.iter().zip(&hi)).for_each(|(v, (a, b))| *v = v.clamp(*a, *b));
-    clamp(&mut x);
     let mut legs = l.legs(&x).ok_or_else(|| FitError("multiple shooting: a segment cannot be simulated at the start values".into()))?;
     let mut c = l.cost(&x, &legs);
     let normal = |x: &[f64], legs: &Vec<Leg>| {
@@ -369,4 +543,63 @@ pub fn fit_shooting(data: &Prepared, start: &Setup, free: &[Free], period_s: f64
     let joined = l.setup_of(&x[..p]);
     let fit = fit_with(data, &joined, free, opts)?;
     Ok(Shot { fit, segments, iterations, shooting_rss, max_defect_rad, converged })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fit::{initial_state, prepare};
+    use crate::model::{Effects, Params};
+    use crate::sim::{SimOptions, simulate};
+
+    /// Every joint residual at `x`: the data rows of each segment, then each joint's weighted
+    /// defects (the rows [`Layout::cost`] sums).
+    fn residuals(l: &Layout<'_>, x: &[f64]) -> Vec<f64> {
+        let legs = l.legs(x).unwrap();
+        let (wp, ww) = l.continuity_weights();
+        let mut r: Vec<f64> = legs.iter().flat_map(|g| g.r.iter().copied()).collect();
+        r.extend(l.defects(x, &legs).iter().flat_map(|&(p, w)| [wp * p, ww * w]));
+        r
+    }
+
+    /// The block-assembled normal equations, with a conical swing's coupling of every segment to
+    /// the turns before it, are those of the whole joint residual differenced column by column.
+    #[test]
+    fn the_assembled_normal_equations_are_the_differenced_ones() {
+        for sigma in [0.0, 0.02] {
+            let truth = Params { effects: Effects { conical_swing_ratio2: 0.02, viscous_damping_nms: 2e-4, ..Effects::default() }, ..Params::default() };
+            let init = Initial { phi_rad: 0.6, omega_rad_s: 0.0 };
+            let tr = simulate(&truth, &init, &SimOptions { t_end_s: 12.0, dt_out_s: 0.02, rtol: 1e-11, ..SimOptions::default() }).unwrap();
+            let m = crate::data::Measurement { t_s: tr.t_s.clone(), phi_rad: tr.phi_rad.clone(), ..Default::default() };
+            let data = prepare(&m, None).unwrap();
+            let mut start = Setup::plate(&Params::default(), initial_state(&data), data.t_start_s);
+            start.set(Free::Effect(Effect::ConicalSwing), sigma);
+            let free = [Free::Phi0, Free::Omega0, Free::InteractionC, Free::Effect(Effect::ConicalSwing)];
+            let period = truth.small_angle_period_s();
+            let (l, x, _, hi) = layout(&data, &start, &free, period, 0, 1).unwrap();
+            assert!(l.segments() >= 5, "{} segments", l.segments());
+            let opts = LmOptions::default();
+            let legs = l.legs(&x).unwrap();
+            assert_eq!(legs.iter().any(|g| g.turned.is_some()), sigma > 0.0);
+            let (jtj, g) = l.normal_equations(&x, &legs, &opts, &hi).unwrap();
+            let (m, r0) = (l.unknowns(), residuals(&l, &x));
+            let cols: Vec<Vec<f64>> = (0..m)
+                .map(|c| {
+                    let mut xc = x.clone();
+                    xc[c] += opts.fd_step;
+                    residuals(&l, &xc).iter().zip(&r0).map(|(a, b)| (a - b) / opts.fd_step).collect()
+                })
+                .collect();
+            let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(u, v)| u * v).sum::<f64>();
+            for a in 0..m {
+                let ga = dot(&cols[a], &r0);
+                assert!((g[a] - ga).abs() <= 1e-6 * ga.abs().max(1e-3 * dot(&cols[a], &cols[a]).sqrt()), "σ {sigma}: Jᵀr[{a}] {} against {ga}", g[a]);
+                for b in 0..m {
+                    let want = dot(&cols[a], &cols[b]);
+                    let scale = (dot(&cols[a], &cols[a]) * dot(&cols[b], &cols[b])).sqrt();
+                    assert!((jtj[a * m + b] - want).abs() <= 1e-6 * scale.max(1e-12), "σ {sigma}: JᵀJ[{a}, {b}] {} against {want}", jtj[a * m + b]);
+                }
+            }
+        }
+    }
 }
