@@ -214,3 +214,60 @@ fn the_audit_finds_no_silent_miss() {
         }
     }
 }
+
+/// The stress sweep of docs/diagnosis.md's audit table, a measurement rather than a check (run
+/// it with `cargo test --release --test shooting -- --ignored --nocapture stress_sweep`): a plate
+/// 20 × the paper's mass released from 80° for 300 s (some 280 periods) with 20 % and 50 % added
+/// inertia, a hinge of 20 % of m·g·L/2, dry friction, viscous damping with a hinge; each
+/// audited in plate and lumped mode. It prints every miss and every audit's counts, and holds
+/// the claim the docs make of it: no miss could change which hypothesis leads. Each is a fit the
+/// report marks as having lost the phase, or one that even at its multiple-shooting optimum
+/// scores worse than the diagnosis' best (BIC on the audit's n_eff: n_eff·ln RSS + k·ln n_eff,
+/// k its effects).
+#[test]
+#[ignore = "a measurement of a few minutes: docs/diagnosis.md's stress sweep"]
+fn stress_sweep() {
+    use pendulum::diagnose::DiagnoseOptions;
+    use pendulum::diagnose::audit::shooting_audit;
+    let base = heavy();
+    let kg = 0.5 * base.mass_kg * base.gravity_m_s2 * base.length_m;
+    let j = base.plate_inertia_kgm2();
+    let cases = [
+        ("20 % added inertia", Effects { added_inertia_kgm2: 0.2 * j, ..Effects::default() }),
+        ("50 % added inertia", Effects { added_inertia_kgm2: 0.5 * j, ..Effects::default() }),
+        ("hinge 20 % of m·g·L/2", Effects { hinge_stiffness_nm_per_rad: 0.2 * kg, ..Effects::default() }),
+        ("dry friction, 0.2 % of m·g·L/2", Effects { coulomb_friction_nm: 2e-3 * kg, ..Effects::default() }),
+        ("viscous damping + hinge 10 %", Effects { viscous_damping_nms: 2e-4, hinge_stiffness_nm_per_rad: 0.1 * kg, ..Effects::default() }),
+    ];
+    let mut silent = vec![];
+    for (name, effects) in cases {
+        let m = record(&Params { effects, ..base.clone() }, 80f64.to_radians(), 300.0, false);
+        for lumped in [false, true] {
+            let t = std::time::Instant::now();
+            let a = shooting_audit(&m, &base, &DiagnoseOptions { lumped, no_forecast: true, no_limits: true, ..DiagnoseOptions::default() }).unwrap();
+            let compared = a.rows.iter().filter(|r| r.shooting.is_ok()).count();
+            let conical = a.rows.iter().filter(|r| r.shooting.is_ok() && r.hypothesis.contains(Effect::ConicalSwing)).count();
+            println!(
+                "{name}, {} mode: {compared} of {} compared ({conical} conical), {} missed, {:.1} s",
+                if lumped { "lumped" } else { "plate" },
+                a.rows.len(),
+                a.missed().len(),
+                t.elapsed().as_secs_f64()
+            );
+            let bic = |rss: f64, h: pendulum::diagnose::Hypothesis| a.n_eff * rss.ln() + h.effects().count() as f64 * a.n_eff.ln();
+            let best = a.rows.iter().map(|r| bic(r.rss_diagnosis, r.hypothesis)).fold(f64::INFINITY, f64::min);
+            for r in a.missed() {
+                let s = r.shooting.as_ref().unwrap();
+                let ahead = best - bic(s.rss, r.hypothesis);
+                println!(
+                    "  miss: {} gain {:.1} ΔBIC, {:.1} behind the best RSS, {ahead:.1} ΔBIC ahead of the best score, diagnosis' fit phase-locked: {}",
+                    r.hypothesis, s.gain_dbic, s.behind_best_dbic, r.phase_locked_diagnosis
+                );
+                if r.phase_locked_diagnosis && ahead > 0.0 {
+                    silent.push(format!("{name}, lumped {lumped}: {}", r.hypothesis));
+                }
+            }
+        }
+    }
+    assert!(silent.is_empty(), "misses that could lead, unreported: {silent:?}");
+}
