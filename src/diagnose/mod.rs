@@ -1063,10 +1063,12 @@ fn assemble(b: Baselined, w: Weighed, v: Decided, opts: &DiagnoseOptions) -> (Di
     // Forecasts (baseline and each effect).
     let mut base_forecast = None;
     if !opts.no_forecast {
-        base_forecast = forecast(&data, &base);
-        // The three best effects (the verdict is among them, and its flags use its forecast).
+        // The baseline's and the three best effects' (the verdict is among them, and its flags
+        // use its forecast), four jobs for the threads at once.
         let k = singles_r.len().min(3);
-        let fc = par_map(&singles_r[..k], |(_, f, _)| forecast(&data, f));
+        let fits: Vec<&Fit> = std::iter::once(&base).chain(singles_r[..k].iter().map(|(_, f, _)| f)).collect();
+        let mut fc = par_map(&fits, |f| forecast(&data, f)).into_iter();
+        base_forecast = fc.next().flatten();
         for ((r, _, _), f) in singles_r.iter_mut().zip(fc) {
             r.forecast_rms_deg = f;
         }
