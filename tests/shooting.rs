@@ -171,6 +171,26 @@ fn a_conical_swing_is_seen_with_the_turn_carried_across_segments() {
     joined(&shot);
 }
 
+/// Case 1 of the misspecified series (seed 1: viscous damping seen through a conical start): its
+/// pair viscous_damping + hinge_stiffness, fitted from its better single (viscous damping) only,
+/// stopped 4.2 ΔBIC short of the optimum multiple shooting reaches, with the phase held; fitted
+/// again from its other single (the hinge), it reaches it, and the audit finds no miss.
+#[test]
+fn a_pair_is_fitted_from_its_other_single_too() {
+    use pendulum::data::{ImportOptions, import_csv};
+    use pendulum::diagnose::audit::shooting_audit;
+    use pendulum::diagnose::{DiagnoseOptions, Hypothesis};
+    let case = pendulum::diagnose::misspec::generate(1, 1);
+    let m = import_csv(case.case.csv.as_bytes(), &ImportOptions::default()).unwrap();
+    let a =
+        shooting_audit(&m, &Params::default(), &DiagnoseOptions { lumped: true, no_forecast: true, no_limits: true, ..DiagnoseOptions::default() }).unwrap();
+    let text = a.to_text();
+    assert!(a.missed().is_empty(), "{text}");
+    let pair = a.rows.iter().find(|r| r.hypothesis == Hypothesis::pair(Effect::ViscousDamping, Effect::HingeStiffness)).expect("the pair fitted");
+    let shot = pair.shooting.as_ref().expect("the pair audited");
+    assert!(shot.gain_dbic.abs() < 1.0 && pair.phase_locked_diagnosis, "{text}");
+}
+
 /// What it cannot do is an error that says so, not a wrong fit.
 #[test]
 fn what_it_cannot_restart_is_refused_with_a_reason() {

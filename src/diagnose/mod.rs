@@ -794,7 +794,8 @@ fn fit_hypotheses(b: &Baselined, opts: &DiagnoseOptions) -> Fitted {
     let singles: Vec<(Effect, Fit)> = effect_fits.into_iter().flatten().collect();
 
     // 3b. Every pair of candidates, each from the better of its two single fits (the other
-    // effect added at its neutral value).
+    // effect added at its neutral value), and again from the other single where that does
+    // better (screened on the first periods of a long record).
     let single_of = |e: Effect| singles.iter().find(|(x, _)| *x == e).map(|(_, f)| f);
     let mut jobs = vec![];
     for (i, &a) in candidates.iter().enumerate() {
@@ -816,7 +817,27 @@ fn fit_hypotheses(b: &Baselined, opts: &DiagnoseOptions) -> Fitted {
         fr.push(Free::Effect(b));
         let mut s = seed.setup.clone();
         s.set(Free::Effect(b), b.info().neutral);
-        fit_seeded(data, &s, &fr, &PAIR_OPTIONS, Some(seed)).ok().map(|f| (Hypothesis::pair(a, b), f))
+        let mut best = fit_seeded(data, &s, &fr, &PAIR_OPTIONS, Some(seed)).ok();
+        // A second start, from the other effect's single fit (the first effect added at
+        // neutral): from one start a pair can stop at a nearby optimum. On a long record it
+        // must first do better on the first periods, both fitted there.
+        if let (Some(other), Some(f)) = (single_of(b), best.as_ref()) {
+            let mut s2 = other.setup.clone();
+            s2.set(Free::Effect(a), a.info().neutral);
+            let screen = window(data, data.t_s[0] + REFIT_SCREEN_PERIODS * period);
+            let promising = screen.t_s.len() == data.t_s.len() || {
+                let first = fit_seeded(&screen, &f.setup, &fr, &SCREEN_OPTIONS, f.prefix_seed(screen.t_s.len()).as_ref());
+                let second = fit_seeded(&screen, &s2, &fr, &SCREEN_OPTIONS, other.prefix_seed(screen.t_s.len()).as_ref());
+                matches!((&first, &second), (Ok(x), Ok(y)) if y.rss < (1.0 - REFIT_SCREEN_GAIN) * x.rss)
+            };
+            if promising
+                && let Ok(g) = fit_seeded(data, &s2, &fr, &PAIR_OPTIONS, Some(other))
+                && g.rss < f.rss
+            {
+                best = Some(g);
+            }
+        }
+        best.map(|f| (Hypothesis::pair(a, b), f))
     });
     let pair_list: Vec<(Hypothesis, Fit)> = pair_fits.into_iter().flatten().collect();
     let singles = singles_from_pairs(data, free, singles, &pair_list);
