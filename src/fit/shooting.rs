@@ -318,7 +318,7 @@ impl Layout<'_> {
         // each segment's turn moves with its own state. A conical swing's segment is seen with
         // the turn of every segment before it: under a step of a shared parameter every one of
         // them moved, so its start is their moved turns' sum; under a step of its own state only
-        // it moved (the earlier segments' turns enter through `turn_rows` below).
+        // it moved (how its turn moves the later segments is the coupling u·zᵀ below).
         let mut moved_psi = vec![0.0; p];
         let mut blocks: Vec<Vec<Column>> = Vec::with_capacity(ks.len());
         let mut own_turn: Vec<[(usize, f64); 2]> = Vec::with_capacity(ks.len());
