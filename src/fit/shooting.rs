@@ -250,10 +250,8 @@ impl Layout<'_> {
         let s = self.setup_of(x);
         let ks: Vec<usize> = (0..self.segments()).collect();
         let mut legs: Vec<Leg> = par_map(&ks, |&k| self.leg(&s, x, k)).into_iter().collect::<Option<_>>()?;
-        let mut psi = 0.0;
-        for (k, leg) in legs.iter_mut().enumerate() {
-            self.project(&s, k, leg, psi);
-            psi += leg.turn;
+        for (k, psi) in Self::turns_at_start(&legs).into_iter().enumerate() {
+            self.project(&s, k, &mut legs[k], psi);
         }
         Some(legs)
     }
