@@ -34,3 +34,4 @@ pub mod sweep;
 // is inlined (+42 bytes gzipped). The page's video part is to load it as its own module.
 #[cfg(any(not(target_arch = "wasm32"), feature = "track-wasm"))]
 pub mod track;
+pub mod trig;

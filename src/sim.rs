@@ -365,8 +365,11 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
                     if t > t1 * (1.0 + 1e-14) + 1e-14 {
                         break;
                     }
-                    let (p, w) = (d.eval_component(t.min(t1), 0), d.eval_component(t.min(t1), 1));
-                    let seen = camera.seen(d, t.min(t1), p, w);
+                    // Not `t.min(t1)`: on wasm32 that is a call of libm's fmax (NaN rules),
+                    // and neither is NaN.
+                    let t = if t < t1 { t } else { t1 };
+                    let (p, w) = (d.eval_component(t, 0), d.eval_component(t, 1));
+                    let seen = camera.seen(d, t, p, w);
                     phi.push(sensor.angle(seen, times_s[next] - t0_s));
                     omega.push(sensor.rate(w));
                     last = (seen, w);

@@ -10,6 +10,8 @@ use serde::{Deserialize, Serialize};
 
 use super::TimeUnit;
 
+use crate::trig;
+
 /// Data rows profiled for the content decisions.
 pub(crate) const PROFILE_ROWS: usize = 20_000;
 /// Columns profiled (a wide multi-track file is decided by its first columns).
@@ -341,11 +343,11 @@ pub fn fit_circle(xs: &[f64], ys: &[f64]) -> Result<CircleFit, String> {
     let y_down = uv.iter().map(|&(_, v)| v - b).sum::<f64>() > 0.0;
     // Span: angles about the centre relative to the mean direction.
     let ang: Vec<f64> = uv.iter().map(|&(u, v)| (u - a).atan2(v - b)).collect();
-    let (s, c) = ang.iter().fold((0.0, 0.0), |(s, c), t| (s + t.sin(), c + t.cos()));
+    let (s, c) = ang.iter().fold((0.0, 0.0), |(s, c), &t| (s + trig::sin(t), c + trig::cos(t)));
     let mid = s.atan2(c);
     let dev = |t: f64| {
         let d = t - mid;
-        d.sin().atan2(d.cos())
+        trig::sin(d).atan2(trig::cos(d))
     };
     let (lo, hi) = ang.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &t| (lo.min(dev(t)), hi.max(dev(t))));
     Ok(CircleFit {

@@ -22,6 +22,7 @@ use super::{DiagnoseOptions, Hypothesis, diagnose};
 use crate::data::{ImportOptions, import_csv};
 use crate::model::{Effect, Initial, Observable, Params, Scale};
 use crate::sim::{SimOptions, simulate};
+use crate::trig;
 
 /// The hidden truth of a case.
 #[derive(Clone, Debug, Serialize)]
@@ -84,7 +85,7 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
     // Box–Muller (two uniforms in (0, 1]).
     let u1: f64 = 1.0 - rng.r#gen::<f64>();
     let u2: f64 = rng.r#gen::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    (-2.0 * u1.ln()).sqrt() * trig::cos(std::f64::consts::TAU * u2)
 }
 
 /// Add seeded Gaussian noise of standard deviation `sigma` to `values`.

@@ -15,6 +15,7 @@ use serde::{Serialize, Serializer};
 use super::Hypothesis;
 use super::gap::basis_fit;
 use crate::fit::{Prepared, Setup, half_swings, median};
+use crate::trig;
 
 /// A damping law of the loss budget, serialised as its name (`quadratic_drag`, …).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -282,7 +283,7 @@ pub fn rest_at_end(data: &Prepared, setup: &Setup, period_s: f64) -> Option<Rest
     let sigma = se.max(data.noise_rad / ((n - i) as f64).sqrt());
     let off_centre = offset.abs() > 3.0 * sigma && offset.abs() > 0.1f64.to_radians();
     let kg = setup.gravity_stiffness();
-    let min_friction_nm = kg * offset.sin().abs();
+    let min_friction_nm = kg * trig::sin(offset).abs();
     let summary = if off_centre {
         format!(
             "comes to rest at t = {:.2} s {:+.2}° off the centre of its last swings (± {:.2}°) and stays there {:.1} s: dry friction holds it (τ_f ≥ {:.2e} N·m) — evidence for friction, not an offset of the sensor",

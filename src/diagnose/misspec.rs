@@ -38,6 +38,7 @@ use super::Hypothesis;
 use super::blind::{BlindReport, Case, CaseResult, Truth};
 use super::realism::{lead_in, normal, reading_deg};
 use crate::model::{Effect, Params};
+use crate::trig;
 
 /// Standard gravity for the string's tension, m/s².
 const G_M_S2: f64 = 9.81;
@@ -221,12 +222,12 @@ impl Physics {
             // torques, per unit inertia, taken at the rest length).
             let l0 = G_M_S2 / self.w2;
             let e = self.stretch;
-            let r = l0 * (1.0 + e * (phi.cos() + l0 * w * w / G_M_S2));
-            let a = -l0 * e * phi.sin() * w;
+            let r = l0 * (1.0 + e * (trig::cos(phi) + l0 * w * w / G_M_S2));
+            let a = -l0 * e * trig::sin(phi) * w;
             let b = 2.0 * e * l0 * l0 * w / G_M_S2;
-            (-G_M_S2 * phi.sin() - 2.0 * a * w + other * l0) / (r + 2.0 * b * w)
+            (-G_M_S2 * trig::sin(phi) - 2.0 * a * w + other * l0) / (r + 2.0 * b * w)
         } else {
-            -self.w2 * phi.sin() + other
+            -self.w2 * trig::sin(phi) + other
         };
         [w, acc, dz]
     }
@@ -318,7 +319,7 @@ fn integrate_conical(p: &Physics, phi0: f64, ratio: f64, t_end_s: f64, period_s:
     let store = 4;
     let h = dt / store as f64;
     let n = (t_end_s / dt).ceil() as usize + 2;
-    let mut s = [l * phi0.sin(), 0.0, -l * phi0.cos(), 0.0, ratio * w_n * l * phi0.sin().abs(), 0.0];
+    let mut s = [l * trig::sin(phi0), 0.0, -l * trig::cos(phi0), 0.0, ratio * w_n * l * trig::sin(phi0).abs(), 0.0];
     let (mut u, mut w) = (Vec::with_capacity(n), Vec::with_capacity(n));
     for _ in 0..n {
         u.push([s[0], s[3]]);
@@ -455,7 +456,7 @@ pub fn generate(seed: u64, index: usize) -> MisCase {
         let mut v = phi * (1.0 + kappa_lens * phi * phi);
         v += offset_deg.to_radians();
         for (a, per, ph) in &wander {
-            v += (a * (std::f64::consts::TAU * (t + skip_s) / per + ph).sin()).to_radians();
+            v += (a * trig::sin(std::f64::consts::TAU * (t + skip_s) / per + ph)).to_radians();
         }
         v.to_degrees()
     };
@@ -467,7 +468,7 @@ pub fn generate(seed: u64, index: usize) -> MisCase {
     if let Some((rest, lift, hold)) = lead {
         for (t, x) in lead_in(phi0, rest, lift, hold, rate_hz) {
             let held = t >= rest + lift;
-            let shake = tremor.filter(|_| held).map_or(0.0, |(a, f)| a * (std::f64::consts::TAU * f * t).sin());
+            let shake = tremor.filter(|_| held).map_or(0.0, |(a, f)| a * trig::sin(std::f64::consts::TAU * f * t));
             write(t, seen(t - lead_s, x + shake), &mut rng);
         }
     }
@@ -485,7 +486,7 @@ pub fn generate(seed: u64, index: usize) -> MisCase {
         taken += 1;
         let at = |d: &Dense| {
             let phi = d.phi(t_true.max(0.0));
-            if shutter_s > 0.0 { d.phi((t_true + shutter_s * (0.1 + 0.75 * phi.cos())).max(0.0)) } else { phi }
+            if shutter_s > 0.0 { d.phi((t_true + shutter_s * (0.1 + 0.75 * trig::cos(phi))).max(0.0)) } else { phi }
         };
         let (mut phi, mut phi_0) = (at(&motion), at(&motion0));
         if double > 0.0 && last.is_finite() && rng.gen_range(0.0..1.0) < double {

@@ -48,6 +48,7 @@ use crate::fit::robust::{LockedFit, PhaseCheck, fit_locked, phase_check, swing_s
 use crate::fit::{Fit, FitError, Free, Prepared, Setup, fit_seeded, fit_with, initial_state, median, prepare, swing_estimates};
 use crate::model::{Effect, Initial, Observable, Params};
 use crate::par::par_map;
+use crate::trig;
 
 pub use gap::{DampingEvidence, Gap};
 pub use hypothesis::{Confidence, Hypothesis};
@@ -1284,7 +1285,7 @@ pub fn impossible(e: Effect, value: f64, sigma: f64, setup: &Setup, release_rad:
     let kg = setup.gravity_stiffness();
     match e {
         Effect::CoulombFriction => {
-            let hold = kg * release_rad.sin().abs();
+            let hold = kg * trig::sin(release_rad).abs();
             (value >= hold).then(|| {
                 format!("a friction torque of {value:.3e} N·m would have held the pendulum at its release angle (gravity's torque there is {hold:.3e} N·m)")
             })

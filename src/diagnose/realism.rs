@@ -6,6 +6,8 @@
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
+use crate::trig;
+
 /// A lead-in before the release: hanging at rest for `rest_s`, lifted smoothly (half a cosine)
 /// to the release angle over `lift_s`, held there for `hold_s`. Returns (t, φ) samples at
 /// `rate_hz` ending just before the release, with times from 0; the free swing follows at
@@ -19,7 +21,7 @@ pub fn lead_in(phi_release_rad: f64, rest_s: f64, lift_s: f64, hold_s: f64, rate
             let f = if t < rest_s {
                 0.0
             } else if t < rest_s + lift_s {
-                0.5 * (1.0 - (std::f64::consts::PI * (t - rest_s) / lift_s).cos())
+                0.5 * (1.0 - trig::cos(std::f64::consts::PI * (t - rest_s) / lift_s))
             } else {
                 1.0
             };
@@ -57,7 +59,7 @@ pub fn reading_deg(rng: &mut ChaCha8Rng, phi_deg: f64, noise_deg: f64, quant_deg
 pub fn normal(rng: &mut ChaCha8Rng) -> f64 {
     let u1: f64 = 1.0 - rng.r#gen::<f64>();
     let u2: f64 = rng.r#gen::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    (-2.0 * u1.ln()).sqrt() * trig::cos(std::f64::consts::TAU * u2)
 }
 
 #[cfg(test)]

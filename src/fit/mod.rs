@@ -28,6 +28,7 @@ use serde::Serialize;
 use crate::data::Measurement;
 use crate::model::{Effect, Flow, Initial, Model, Observable, Params, Scale};
 use crate::sim::{Extremum, Samples, sample_at, sensor_term_slope};
+use crate::trig;
 pub use swings::{HalfSwing, half_swings, mean_period_s, median, noise_rad};
 
 /// The tightest tolerance a fit integrates at (a record with no measurable noise).
@@ -633,7 +634,7 @@ pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
     // cut: a fast lead-in (a record that starts mid-swing, a driven first swing) stays in the
     // record for the model to explain or fail on.
     let w = std::f64::consts::PI / half.max(1e-9);
-    let free_dwell = 2.0 * (2.0 * band / (w * w * (phi[r] - c0).sin().abs().max(0.05))).sqrt();
+    let free_dwell = 2.0 * (2.0 * band / (w * w * trig::sin(phi[r] - c0).abs().max(0.05))).sqrt();
     let held_long = t[r] - t[ih] > 3.0 * free_dwell && r - ih >= 5;
     let lifted = t[r] - t[0] > 1.5 * half;
     // A lead-in that gains energy on its way to the turning point is still being pushed (a
@@ -641,8 +642,8 @@ pub fn find_release(t: &[f64], phi: &[f64], sigma: f64) -> Option<Release> {
     let k = (1..r.min(n - 1) + 1).find(|&i| t[i] - t[0] >= 0.05 * half).unwrap_or(r.min(1));
     let pushed = k > 0 && k < r && {
         let w0 = (phi[k] - phi[0]) / (t[k] - t[0]);
-        let e0 = 0.5 * w0 * w0 + w * w * (1.0 - (phi[k / 2] - c0).cos());
-        let e1 = w * w * (1.0 - (phi[r] - c0).cos());
+        let e0 = 0.5 * w0 * w0 + w * w * (1.0 - trig::cos(phi[k / 2] - c0));
+        let e1 = w * w * (1.0 - trig::cos(phi[r] - c0));
         e1 > 1.2 * e0 && (phi[r] - phi[0]).abs() > 4.0 * band
     };
     if !held_long && !lifted && !pushed {

@@ -22,6 +22,8 @@ use serde::Serialize;
 
 use super::{Fit, FitError, Free, Prepared, Setup, fit_with, half_swings, lm::LmOptions, median};
 
+use crate::trig;
+
 /// Largest crossing-time error accepted by the phase check, in periods.
 pub const MAX_PHASE_ERROR_PERIODS: f64 = 0.1;
 /// The first window, in (estimated) periods.
@@ -45,7 +47,7 @@ pub fn elliptic_k(k: f64) -> f64 {
 
 /// Period of an undamped pendulum of small-angle frequency `omega_n` at amplitude `amp_rad`, s.
 pub fn pendulum_period_s(omega_n: f64, amp_rad: f64) -> f64 {
-    4.0 * elliptic_k((0.5 * amp_rad).sin()) / omega_n
+    4.0 * elliptic_k(trig::sin(0.5 * amp_rad)) / omega_n
 }
 
 /// What the swings say before any fit.
@@ -75,7 +77,7 @@ pub fn swing_start(data: &Prepared) -> Option<SwingStart> {
             first_amp = a;
         }
         if s.duration_s.is_finite() && s.duration_s > 0.0 && a > 5.0 * band && a < 3.0 {
-            w.push(2.0 * elliptic_k((0.5 * a).sin()) / s.duration_s);
+            w.push(2.0 * elliptic_k(trig::sin(0.5 * a)) / s.duration_s);
         }
     }
     if w.is_empty() {

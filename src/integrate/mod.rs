@@ -167,7 +167,7 @@ impl<const N: usize> Dense<N> {
     }
 
     /// The interpolated state at time `t` (valid for t in [t0, t0 + h]).
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, t: f64) -> [f64; N] {
         let th = if self.h != 0.0 { (t - self.t0) / self.h } else { 0.0 };
         let th1 = 1.0 - th;
@@ -180,7 +180,7 @@ impl<const N: usize> Dense<N> {
     }
 
     /// The interpolated component `i` at time `t`.
-    #[inline]
+    #[inline(always)]
     pub fn eval_component(&self, t: f64, i: usize) -> f64 {
         let th = if self.h != 0.0 { (t - self.t0) / self.h } else { 0.0 };
         let th1 = 1.0 - th;
@@ -247,6 +247,10 @@ const A73: f64 = 500.0 / 1113.0;
 const A74: f64 = 125.0 / 192.0;
 const A75: f64 = -2187.0 / 6784.0;
 const A76: f64 = 11.0 / 84.0;
+/// Rows 2–7 of the tableau, a_s1 … a_s,s−1 (row 7 is the 5th-order solution, b).
+const A: [&[f64]; 6] = [&[A21], &[A31, A32], &[A41, A42, A43], &[A51, A52, A53, A54], &[A61, A62, A63, A64, A65], &[A71, 0.0, A73, A74, A75, A76]];
+/// The nodes of stages 2–7.
+const C: [f64; 6] = [C2, C3, C4, C5, 1.0, 1.0];
 const E1: f64 = 71.0 / 57600.0;
 const E3: f64 = -71.0 / 16695.0;
 const E4: f64 = 71.0 / 1920.0;
@@ -261,6 +265,20 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
+/// max(a, b) for numbers that are not NaN (the step's sizes and error weights). `f64::max`
+/// keeps the other operand of a NaN, which wasm32's `f64.max` does not do, so on the page it is a
+/// call to libm's `fmax`: on every step of every simulation that call cost 2 % of a diagnosis.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
+}
+
+/// min(a, b) for numbers that are not NaN ([`larger`]).
+#[inline(always)]
+fn smaller(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
+
 #[inline]
 fn finite<const N: usize>(y: &[f64; N]) -> bool {
     y.iter().all(|v| v.is_finite())
@@ -270,8 +288,9 @@ fn finite<const N: usize>(y: &[f64; N]) -> bool {
 /// ~1e-300 has extrema that mean nothing and would fire endlessly).
 const SWITCH_FLOOR: f64 = 1e-280;
 
+#[inline(always)]
 fn sign_change(a: f64, b: f64) -> bool {
-    a.abs().max(b.abs()) > SWITCH_FLOOR && ((a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0))
+    (a.abs() > SWITCH_FLOOR || b.abs() > SWITCH_FLOOR) && ((a < 0.0 && b >= 0.0) || (a > 0.0 && b <= 0.0))
 }
 
 /// Integrate `sys` from (`t0`, `y0`) to `t_end`, reporting accepted segments and events to `observe`.
@@ -309,7 +328,7 @@ where
     let mut y = y0;
     let mut mode = sys.initial_mode(t, &mut y);
     let mut k1 = [0.0; N];
-    sys.rhs(t, &y, &mode, &mut k1);
+    rhs_cold(sys, t, &y, &mode, &mut k1);
     stats.rhs_evals += 1;
     if !finite(&k1) {
         return Err(IntegrateError { t, kind: ErrorKind::NonFinite });
@@ -334,9 +353,10 @@ where
     let mut last_event_t = f64::NEG_INFINITY;
     let mut stopped_early = false;
 
-    let (mut k2, mut k3, mut k4, mut k5, mut k6, mut k7) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+    // The stages k1–k7 of a step (k1 from the last one's k7, FSAL).
+    let mut k = [[0.0; N]; 7];
+    k[0] = k1;
     let mut yt = [0.0; N];
-    let mut y1 = [0.0; N];
 
     while t < t_end && span > 0.0 {
         if stats.steps() >= opts.max_steps {
@@ -357,41 +377,33 @@ where
             return Err(IntegrateError { t, kind: ErrorKind::StepTooSmall(h) });
         }
 
-        // One Dormand–Prince step.
-        for i in 0..N {
-            yt[i] = y[i] + h * A21 * k1[i];
+        // One Dormand–Prince step: stages 2–7 from the tableau's rows, the last one at the new
+        // state y1 (FSAL). A loop, not six copies: one call site of the right-hand side, which
+        // is inlined there (`OdeSystem::rhs`); the sums run in the tableau's order, the same
+        // arithmetic as written out.
+        for s in 0..6 {
+            let (done, rest) = k.split_at_mut(s + 1);
+            for i in 0..N {
+                let mut acc = 0.0;
+                for (a, kj) in A[s].iter().zip(done.iter()) {
+                    acc += a * kj[i];
+                }
+                yt[i] = y[i] + h * acc;
+            }
+            sys.rhs(t + C[s] * h, &yt, &mode, &mut rest[0]);
         }
-        sys.rhs(t + C2 * h, &yt, &mode, &mut k2);
-        for i in 0..N {
-            yt[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
-        }
-        sys.rhs(t + C3 * h, &yt, &mode, &mut k3);
-        for i in 0..N {
-            yt[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        }
-        sys.rhs(t + C4 * h, &yt, &mode, &mut k4);
-        for i in 0..N {
-            yt[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        }
-        sys.rhs(t + C5 * h, &yt, &mode, &mut k5);
-        for i in 0..N {
-            yt[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        }
-        sys.rhs(t + h, &yt, &mode, &mut k6);
-        for i in 0..N {
-            y1[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
-        }
-        sys.rhs(t + h, &y1, &mode, &mut k7);
+        let y1 = yt;
+        let [k1, _, k3, k4, k5, k6, k7] = &k;
         stats.rhs_evals += 6;
 
         let mut err = 0.0;
         for i in 0..N {
             let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-            let sk = opts.atol + opts.rtol * y[i].abs().max(y1[i].abs());
+            let sk = opts.atol + opts.rtol * larger(y[i].abs(), y1[i].abs());
             err += (e / sk) * (e / sk);
         }
         err = (err / N as f64).sqrt();
-        if !err.is_finite() || !finite(&k7) {
+        if !err.is_finite() || !finite(k7) {
             // Treat a non-finite trial like a failed step: shrink hard, give up only below h_min.
             stats.rejected += 1;
             if h <= opts.h_min * 1.0001 {
@@ -425,9 +437,9 @@ where
 
         // Accepted.
         stats.accepted += 1;
-        facold16 = s16.max(FACOLD16_MIN);
+        facold16 = larger(s16, FACOLD16_MIN);
         if last_rejected {
-            h_new = h_new.min(h);
+            h_new = smaller(h_new, h);
         }
         last_rejected = false;
 
@@ -501,7 +513,7 @@ where
             if stopped_early {
                 break;
             }
-            sys.rhs(t, &y, &mode, &mut k1);
+            rhs_cold(sys, t, &y, &mode, &mut k[0]);
             stats.rhs_evals += 1;
             n_sw = sys.switches(t, &y, &mode, &mut g_old);
             stats.switch_evals += 1;
@@ -519,22 +531,29 @@ where
         }
         t = if hit_stop { stop_at } else { t + h };
         y = y1;
-        k1 = k7; // FSAL
+        k[0] = k[6]; // FSAL
         g_old = g_new;
 
         if hit_stop && bp.is_some_and(|b| b <= t) {
             // A discontinuity in time: re-decide the mode and restart the stages.
             mode = sys.initial_mode(t, &mut y);
-            sys.rhs(t, &y, &mode, &mut k1);
+            rhs_cold(sys, t, &y, &mode, &mut k[0]);
             stats.rhs_evals += 1;
             n_sw = sys.switches(t, &y, &mode, &mut g_old);
             stats.switch_evals += 1;
             bp = sys.next_breakpoint(t).filter(|&b| b > t);
             facold16 = FACOLD16_MIN;
         }
-        h = h_new.min(opts.h_max).max(opts.h_min);
+        h = larger(smaller(h_new, opts.h_max), opts.h_min);
     }
     Ok(Outcome { t, y, mode, stats, stopped_early })
+}
+
+/// `sys.rhs` where a run starts or restarts (after an event or a breakpoint), kept out of line:
+/// a system may inline its right-hand side, and the stages' one call site is where it pays.
+#[inline(never)]
+fn rhs_cold<const N: usize, S: OdeSystem<N>>(sys: &S, t: f64, y: &[f64; N], mode: &S::Mode, dy: &mut [f64; N]) {
+    sys.rhs(t, y, mode, dy);
 }
 
 /// Locate the root of switching function `k` along `dense` by the Illinois method.
@@ -597,7 +616,7 @@ fn initial_step<const N: usize, S: OdeSystem<N>>(sys: &S, t: f64, y: &[f64; N], 
         y1[i] = y[i] + h * f0[i];
     }
     let mut f1 = [0.0; N];
-    sys.rhs(t + h, &y1, mode, &mut f1);
+    rhs_cold(sys, t + h, &y1, mode, &mut f1);
     stats.rhs_evals += 1;
     let mut der2 = 0.0;
     for i in 0..N {

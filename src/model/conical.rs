@@ -33,6 +33,8 @@
 //!
 //! Why written here: no crate models a spherical pendulum's projection; it is ten lines.
 
+use crate::trig;
+
 /// The projection of a conical swing of squared axis ratio σ = (b/a)².
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConicalView {
@@ -53,7 +55,7 @@ impl ConicalView {
     /// The plane's turning rate Ψ̇ = (3/8)·ω_n·r·A² at the swing's state (φ rad, φ̇ rad/s), rad/s.
     pub fn turn_rate(&self, phi_rad: f64, omega_rad_s: f64) -> f64 {
         let w = self.omega_n_rad_s;
-        let s = ((0.5 * phi_rad).sin().powi(2) + (omega_rad_s / (2.0 * w)).powi(2)).sqrt().min(1.0);
+        let s = (trig::sin(0.5 * phi_rad).powi(2) + (omega_rad_s / (2.0 * w)).powi(2)).sqrt().min(1.0);
         let amp = 2.0 * s.asin();
         0.375 * w * self.ratio * amp * amp
     }
@@ -61,7 +63,7 @@ impl ConicalView {
     /// The angle a camera across the first plane records, rad, with the plane turned by `psi_rad`.
     pub fn seen(&self, psi_rad: f64, phi_rad: f64, omega_rad_s: f64) -> f64 {
         let across = self.ratio * omega_rad_s / self.omega_n_rad_s;
-        (phi_rad.sin() * psi_rad.cos() + across * psi_rad.sin()).atan2(phi_rad.cos())
+        (trig::sin(phi_rad) * trig::cos(psi_rad) + across * trig::sin(psi_rad)).atan2(trig::cos(phi_rad))
     }
 }
 

@@ -10,6 +10,8 @@ use serde::{Deserialize, Serialize};
 
 use super::spec::{ParamError, Spec, check_range};
 
+use crate::trig;
+
 /// Largest flow speed accepted anywhere, m/s.
 pub const MAX_SPEED_M_S: f64 = 500.0;
 
@@ -157,10 +159,10 @@ impl Flow {
                 if r <= 0.0 {
                     (1.0, 0.0)
                 } else if tau < r {
-                    (0.5 * (1.0 - (pi * tau / r).cos()), 0.5 * pi / r * (pi * tau / r).sin())
+                    (0.5 * (1.0 - trig::cos(pi * tau / r)), 0.5 * pi / r * trig::sin(pi * tau / r))
                 } else if tau > width - r {
                     let u = width - tau;
-                    (0.5 * (1.0 - (pi * u / r).cos()), -0.5 * pi / r * (pi * u / r).sin())
+                    (0.5 * (1.0 - trig::cos(pi * u / r)), -0.5 * pi / r * trig::sin(pi * u / r))
                 } else {
                     (1.0, 0.0)
                 }
@@ -217,10 +219,10 @@ impl Flow {
                 let pi = std::f64::consts::PI;
                 let (s, ds) = match piece.phase {
                     PHASE_HOLD => (1.0, 0.0),
-                    PHASE_RISE => (0.5 * (1.0 - (pi * tau / r).cos()), 0.5 * pi / r * (pi * tau / r).sin()),
+                    PHASE_RISE => (0.5 * (1.0 - trig::cos(pi * tau / r)), 0.5 * pi / r * trig::sin(pi * tau / r)),
                     PHASE_FALL => {
                         let u = width_s - tau;
-                        (0.5 * (1.0 - (pi * u / r).cos()), -0.5 * pi / r * (pi * u / r).sin())
+                        (0.5 * (1.0 - trig::cos(pi * u / r)), -0.5 * pi / r * trig::sin(pi * u / r))
                     }
                     _ => (0.0, 0.0),
                 };
@@ -251,11 +253,11 @@ impl Flow {
             Flow::Still => (0.0, 0.0),
             Flow::Constant { v_m_s } => (*v_m_s, 0.0),
             Flow::Harmonic { mean_m_s, amp, omega_rad_s, phase_rad } => {
-                let (s, c) = (omega_rad_s * t + phase_rad).sin_cos();
+                let (s, c) = trig::sin_cos(omega_rad_s * t + phase_rad);
                 (mean_m_s * (1.0 + amp * s), mean_m_s * amp * omega_rad_s * c)
             }
             Flow::DecayingHarmonic { mean_m_s, amp, omega_rad_s, phase_rad, decay_s } => {
-                let (s, c) = (omega_rad_s * t + phase_rad).sin_cos();
+                let (s, c) = trig::sin_cos(omega_rad_s * t + phase_rad);
                 let e = (-t / decay_s).exp();
                 let v = mean_m_s * e * (1.0 + amp * s);
                 (v, -v / decay_s + mean_m_s * e * amp * omega_rad_s * c)
@@ -268,7 +270,7 @@ impl Flow {
                 let mut v = *mean_m_s;
                 let mut dv = 0.0;
                 for ((a, w), p) in amps_m_s.iter().zip(omegas_rad_s).zip(phases_rad) {
-                    let (s, c) = (w * t + p).sin_cos();
+                    let (s, c) = trig::sin_cos(w * t + p);
                     v += a * s;
                     dv += a * w * c;
                 }

@@ -36,6 +36,7 @@ pub use flow::{Flow, Piece, PulseShape};
 pub use spec::{ParamError, check_range};
 
 use crate::integrate::{MAX_SWITCHES, OdeSystem};
+use crate::trig;
 
 /// Standard gravity, m/s².
 pub const G_M_S2: f64 = 9.81;
@@ -291,7 +292,7 @@ impl Model {
 
     /// Mechanical energy ½Jφ̇² + m·g·r_g·(1 − cos φ) + ½(c + k_h)φ², J.
     pub fn mechanical_energy(&self, phi: f64, omega: f64) -> f64 {
-        0.5 * self.j * omega * omega + self.grav * (1.0 - phi.cos()) + 0.5 * self.stiffness * phi * phi
+        0.5 * self.j * omega * omega + self.grav * (1.0 - trig::cos(phi)) + 0.5 * self.stiffness * phi * phi
     }
 
     /// V0(t) + draft and its derivative on the mode's flow piece, m/s and m/s².
@@ -313,7 +314,7 @@ impl Model {
     }
 
     /// The fluid torque at (t, φ, φ̇) in free motion, N·m (the equation in [`fluid`]).
-    #[inline]
+    #[inline(always)]
     fn fluid_torque(&self, v0: f64, phi: f64, omega: f64, mode: &Mode, area: f64) -> f64 {
         let k = self.kf * area;
         if k == 0.0 {
@@ -324,7 +325,7 @@ impl Model {
             // right-hand side stays smooth inside a mode.
             return -k * mode.omega_sign * omega * omega * 0.25 * (self.hi.powi(4) - self.lo.powi(4));
         }
-        let a = v0 * phi.cos();
+        let a = v0 * trig::cos(phi);
         match self.params.fluid_torque {
             FluidTorque::Exact => k * fluid::exact_integral(a, omega, self.lo, self.hi),
             FluidTorque::PaperTipSign => k * fluid::tip_sign_integral(a, omega, self.lo, self.hi, mode.tip_sign),
@@ -334,9 +335,17 @@ impl Model {
     /// All torques except pivot friction, at (t, φ, ω), N·m.
     #[inline]
     fn torques_without_friction(&self, v0: f64, phi: f64, omega: f64, mode: &Mode) -> Torques {
+        self.torques_inlined(v0, phi, omega, mode)
+    }
+
+    /// [`Model::torques_without_friction`], always inlined: the copy in the right-hand side of free
+    /// motion ([`Model::eval_free`]). The page's wasm is built for size, and there the call, not
+    /// inlined, cost a tenth of a diagnosis; its other callers keep the call.
+    #[inline(always)]
+    fn torques_inlined(&self, v0: f64, phi: f64, omega: f64, mode: &Mode) -> Torques {
         let (b, area) = self.setting(mode.ctrl_on);
         Torques {
-            gravity: -self.grav * phi.sin(),
+            gravity: -self.grav * trig::sin(phi),
             fluid: self.fluid_torque(v0, phi, omega, mode, area),
             spring: -self.stiffness * phi,
             generator: -b * omega,
@@ -348,7 +357,7 @@ impl Model {
     /// fraction σ ∈ [−1, 1] that keeps V_n(tip) = 0 and the resulting φ̈.
     fn tip_lock(&self, t: f64, phi: f64, mode: &Mode) -> (f64, f64, f64, Torques) {
         let (v, dv) = self.flow(t, mode);
-        let (s, c) = phi.sin_cos();
+        let (s, c) = trig::sin_cos(phi);
         let w = v * c / self.hi;
         let alpha_req = (dv * c - v * s * w) / self.hi;
         let mut tq = self.torques_without_friction(v, phi, w, mode);
@@ -368,13 +377,7 @@ impl Model {
     #[inline]
     pub fn eval(&self, t: f64, phi: f64, omega: f64, mode: &Mode) -> Eval {
         match mode.motion {
-            Motion::Free => {
-                let (v0, _) = self.flow(t, mode);
-                let mut tq = self.torques_without_friction(v0, phi, omega, mode);
-                tq.friction -= self.friction * mode.omega_sign;
-                let sum = tq.gravity + tq.fluid + tq.spring + tq.generator + tq.friction;
-                Eval { omega, alpha: sum / self.j, torques: tq, v0 }
-            }
+            Motion::Free => self.eval_free(t, phi, omega, mode),
             Motion::Stuck => {
                 let (v0, _) = self.flow(t, mode);
                 let mut tq = self.torques_without_friction(v0, phi, 0.0, mode);
@@ -389,6 +392,18 @@ impl Model {
         }
     }
 
+    /// [`Model::eval`] in free motion (`mode.motion` is [`Motion::Free`]), always inlined: the
+    /// right-hand side of nearly every step of every simulation.
+    #[inline(always)]
+    fn eval_free(&self, t: f64, phi: f64, omega: f64, mode: &Mode) -> Eval {
+        // `flow` is not inlined in the page's wasm (built for size): still air skips its call.
+        let v0 = if self.still { 0.0 } else { self.flow(t, mode).0 };
+        let mut tq = self.torques_inlined(v0, phi, omega, mode);
+        tq.friction -= self.friction * mode.omega_sign;
+        let sum = tq.gravity + tq.fluid + tq.spring + tq.generator + tq.friction;
+        Eval { omega, alpha: sum / self.j, torques: tq, v0 }
+    }
+
     /// The control switching signal at (t, φ, φ̇).
     #[inline]
     fn control_signal(&self, v0: f64, phi: f64, omega: f64) -> f64 {
@@ -396,7 +411,7 @@ impl Model {
             Signal::Constant => 1.0,
             Signal::Omega => omega,
             Signal::PhiOmega => phi * omega,
-            Signal::OmegaVn => omega * (v0 * phi.cos() - omega * self.hi),
+            Signal::OmegaVn => omega * (v0 * trig::cos(phi) - omega * self.hi),
         }
     }
 
@@ -438,6 +453,23 @@ fn sgn(x: f64) -> f64 {
 /// Switching functions: 0 — φ̇ (free; also marks every extremum), or the unstick margin
 /// τ_f − |T| (stuck), or the lock margin 1 − |σ| (tip-locked); 1 — V_n at the tip (paper form);
 /// 2 — the control signal.
+impl Model {
+    /// The right-hand side with the energy flows: [φ̇, φ̈, T_fluid·φ̇, −T_gen·φ̇, −T_friction·φ̇]
+    /// (the first N of them).
+    #[inline(never)]
+    fn rhs_with_energy<const N: usize>(&self, t: f64, y: &[f64; N], mode: &Mode, dy: &mut [f64; N]) {
+        let e = self.eval(t, y[0], y[1], mode);
+        dy[0] = e.omega;
+        dy[1] = e.alpha;
+        if N >= 5 {
+            let tq = &e.torques;
+            dy[2] = tq.fluid * e.omega;
+            dy[3] = -tq.generator * e.omega;
+            dy[4] = -tq.friction * e.omega;
+        }
+    }
+}
+
 impl<const N: usize> OdeSystem<N> for Model {
     type Mode = Mode;
 
@@ -445,7 +477,7 @@ impl<const N: usize> OdeSystem<N> for Model {
         let piece = self.params.flow.piece_at(t);
         let mut mode = Mode { motion: Motion::Free, omega_sign: sgn(y[1]), tip_sign: 1.0, ctrl_on: true, piece };
         let (v0, _) = self.flow(t, &mode);
-        mode.tip_sign = sgn(v0 * y[0].cos() - y[1] * self.hi);
+        mode.tip_sign = sgn(v0 * trig::cos(y[0]) - y[1] * self.hi);
         mode.ctrl_on = self.control_signal(v0, y[0], y[1]) >= 0.0;
         if y[1] == 0.0 {
             self.at_rest(t, &mut y[..], &mut mode);
@@ -460,16 +492,17 @@ impl<const N: usize> OdeSystem<N> for Model {
         mode
     }
 
-    #[inline]
+    /// [φ̇, φ̈] (N = 2, the fits' simulations: inlined into the integrator's stages, free motion
+    /// first), and the energy flows for N ≥ 5 (the page's and the CLI's trajectories:
+    /// [`Model::rhs_with_energy`], a call).
+    #[inline(always)]
     fn rhs(&self, t: f64, y: &[f64; N], mode: &Mode, dy: &mut [f64; N]) {
-        let e = self.eval(t, y[0], y[1], mode);
-        dy[0] = e.omega;
-        dy[1] = e.alpha;
-        if N >= 5 {
-            let tq = &e.torques;
-            dy[2] = tq.fluid * e.omega;
-            dy[3] = -tq.generator * e.omega;
-            dy[4] = -tq.friction * e.omega;
+        if N == 2 {
+            let e = if mode.motion == Motion::Free { self.eval_free(t, y[0], y[1], mode) } else { self.eval(t, y[0], y[1], mode) };
+            dy[0] = e.omega;
+            dy[1] = e.alpha;
+        } else {
+            self.rhs_with_energy(t, y, mode, dy);
         }
     }
 
@@ -479,7 +512,7 @@ impl<const N: usize> OdeSystem<N> for Model {
         match mode.motion {
             Motion::Free => {
                 g[0] = y[1];
-                g[1] = if self.uses_tip_sign() { v0 * y[0].cos() - y[1] * self.hi } else { 1.0 };
+                g[1] = if self.uses_tip_sign() { v0 * trig::cos(y[0]) - y[1] * self.hi } else { 1.0 };
             }
             Motion::Stuck => {
                 g[0] = self.friction - self.rest_torque(t, y[0], mode).abs();

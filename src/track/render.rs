@@ -23,6 +23,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::model::{Initial, Model, Params};
 use crate::sim::{Sensor, sample_at};
+use crate::trig;
 
 /// A hand (an ellipse of uniform grey) passing left to right over the bob.
 #[derive(Clone, Debug)]
@@ -239,7 +240,7 @@ impl Render {
         let phi_rad = phi_at(&times_s)?;
         let sub_phi_rad = phi_at(&sub_t)?;
         let tilt = sc.tilt_deg.to_radians();
-        let bob_at = |phi: f64| (sc.pivot_px.0 + sc.length_px * (phi + tilt).sin(), sc.pivot_px.1 + sc.length_px * (phi + tilt).cos());
+        let bob_at = |phi: f64| (sc.pivot_px.0 + sc.length_px * trig::sin(phi + tilt), sc.pivot_px.1 + sc.length_px * trig::cos(phi + tilt));
         let bob_px: Vec<(f64, f64)> = phi_rad.iter().map(|&p| bob_at(p)).collect();
         let mut rng = ChaCha8Rng::seed_from_u64(sc.seed);
         let background = texture(sc.width_px, sc.height_px, &mut rng);
@@ -338,7 +339,7 @@ impl Render {
         let mut img = self.background.clone();
         if sc.background_sway_px != 0.0 {
             // The lower half moved by s px to the right: img(x) = background(x − s), linear.
-            let s = sc.background_sway_px * (2.0 * std::f64::consts::PI * 0.4 * self.times_s[i]).sin();
+            let s = sc.background_sway_px * trig::sin(2.0 * std::f64::consts::PI * 0.4 * self.times_s[i]);
             let (si, sf) = (s.floor() as i64, (s - s.floor()) as f32);
             for y in h / 2..h {
                 let row = &self.background[y * w..(y + 1) * w];
@@ -353,7 +354,7 @@ impl Render {
         let tilt = sc.tilt_deg.to_radians();
         let subs: Vec<(f64, f64)> = self.sub_phi_rad[i * k..(i + 1) * k]
             .iter()
-            .map(|&p| (sc.pivot_px.0 + sc.length_px * (p + tilt).sin(), sc.pivot_px.1 + sc.length_px * (p + tilt).cos()))
+            .map(|&p| (sc.pivot_px.0 + sc.length_px * trig::sin(p + tilt), sc.pivot_px.1 + sc.length_px * trig::cos(p + tilt)))
             .collect();
         let (r, sw) = (sc.bob_radius_px, sc.string_px);
         let pad = r + sw + 2.0;
