@@ -307,6 +307,13 @@ impl Model {
         (v + self.params.effects.background_draft_m_s, dv)
     }
 
+    /// V0(t) + draft, m/s ([`Model::flow`] without the derivative): on every stage and step, so
+    /// still air skips the call (`flow` is not inlined in the page's wasm, built for size).
+    #[inline(always)]
+    fn v0(&self, t: f64, mode: &Mode) -> f64 {
+        if self.still { 0.0 } else { self.flow(t, mode).0 }
+    }
+
     /// Generator coefficient and area factor in the given control state.
     #[inline]
     fn setting(&self, ctrl_on: bool) -> (f64, f64) {
@@ -396,8 +403,7 @@ impl Model {
     /// right-hand side of nearly every step of every simulation.
     #[inline(always)]
     fn eval_free(&self, t: f64, phi: f64, omega: f64, mode: &Mode) -> Eval {
-        // `flow` is not inlined in the page's wasm (built for size): still air skips its call.
-        let v0 = if self.still { 0.0 } else { self.flow(t, mode).0 };
+        let v0 = self.v0(t, mode);
         let mut tq = self.torques_inlined(v0, phi, omega, mode);
         tq.friction -= self.friction * mode.omega_sign;
         let sum = tq.gravity + tq.fluid + tq.spring + tq.generator + tq.friction;
@@ -508,7 +514,7 @@ impl<const N: usize> OdeSystem<N> for Model {
 
     #[inline]
     fn switches(&self, t: f64, y: &[f64; N], mode: &Mode, g: &mut [f64; MAX_SWITCHES]) -> usize {
-        let (v0, _) = self.flow(t, mode);
+        let v0 = self.v0(t, mode);
         match mode.motion {
             Motion::Free => {
                 g[0] = y[1];
