@@ -7,19 +7,20 @@
 //!   that alone was 13 % of the string record's diagnosis (`perf record`, 2026-12-25), and `sin`
 //!   in all 21 %: gravity's torque is evaluated at every stage of every step;
 //! - on wasm32, `f64::sin` is libm's, whose reduction for arguments beyond 2²⁰·π/2 (Payne–Hanek,
-//!   with its table of 2/π) is 4 KB of the page's wasm that no angle, phase or time here
+//!   with its table of 2/π) is 4 KB of the page's wasm (raw) that no angle, phase or time here
 //!   reaches.
 //!
 //! # Accuracy
 //! x = n·π/2 + r with n the nearest integer to x·2/π, and r = ((x − n·P₁) − n·P₂) − n·P₃, where
 //! P₁ and P₂ hold 33 bits of π/2 each (so n·P₁ and n·P₂ are exact for |n| < 2²⁰) and P₃ the
-//! next 53: r is off by about |n|·2⁻¹⁶⁰, nothing beside its own rounding. On |r| ≤ π/4 the
-//! polynomials of degree 13 and 14 ([`S`], [`C`]) are within 1.2e-17·|r| and 4.6e-19 of the
-//! functions, so what is left is rounding: r's own, up to an ulp of
-//! r, which is two of sin r where |sin r| < ½ ≤ |r| (libm carries r's tail to avoid that; a
-//! physics integrated to 1e-7 has no use for it), and Horner's (`tests::agrees_with_libm_to_two_ulps`). Beyond 2²⁰·π/2 ≈ 1.6e6 rad the products n·P₁ round,
-//! and the absolute error grows as |x|·1e-16 (a wrong digit at 1e13 rad); from 1e15 rad, where
-//! an ulp of x is an eighth of a radian, and for an infinite or NaN argument, the result is NaN.
+//! next 53: r is off by about |n|·2⁻¹²² (P₃'s rounding), beside the subtractions' rounding. On
+//! |r| ≤ π/4 the polynomials of degree 13 and 14 ([`S`], [`C`]) are within 1.2e-17·|r| and
+//! 4.6e-19 of the functions, so what is left is rounding: r's, up to an ulp of r, which is two
+//! of sin r where |sin r| < ½ ≤ |r| (libm carries r's tail to avoid that; a physics integrated
+//! to 1e-7 has no use for it), and the polynomials' (`tests::agrees_with_libm_to_two_ulps`).
+//! Beyond 2²⁰·π/2 ≈ 1.6e6 rad the products n·P₁ round, and the absolute error grows as
+//! |x|·1e-16 (a wrong digit at 1e13 rad); from 1e15 rad, where an ulp of x is an eighth of a
+//! radian, and for an infinite or NaN argument, the result is NaN.
 
 /// 2/π.
 const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
