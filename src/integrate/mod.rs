@@ -379,8 +379,8 @@ where
 
         // One Dormand–Prince step: stages 2–7 from the tableau's rows, the last one at the new
         // state y1 (FSAL). A loop, not six copies: one call site of the right-hand side, which
-        // is inlined there (`OdeSystem::rhs`); the sums run in the tableau's order, the same
-        // arithmetic as written out.
+        // is inlined there (`OdeSystem::rhs`). The sums run in the tableau's order, as they did
+        // written out stage by stage; only stage 2's h·a₂₁·k₁ now rounds as h·(a₂₁·k₁).
         for s in 0..6 {
             let (done, rest) = k.split_at_mut(s + 1);
             for i in 0..N {
