@@ -365,7 +365,7 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
                     if t > t1 * (1.0 + 1e-14) + 1e-14 {
                         break;
                     }
-                    // Not `t.min(t1)`: on wasm32 that is a call of libm's fmax (NaN rules),
+                    // Not `t.min(t1)`: on wasm32 that is a call of libm's fmin (NaN rules),
                     // and neither is NaN.
                     let t = if t < t1 { t } else { t1 };
                     let (p, w) = (d.eval_component(t, 0), d.eval_component(t, 1));
