@@ -216,6 +216,8 @@ const work = new Work(workerSpec, wasmModule);
 const workReady = work.start().then((mode) => {
   document.documentElement.dataset.worker = mode;
   if (work.note) $('worker-note').textContent = work.note;
+  // The diagnosis' second worker starts in the background; a diagnosis asked for before it is up uses one.
+  work.startHelper().then(() => { document.documentElement.dataset.helper = work.helper ? 'worker' : 'none'; });
 });
 
 // ---- measurement import and comparison -------------------------------------------------------
@@ -489,17 +491,17 @@ async function runDiagnosis() {
   const t0 = performance.now();
   const tick = setInterval(() => setText('diagnose-elapsed', `diagnosing… ${((performance.now() - t0) / 1000).toFixed(1)} s`), 100);
   try {
-    const r = await work.run('diagnose', { bytes: measured.bytes, choice: measured.choice, query, lumped: $('diagnose-lumped').checked, tStart, ruleOut: ruledOut() });
+    const r = await work.diagnose({ bytes: measured.bytes, choice: measured.choice, query, lumped: $('diagnose-lumped').checked, tStart, ruleOut: ruledOut() });
     if (seq !== diagSeq) return null;
     session.set_diagnosis(r.charts);
     diagnosisData = { ...r.diagnosis, import: r.import };
     diagnosisQuery = query;
     document.documentElement.dataset.limits = 'running';
     showDiagnosis(r.view, r.ms);
-    setText('diagnose-elapsed', `diagnosed in ${(r.ms / 1000).toFixed(2)} s (${work.mode})`);
+    setText('diagnose-elapsed', `diagnosed in ${(r.ms / 1000).toFixed(2)} s (${workers(r)})`);
     globalThis.__pendulumDiagnoseMs = r.ms;
     document.documentElement.dataset.diagnose = 'done';
-    fillLimits(seq, r.ms);
+    fillLimits(seq, r);
     return r.view;
   } catch (e) {
     if (seq !== diagSeq) return null;
@@ -517,10 +519,13 @@ async function runDiagnosis() {
   }
 }
 
+/** Where a diagnosis `r` ran: "main thread", "worker" or "2 workers". */
+const workers = (r) => (work.mode === 'worker' && r.workers > 1 ? `${r.workers} workers` : work.mode);
+
 /** The detection limits and a tie's advice for the diagnosis just shown (run `seq`), computed in
  * the worker after the verdict is on screen: merged into the exported JSON, the limits table and
  * the advice list. */
-async function fillLimits(seq, verdictMs) {
+async function fillLimits(seq, diagnosed) {
   const root = document.documentElement.dataset;
   try {
     const r = await work.run('followUp', {});
@@ -532,7 +537,7 @@ async function fillLimits(seq, verdictMs) {
     root.limits = 'done';
     showSure(d, r.limits_report);
     showAdvice(r.advice_report);
-    setText('diagnose-elapsed', `diagnosed in ${(verdictMs / 1000).toFixed(2)} s, detection limits${d.verdict.advice.length ? ' and advice' : ''} in ${(r.ms / 1000).toFixed(2)} s (${work.mode})`);
+    setText('diagnose-elapsed', `diagnosed in ${(diagnosed.ms / 1000).toFixed(2)} s (${workers(diagnosed)}), detection limits${d.verdict.advice.length ? ' and advice' : ''} in ${(r.ms / 1000).toFixed(2)} s`);
   } catch (e) {
     if (seq !== diagSeq) return;
     $('limits-table').caption.textContent = `What this record rules out: the detection limits failed (${errorText(e)})`;

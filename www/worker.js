@@ -1,8 +1,10 @@
 // Web Worker (module) for the heavy work: the comparison/fit, the diagnosis and the (b, c) sweep. It runs the
 // same wasm as the page; the page draws the results (plotters-canvas needs an HtmlCanvasElement).
-// Protocol: {type: 'init', module?} -> {type: 'ready'}; {type: 'compare'|'diagnose'|'followUp'|'sweep', id, …} ->
-// {type: 'progress', id, done, total}*, then {type: 'result', id, …} or {type: 'error', id, message}.
-import init, { compare_record, diagnose_record, diagnosis_follow_up, sweep_row } from './pkg/pendulum_web.js';
+// Protocol: {type: 'init', module?} -> {type: 'ready'}; {type: 'compare'|'begin'|'job'|'advance'|'finish'|'followUp'|'sweep', id, …}
+// -> {type: 'progress', id, done, total}*, then {type: 'result', id, …} or {type: 'error', id, message}.
+// A diagnosis is begin, then rounds of jobs and advances, then finish (www/work.js shares the jobs
+// between two such workers); its follow-up runs where it finished.
+import init, { compare_record, diagnosis_begin, diagnosis_job, diagnosis_advance, diagnosis_finish, diagnosis_follow_up, sweep_row } from './pkg/pendulum_web.js';
 
 let ready = null;
 
@@ -12,11 +14,10 @@ const jobs = {
     const comparison = compare_record(m.bytes, m.choice, m.query, m.tStart ?? undefined);
     return { comparison, ms: performance.now() - t0 };
   },
-  diagnose(m) {
-    const t0 = performance.now();
-    const { diagnosis, import: read, view, charts } = diagnose_record(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined, m.ruleOut ?? []);
-    return { diagnosis, import: read, view, charts, ms: performance.now() - t0 };
-  },
+  begin: (m) => ({ jobs: diagnosis_begin(m.bytes, m.choice, m.query, m.lumped, m.tStart ?? undefined, m.ruleOut ?? []) }),
+  job: (m) => ({ found: diagnosis_job(m.i) }),
+  advance: (m) => ({ jobs: diagnosis_advance(m.found, m.lens, m.other) }),
+  finish: () => diagnosis_finish(),
   followUp() {
     const t0 = performance.now();
     return { ...diagnosis_follow_up(), ms: performance.now() - t0 };

@@ -1,7 +1,7 @@
 //! The page's diagnosis panel and its "mystery measurement" mode, around the core's
 //! `pendulum::diagnose`.
 //!
-//! The diagnosis runs in the Web Worker ([`run`], called through `diagnose_record`); the main
+//! The diagnosis runs in the Web Workers ([`begin`], [`finish`], called through `diagnosis_begin` …); the main
 //! thread gets three things back: the core's [`Diagnosis`] as a plain object (exported as JSON
 //! by the page), a [`DiagnosisView`]: the core's [`Report`], every sentence the panel shows,
 //! and the [`DiagCharts`] series the charts are drawn from (the core's `curves` are not part of
@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use pendulum::data::Measurement;
 use pendulum::diagnose::loss::LossBudget;
 use pendulum::diagnose::report::{AdviceReport, LimitsReport, fixed, param_text, value_pm};
-use pendulum::diagnose::{Confidence, DiagnoseOptions, Diagnosis, FollowUp, Hypothesis, Report, Verdict, blind, diagnose_staged};
+use pendulum::diagnose::{Confidence, DiagnoseOptions, Diagnoser, Diagnosis, FollowUp, Hypothesis, Report, Verdict, blind};
 use pendulum::model::{Effect, Params};
 
 /// Line colour of each effect's improved fit, in [`Effect::ALL`] order (the paper's model is
@@ -284,22 +284,21 @@ pub fn geometry(p: &Params) -> Params {
     Params { length_m: p.length_m, width_m: p.width_m, mass_kg: p.mass_kg, density_kg_m3: p.density_kg_m3, gravity_m_s2: p.gravity_m_s2, ..Params::default() }
 }
 
-/// Diagnose `m` with the plate of `params` (see [`geometry`]). `lumped`: the pendulum is not a
-/// plate; the form's geometry is then not used (the paper's C values are not tried).
-/// `ruled_out`: effects the rig cannot have ([`DiagnoseOptions::ruled_out`]). Returns
-/// the core's diagnosis, the panel's view, the chart series and what is left to compute after
-/// the verdict (the detection limits and a tie's advice: `limits` and `verdict.advice` are empty
-/// in the diagnosis).
-#[allow(clippy::type_complexity)]
-pub fn run(
-    m: &Measurement,
-    params: &Params,
-    lumped: bool,
-    t_start_s: Option<f64>,
-    ruled_out: Vec<Effect>,
-) -> Result<(Diagnosis, DiagnosisView, DiagCharts, Option<FollowUp>), String> {
+/// Begin diagnosing `m` with the plate of `params` (see [`geometry`]): the baseline, and the
+/// rounds left to run ([`Diagnoser`]). `lumped`: the pendulum is not a plate; the form's
+/// geometry is then not used (the paper's C values are not tried). `ruled_out`: effects the rig
+/// cannot have ([`DiagnoseOptions::ruled_out`]). Forecasts are on; the detection limits and a
+/// tie's advice are left to the follow-up ([`finish`]).
+pub fn begin(m: &Measurement, params: &Params, lumped: bool, t_start_s: Option<f64>, ruled_out: Vec<Effect>) -> Result<Diagnoser, String> {
     let opts = DiagnoseOptions { lumped, t_start_s, no_forecast: false, no_limits: false, no_geometry: lumped, ruled_out };
-    let (d, job) = diagnose_staged(m, &geometry(params), &opts).map_err(|e| e.to_string())?;
+    Diagnoser::new(m, &geometry(params), &opts).map_err(|e| e.to_string())
+}
+
+/// A diagnosis whose rounds are done: the core's diagnosis (`limits` and `verdict.advice` still
+/// empty), the panel's view, the chart series and the follow-up left to run.
+#[allow(clippy::type_complexity)]
+pub fn finish(d: Diagnoser) -> Result<(Diagnosis, DiagnosisView, DiagCharts, FollowUp), String> {
+    let (d, job) = d.finish().map_err(|e| e.to_string())?;
     let (v, charts) = (view(&d), DiagCharts::new(&d));
     Ok((d, v, charts, job))
 }
@@ -501,8 +500,10 @@ mod tests {
         assert_eq!((again.csv, again.length_m), (r.csv.clone(), r.length_m), "deterministic");
 
         let meas = import_csv(r.csv.as_bytes(), &ImportOptions::default()).unwrap();
-        let (d, view, charts, job) = run(&meas, &m.case.geometry, false, None, vec![]).unwrap();
-        assert!(d.limits.is_empty() && job.is_some(), "the limits are left to compute");
+        let mut diagnoser = begin(&meas, &m.case.geometry, false, None, vec![]).unwrap();
+        diagnoser.run_rounds().unwrap();
+        let (d, view, charts, _job) = finish(diagnoser).unwrap();
+        assert!(d.limits.is_empty(), "the limits are left to compute");
         // An offset is the sensor's, not physics: fitted in every hypothesis and named there.
         assert_eq!(d.verdict.effect, Hypothesis::None, "{}", d.verdict.summary);
         let sensor = view.report.sensor.clone().unwrap_or_default();

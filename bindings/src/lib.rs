@@ -10,12 +10,18 @@
 //!   also returns each plot window, for the cursor overlay);
 //! - [`measure`]: a pass-through backend that measures text with the canvas;
 //! - [`diagnosis`]: the diagnosis panel's view and series, and the mystery measurement;
-//! - free functions [`compare_record`], [`diagnose_record`], [`diagnosis_follow_up`] and
+//! - free functions [`compare_record`], [`diagnosis_begin`] … [`diagnosis_finish`], [`diagnosis_follow_up`] and
 //!   [`sweep_row`]: the heavy work, called from the Web Worker (or from the main thread when no
 //!   worker can start). Reports cross as JSON-shaped objects; no JSON text is written or parsed
 //!   in the wasm;
 //! - [`effect_table`] and [`diagnosis_effects`]: the page's tables of effects, from the core's
 //!   descriptor table (the page keeps no copy).
+
+/// The page's allocator: talc in place of the Rust default's dlmalloc, for size (the page's wasm
+/// has a budget) and speed (a diagnosis allocates a residual vector per simulation).
+#[cfg(all(target_arch = "wasm32", not(target_feature = "atomics")))]
+#[global_allocator]
+static ALLOC: talc::wasm::WasmDynamicTalc = talc::wasm::new_wasm_dynamic_allocator();
 
 pub mod charts;
 pub mod diagnosis;
@@ -485,7 +491,7 @@ impl Session {
 /// The diagnosis panel and the mystery measurement.
 #[wasm_bindgen]
 impl Session {
-    /// Show a diagnosis computed elsewhere: the `charts` of the worker's [`diagnose_record`]
+    /// Show a diagnosis computed elsewhere: the `charts` of the worker's [`diagnosis_finish`]
     /// output. The overlay starts with the verdict's effect (and its pair partner).
     pub fn set_diagnosis(&mut self, charts: JsValue) -> Result<(), JsValue> {
         let g: DiagCharts = serde_wasm_bindgen::from_value(charts).map_err(|e| js_error(&format!("diagnosis: {e}"), &[]))?;
@@ -584,33 +590,108 @@ fn object(pairs: &[(&str, JsValue)]) -> JsValue {
     o.into()
 }
 
-/// Diagnose a measured record (imported with `choice`) with the geometry, fluid and gravity of
-/// `query` (`pendulum::diagnose`, forecasts included); `lumped`: not a plate (the form's geometry
-/// is not used); `t_start_s` as for [`compare_record`]; `rule_out`: names of effects the rig
-/// cannot have (`pendulum::diagnose::DiagnoseOptions::ruled_out`, the CLI's `--rule-out`; an
-/// unknown name is an error naming the known ones). Returns `{ diagnosis, import, view,
-/// charts }`: the core's diagnosis as a JSON-shaped object (the page exports it, with `import`,
-/// what was read), the panel's formatted view, and the chart series for
-/// [`Session::set_diagnosis`]. Runs in the worker (0.1–3 s). The detection limits and a tie's
-/// advice are not in it: they are kept for [`diagnosis_follow_up`], which the page calls next.
+/// Begin diagnosing a measured record (imported with `choice`) with the geometry, fluid and
+/// gravity of `query` (`pendulum::diagnose`, forecasts included); `lumped`: not a plate (the
+/// form's geometry is not used); `t_start_s` as for [`compare_record`]; `rule_out`: names of
+/// effects the rig cannot have (`pendulum::diagnose::DiagnoseOptions::ruled_out`, the CLI's
+/// `--rule-out`; an unknown name is an error naming the known ones). Runs the baseline in this
+/// worker and returns the first round's job count. Then, round by round, each job runs in one
+/// worker ([`diagnosis_job`]; the page has one or two, each with its own `diagnosis_begin` of the
+/// same record) and every worker is told what all of them found ([`diagnosis_advance`]); when a
+/// round has no jobs, [`diagnosis_finish`] gives the diagnosis (`pendulum::diagnose::Diagnoser`:
+/// the same, to the bit, however the jobs were shared).
 #[wasm_bindgen]
-pub fn diagnose_record(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>, rule_out: Vec<String>) -> Result<JsValue, JsValue> {
+pub fn diagnosis_begin(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>, rule_out: Vec<String>) -> Result<u32, JsValue> {
     let choice = ImportChoice::from_js(choice)?;
     let ruled_out =
         rule_out.iter().map(|n| n.parse::<Effect>()).collect::<Result<Vec<_>, _>>().map_err(|e| js_error(&e.to_string(), &[("kind", "options")]))?;
     let m = import(bytes, &choice)?;
     let s = Settings::from_query(query).map_err(|e| settings_error(&e))?;
-    let (d, view, charts, job) = diagnosis::run(&m, &s.params, lumped, t_start_s, ruled_out).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
-    PENDING.with(|p| *p.borrow_mut() = job);
-    Ok(object(&[("diagnosis", to_plain_js(&d)?), ("import", JsValue::from_str(&m.report.summary())), ("view", to_js(&view)?), ("charts", to_js(&charts)?)]))
+    let d = diagnosis::begin(&m, &s.params, lumped, t_start_s, ruled_out).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
+    let jobs = d.jobs() as u32;
+    SHARED.with(|p| *p.borrow_mut() = Some((d, m.report.summary())));
+    Ok(jobs)
+}
+
+/// A whole diagnosis in this wasm instance: [`diagnosis_begin`], every round's jobs here, and
+/// [`diagnosis_finish`], as the page's www/work.js runs it with one worker (not exported to the
+/// page: for the tests that drive the wasm from Rust).
+pub fn diagnose_record(bytes: &[u8], choice: JsValue, query: &str, lumped: bool, t_start_s: Option<f64>, rule_out: Vec<String>) -> Result<JsValue, JsValue> {
+    let mut jobs = diagnosis_begin(bytes, choice, query, lumped, t_start_s, rule_out)?;
+    while jobs > 0 {
+        let (mut found, mut lens) = (vec![], vec![]);
+        for i in 0..jobs {
+            let mut v = diagnosis_job(i)?;
+            v.pop();
+            lens.push(v.len() as u32);
+            found.extend(v);
+        }
+        jobs = diagnosis_advance(&found, &lens, 0)?;
+    }
+    diagnosis_finish()
+}
+
+/// Run job `i` of the current round of this worker's diagnosis ([`diagnosis_begin`]): what it
+/// found, as numbers (`pendulum::diagnose::Diagnoser::run`), followed by the number of
+/// simulations it ran.
+#[wasm_bindgen]
+pub fn diagnosis_job(i: u32) -> Result<Vec<f64>, JsValue> {
+    SHARED.with(|p| {
+        let p = p.borrow();
+        let (d, _) = p.as_ref().ok_or_else(no_diagnosis)?;
+        let before = d.simulations();
+        let mut v = d.run(i as usize).ok_or_else(|| js_error("no such job in this round of the diagnosis", &[]))?;
+        v.push((d.simulations() - before) as f64);
+        Ok(v)
+    })
+}
+
+/// The next round of this worker's diagnosis: `found` is every job's result of this round as
+/// [`diagnosis_job`] gave it less its last number, one after the other in job order, `lens`
+/// their lengths; `other_simulations` how many simulations the jobs run by the other worker took.
+/// Returns the next round's job count (0: [`diagnosis_finish`] is next).
+#[wasm_bindgen]
+pub fn diagnosis_advance(found: &[f64], lens: &[u32], other_simulations: u32) -> Result<u32, JsValue> {
+    SHARED.with(|p| {
+        let mut p = p.borrow_mut();
+        let (d, _) = p.as_mut().ok_or_else(no_diagnosis)?;
+        let mut all = Vec::with_capacity(lens.len());
+        let mut at = 0;
+        for &l in lens {
+            all.push(found.get(at..at + l as usize).ok_or_else(|| js_error("the jobs' results are shorter than their lengths say", &[]))?.to_vec());
+            at += l as usize;
+        }
+        d.add_simulations(other_simulations as usize);
+        d.advance(&all).map_err(|e| js_error(&e.to_string(), &[("kind", "fit")]))?;
+        Ok(d.jobs() as u32)
+    })
+}
+
+/// The diagnosis of [`diagnosis_begin`] once its rounds are done: `{ diagnosis, import, view,
+/// charts }`: the core's diagnosis as a JSON-shaped object (the page exports it, with `import`,
+/// what was read), the panel's formatted view, and the chart series for
+/// [`Session::set_diagnosis`]. The detection limits and a tie's advice are not in it: they are
+/// kept for [`diagnosis_follow_up`], which the page calls next.
+#[wasm_bindgen]
+pub fn diagnosis_finish() -> Result<JsValue, JsValue> {
+    let (d, summary) = SHARED.with(|p| p.borrow_mut().take()).ok_or_else(no_diagnosis)?;
+    let (d, view, charts, job) = diagnosis::finish(d).map_err(|e| js_error(&e, &[("kind", "fit")]))?;
+    PENDING.with(|p| *p.borrow_mut() = Some(job));
+    Ok(object(&[("diagnosis", to_plain_js(&d)?), ("import", JsValue::from_str(&summary)), ("view", to_js(&view)?), ("charts", to_js(&charts)?)]))
+}
+
+fn no_diagnosis() -> JsValue {
+    js_error("no diagnosis is under way in this worker", &[])
 }
 
 thread_local! {
-    /// What the last [`diagnose_record`] in this wasm instance (the worker's) left to compute.
+    /// The diagnosis under way in this wasm instance (a worker's), with what its import read.
+    static SHARED: std::cell::RefCell<Option<(pendulum::diagnose::Diagnoser, String)>> = const { std::cell::RefCell::new(None) };
+    /// What the last [`diagnosis_finish`] in this wasm instance (the worker's) left to compute.
     static PENDING: std::cell::RefCell<Option<pendulum::diagnose::FollowUp>> = const { std::cell::RefCell::new(None) };
 }
 
-/// What the last [`diagnose_record`] left to compute (`pendulum::diagnose::FollowUp`):
+/// What the last [`diagnosis_finish`] left to compute (`pendulum::diagnose::FollowUp`):
 /// `{ limits: […], advice: […], simulations, limits_report, advice_report }`, the diagnosis'
 /// `limits` and `verdict.advice`, the simulations they added and their part of the report (the
 /// panel's `report.limits` and `report.advice`, minus signs as in the view); an error when there is nothing to compute (no diagnosis yet,

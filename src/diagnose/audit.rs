@@ -14,7 +14,7 @@
 
 use serde::Serialize;
 
-use super::{DiagnoseOptions, Hypothesis, baselined, effective_n, fit_hypotheses};
+use super::{DiagnoseOptions, Diagnoser, Hypothesis, effective_n};
 use crate::data::Measurement;
 use crate::fit::robust::phase_check;
 use crate::fit::shooting::fit_shooting;
@@ -120,11 +120,11 @@ impl Audit {
 
 /// Diagnose `m` up to the fitted hypotheses and fit each of them again by multiple shooting.
 pub fn shooting_audit(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<Audit, FitError> {
-    let b = baselined(m, params, opts)?;
-    let fitted = fit_hypotheses(&b, opts);
+    let mut d = Diagnoser::new(m, params, &DiagnoseOptions { no_forecast: true, ..opts.clone() })?;
+    d.run_rounds()?;
+    let (b, fitted) = d.fitted().ok_or_else(|| FitError("no hypothesis was fitted".into()))?;
     let mut jobs: Vec<(Hypothesis, &Fit)> = vec![(Hypothesis::None, &b.base)];
-    jobs.extend(fitted.singles.iter().map(|(e, f)| (Hypothesis::One(*e), f)));
-    jobs.extend(fitted.pairs.iter().map(|(h, f)| (*h, f)));
+    jobs.extend(fitted);
     let best = jobs.iter().map(|j| j.1).min_by(|a, c| a.rss.total_cmp(&c.rss)).unwrap_or(&b.base);
     let n_eff = effective_n(&best.residual_rad);
     let data = &b.data;

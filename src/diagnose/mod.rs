@@ -579,12 +579,175 @@ impl FollowUp {
 /// the page shows the verdict first and fills the limits and the advice in when
 /// [`FollowUp::run`] is done.
 pub fn diagnose_staged(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<(Diagnosis, Option<FollowUp>), FitError> {
-    let b = baselined(m, params, opts)?;
-    let fitted = fit_hypotheses(&b, opts);
-    let weighed = weigh(&b, fitted, opts.lumped)?;
-    let decided = decide_verdict(&b, &weighed, opts.lumped);
-    let (d, follow) = assemble(b, weighed, decided, opts);
+    let mut d = Diagnoser::new(m, params, opts)?;
+    d.run_rounds()?;
+    let (d, follow) = d.finish()?;
     Ok((d, Some(follow)))
+}
+
+/// A diagnosis ([`diagnose_staged`]) as rounds of independent jobs: each candidate effect
+/// alone, then each pair, then the forecasts. A job's result depends only on the job and the
+/// rounds before it, so the jobs of a round can run anywhere, in any order:
+/// [`Diagnoser::run_rounds`] shares them between threads ([`par_map`]); the page, whose wasm has
+/// one thread, between two workers, each holding a `Diagnoser` of the same record, which pass
+/// each other what their jobs found before either advances. What a job finds is always passed
+/// as numbers ([`Fit::to_f64s`]), here as in the page, so the two give the same diagnosis.
+pub struct Diagnoser {
+    opts: DiagnoseOptions,
+    b: Baselined,
+    round: Round,
+}
+
+/// Where a [`Diagnoser`] is.
+enum Round {
+    /// Stage 2a: each candidate effect on top of the baseline.
+    Singles { candidates: Vec<Effect>, dec: (Vec<f64>, Vec<f64>) },
+    /// Stage 2b: the pairs ([`pair_jobs`]).
+    Pairs { candidates: Vec<Effect>, dec: (Vec<f64>, Vec<f64>), singles: Vec<(Effect, Fit)>, jobs: Vec<(Effect, Effect)> },
+    /// Stages 3 and 4 done; the forecasts of the baseline and of the `fits` (indices into the
+    /// weighed reports, [`forecast_fits`]).
+    Forecasts { weighed: Box<Weighed>, decided: Box<Decided>, fits: Vec<usize> },
+    /// Everything but the report, which [`Diagnoser::finish`] writes.
+    Report { weighed: Box<Weighed>, decided: Box<Decided>, forecasts: Vec<Option<f64>> },
+    /// After a round that could not be advanced ([`Diagnoser::advance`]'s error).
+    Failed,
+}
+
+impl Diagnoser {
+    /// Stage 1, the baseline ([`baselined`]), and the first round's jobs.
+    pub fn new(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<Diagnoser, FitError> {
+        let b = baselined(m, params, opts)?;
+        let round = Round::Singles { candidates: candidate_effects(&b, opts), dec: gap::decrements(&b.data) };
+        let mut d = Diagnoser { opts: opts.clone(), b, round };
+        if d.jobs() == 0 {
+            d.advance(&[])?;
+        }
+        Ok(d)
+    }
+
+    /// The current round's jobs (0: [`Diagnoser::finish`] is next).
+    pub fn jobs(&self) -> usize {
+        match &self.round {
+            Round::Singles { candidates, .. } => candidates.len(),
+            Round::Pairs { jobs, .. } => jobs.len(),
+            Round::Forecasts { fits, .. } => 1 + fits.len(),
+            Round::Report { .. } | Round::Failed => 0,
+        }
+    }
+
+    /// Run job `i` of the current round (`None` past its last): what it found, as numbers for
+    /// [`Diagnoser::advance`] (a fit as [`Fit::to_f64s`], a forecast's RMS in degrees as one
+    /// number; nothing where there is none).
+    pub fn run(&self, i: usize) -> Option<Vec<f64>> {
+        let b = &self.b;
+        let numbers = |f: Option<Fit>| f.as_ref().map(Fit::to_f64s).unwrap_or_default();
+        match &self.round {
+            Round::Singles { candidates, dec } => candidates.get(i).map(|&e| numbers(fit_single(b, e, dec))),
+            Round::Pairs { jobs, singles, .. } => jobs.get(i).map(|&j| numbers(fit_pair(b, j, singles))),
+            Round::Forecasts { weighed, fits, .. } => {
+                let fit = if i == 0 { Some(&b.base) } else { fits.get(i - 1).map(|&k| &weighed.reports[k].1) };
+                fit.map(|f| forecast(&b.data, f).into_iter().collect())
+            }
+            Round::Report { .. } | Round::Failed => None,
+        }
+    }
+
+    /// Simulations run against the record so far (by this worker, and by others as
+    /// [`Diagnoser::add_simulations`] tells it).
+    pub fn simulations(&self) -> usize {
+        self.b.data.sims.get()
+    }
+
+    /// Count `n` simulations another worker ran for this diagnosis (its jobs').
+    pub fn add_simulations(&self, n: usize) {
+        self.b.data.sims.add_n(n);
+    }
+
+    /// The next round with jobs (or the report), from what every job of this one found, in
+    /// job order, as [`Diagnoser::run`] gave it. An error (results that are not this round's)
+    /// leaves the diagnosis unable to go on.
+    pub fn advance(&mut self, found: &[Vec<f64>]) -> Result<(), FitError> {
+        let mut found = found;
+        loop {
+            if found.len() != self.jobs() {
+                self.round = Round::Failed;
+                return Err(FitError("the results passed are not those of the diagnosis' current round".into()));
+            }
+            self.round = match std::mem::replace(&mut self.round, Round::Failed) {
+                Round::Singles { candidates, dec } => {
+                    let mut singles = vec![];
+                    for (&e, v) in candidates.iter().zip(found) {
+                        if let Some(f) = self.fit_from(&[e], v)? {
+                            singles.push((e, f));
+                        }
+                    }
+                    let jobs = pair_jobs(&candidates, &singles);
+                    Round::Pairs { candidates, dec, singles, jobs }
+                }
+                Round::Pairs { candidates, dec, singles, jobs } => {
+                    let mut pairs = vec![];
+                    for (&(a, b), v) in jobs.iter().zip(found) {
+                        if let Some(f) = self.fit_from(&[a, b], v)? {
+                            pairs.push((Hypothesis::pair(a, b), f));
+                        }
+                    }
+                    let b = &self.b;
+                    let singles = singles_from_pairs(&b.data, &b.free, singles, &pairs);
+                    let n_pairs_space = candidates.len() * candidates.len().saturating_sub(1) / 2;
+                    let weighed = weigh(b, Fitted { candidates, n_pairs_space, singles, pairs, dec }, self.opts.lumped)?;
+                    let decided = Box::new(decide_verdict(b, &weighed, self.opts.lumped));
+                    let fits = forecast_fits(&weighed);
+                    let weighed = Box::new(weighed);
+                    if self.opts.no_forecast { Round::Report { weighed, decided, forecasts: vec![] } } else { Round::Forecasts { weighed, decided, fits } }
+                }
+                Round::Forecasts { weighed, decided, .. } => Round::Report { weighed, decided, forecasts: found.iter().map(|v| v.first().copied()).collect() },
+                r => r,
+            };
+            found = &[];
+            if self.jobs() > 0 || matches!(self.round, Round::Report { .. } | Round::Failed) {
+                return Ok(());
+            }
+        }
+    }
+
+    /// The fit of the unknowns of the baseline and `effects` that a job found (`None`: none).
+    fn fit_from(&self, effects: &[Effect], v: &[f64]) -> Result<Option<Fit>, FitError> {
+        if v.is_empty() {
+            return Ok(None);
+        }
+        let mut free = self.b.free.clone();
+        free.extend(effects.iter().map(|&e| Free::Effect(e)));
+        Fit::from_f64s(free, &self.b.base.setup, v).map(Some)
+    }
+
+    /// Run every round here, its jobs shared between threads ([`par_map`]).
+    pub fn run_rounds(&mut self) -> Result<(), FitError> {
+        while self.jobs() > 0 {
+            let jobs: Vec<usize> = (0..self.jobs()).collect();
+            let found: Vec<Vec<f64>> = par_map(&jobs, |&i| self.run(i).unwrap_or_default());
+            self.advance(&found)?;
+        }
+        Ok(())
+    }
+
+    /// Once the hypotheses are fitted: the baseline, and each hypothesis with its fit, in
+    /// fitting order (singles, then pairs).
+    #[cfg(not(target_arch = "wasm32"))]
+    fn fitted(&self) -> Option<(&Baselined, Vec<(Hypothesis, &Fit)>)> {
+        let w = match &self.round {
+            Round::Forecasts { weighed, .. } | Round::Report { weighed, .. } => weighed,
+            _ => return None,
+        };
+        Some((&self.b, w.reports.iter().map(|(_, f, h)| (*h, f)).collect()))
+    }
+
+    /// Stage 5, the report, once every round is done; and the follow-up left to run.
+    pub fn finish(self) -> Result<(Diagnosis, FollowUp), FitError> {
+        match self.round {
+            Round::Report { weighed, decided, forecasts } => Ok(assemble(self.b, *weighed, *decided, &forecasts, &self.opts)),
+            _ => Err(FitError("the diagnosis has rounds still to run".into())),
+        }
+    }
 }
 
 /// Stage 1 of a diagnosis ([`diagnose_staged`]): the record as fitted (from the release to the
@@ -739,14 +902,17 @@ struct Fitted {
     dec: (Vec<f64>, Vec<f64>),
 }
 
-fn fit_hypotheses(b: &Baselined, opts: &DiagnoseOptions) -> Fitted {
+/// Stage 2's candidate effects: the mode's physical ones less those ruled out.
+fn candidate_effects(b: &Baselined, opts: &DiagnoseOptions) -> Vec<Effect> {
+    Effect::candidates(opts.lumped, b.data.observable).into_iter().filter(|e| e.info().sensor.is_none() && !opts.ruled_out.contains(e)).collect()
+}
+
+/// Stage 2a, one job: the effect `e` fitted on top of the baseline (`dec`: the decrements per
+/// half-swing against amplitude, [`gap::decrements`], for a damping effect's second start).
+fn fit_single(b: &Baselined, e: Effect, dec: &(Vec<f64>, Vec<f64>)) -> Option<Fit> {
     let Baselined { data, period, locked, base, free, .. } = b;
-    let (period, lumped) = (*period, opts.lumped);
-    // 3. Each physical effect (and the clock), refitted from the baseline.
-    let (dec_x, dec_y) = gap::decrements(data);
-    let candidates: Vec<Effect> =
-        Effect::candidates(lumped, data.observable).into_iter().filter(|e| e.info().sensor.is_none() && !opts.ruled_out.contains(e)).collect();
-    let effect_fits = par_map(&candidates, |&e| {
+    let (period, (dec_x, dec_y)) = (*period, dec);
+    {
         let mut s = base.setup.clone();
         s.set(Free::Effect(e), e.info().neutral);
         let mut fr = free.clone();
@@ -755,7 +921,7 @@ fn fit_hypotheses(b: &Baselined, opts: &DiagnoseOptions) -> Fitted {
         // A damping effect also starts from what the decrements say (the two-term regression of
         // the drag with this loss): from the baseline, where the drag has absorbed all the loss,
         // a large friction is a long way off and the fit can stall short of it.
-        for s2 in damping_starts(e, &base.setup, &dec_x, &dec_y) {
+        for s2 in damping_starts(e, &base.setup, dec_x, dec_y) {
             // Only where the fit from the baseline stalled short of what the decrements say.
             let (found, hinted) = (f.setup.get(Free::Effect(e)), s2.get(Free::Effect(e)));
             if found >= 0.5 * hinted {
@@ -788,31 +954,45 @@ fn fit_hypotheses(b: &Baselined, opts: &DiagnoseOptions) -> Fitted {
             && !phase_check(data, &f.model_observed, period).passed
             && let Ok(g) = fit_locked(data, &s, &fr, period, &FIT_OPTIONS)
         {
-            return Some((e, if g.fit.rss < f.rss { g.fit } else { f }));
+            return Some(if g.fit.rss < f.rss { g.fit } else { f });
         }
-        Some((e, f))
-    });
-    let singles: Vec<(Effect, Fit)> = effect_fits.into_iter().flatten().collect();
+        Some(f)
+    }
+}
 
-    // 3b. Every pair of candidates, each from the better of its two single fits (the other
-    // effect added at its neutral value), and again from the other single where that does
-    // better (screened on the first periods of a long record).
+/// Stage 2b's jobs: every pair of candidates, each as (the effect whose single fit is the
+/// better, the other): the pair starts from that single (the other effect added at its
+/// neutral value), and again from the other single where that does better (screened on the
+/// first periods of a long record). A pair neither of whose singles could be fitted is left out.
+fn pair_jobs(candidates: &[Effect], singles: &[(Effect, Fit)]) -> Vec<(Effect, Effect)> {
     let single_of = |e: Effect| singles.iter().find(|(x, _)| *x == e).map(|(_, f)| f);
     let mut jobs = vec![];
     for (i, &a) in candidates.iter().enumerate() {
         for &b in &candidates[i + 1..] {
-            let (fa, fb) = (single_of(a), single_of(b));
-            let (first, second, seed) = match (fa, fb) {
-                (Some(x), Some(y)) if y.rss < x.rss => (b, a, y),
-                (Some(x), _) => (a, b, x),
-                (None, Some(y)) => (b, a, y),
+            jobs.push(match (single_of(a), single_of(b)) {
+                (Some(x), Some(y)) if y.rss < x.rss => (b, a),
+                (Some(_), _) => (a, b),
+                (None, Some(_)) => (b, a),
                 (None, None) => continue,
-            };
-            jobs.push((first, second, seed));
+            });
         }
     }
-    let n_pairs_space = candidates.len() * candidates.len().saturating_sub(1) / 2;
-    let pair_fits = par_map(&jobs, |&(a, b, seed)| {
+    jobs
+}
+
+/// The fit of `e` among `singles`.
+fn single_of(singles: &[(Effect, Fit)], e: Effect) -> Option<&Fit> {
+    singles.iter().find(|(x, _)| *x == e).map(|(_, f)| f)
+}
+
+/// Stage 2b, one job: the pair (`a`, `b`) of [`pair_jobs`] fitted from `a`'s single fit and,
+/// where that promises better, from `b`'s.
+fn fit_pair(bl: &Baselined, (a, b): (Effect, Effect), singles: &[(Effect, Fit)]) -> Option<Fit> {
+    let Baselined { data, period, free, .. } = bl;
+    let period = *period;
+    let single_of = |e: Effect| single_of(singles, e);
+    let seed = single_of(a)?;
+    {
         let mut fr = free.clone();
         fr.push(Free::Effect(a));
         fr.push(Free::Effect(b));
@@ -838,12 +1018,8 @@ fn fit_hypotheses(b: &Baselined, opts: &DiagnoseOptions) -> Fitted {
                 best = Some(g);
             }
         }
-        best.map(|f| (Hypothesis::pair(a, b), f))
-    });
-    let pair_list: Vec<(Hypothesis, Fit)> = pair_fits.into_iter().flatten().collect();
-    let singles = singles_from_pairs(data, free, singles, &pair_list);
-
-    Fitted { candidates, n_pairs_space, singles, pairs: pair_list, dec: (dec_x, dec_y) }
+        best
+    }
 }
 
 /// A pair that fits better than one of its singles, with the other effect within
@@ -1049,9 +1225,17 @@ fn decide_verdict(b: &Baselined, w: &Weighed, lumped: bool) -> Decided {
     Decided { verdict, verdict_fit, leader, main }
 }
 
+/// The fits whose forecasts the report gives besides the baseline's: the three best singles
+/// (the verdict is among them, and its flags use its forecast), best first, as indices into
+/// `w.reports`.
+fn forecast_fits(w: &Weighed) -> Vec<usize> {
+    let by_bic = crate::order::order_by(&w.scores[1..].iter().map(|s| s.delta_bic).collect::<Vec<_>>());
+    by_bic.into_iter().filter(|&i| w.reports[i].2.size() == 1).take(3).collect()
+}
+
 /// Stage 5: the report: hypotheses best first, forecasts, the gap and the loss budget, the
 /// verdict's words and flags, notes, curves; and the follow-up (limits, advice) left to run.
-fn assemble(b: Baselined, w: Weighed, v: Decided, opts: &DiagnoseOptions) -> (Diagnosis, FollowUp) {
+fn assemble(b: Baselined, w: Weighed, v: Decided, forecasts: &[Option<f64>], opts: &DiagnoseOptions) -> (Diagnosis, FollowUp) {
     let Baselined { data, period, omega_n_start_rad_s, locked, reference, base, free, sensor_alone, paper, release_rad, .. } = b;
     let Weighed { reports, scores, none_probability, none_own_probability, n_eff, floor, eta, dec: (dec_x, dec_y), .. } = w;
     let Decided { mut verdict, verdict_fit, leader, main } = v;
@@ -1082,18 +1266,11 @@ fn assemble(b: Baselined, w: Weighed, v: Decided, opts: &DiagnoseOptions) -> (Di
         }
     }
 
-    // Forecasts (baseline and each effect).
-    let mut base_forecast = None;
-    if !opts.no_forecast {
-        // The baseline's and the three best effects' (the verdict is among them, and its flags
-        // use its forecast), four jobs for the threads at once.
-        let k = singles_r.len().min(3);
-        let fits: Vec<&Fit> = std::iter::once(&base).chain(singles_r[..k].iter().map(|(_, f, _)| f)).collect();
-        let mut fc = par_map(&fits, |f| forecast(&data, f)).into_iter();
-        base_forecast = fc.next().flatten();
-        for ((r, _, _), f) in singles_r.iter_mut().zip(fc) {
-            r.forecast_rms_deg = f;
-        }
+    // Forecasts: the baseline's and the best singles' ([`forecast_fits`]: `singles_r` begins
+    // with them, in the same order).
+    let base_forecast = forecasts.first().copied().flatten();
+    for ((r, _, _), f) in singles_r.iter_mut().zip(forecasts.iter().skip(1)) {
+        r.forecast_rms_deg = *f;
     }
 
     // What the record rules out, on top of the verdict's model: prepared here, run by the caller.
@@ -1696,6 +1873,34 @@ mod tests {
         for (what, p) in [("significant partner", significant), ("small gain", small_gain)] {
             let kept = singles_from_pairs(&data, &free, vec![(Effect::CoulombFriction, poor.clone())], &[(pairs[0].0, p)]);
             assert_eq!(kept[0].1.values, poor.values, "{what}: refitted");
+        }
+    }
+
+    /// Every fit a diagnosis' jobs pass between workers comes back as it was, to the bit
+    /// (setup, model, residual, Jacobian and all): singles and pairs, in plate mode (every
+    /// effect, the conical swing and the clock among them) and on a lumped gyroscope record.
+    #[test]
+    fn a_job_fit_passes_between_workers_unchanged() {
+        let plate = blind::generate(20261213, 5);
+        let gyro = blind::generate_gyroscope(20261213, 2);
+        for (case, lumped) in [(plate, false), (gyro, true)] {
+            let m = crate::data::import_csv(case.csv.as_bytes(), &crate::data::ImportOptions::default()).unwrap();
+            let opts = DiagnoseOptions { lumped, no_geometry: lumped, ..DiagnoseOptions::default() };
+            let d = Diagnoser::new(&m, &case.geometry, &opts).unwrap();
+            let Round::Singles { candidates, dec } = &d.round else { panic!("no singles round") };
+            let mut singles = vec![];
+            for &e in candidates {
+                let Some(f) = fit_single(&d.b, e, dec) else { continue };
+                let back = d.fit_from(&[e], &f.to_f64s()).unwrap().unwrap();
+                assert_eq!(format!("{f:?}"), format!("{back:?}"), "{e}");
+                singles.push((e, f));
+            }
+            assert!(singles.len() >= 3, "{} singles", singles.len());
+            for job in pair_jobs(candidates, &singles).into_iter().take(4) {
+                let f = fit_pair(&d.b, job, &singles).unwrap();
+                let back = d.fit_from(&[job.0, job.1], &f.to_f64s()).unwrap().unwrap();
+                assert_eq!(format!("{f:?}"), format!("{back:?}"), "{job:?}");
+            }
         }
     }
 }

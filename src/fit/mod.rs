@@ -96,6 +96,18 @@ pub enum Free {
 }
 
 impl Free {
+    /// A number for the unknown, the same in every build ([`Fit::to_f64s`]).
+    fn code(self) -> f64 {
+        match self {
+            Free::Phi0 => 0.0,
+            Free::Omega0 => 1.0,
+            Free::InteractionC => 2.0,
+            Free::NaturalFreq => 3.0,
+            Free::DragFactor => 4.0,
+            Free::Effect(e) => 5.0 + Effect::ALL.iter().position(|&x| x == e).unwrap_or(99) as f64,
+        }
+    }
+
     /// A display name with unit.
     pub fn name(&self) -> String {
         match self {
@@ -249,7 +261,13 @@ impl SimCount {
     }
 
     fn add(&self) {
-        self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.add_n(1);
+    }
+
+    /// Count `n` simulations run elsewhere for this record (another worker's, for a diagnosis
+    /// shared between two).
+    pub fn add_n(&self, n: usize) {
+        self.0.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
     }
 }
 
@@ -991,6 +1009,73 @@ impl Fit {
     /// Value and uncertainty of `f`, if it was fitted.
     pub fn value(&self, f: Free) -> Option<(f64, f64)> {
         self.free.iter().position(|&g| g == f).map(|i| (self.values[i], self.sigma[i]))
+    }
+
+    /// This fit as numbers, for another worker running the same diagnosis
+    /// ([`crate::diagnose::Diagnoser`]): a header of lengths and scalars, then the unknowns (as
+    /// codes), values, uncertainties, model, residual, extrema and Jacobian. The setup is not in
+    /// it: [`Fit::from_f64s`] rebuilds it.
+    pub fn to_f64s(&self) -> Vec<f64> {
+        let lens = [
+            self.values.len(),
+            self.sigma.len(),
+            self.model_phi_rad.len(),
+            self.model_observed.len(),
+            self.residual_rad.len(),
+            self.extrema.len(),
+            self.jacobian.len(),
+        ];
+        let mut v: Vec<f64> = lens.iter().map(|&l| l as f64).collect();
+        v.extend([self.n as f64, f64::from(u8::from(self.converged)), self.rms_rad, self.rss]);
+        v.extend(self.free.iter().map(|f| f.code()));
+        for part in [&self.values, &self.sigma, &self.model_phi_rad, &self.model_observed, &self.residual_rad] {
+            v.extend_from_slice(part);
+        }
+        for e in &self.extrema {
+            v.extend([e.t_s, e.phi_rad]);
+        }
+        v.extend_from_slice(&self.jacobian);
+        v
+    }
+
+    /// The fit that [`Fit::to_f64s`] wrote, which must be of the unknowns `free`, its setup
+    /// rebuilt as `start` with each unknown set to its fitted value (the setups of a diagnosis'
+    /// fits differ from its baseline's only in their unknowns).
+    pub fn from_f64s(free: Vec<Free>, start: &Setup, v: &[f64]) -> Result<Fit, FitError> {
+        let bad = || FitError("a fit passed between workers is malformed or not of this job".into());
+        let lens: Vec<usize> = v.get(..7).ok_or_else(bad)?.iter().map(|&l| l as usize).collect();
+        let (p, ne) = (free.len(), lens[5]);
+        let total = 11 + p + lens[..5].iter().sum::<usize>() + 2 * ne + lens[6];
+        if lens[0] != p || lens[1] != p || v.len() != total || free.iter().zip(&v[11..]).any(|(f, &c)| f.code() != c) {
+            return Err(bad());
+        }
+        let mut at = 11 + p;
+        let mut take = |k: usize| {
+            at += k;
+            v[at - k..at].to_vec()
+        };
+        let (values, sigma, model_phi_rad, model_observed, residual_rad) = (take(lens[0]), take(lens[1]), take(lens[2]), take(lens[3]), take(lens[4]));
+        let extrema = take(2 * ne).chunks(2).map(|e| Extremum { t_s: e[0], phi_rad: e[1] }).collect();
+        let jacobian = take(lens[6]);
+        let mut setup = start.clone();
+        for (&f, &x) in free.iter().zip(&values) {
+            setup.set(f, x);
+        }
+        Ok(Fit {
+            free,
+            values,
+            sigma,
+            setup,
+            model_phi_rad,
+            model_observed,
+            residual_rad,
+            rms_rad: v[9],
+            rss: v[10],
+            n: v[7] as usize,
+            extrema,
+            converged: v[8] != 0.0,
+            jacobian,
+        })
     }
 
     /// This fit as the seed of a fit to the first `k` samples of its record (a prefix, same

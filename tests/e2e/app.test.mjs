@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import { readFile, access } from 'node:fs/promises';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
-import { ROOT, SCREENSHOTS, openApp, canvasStats, importFile, compareOutcome, watch, assertClean, text, attr, sharedApp } from './helpers.mjs';
+import { ROOT, SCREENSHOTS, openApp, canvasStats, importFile, compareOutcome, diagnosisOutcome, watch, assertClean, text, attr, sharedApp } from './helpers.mjs';
 
 const FIX = join(ROOT, 'tests', 'fixtures', 'import');
 const REAL = join(ROOT, 'data', 'realdata');
@@ -225,6 +225,12 @@ test('without Web Workers the heavy work runs on the main thread, with a note', 
     await page.click('#sweep-run');
     await statusMatches(page, /^Sweep done: 9 simulations/, 30_000);
     assert.match(await text(page, '#sweep-summary'), /main thread/);
+    // The diagnosis' rounds too (www/work.js with no worker), and its follow-up.
+    await page.click('#diagnose-run');
+    assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
+    assert.match(await text(page, '#diagnose-verdict'), /^Verdict: /);
+    await page.waitForFunction(() => document.documentElement.dataset.limits === 'done', null, { timeout: 60_000 });
+    assert.match(await text(page, '#diagnose-elapsed'), /^diagnosed in [\d.]+ s \(main thread\), detection limits/);
     clean(log);
   } finally {
     await page.close();

@@ -176,6 +176,53 @@ test('lumped mode on a measured string pendulum: four physical candidates (a con
   }
 });
 
+// The page shares a diagnosis' jobs between two workers (www/work.js, pendulum::diagnose::Diagnoser).
+// Its exported diagnosis must be, to the bit, the one a single wasm instance gives: here the page's
+// main thread, running diagnosis_begin … diagnosis_finish and the follow-up on the same file.
+test('a diagnosis shared between two workers is the one a single instance gives, to the bit', async () => {
+  const { page, log } = await openApp(env.browser, env.server.url);
+  try {
+    await page.waitForFunction(() => document.documentElement.dataset.helper, null, { timeout: 15_000 });
+    assert.equal(await attr(page, 'helper'), 'worker', 'a second worker on a machine with two cores');
+    const file = join(ROOT, 'data', 'realdata', 'rotary_arm_encoder_1kHz_63deg.csv');
+    await importFile(page, file);
+    await compareOutcome(page);
+    await page.check('#diagnose-lumped');
+    await page.click('#diagnose-run');
+    assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
+    assert.match(await text(page, '#diagnose-elapsed'), /^diagnosed in [\d.]+ s \(2 workers\)/);
+    await page.waitForFunction(() => document.documentElement.dataset.limits === 'done', null, { timeout: 60_000 });
+    const dl = page.waitForEvent('download');
+    await page.click('#export-diagnosis');
+    const shared = JSON.parse(await readFile(await (await dl).path(), 'utf8')).diagnosis;
+    const bytes = [...await readFile(file)];
+    const single = await page.evaluate(async (bytes) => {
+      const mod = await import('./www/pkg/pendulum_web.js');
+      let jobs = mod.diagnosis_begin(new Uint8Array(bytes), undefined, location.hash.slice(1), true, undefined, []);
+      while (jobs > 0) {
+        const found = Array.from({ length: jobs }, (_, i) => mod.diagnosis_job(i));
+        const lens = Uint32Array.from(found, (f) => f.length - 1);
+        const all = new Float64Array(lens.reduce((a, b) => a + b, 0));
+        let at = 0;
+        for (const f of found) { all.set(f.subarray(0, f.length - 1), at); at += f.length - 1; }
+        jobs = mod.diagnosis_advance(all, lens, 0);
+      }
+      const r = mod.diagnosis_finish();
+      const f = mod.diagnosis_follow_up();
+      const d = { ...r.diagnosis, import: r.import };
+      d.limits = f.limits;
+      d.verdict.advice = f.advice;
+      d.simulations += f.simulations;
+      return JSON.stringify(d);
+    }, bytes);
+    assert.ok(shared.limits.length > 0 && shared.simulations > 500, `${shared.limits.length} limits, ${shared.simulations} simulations`);
+    assert.equal(JSON.stringify(shared), single, 'the two-worker diagnosis differs from the single instance’s');
+    clean(log);
+  } finally {
+    await page.close();
+  }
+});
+
 // tests/fixtures/e2e/lost_track_100hz.csv: `pendulum simulate --t-end 20 --dt-out 0.01` (the paper's
 // plate from 29.7°) with φ replaced from t = 9 s by a tracker that follows something else
 // (0.7 rad + a wiggle), and a deterministic 0.05° of noise.

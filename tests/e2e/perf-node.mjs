@@ -1,4 +1,4 @@
-// The page's diagnosis (diagnose_record, as the worker calls it: import, lumped diagnosis with
+// The page's diagnosis (diagnosis_begin … diagnosis_finish in one instance, as www/work.js runs it with one worker: import, lumped diagnosis with
 // forecasts, the view) of every record in data/realdata/, run in Node on the page's own wasm —
 // no browser, so one wasm instance serves every run and two builds can be interleaved:
 //   node tests/e2e/perf-node.mjs [runs=5] [--only RECORD.csv] [pkg-dir ...]   (default pkg-dir: www/pkg)
@@ -27,6 +27,21 @@ for (const dir of dirs) {
   builds.push({ dir, mod });
 }
 const REAL = join(ROOT, 'data', 'realdata');
+// One lumped diagnosis in one wasm instance, as www/work.js runs it with one worker (a build from
+// before the rounds, 85dd78c and earlier, exports diagnose_record instead).
+const diagnose = (mod, bytes) => {
+  if (mod.diagnose_record) return mod.diagnose_record(bytes, undefined, '', true, undefined, []);
+  let jobs = mod.diagnosis_begin(bytes, undefined, '', true, undefined, []);
+  while (jobs > 0) {
+    const found = Array.from({ length: jobs }, (_, i) => mod.diagnosis_job(i));
+    const lens = Uint32Array.from(found, (f) => f.length - 1);
+    const all = new Float64Array(lens.reduce((a, b) => a + b, 0));
+    let at = 0;
+    for (const f of found) { all.set(f.subarray(0, f.length - 1), at); at += f.length - 1; }
+    jobs = mod.diagnosis_advance(all, lens, 0);
+  }
+  return mod.diagnosis_finish();
+};
 const median = (xs) => [...xs].sort((a, b) => a - b)[xs.length >> 1];
 console.log(`load average ${loadavg()[0].toFixed(1)}; ${runs} runs per record and build, interleaved`);
 for (const name of readdirSync(REAL).filter((f) => f.endsWith('.csv') && (!only || f === only)).sort()) {
@@ -36,7 +51,7 @@ for (const name of readdirSync(REAL).filter((f) => f.endsWith('.csv') && (!only 
   for (let i = 0; i < runs; i++) {
     builds.forEach((b, k) => {
       const t0 = performance.now();
-      const r = b.mod.diagnose_record(bytes, undefined, '', true, undefined, []);
+      const r = diagnose(b.mod, bytes);
       ms[k].push(performance.now() - t0);
       verdicts[k] = r.diagnosis.verdict?.probability;
     });
