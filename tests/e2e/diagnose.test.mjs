@@ -85,7 +85,7 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 7 ranked
     assert.equal(await page.isVisible('#diagnose-sure'), true);
     await page.waitForFunction(() => ['done', 'error'].includes(document.documentElement.dataset.limits), null, { timeout: 30000 });
     assert.equal(await attr(page, 'limits'), 'done');
-    assert.match(await text(page, '#diagnose-elapsed'), /^diagnosed in [\d.]+ s, detection limits in [\d.]+ s/);
+    assert.match(await text(page, '#diagnose-elapsed'), /^diagnosed in [\d.]+ s \((2 workers|worker)\), detection limits in [\d.]+ s$/);
     const bars = await page.$$eval('#prob-bars li', (ls) => ls.map((l) => ({
       name: l.dataset.hypothesis, width: l.querySelector('.bar').getBoundingClientRect().width, value: l.querySelector('.value').textContent })));
     assert.ok(bars.length >= 3, JSON.stringify(bars));
@@ -183,14 +183,15 @@ test('a diagnosis shared between two workers is the one a single instance gives,
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
     await page.waitForFunction(() => document.documentElement.dataset.helper, null, { timeout: 15_000 });
-    assert.equal(await attr(page, 'helper'), 'worker', 'a second worker on a machine with two cores');
+    const cores = await page.evaluate(() => navigator.hardwareConcurrency);
+    assert.equal(await attr(page, 'helper'), cores >= 2 ? 'worker' : 'none', `a second worker where there are two cores (${cores})`);
     const file = join(ROOT, 'data', 'realdata', 'rotary_arm_encoder_1kHz_63deg.csv');
     await importFile(page, file);
     await compareOutcome(page);
     await page.check('#diagnose-lumped');
     await page.click('#diagnose-run');
     assert.equal(await diagnosisOutcome(page), 'done', await text(page, '#status'));
-    assert.match(await text(page, '#diagnose-elapsed'), /^diagnosed in [\d.]+ s \(2 workers\)/);
+    assert.match(await text(page, '#diagnose-elapsed'), cores >= 2 ? /^diagnosed in [\d.]+ s \(2 workers\)/ : /^diagnosed in [\d.]+ s \(worker\)/);
     await page.waitForFunction(() => document.documentElement.dataset.limits === 'done', null, { timeout: 60_000 });
     const dl = page.waitForEvent('download');
     await page.click('#export-diagnosis');
