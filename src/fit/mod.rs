@@ -96,7 +96,7 @@ pub enum Free {
 }
 
 impl Free {
-    /// A number for the unknown, the same in every build ([`Fit::to_f64s`]).
+    /// A number for the unknown (an effect's from its place in the enum), for [`Fit::to_f64s`].
     fn code(self) -> f64 {
         match self {
             Free::Phi0 => 0.0,
@@ -104,7 +104,7 @@ impl Free {
             Free::InteractionC => 2.0,
             Free::NaturalFreq => 3.0,
             Free::DragFactor => 4.0,
-            Free::Effect(e) => 5.0 + Effect::ALL.iter().position(|&x| x == e).unwrap_or(99) as f64,
+            Free::Effect(e) => 5.0 + e as u8 as f64,
         }
     }
 
