@@ -178,7 +178,7 @@ test('lumped mode on a measured string pendulum: four physical candidates (a con
 
 // The page shares a diagnosis' jobs between two workers (www/work.js, pendulum::diagnose::Diagnoser).
 // Its exported diagnosis must be, to the bit, the one a single wasm instance gives: here the page's
-// main thread, running diagnosis_begin … diagnosis_finish and the follow-up on the same file.
+// main thread, the same www/work.js with no worker, on the same file.
 test('a diagnosis shared between two workers is the one a single instance gives, to the bit', async () => {
   const { page, log } = await openApp(env.browser, env.server.url);
   try {
@@ -197,27 +197,22 @@ test('a diagnosis shared between two workers is the one a single instance gives,
     await page.click('#export-diagnosis');
     const shared = JSON.parse(await readFile(await (await dl).path(), 'utf8')).diagnosis;
     const bytes = [...await readFile(file)];
+    // The page's own Work, never started: its jobs run on this (the main) thread, one at a time.
     const single = await page.evaluate(async (bytes) => {
-      const mod = await import('./www/pkg/pendulum_web.js');
-      let jobs = mod.diagnosis_begin(new Uint8Array(bytes), undefined, location.hash.slice(1), true, undefined, []);
-      while (jobs > 0) {
-        const found = Array.from({ length: jobs }, (_, i) => mod.diagnosis_job(i));
-        const lens = Uint32Array.from(found, (f) => f.length - 1);
-        const all = new Float64Array(lens.reduce((a, b) => a + b, 0));
-        let at = 0;
-        for (const f of found) { all.set(f.subarray(0, f.length - 1), at); at += f.length - 1; }
-        jobs = mod.diagnosis_advance(all, lens, 0);
-      }
-      const r = mod.diagnosis_finish();
-      const f = mod.diagnosis_follow_up();
+      const { Work } = await import('./www/work.js');
+      const alone = new Work(null, null);
+      const r = await alone.diagnose({ bytes: new Uint8Array(bytes), choice: {}, query: location.hash.slice(1), lumped: true, tStart: null, ruleOut: [] });
+      const f = await alone.run('followUp', {});
       const d = { ...r.diagnosis, import: r.import };
       d.limits = f.limits;
       d.verdict.advice = f.advice;
       d.simulations += f.simulations;
-      return JSON.stringify(d);
+      return JSON.stringify({ workers: r.workers, d });
     }, bytes);
     assert.ok(shared.limits.length > 0 && shared.simulations > 500, `${shared.limits.length} limits, ${shared.simulations} simulations`);
-    assert.equal(JSON.stringify(shared), single, 'the two-worker diagnosis differs from the single instance’s');
+    const one = JSON.parse(single);
+    assert.equal(one.workers, 1);
+    assert.equal(JSON.stringify(shared), JSON.stringify(one.d), 'the two-worker diagnosis differs from the single instance’s');
     clean(log);
   } finally {
     await page.close();

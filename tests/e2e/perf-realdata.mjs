@@ -2,7 +2,8 @@
 // headless Chromium (needs scripts/build-web.sh first):
 //   node tests/e2e/perf-realdata.mjs [runs=3]
 // For each record: import (as the page does), tick "lumped", press Diagnose `runs` times; the
-// time inside the worker (diagnose_record: import, pendulum::diagnose with forecasts, the view) and
+// time in the workers (www/work.js's diagnose, from the first diagnosis_begin to diagnosis_finish:
+// import, pendulum::diagnose with forecasts, its rounds shared between two workers, the view) and
 // click → verdict on screen, and click → detection limits on screen (a second worker job). Prints a Markdown table (copied into docs/web.md) with the gzipped
 // wasm size and writes out/perf-realdata.json.
 import { mkdir, readdir, readFile, writeFile } from 'node:fs/promises';
@@ -55,7 +56,7 @@ const s = (ms) => (ms / 1000).toFixed(2);
 const lines = [
   `Chromium ${out.chromium}, headless, ${out.cpus} CPUs, load average ${out.loadavg_before[0].toFixed(1)} before / ${out.loadavg_after[0].toFixed(1)} after, ${out.date.slice(0, 10)}; \`node tests/e2e/perf-realdata.mjs ${runs}\``,
   '',
-  '| record | rows | in the worker, median s | max s | click → verdict, median s | click → limits, median s | verdict |',
+  '| record | rows | in the workers, median s | max s | click → verdict, median s | click → limits, median s | verdict |',
   '|---|---|---|---|---|---|---|',
   ...out.records.map((r) => (r.error
     ? `| ${r.name} | ${r.rows} | ${r.error} | | | | |`
