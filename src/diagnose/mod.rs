@@ -912,52 +912,50 @@ fn candidate_effects(b: &Baselined, opts: &DiagnoseOptions) -> Vec<Effect> {
 fn fit_single(b: &Baselined, e: Effect, dec: &(Vec<f64>, Vec<f64>)) -> Option<Fit> {
     let Baselined { data, period, locked, base, free, .. } = b;
     let (period, (dec_x, dec_y)) = (*period, dec);
-    {
-        let mut s = base.setup.clone();
-        s.set(Free::Effect(e), e.info().neutral);
-        let mut fr = free.clone();
-        fr.push(Free::Effect(e));
-        let mut f = fit_seeded(data, &s, &fr, &FIT_OPTIONS, Some(base)).ok()?;
-        // A damping effect also starts from what the decrements say (the two-term regression of
-        // the drag with this loss): from the baseline, where the drag has absorbed all the loss,
-        // a large friction is a long way off and the fit can stall short of it.
-        for s2 in damping_starts(e, &base.setup, dec_x, dec_y) {
-            // Only where the fit from the baseline stalled short of what the decrements say.
-            let (found, hinted) = (f.setup.get(Free::Effect(e)), s2.get(Free::Effect(e)));
-            if found >= 0.5 * hinted {
+    let mut s = base.setup.clone();
+    s.set(Free::Effect(e), e.info().neutral);
+    let mut fr = free.clone();
+    fr.push(Free::Effect(e));
+    let mut f = fit_seeded(data, &s, &fr, &FIT_OPTIONS, Some(base)).ok()?;
+    // A damping effect also starts from what the decrements say (the two-term regression of
+    // the drag with this loss): from the baseline, where the drag has absorbed all the loss,
+    // a large friction is a long way off and the fit can stall short of it.
+    for s2 in damping_starts(e, &base.setup, dec_x, dec_y) {
+        // Only where the fit from the baseline stalled short of what the decrements say.
+        let (found, hinted) = (f.setup.get(Free::Effect(e)), s2.get(Free::Effect(e)));
+        if found >= 0.5 * hinted {
+            continue;
+        }
+        // Through the growing windows: on a long record a start with other damping has
+        // another amplitude history, so another period, and would lose the phase at once.
+        // A second opinion, on a budget: it mostly confirms the first (on all five measured
+        // records it ends at the same optimum), so it is not let crawl, and on a long record
+        // it must first do better on the first swings, both fitted there.
+        let screen = window(data, data.t_s[0] + REFIT_SCREEN_PERIODS * period);
+        if screen.t_s.len() < data.t_s.len() {
+            let first = fit_seeded(&screen, &f.setup, &fr, &SCREEN_OPTIONS, f.prefix_seed(screen.t_s.len()).as_ref());
+            let other = fit_locked(&screen, &s2, &fr, period, &SCREEN_OPTIONS);
+            if let (Ok(a), Ok(b)) = (&first, &other)
+                && !(b.fit.rss < (1.0 - REFIT_SCREEN_GAIN) * a.rss)
+            {
                 continue;
             }
-            // Through the growing windows: on a long record a start with other damping has
-            // another amplitude history, so another period, and would lose the phase at once.
-            // A second opinion, on a budget: it mostly confirms the first (on all five measured
-            // records it ends at the same optimum), so it is not let crawl, and on a long record
-            // it must first do better on the first swings, both fitted there.
-            let screen = window(data, data.t_s[0] + REFIT_SCREEN_PERIODS * period);
-            if screen.t_s.len() < data.t_s.len() {
-                let first = fit_seeded(&screen, &f.setup, &fr, &SCREEN_OPTIONS, f.prefix_seed(screen.t_s.len()).as_ref());
-                let other = fit_locked(&screen, &s2, &fr, period, &SCREEN_OPTIONS);
-                if let (Ok(a), Ok(b)) = (&first, &other)
-                    && !(b.fit.rss < (1.0 - REFIT_SCREEN_GAIN) * a.rss)
-                {
-                    continue;
-                }
-            }
-            if let Ok(g) = fit_locked(data, &s2, &fr, period, &REFIT_OPTIONS)
-                && g.fit.rss < f.rss
-            {
-                f = g.fit;
-            }
         }
-        // From a baseline that cannot hold the phase, an effect that fixes the period may need
-        // the growing windows too.
-        if !locked.check.passed
-            && !phase_check(data, &f.model_observed, period).passed
-            && let Ok(g) = fit_locked(data, &s, &fr, period, &FIT_OPTIONS)
+        if let Ok(g) = fit_locked(data, &s2, &fr, period, &REFIT_OPTIONS)
+            && g.fit.rss < f.rss
         {
-            return Some(if g.fit.rss < f.rss { g.fit } else { f });
+            f = g.fit;
         }
-        Some(f)
     }
+    // From a baseline that cannot hold the phase, an effect that fixes the period may need
+    // the growing windows too.
+    if !locked.check.passed
+        && !phase_check(data, &f.model_observed, period).passed
+        && let Ok(g) = fit_locked(data, &s, &fr, period, &FIT_OPTIONS)
+    {
+        return Some(if g.fit.rss < f.rss { g.fit } else { f });
+    }
+    Some(f)
 }
 
 /// Stage 2b's jobs: every pair of candidates, each as (the effect whose single fit is the
@@ -965,7 +963,7 @@ fn fit_single(b: &Baselined, e: Effect, dec: &(Vec<f64>, Vec<f64>)) -> Option<Fi
 /// neutral value), and again from the other single where that does better (screened on the
 /// first periods of a long record). A pair neither of whose singles could be fitted is left out.
 fn pair_jobs(candidates: &[Effect], singles: &[(Effect, Fit)]) -> Vec<(Effect, Effect)> {
-    let single_of = |e: Effect| singles.iter().find(|(x, _)| *x == e).map(|(_, f)| f);
+    let single_of = |e: Effect| single_of(singles, e);
     let mut jobs = vec![];
     for (i, &a) in candidates.iter().enumerate() {
         for &b in &candidates[i + 1..] {
@@ -992,34 +990,32 @@ fn fit_pair(bl: &Baselined, (a, b): (Effect, Effect), singles: &[(Effect, Fit)])
     let period = *period;
     let single_of = |e: Effect| single_of(singles, e);
     let seed = single_of(a)?;
-    {
-        let mut fr = free.clone();
-        fr.push(Free::Effect(a));
-        fr.push(Free::Effect(b));
-        let mut s = seed.setup.clone();
-        s.set(Free::Effect(b), b.info().neutral);
-        let mut best = fit_seeded(data, &s, &fr, &PAIR_OPTIONS, Some(seed)).ok();
-        // A second start, from the other effect's single fit (the first effect added at
-        // neutral): from one start a pair can stop at a nearby optimum. On a long record it
-        // must first do better on the first periods, both fitted there.
-        if let (Some(other), Some(f)) = (single_of(b), best.as_ref()) {
-            let mut s2 = other.setup.clone();
-            s2.set(Free::Effect(a), a.info().neutral);
-            let screen = window(data, data.t_s[0] + REFIT_SCREEN_PERIODS * period);
-            let promising = screen.t_s.len() == data.t_s.len() || {
-                let first = fit_seeded(&screen, &f.setup, &fr, &SCREEN_OPTIONS, f.prefix_seed(screen.t_s.len()).as_ref());
-                let second = fit_seeded(&screen, &s2, &fr, &SCREEN_OPTIONS, other.prefix_seed(screen.t_s.len()).as_ref());
-                matches!((&first, &second), (Ok(x), Ok(y)) if y.rss < (1.0 - REFIT_SCREEN_GAIN) * x.rss)
-            };
-            if promising
-                && let Ok(g) = fit_seeded(data, &s2, &fr, &PAIR_OPTIONS, Some(other))
-                && g.rss < f.rss
-            {
-                best = Some(g);
-            }
+    let mut fr = free.clone();
+    fr.push(Free::Effect(a));
+    fr.push(Free::Effect(b));
+    let mut s = seed.setup.clone();
+    s.set(Free::Effect(b), b.info().neutral);
+    let mut best = fit_seeded(data, &s, &fr, &PAIR_OPTIONS, Some(seed)).ok();
+    // A second start, from the other effect's single fit (the first effect added at
+    // neutral): from one start a pair can stop at a nearby optimum. On a long record it
+    // must first do better on the first periods, both fitted there.
+    if let (Some(other), Some(f)) = (single_of(b), best.as_ref()) {
+        let mut s2 = other.setup.clone();
+        s2.set(Free::Effect(a), a.info().neutral);
+        let screen = window(data, data.t_s[0] + REFIT_SCREEN_PERIODS * period);
+        let promising = screen.t_s.len() == data.t_s.len() || {
+            let first = fit_seeded(&screen, &f.setup, &fr, &SCREEN_OPTIONS, f.prefix_seed(screen.t_s.len()).as_ref());
+            let second = fit_seeded(&screen, &s2, &fr, &SCREEN_OPTIONS, other.prefix_seed(screen.t_s.len()).as_ref());
+            matches!((&first, &second), (Ok(x), Ok(y)) if y.rss < (1.0 - REFIT_SCREEN_GAIN) * x.rss)
+        };
+        if promising
+            && let Ok(g) = fit_seeded(data, &s2, &fr, &PAIR_OPTIONS, Some(other))
+            && g.rss < f.rss
+        {
+            best = Some(g);
         }
-        best
     }
+    best
 }
 
 /// A pair that fits better than one of its singles, with the other effect within
