@@ -343,7 +343,9 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
     let mut camera = Camera::of(model);
     // The motion last sampled (seen, φ̇), which a time a rounding error past the end repeats.
     let mut last = (init.phi_rad, init.omega_rad_s);
-    let mut out = Samples { phi_rad: Vec::with_capacity(times_s.len()), omega_rad_s: Vec::with_capacity(times_s.len()), extrema: Vec::new() };
+    // Filled in place rather than pushed: on the page, built for size, `Vec::push` stayed a call
+    // per sample (1 % of a diagnosis).
+    let mut out = Samples { phi_rad: vec![0.0; times_s.len()], omega_rad_s: vec![0.0; times_s.len()], extrema: Vec::new() };
     let Some(&t_last) = times_s.last() else { return Ok(out) };
     if times_s[0] < t0_s || !t_last.is_finite() {
         return Err(SimError::Param(ParamError::new("sample times", times_s[0], format!("sorted finite times ≥ the start time {t0_s} s"))));
@@ -355,7 +357,7 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
     let iopts = Options { max_steps, h_max, ..sample_tolerance(rtol, init, period) };
     let t_end = (t_last - t0_s) / scale;
     let mut next = 0usize;
-    let (phi, omega, extrema) = (&mut out.phi_rad, &mut out.omega_rad_s, &mut out.extrema);
+    let (phi, omega, extrema) = (&mut out.phi_rad[..], &mut out.omega_rad_s[..], &mut out.extrema);
     integrate::integrate(model, 0.0, [init.phi_rad, init.omega_rad_s], t_end, &iopts, |r| {
         match r {
             Report::Segment(d, _) => {
@@ -370,8 +372,8 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
                     let t = if t < t1 { t } else { t1 };
                     let (p, w) = (d.eval_component(t, 0), d.eval_component(t, 1));
                     let seen = camera.seen(d, t, p, w);
-                    phi.push(sensor.angle(seen, times_s[next] - t0_s));
-                    omega.push(sensor.rate(w));
+                    phi[next] = sensor.angle(seen, times_s[next] - t0_s);
+                    omega[next] = sensor.rate(w);
                     last = (seen, w);
                     next += 1;
                 }
@@ -387,10 +389,11 @@ pub fn sample_at(model: &Model, init: &Initial, t0_s: f64, times_s: &[f64], rtol
         Go::Continue
     })?;
     // The last time can fall a rounding error past the final segment.
-    while out.phi_rad.len() < times_s.len() {
-        let t = times_s[out.phi_rad.len()] - t0_s;
-        out.phi_rad.push(sensor.angle(last.0, t));
-        out.omega_rad_s.push(sensor.rate(last.1));
+    // Indexed: the zipped form is 0.25 KB more of the page's wasm.
+    #[allow(clippy::needless_range_loop)]
+    for k in next..times_s.len() {
+        out.phi_rad[k] = sensor.angle(last.0, times_s[k] - t0_s);
+        out.omega_rad_s[k] = sensor.rate(last.1);
     }
     Ok(out)
 }

@@ -61,15 +61,23 @@ fn cost(r: &[f64]) -> f64 {
 
 /// JᵀJ (p × p, row-major) and Jᵀr of a Jacobian `jac` (n × p, row-major) and a vector `r`
 /// (length n).
+///
+/// Written with slices zipped rather than indices: the page's wasm is built for size, where the
+/// indexed loops kept a bounds check and a range iterator's call per term (4 % of the string
+/// record's diagnosis in the page, `node --cpu-prof tests/e2e/perf-node.mjs`). The sums run in
+/// the same order either way.
 pub fn normal_equations(jac: &[f64], p: usize, r: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let mut jtj = vec![0.0; p * p];
     let mut g = vec![0.0; p];
-    for (i, ri) in r.iter().enumerate() {
-        let row = &jac[i * p..(i + 1) * p];
-        for a in 0..p {
-            g[a] += row[a] * ri;
-            for b in 0..=a {
-                jtj[a * p + b] += row[a] * row[b];
+    if p == 0 {
+        return (jtj, g);
+    }
+    for (row, ri) in jac.chunks_exact(p).zip(r) {
+        for (a, ((ga, &ra), jtj_a)) in g.iter_mut().zip(row).zip(jtj.chunks_exact_mut(p)).enumerate() {
+            *ga += ra * ri;
+            // The lower triangle, b ≤ a; the upper is mirrored below.
+            for (j, &rb) in jtj_a[..=a].iter_mut().zip(row) {
+                *j += ra * rb;
             }
         }
     }

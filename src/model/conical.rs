@@ -53,9 +53,14 @@ impl ConicalView {
     }
 
     /// The plane's turning rate Ψ̇ = (3/8)·ω_n·r·A² at the swing's state (φ rad, φ̇ rad/s), rad/s.
+    ///
+    /// Inlined, and min(·, 1) as a comparison (the same for every number, NaN included): on the
+    /// page, built for size, the call and libm's `fmin` were 3 % of the string record's diagnosis.
+    #[inline(always)]
     pub fn turn_rate(&self, phi_rad: f64, omega_rad_s: f64) -> f64 {
         let w = self.omega_n_rad_s;
-        let s = (trig::sin(0.5 * phi_rad).powi(2) + (omega_rad_s / (2.0 * w)).powi(2)).sqrt().min(1.0);
+        let s = (trig::sin(0.5 * phi_rad).powi(2) + (omega_rad_s / (2.0 * w)).powi(2)).sqrt();
+        let s = if s < 1.0 { s } else { 1.0 };
         let amp = 2.0 * s.asin();
         0.375 * w * self.ratio * amp * amp
     }
