@@ -33,13 +33,15 @@ echo "[build-web] wasm-opt -Oz --converge (npm binaryen: $(wasm-opt --version))"
 # --flatten --rereloop between two -Oz rounds (1.9 KB gzipped, 2026-12-22; 30 s more to build):
 # flatten the IR, rebuild its control flow from scratch (binaryen's Relooper), and let -Oz shrink
 # what that exposes. The page's diagnosis is as fast (`node tests/e2e/perf-realdata.mjs 3`,
-# docs/web.md).
+# docs/web.md). A second flatten/rereloop round: 0.3 KB more (2026-12-25, 300,113 -> 299,783
+# bytes; a third gives back 0.25 KB), as fast (`node tests/e2e/perf-node.mjs 5 --only
+# tracker_string_86deg_371s.csv A B`: 2.14 vs 2.16 s).
 # --low-memory-unused, --zero-filled-memory (1.6 KB gzipped): both hold for this module: rustc's
 # wasm32 layout puts the stack first and the data at 1 MiB (nothing addresses the first 1024
 # bytes), and the memory is the module's own (exported, not imported), so it starts zeroed.
 # --strip-producers, --strip-target-features (0.2 KB gzipped): two custom sections for tools (who
 # compiled it, which features it was built for); no browser reads them.
-wasm-opt -Oz --flatten --rereloop -Oz -Oz --converge --low-memory-unused --zero-filled-memory --strip-producers --strip-target-features --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+wasm-opt -Oz --flatten --rereloop -Oz --flatten --rereloop -Oz -Oz --converge --low-memory-unused --zero-filled-memory --strip-producers --strip-target-features --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
   --enable-mutable-globals --enable-reference-types --enable-multivalue \
   "$BG" -o "$BG.opt"
 mv "$BG.opt" "$BG"

@@ -253,3 +253,50 @@ fn frame_slips_on_the_misspecified_series_move_clocks_the_right_way() {
     assert!(worse <= 1, "{worse} clocks made worse");
     assert!(false_hits <= 1, "{false_hits} records without slips touched");
 }
+
+/// The comparison's best fit of C is the diagnosis' plate-mode baseline (one definition, through
+/// `fit::robust::best_locked`): on a long record (60 s, 55 cycles, C = 0.4) both give the same C
+/// to the bit, with the phase held, and the right one.
+#[test]
+fn the_comparisons_best_c_is_the_diagnosis_baseline() {
+    use pendulum::diagnose::{DiagnoseOptions, diagnose};
+    let truth = Params { interaction_c: 0.4, ..Params::default() };
+    let m = record(&truth, 30.0, 60.0, 0.0, 0.2);
+    let cmp = compare(&m, &Params::default(), &CompareOptions::default()).unwrap();
+    let d = diagnose(&m, &Params::default(), &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).unwrap();
+    assert_eq!(cmp.best_c.to_bits(), d.baseline.c.to_bits(), "compare {} vs diagnosis {}", cmp.best_c, d.baseline.c);
+    assert!((cmp.best_c - 0.4).abs() < 3.0 * cmp.best_c_sigma.max(0.005), "C = {} ± {}", cmp.best_c, cmp.best_c_sigma);
+    assert!(!cmp.notes.iter().any(|n| n.contains("phase") || n.contains("period")), "{:?}", cmp.notes);
+}
+
+/// The plate given against the record's period (`fit::robust::plate_period_note`): silent within
+/// [0.8, 1.25] × the plate's small-angle period, a note outside it; the comparison and the
+/// diagnosis carry it. On a plate 2.5 × as long as the one entered (period √2.5 = 1.58 × the
+/// plate's),
+/// both say so, first in the comparison's notes; on the paper's plate neither does.
+#[test]
+fn a_record_far_from_the_plates_period_gets_a_note_and_is_still_compared() {
+    use pendulum::diagnose::{DiagnoseOptions, diagnose};
+    use pendulum::fit::robust::plate_period_note;
+    let p = Params::default();
+    let w = std::f64::consts::TAU / p.small_angle_period_s();
+    for (ratio, noted) in [(0.79, true), (0.81, false), (1.0, false), (1.24, false), (1.26, true)] {
+        let note = plate_period_note(&p, w / ratio);
+        assert_eq!(note.is_some(), noted, "ratio {ratio}: {note:?}");
+        if let Some(n) = note {
+            assert!(n.contains(&format!("{ratio:.2} ×")) && n.contains("lumped mode"), "{n}");
+        }
+    }
+    assert!(plate_period_note(&p, f64::NAN).is_none());
+    let long = Params { length_m: 2.5 * p.length_m, ..p.clone() };
+    let m = record(&long, 30.0, 40.0, 0.0, 0.2);
+    let cmp = compare(&m, &p, &CompareOptions::default()).unwrap();
+    let said = |n: &String| n.contains("× the plate's 1.060 s") && n.contains("not the rig's");
+    assert!(said(&cmp.notes[0]), "{:?}", cmp.notes);
+    let d = diagnose(&m, &p, &DiagnoseOptions { no_forecast: true, ..DiagnoseOptions::default() }).unwrap();
+    assert!(d.notes.iter().any(said), "{:?}", d.notes);
+    let lumped = diagnose(&m, &p, &DiagnoseOptions { lumped: true, no_forecast: true, ..DiagnoseOptions::default() }).unwrap();
+    assert!(!lumped.notes.iter().any(|n| n.contains("small-angle period")), "lumped mode fits ω_n: {:?}", lumped.notes);
+    let own = compare(&record(&p, 30.0, 20.0, 0.0, 0.2), &p, &CompareOptions::default()).unwrap();
+    assert!(!own.notes.iter().any(|n| n.contains("small-angle period")), "{:?}", own.notes);
+}

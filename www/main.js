@@ -377,6 +377,10 @@ async function runCompare() {
   }
 }
 
+
+/** A note from the core (lower case, no full stop) as a sentence of a paragraph. */
+const sentence = (n) => `${n[0].toUpperCase()}${n.slice(1)}${/[.!?]$/.test(n) ? '' : '.'}`;
+
 function showComparison(c, ms) {
   plots.redraw(['compare', 'residual']);
   const rows = c.curves.map((k) => {
@@ -393,7 +397,7 @@ function showComparison(c, ms) {
   });
   $('compare-table').tBodies[0].replaceChildren(...rows);
   if ($('auto-align').checked) $('t-start').value = c.t_start_s.toFixed(3);
-  $('compare-notes').textContent = [`Model from data time ${c.t_start_s.toFixed(3)} s (φ₀ = ${(c.phi0_rad * 180 / Math.PI).toFixed(2)}°, φ̇₀ = ${c.omega0_rad_s.toFixed(3)} rad/s); best-fit C = ${c.best_c.toFixed(3)} ± ${c.best_c_sigma.toFixed(3)}; data period ${c.data_period_s.toFixed(4)} s.`, ...c.notes].join(' ');
+  $('compare-notes').textContent = [`Model from data time ${c.t_start_s.toFixed(3)} s (φ₀ = ${(c.phi0_rad * 180 / Math.PI).toFixed(2)}°, φ̇₀ = ${c.omega0_rad_s.toFixed(3)} rad/s); best-fit C = ${c.best_c.toFixed(3)}${Number.isFinite(c.best_c_sigma) ? ` ± ${c.best_c_sigma.toFixed(3)}` : ' (its uncertainty cannot be computed here)'}; data period ${c.data_period_s.toFixed(4)} s.`, ...c.notes.map(sentence)].join(' ');
   $('export-json').disabled = false;
   status(`Compared in ${ms.toFixed(0)} ms (${work.mode}).`);
 }

@@ -44,9 +44,9 @@ use serde::Serialize;
 
 use crate::data::Measurement;
 use crate::fit::lm::LmOptions;
-use crate::fit::robust::{LockedFit, PhaseCheck, fit_locked, phase_check, swing_start, window};
+use crate::fit::robust::{LockedFit, PhaseCheck, best_locked, fit_locked, phase_check, plate_period_note, plate_starts, swing_start, window};
 use crate::fit::{Fit, FitError, Free, Prepared, Setup, fit_seeded, fit_with, initial_state, median, prepare, swing_estimates};
-use crate::model::{Effect, Initial, Observable, Params};
+use crate::model::{Effect, Observable, Params};
 use crate::par::par_map;
 use crate::trig;
 
@@ -773,6 +773,8 @@ struct Baselined {
     paper: Vec<PaperFit>,
     /// The release's size, rad.
     release_rad: f64,
+    /// In plate mode, where the record's period is far from the plate's ([`plate_period_note`]).
+    geometry_note: Option<String>,
 }
 
 fn baselined(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result<Baselined, FitError> {
@@ -788,39 +790,9 @@ fn baselined(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result
     // 1. Baseline: start values from the swings (ω_n from half-periods against amplitude, the
     // drag from the decay of 1/A), then windows that grow while the phase stays locked
     // (fit::robust); multi-start on C in plate mode.
-    let base_setup = |c: f64, init: Initial| -> Setup {
-        if lumped {
-            Setup::lumped(start.omega_n_rad_s, k_est, init, data.t_start_s)
-        } else {
-            let mut s = Setup::plate(params, init, data.t_start_s);
-            s.params.interaction_c = c;
-            s
-        }
-    };
     let free = base_free(lumped);
-    let c_est = {
-        let p = params;
-        (4.0 * p.mass_kg * k_est / (3.0 * p.width_m * p.density_kg_m3 * p.length_m.powi(2)) - 1.0).clamp(-0.9, 5.0)
-    };
-    let starts: Vec<f64> = if lumped { vec![0.0] } else { vec![c_est, 0.5] };
-    let mut baseline: Option<LockedFit> = None;
-    let mut last_err = None;
-    for c in starts {
-        match fit_locked(&data, &base_setup(c, init), &free, period, &FIT_OPTIONS) {
-            Ok(f) => {
-                let better = match &baseline {
-                    None => true,
-                    Some(b) => (f.check.passed && !b.check.passed) || (f.check.passed == b.check.passed && f.fit.rss < b.fit.rss),
-                };
-                if better {
-                    baseline = Some(f);
-                }
-            }
-            Err(e) => last_err = Some(e),
-        }
-    }
-    let mut locked =
-        baseline.ok_or_else(|| FitError(format!("the paper's model could not be fitted to this record: {}", last_err.map(|e| e.0).unwrap_or_default())))?;
+    let starts = if lumped { vec![Setup::lumped(start.omega_n_rad_s, k_est, init, data.t_start_s)] } else { plate_starts(params, init, data.t_start_s, k_est) };
+    let mut locked = best_locked(&data, &starts, &free, period, &FIT_OPTIONS)?;
     // In plate mode the period is the geometry's: a model whose period is off cannot hold the
     // phase of a long record, and that is the gap to diagnose, not a failed fit. Whether the
     // record can be followed at all is checked with the clock free (a reference fit); if that
@@ -830,7 +802,7 @@ fn baselined(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result
     if !locked.check.passed && !lumped {
         let mut rfree = free.clone();
         rfree.push(Free::Effect(Effect::TimeScale));
-        let mut rs = base_setup(c_est, init);
+        let mut rs = starts[0].clone();
         rs.set(Free::Effect(Effect::TimeScale), 1.0);
         if let Ok(r) = fit_locked(&data, &rs, &rfree, period, &FIT_OPTIONS)
             && r.check.passed
@@ -879,6 +851,7 @@ fn baselined(m: &Measurement, params: &Params, opts: &DiagnoseOptions) -> Result
         data,
         period,
         omega_n_start_rad_s: start.omega_n_rad_s,
+        geometry_note: if lumped { None } else { plate_period_note(params, start.omega_n_rad_s) },
         locked,
         reference,
         base,
@@ -1232,7 +1205,7 @@ fn forecast_fits(w: &Weighed) -> Vec<usize> {
 /// Stage 5: the report: hypotheses best first, forecasts, the gap and the loss budget, the
 /// verdict's words and flags, notes, curves; and the follow-up (limits, advice) left to run.
 fn assemble(b: Baselined, w: Weighed, v: Decided, forecasts: &[Option<f64>], opts: &DiagnoseOptions) -> (Diagnosis, FollowUp) {
-    let Baselined { data, period, omega_n_start_rad_s, locked, reference, base, free, sensor_alone, paper, release_rad, .. } = b;
+    let Baselined { data, period, omega_n_start_rad_s, locked, reference, base, free, sensor_alone, paper, release_rad, geometry_note, .. } = b;
     let Weighed { reports, scores, none_probability, none_own_probability, n_eff, floor, eta, dec: (dec_x, dec_y), .. } = w;
     let Decided { mut verdict, verdict_fit, leader, main } = v;
     let lumped = opts.lumped;
@@ -1333,6 +1306,7 @@ fn assemble(b: Baselined, w: Weighed, v: Decided, forecasts: &[Option<f64>], opt
     // In lumped mode there is no C: report the drag factor's equivalent for the given plate.
     let (c, c_sigma) = if lumped { (f64::NAN, f64::NAN) } else { base.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN)) };
     let mut notes = data.notes.clone();
+    notes.extend(geometry_note);
     if lumped {
         notes.push(lumped_note());
     }
@@ -1389,9 +1363,7 @@ pub fn ruled_out_note(ruled_out: &[Effect]) -> String {
     format!("ruled out by the settings (the rig cannot have them): {}; not fitted, weighed or given a limit", names.join(", "))
 }
 
-/// Optimiser settings of every fit in a diagnosis: the relative cost change of 1e-7 that stops
-/// it moves a BIC by n_eff·1e-7, far below any threshold used.
-pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 25, ftol: 1e-5, xtol: 1e-8, fd_step: 1e-5, covariance: true };
+pub use crate::fit::robust::FIT_OPTIONS;
 
 fn lumped_note() -> String {
     let untested: Vec<&str> = Effect::ALL.into_iter().filter(|e| !e.info().lumped_candidate).map(Effect::name).collect();
@@ -1781,6 +1753,7 @@ impl Diagnosis {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Initial;
 
     fn report(h: Hypothesis) -> EffectReport {
         EffectReport {

@@ -1376,10 +1376,24 @@ pub fn compare(m: &Measurement, params: &Params, opts: &CompareOptions) -> Resul
         s.params.interaction_c = c;
         fits.push(fit(&data, &s, &[Free::Phi0, Free::Omega0])?);
     }
-    let start = if fits[0].rss <= fits[1].rss { &fits[0] } else { &fits[1] };
-    let free_c = fit(&data, &start.setup, &[Free::Phi0, Free::Omega0, Free::InteractionC])?;
+    // The best fit of C as the diagnosis' plate-mode baseline has it (robust::best_locked): from
+    // the swings' decay and from 0.5, through windows that grow while the phase holds; a fit of
+    // the whole record at once loses the phase of a long one.
+    let Some(start) = robust::swing_start(&data) else {
+        return Err(FitError("the record shows no complete swing above the noise: no period can be measured".into()));
+    };
+    let (_, k_est, _, _) = swing_estimates(&data);
+    let starts = robust::plate_starts(params, init, data.t_start_s, k_est);
+    let locked = robust::best_locked(&data, &starts, &[Free::Phi0, Free::Omega0, Free::InteractionC], start.first_period_s, &robust::FIT_OPTIONS)?;
+    let free_c = locked.fit;
     let (best_c, best_c_sigma) = free_c.value(Free::InteractionC).unwrap_or((f64::NAN, f64::NAN));
     let mut notes: Vec<String> = data.release.iter().chain(&data.notes).cloned().collect();
+    if let Some(n) = robust::plate_period_note(params, start.omega_n_rad_s) {
+        notes.insert(0, n);
+    }
+    if !locked.check.passed {
+        notes.push(format!("best fit of C: {}", locked.check.summary));
+    }
     if !free_c.converged {
         notes.push("the best-fit C search stopped at its iteration limit".into());
     }

@@ -21,11 +21,16 @@
 use serde::Serialize;
 
 use super::{Fit, FitError, Free, Prepared, Setup, fit_with, half_swings, lm::LmOptions, median};
+use crate::model::{Initial, Params};
 
 use crate::trig;
 
 /// Largest crossing-time error accepted by the phase check, in periods.
 pub const MAX_PHASE_ERROR_PERIODS: f64 = 0.1;
+/// Optimiser settings of every fit in a diagnosis, and of the comparison's best fit of C: the
+/// relative cost change of 1e-5 that stops it moves a BIC by about n·1e-5, far below any
+/// threshold used.
+pub const FIT_OPTIONS: LmOptions = LmOptions { max_iter: 25, ftol: 1e-5, xtol: 1e-8, fd_step: 1e-5, covariance: true };
 /// The first window, in (estimated) periods.
 pub const FIRST_WINDOW_PERIODS: f64 = 2.0;
 /// Each window is this many times the last.
@@ -255,6 +260,70 @@ pub fn fit_locked(data: &Prepared, start: &Setup, free: &[Free], period_s: f64, 
         setup = f.setup;
         span *= WINDOW_GROWTH;
     }
+}
+
+/// The interaction coefficient C that the swings' decay suggests, a plate fit's first start:
+/// the plate's drag factor is k = 3·(1 + C)·ρ·B·L²/(4·m) (1/rad; the relation
+/// [`Setup::lumped`] maps a lumped fit onto a plate by), so C = 4·m·k/(3·B·ρ·L²) − 1 for the
+/// `k_est_per_rad` that the decay of 1/A gives ([`super::swing_estimates`]), kept within
+/// [−0.9, 5].
+pub fn c_from_drag(p: &Params, k_est_per_rad: f64) -> f64 {
+    (4.0 * p.mass_kg * k_est_per_rad / (3.0 * p.width_m * p.density_kg_m3 * p.length_m.powi(2)) - 1.0).clamp(-0.9, 5.0)
+}
+
+/// The starts of a plate fit of C ([`best_locked`]): the plate `p` from `init` at `t0_s`, with
+/// C from the swings' decay ([`c_from_drag`]) and with C = 0.5.
+pub fn plate_starts(p: &Params, init: Initial, t0_s: f64, k_est_per_rad: f64) -> Vec<Setup> {
+    let at = |c: f64| {
+        let mut s = Setup::plate(p, init, t0_s);
+        s.params.interaction_c = c;
+        s
+    };
+    vec![at(c_from_drag(p, k_est_per_rad)), at(0.5)]
+}
+
+/// The paper's model fitted to the whole record by [`fit_locked`] from each start in turn; the
+/// best is the one that holds the phase, then the one of lower RSS. The plate's C fitted this
+/// way is the diagnosis' baseline and the comparison's best fit: one definition of "the paper's
+/// model with C fitted".
+pub fn best_locked(data: &Prepared, starts: &[Setup], free: &[Free], period_s: f64, opts: &LmOptions) -> Result<LockedFit, FitError> {
+    let mut best: Option<LockedFit> = None;
+    let mut last_err = None;
+    for start in starts {
+        match fit_locked(data, start, free, period_s, opts) {
+            Ok(f) => {
+                let better = match &best {
+                    None => true,
+                    Some(b) => (f.check.passed && !b.check.passed) || (f.check.passed == b.check.passed && f.fit.rss < b.fit.rss),
+                };
+                if better {
+                    best = Some(f);
+                }
+            }
+            Err(e) => last_err = Some(e),
+        }
+    }
+    best.ok_or_else(|| FitError(format!("the paper's model could not be fitted to this record: {}", last_err.map(|e| e.0).unwrap_or_default())))
+}
+
+/// The plate given against the record's own period: a note where the record's small-angle
+/// period (2π/`omega_n_data_rad_s`, [`SwingStart`]) is outside [0.8, 1.25] × the plate's
+/// (`Params::small_angle_period_s`; C, a drag coefficient, does not enter it). Within their
+/// plausible ranges the library's effects move the period by −12 % (a hinge at 30 % of
+/// gravity's stiffness) to +11 % (added inertia at 3 × the flat plate's), −7 % for a pivot 20 %
+/// of L down, −18 % to +11 % for a pair; so beyond these bounds the plate entered is most likely
+/// not the rig's, a fit of C can only chase the drag, and a diagnosis explains the wrong
+/// geometry. The record is still compared and diagnosed: the note says what to do.
+pub fn plate_period_note(params: &Params, omega_n_data_rad_s: f64) -> Option<String> {
+    let (t_data, t_plate) = (std::f64::consts::TAU / omega_n_data_rad_s, params.small_angle_period_s());
+    let ratio = t_data / t_plate;
+    // Not `!(0.8..=1.25).contains(..)`, which holds for NaN (no period: no note).
+    #[allow(clippy::manual_range_contains)]
+    (ratio < 0.8 || ratio > 1.25).then(|| {
+        format!(
+            "small-angle period {t_data:.3} s, {ratio:.2} × the plate's {t_plate:.3} s: more than any effect in the library changes it, so L, B or m are likely not the rig's; enter the rig's, or diagnose in lumped mode (it fits ω_n)"
+        )
+    })
 }
 
 #[cfg(test)]

@@ -156,7 +156,14 @@ test('each import dialect gives the right row count and an overlay', async () =>
         const cells = await page.$$eval('#compare-table tbody td', (tds) => tds.map((c) => c.textContent));
         assert.ok(cells.every((c) => !/NaN|undefined/.test(c)), `${name}: ${JSON.stringify(cells)}`);
       }
-      if (base === 'opencv_simple_L065.csv') await shot(page, 'app-import-real-record.png');
+      if (base === 'opencv_simple_L065.csv') {
+        // The rig is not the form's plate (its period is 1.54 × the plate's): the comparison says
+        // so, and what to do, and shows no NaN or Infinity for the fit's uncertainty.
+        const notes = await text(page, '#compare-notes');
+        assert.match(notes, /Small-angle period 1\.63\d s, 1\.5\d × the plate's 1\.060 s: .* not the rig's; .*lumped mode.*\. /, notes);
+        assert.ok(!/NaN|Infinity/.test(notes), notes);
+        await shot(page, 'app-import-real-record.png');
+      }
     }
     clean(log);
   } finally {
