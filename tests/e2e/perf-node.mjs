@@ -1,7 +1,7 @@
 // The page's diagnosis (diagnosis_begin … diagnosis_finish in one instance, as www/work.js runs it with one worker: import, lumped diagnosis with
 // forecasts, the view) of every record in data/realdata/, run in Node on the page's own wasm —
 // no browser, so one wasm instance serves every run and two builds can be interleaved:
-//   node tests/e2e/perf-node.mjs [runs=5] [--only RECORD.csv] [pkg-dir ...]   (default pkg-dir: www/pkg)
+//   node tests/e2e/perf-node.mjs [runs=5] [--only RECORD.csv] [--compare] [pkg-dir ...]   (default pkg-dir: www/pkg)
 // e.g. `node tests/e2e/perf-node.mjs 5 /tmp/old/www/pkg www/pkg` (each build made by
 // scripts/build-web.sh). Per record and build: the median and every run, ms. The first run of an
 // instance includes V8's compile and tier-up of the wasm; the median of 5 is past it. A record's
@@ -19,6 +19,10 @@ const args = process.argv.slice(3);
 const runs = Number(process.argv[2] ?? 5);
 const at = args.indexOf('--only');
 const only = at >= 0 ? args.splice(at, 2)[1] : null;
+// --compare: time the compare panel's `compare_record` (the form's defaults: the paper's plate)
+// instead of the diagnosis.
+const cmpAt = args.indexOf('--compare');
+const comparing = cmpAt >= 0 && args.splice(cmpAt, 1).length > 0;
 const dirs = (args.length ? args : [join(ROOT, 'www', 'pkg')]).map((d) => resolve(d));
 const builds = [];
 for (const dir of dirs) {
@@ -51,10 +55,16 @@ for (const name of readdirSync(REAL).filter((f) => f.endsWith('.csv') && (!only 
   for (let i = 0; i < runs; i++) {
     builds.forEach((b, k) => {
       const t0 = performance.now();
-      const r = diagnose(b.mod, bytes);
-      ms[k].push(performance.now() - t0);
-      verdicts[k] = r.diagnosis.verdict?.probability;
+      if (comparing) {
+        const c = b.mod.compare_record(bytes, undefined, '', undefined);
+        ms[k].push(performance.now() - t0);
+        verdicts[k] = `C ${c.best_c.toFixed(3)}`;
+      } else {
+        const r = diagnose(b.mod, bytes);
+        ms[k].push(performance.now() - t0);
+        verdicts[k] = `P ${r.diagnosis.verdict?.probability}`;
+      }
     });
   }
-  builds.forEach((b, k) => console.log(`${name}  ${b.dir}  median ${median(ms[k]).toFixed(0)} ms  [${ms[k].map((t) => t.toFixed(0)).join(' ')}]  P ${verdicts[k]}`));
+  builds.forEach((b, k) => console.log(`${name}  ${b.dir}  median ${median(ms[k]).toFixed(0)} ms  [${ms[k].map((t) => t.toFixed(0)).join(' ')}]  ${verdicts[k]}`));
 }
