@@ -28,7 +28,7 @@ rm -rf "$OUT"
 wasm-bindgen --target web --out-dir "$OUT" "$WASM_IN"
 before="$(sizes "$BG")"
 
-echo "[build-web] wasm-opt -Oz --converge (npm binaryen: $(wasm-opt --version))"
+echo "[build-web] wasm-opt -Oz, two --flatten --rereloop rounds, --converge (npm binaryen: $(wasm-opt --version))"
 # --converge: repeat the passes while they shrink the module (0.5 KB gzipped).
 # --flatten --rereloop between two -Oz rounds (1.9 KB gzipped, 2026-12-22; 30 s more to build):
 # flatten the IR, rebuild its control flow from scratch (binaryen's Relooper), and let -Oz shrink
