@@ -1356,7 +1356,10 @@ fn curve(label: String, c: f64, data: &Prepared, f: &Fit, data_period: f64) -> C
 }
 
 /// Compare the model (geometry and fluid from `params`; still air) with C = 0.25, C = 0.5 and a
-/// best-fit C against the measured φ(t). For each the state at the first sample is fitted.
+/// best-fit C against the measured φ(t). At the paper's two values the state at the first sample
+/// is fitted; the best fit of C is the diagnosis' plate-mode baseline ([`robust::best_locked`]
+/// from [`robust::plate_starts`]). Its notes start with [`robust::plate_period_note`] where the
+/// record's period is far from the plate's.
 pub fn compare(m: &Measurement, params: &Params, opts: &CompareOptions) -> Result<Comparison, FitError> {
     if m.phi_rad.is_empty() && !m.omega_rad_s.is_empty() {
         return Err(FitError(format!(
