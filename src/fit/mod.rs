@@ -1369,7 +1369,7 @@ pub fn compare(m: &Measurement, params: &Params, opts: &CompareOptions) -> Resul
     }
     let data = prepare(m, opts.t_start_s)?;
     let init = initial_state(&data);
-    let (period, _, _, _) = swing_estimates(&data);
+    let (period, k_est, _, _) = swing_estimates(&data);
     if !period.is_finite() {
         return Err(FitError("the record shows no complete swing: no period can be measured".into()));
     }
@@ -1385,7 +1385,6 @@ pub fn compare(m: &Measurement, params: &Params, opts: &CompareOptions) -> Resul
     let Some(start) = robust::swing_start(&data) else {
         return Err(FitError("the record shows no complete swing above the noise: no period can be measured".into()));
     };
-    let (_, k_est, _, _) = swing_estimates(&data);
     let starts = robust::plate_starts(params, init, data.t_start_s, k_est);
     let locked = robust::best_locked(&data, &starts, &[Free::Phi0, Free::Omega0, Free::InteractionC], start.first_period_s, &robust::FIT_OPTIONS)?;
     let free_c = locked.fit;
