@@ -28,20 +28,24 @@ rm -rf "$OUT"
 wasm-bindgen --target web --out-dir "$OUT" "$WASM_IN"
 before="$(sizes "$BG")"
 
-echo "[build-web] wasm-opt -Oz, two --flatten --rereloop rounds, --converge (npm binaryen: $(wasm-opt --version))"
+echo "[build-web] wasm-opt -Oz, a --flatten --rereloop round, --converge, functions ordered by name (npm binaryen: $(wasm-opt --version))"
 # --converge: repeat the passes while they shrink the module (0.5 KB gzipped).
 # --flatten --rereloop between two -Oz rounds (1.9 KB gzipped, 2026-12-22; 30 s more to build):
 # flatten the IR, rebuild its control flow from scratch (binaryen's Relooper), and let -Oz shrink
 # what that exposes. The page's diagnosis is as fast (`node tests/e2e/perf-realdata.mjs 3`,
-# docs/web.md). A second flatten/rereloop round: 0.3 KB more (2026-12-25, 300,113 -> 299,783
-# bytes; a third gives back 0.25 KB), as fast (`node tests/e2e/perf-node.mjs 5 --only
-# tracker_string_86deg_371s.csv A B`: 2.14 vs 2.16 s).
+# docs/web.md).
+# --reorder-functions-by-name, last (2.0-2.8 KB gzipped, 2026-12-25): the code section in the
+# order of the functions' names, so that the monomorphised copies of one generic function, and a
+# module's functions, sit next to each other, inside gzip's 32 KB window, where one copy
+# compresses against the last. It changes no instruction, only the order. With it a second
+# flatten/rereloop round (0.3 KB without it) gives nothing (298,675 against 297,946 bytes), so
+# there is one.
 # --low-memory-unused, --zero-filled-memory (1.6 KB gzipped): both hold for this module: rustc's
 # wasm32 layout puts the stack first and the data at 1 MiB (nothing addresses the first 1024
 # bytes), and the memory is the module's own (exported, not imported), so it starts zeroed.
 # --strip-producers, --strip-target-features (0.2 KB gzipped): two custom sections for tools (who
 # compiled it, which features it was built for); no browser reads them.
-wasm-opt -Oz --flatten --rereloop -Oz --flatten --rereloop -Oz -Oz --converge --low-memory-unused --zero-filled-memory --strip-producers --strip-target-features --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+wasm-opt -Oz --flatten --rereloop -Oz -Oz --converge --reorder-functions-by-name --low-memory-unused --zero-filled-memory --strip-producers --strip-target-features --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
   --enable-mutable-globals --enable-reference-types --enable-multivalue \
   "$BG" -o "$BG.opt"
 mv "$BG.opt" "$BG"

@@ -5,7 +5,7 @@
 
 use pendulum::data::{ImportOptions, Measurement, import_csv};
 use pendulum::diagnose::loss::LossLaw;
-use pendulum::diagnose::{Confidence, DiagnoseOptions, Diagnosis, Hypothesis, diagnose};
+use pendulum::diagnose::{Confidence, DiagnoseOptions, Diagnosis, Hypothesis, Report, diagnose};
 use pendulum::model::{Effect, Params};
 
 /// The lumped diagnosis of the file `name` in the folder `dir` of the project, as imported.
@@ -71,6 +71,29 @@ fn assert_words_follow_numbers(name: &str, d: &Diagnosis) {
             assert!(text.contains(&format!("nested ({why})")), "{name}: {}", r.effect);
         }
     }
+    // The report marks the verdict's class (the page's bars in bold), and what it marks adds up
+    // to the verdict's probability; its evidence line (the text's and the page's) names them.
+    let report = Report::of(d);
+    assert_eq!(report.rows.len(), all.len(), "{name}");
+    assert_eq!(report.none_in_class, v.class.contains(&Hypothesis::None), "{name}");
+    let mut marked = if report.none_in_class { d.none_own_probability } else { 0.0 };
+    for (row, r) in report.rows.iter().zip(&all) {
+        assert_eq!((row.effect, row.in_class), (r.effect, v.class.contains(&r.effect)), "{name}");
+        if row.in_class {
+            marked += r.probability;
+        }
+    }
+    assert!((marked - v.probability).abs() < 1e-9, "{name}: the class {:?} marks {marked}, the verdict says {}", v.class, v.probability);
+    let names: Vec<String> = v.class.iter().map(|h| h.to_string()).collect();
+    let class = if names.len() > 1 { format!(" ({})", names.join(", ")) } else { String::new() };
+    assert!(
+        report
+            .evidence
+            .starts_with(&format!("How sure: the verdict's class{class} has a posterior of {:.3}, recalibrated to {:.3}", v.posterior, v.probability)),
+        "{name}: {}",
+        report.evidence
+    );
+    assert!(text.contains(&report.evidence), "{name}");
 }
 
 /// A rotary-encoder arm hand-released from about 63°: the amplitude falls by a near-constant

@@ -413,6 +413,8 @@ $('export-json').addEventListener('click', () => {
 // already formatted (bindings/src/diagnosis.rs) and the chart series (handed to the Session).
 // Everything shown is set with textContent.
 let diagnosisData = null;
+/** Which hypotheses of the diagnosis shown are in the verdict's class (see showSure). */
+let diagnosisClass = [];
 let diagnosisQuery = null;
 let diagSeq = 0;
 const mystery = { open: false, revealed: false };
@@ -539,7 +541,7 @@ async function fillLimits(seq, diagnosed) {
     d.verdict.advice = r.advice;
     d.simulations += r.simulations;
     root.limits = 'done';
-    showSure(d, r.limits_report);
+    showSure(d, diagnosisClass, r.limits_report);
     showAdvice(r.advice_report);
     setText('diagnose-elapsed', `diagnosed in ${(diagnosed.ms / 1000).toFixed(2)} s (${workers(diagnosed)}), detection limits${d.verdict.advice.length ? ' and advice' : ''} in ${(r.ms / 1000).toFixed(2)} s`);
   } catch (e) {
@@ -602,23 +604,26 @@ function effectRow(e, color, on) {
 
 /** Each hypothesis' own probability as ranked bars, from the core's diagnosis JSON
  * (`effects[].probability`, `pairs[].probability`, `none_own_probability`; `none_probability` is
- * none's class', which may hold twins), and the detection limits as the report words them
- * (`limits`: the report's `limits`, null while they are computed). */
-function showSure(d, limits) {
+ * none's class', which may hold twins), the verdict's class marked (`inClass`: the report's
+ * `none_in_class`, then its rows' `in_class`, the effects and the pairs), and the detection limits as the report
+ * words them (`limits`: the report's `limits`, null while they are computed). */
+function showSure(d, inClass, limits) {
   $('diagnose-sure').hidden = !d;
   if (!d) return;
   const others = [...d.effects, ...d.pairs].map((e) => ({ name: e.effect, p: e.probability }));
   const hyps = [{ name: 'none', p: d.none_own_probability }, ...others]
+    .map((h, i) => ({ ...h, inClass: inClass[i] }))
     .filter((h) => Number.isFinite(h.p)).sort((a, b) => b.p - a.p);
   // The ranked head: every hypothesis above 0.1 %, at least the best three.
   const shown = hyps.filter((h, i) => i < 3 || h.p >= 1e-3);
   $('prob-bars').replaceChildren(...shown.map((h) => {
     const li = document.createElement('li');
     li.dataset.hypothesis = h.name;
+    li.classList.toggle('in-class', h.inClass);
     const label = document.createElement('span');
     label.className = 'label';
     label.textContent = h.name;
-    label.title = h.name;
+    label.title = h.inClass ? `${h.name}: in the verdict's class` : h.name;
     const bar = document.createElement('span');
     bar.className = 'bar';
     bar.style.width = `${Math.max(0.5, h.p * 100).toFixed(1)}%`; // CSSOM: allowed by the CSP
@@ -665,6 +670,7 @@ function showDiagnosis(v, ms) {
   setText('diagnose-keep', r.keep_in_mind ?? '');
   setText('diagnose-sensor', r.sensor ?? '');
   setText('diagnose-separate', r.separate ?? '');
+  setText('diagnose-evidence', r.evidence);
   setText('diagnose-baseline', r.baseline);
   setText('diagnose-check', r.baseline_check);
   setText('diagnose-release', r.release);
@@ -688,7 +694,8 @@ function showDiagnosis(v, ms) {
   head[5].textContent = `Forecast RMS [${r.unit}]`;
   $('diagnose-table').tBodies[0].replaceChildren(...r.rows.slice(0, v.singles).map((e, i) => effectRow(e, v.colors[i], on)));
   setText('diagnose-pairs', r.pairs);
-  showSure(diagnosisData, null);
+  diagnosisClass = [r.none_in_class, ...r.rows.map((row) => row.in_class)];
+  showSure(diagnosisData, diagnosisClass, null);
   $('diagnose-advice').hidden = true;
   $('diagnose-notes').replaceChildren(...r.notes.map((n) => { const li = document.createElement('li'); li.textContent = n; return li; }));
   $('export-diagnosis').disabled = false;

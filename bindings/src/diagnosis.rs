@@ -176,7 +176,9 @@ pub struct DiagnosisView {
 /// The report of `d` for the page: [`minus_numbers`] applied to every sentence and cell.
 pub fn page_report(mut r: Report) -> Report {
     let m = |s: &mut String| *s = minus_numbers(s);
-    for s in [&mut r.release, &mut r.baseline, &mut r.baseline_check, &mut r.gap, &mut r.damping, &mut r.pairs, &mut r.verdict, &mut r.confidence] {
+    for s in
+        [&mut r.release, &mut r.baseline, &mut r.baseline_check, &mut r.gap, &mut r.damping, &mut r.pairs, &mut r.verdict, &mut r.confidence, &mut r.evidence]
+    {
         m(s);
     }
     for s in [&mut r.loss, &mut r.rest, &mut r.sensor, &mut r.keep_in_mind, &mut r.separate].into_iter().flatten() {

@@ -42,6 +42,8 @@ pub struct Report {
     pub rest: Option<String>,
     /// Every fitted effect, then every pair, each best first.
     pub rows: Vec<Row>,
+    /// Whether `none` is in the verdict's class (the rows say it of each hypothesis).
+    pub none_in_class: bool,
     /// "Every pair of candidates, best first: …" (empty without pairs).
     pub pairs: String,
     /// "Verdict: … (on top of …)".
@@ -55,6 +57,9 @@ pub struct Report {
     pub keep_in_mind: Option<String>,
     /// "To separate them: …" for twins.
     pub separate: Option<String>,
+    /// "How sure: the verdict's class (…) has a posterior of …": how the probability was
+    /// reached ([`Report::evidence`]).
+    pub evidence: String,
     /// The detection limits, once computed (`None` before the follow-up has run, and with
     /// `--no-limits`).
     pub limits: Option<LimitsReport>,
@@ -79,6 +84,9 @@ pub struct Row {
     pub forecast: String,
     /// Its own posterior probability, `0.703`.
     pub probability: String,
+    /// In the verdict's class ([`Verdict::class`]): the hypotheses the record cannot tell
+    /// apart, whose probabilities add up to the verdict's.
+    pub in_class: bool,
     /// Serialised as [`FitStatus::name`].
     pub status: FitStatus,
     /// Why, in words.
@@ -162,7 +170,7 @@ impl Report {
         }
         let mut rows = Vec::with_capacity(d.effects.len() + d.pairs.len());
         for e in d.effects.iter().chain(&d.pairs) {
-            rows.push(row(e));
+            rows.push(row(e, &v.class));
         }
         let mut pairs = vec![];
         for p in &d.pairs {
@@ -182,6 +190,7 @@ impl Report {
             loss: d.loss.as_ref().map(|l| format!("Loss budget: {}.", l.summary)),
             rest: d.rest.as_ref().map(|r| format!("At the end: {}.", r.summary)),
             rows,
+            none_in_class: v.class.contains(&Hypothesis::None),
             pairs,
             verdict,
             sensor: (!v.sensor.is_empty()).then(|| format!("{}.", v.sensor_line())),
@@ -191,6 +200,7 @@ impl Report {
             ),
             keep_in_mind: (!v.flags.is_empty()).then(|| format!("Keep in mind: {}.", v.flags.join("; "))),
             separate: v.separate_by.as_ref().map(|s| format!("To separate them: {s}.")),
+            evidence: Report::evidence(d),
             limits: (!d.limits.is_empty()).then(|| limits_report(VerdictModel::of(v), d.noise_deg, &d.limits)),
             advice: advice_report(VerdictModel::of(v), &v.advice),
         }
@@ -198,10 +208,10 @@ impl Report {
 }
 
 impl Report {
-    /// How the probability was reached, for the text report (the page shows it as its bars and
-    /// the confidence line): the verdict's class and its posterior, P(none), the hypotheses
-    /// fitted, the model discrepancy, the tempering, the rule of the confidence words.
-    pub fn evidence(d: &Diagnosis) -> String {
+    /// How the probability was reached (the text report prints it after the verdict; the page
+    /// under its bars): the verdict's class and its posterior, P(none), the hypotheses fitted,
+    /// the model discrepancy, the tempering, the rule of the confidence words.
+    fn evidence(d: &Diagnosis) -> String {
         let v = &d.verdict;
         let u = d.unit_deg();
         let class = if v.class.len() > 1 {
@@ -211,7 +221,7 @@ impl Report {
             String::new()
         };
         let tempered = if d.tempering < 1.0 {
-            format!("; evidence tempered by η = {:.2}: even the best fit leaves {:.1} × the noise", d.tempering, MISFIT_RATIO / d.tempering.sqrt())
+            format!("; evidence tempered by η = {}: even the best fit leaves {:.1} × the noise", two_digits(d.tempering), MISFIT_RATIO / d.tempering.sqrt())
         } else {
             String::new()
         };
@@ -319,7 +329,7 @@ fn settling(x: f64) -> String {
     if x < claim && x.round() >= claim { format!("{:.1}", (x * 10.0).floor() / 10.0) } else { format!("{x:.0}") }
 }
 
-fn row(e: &EffectReport) -> Row {
+fn row(e: &EffectReport, class: &[Hypothesis]) -> Row {
     let mut param = vec![];
     for n in e.effect.effects() {
         if let Some(p) = e.params.iter().find(|p| p.name == n.param_name()) {
@@ -334,6 +344,7 @@ fn row(e: &EffectReport) -> Row {
         delta_bic: fixed(Some(e.delta_bic), 1),
         forecast: fixed(e.forecast_rms_deg, 3),
         probability: fixed(Some(e.probability), 3),
+        in_class: class.contains(&e.effect),
         status,
         why,
         name: if e.converged { e.effect.to_string() } else { format!("{} (fit did not converge)", e.effect) },
@@ -455,7 +466,7 @@ impl Diagnosis {
         for t in [&r.keep_in_mind, &r.separate].into_iter().flatten() {
             line(t);
         }
-        line(&Report::evidence(self));
+        line(&r.evidence);
         if let Some(a) = &r.advice {
             line(&a.caption);
             for l in &a.lines {

@@ -92,6 +92,13 @@ test('diagnosis of a hidden-effect record: the verdict names the truth, 7 ranked
     assert.equal(bars[0].name, TRUTH.effect, 'the most probable hypothesis first');
     for (let i = 1; i < bars.length; i++) assert.ok(bars[i].width <= bars[i - 1].width + 0.5, `ranked: ${JSON.stringify(bars)}`);
     for (const b of bars) assert.match(b.value, /^(\d+\.\d %|< 0\.1 %)$/, b.value);
+    // The verdict's class in bold (the report's in_class): what it marks adds up to the verdict's
+    // P (to the bars' rounding), and the core's evidence line under the bars says so.
+    const marked = await page.$$eval('#prob-bars li.in-class .value', (vs) => vs.map((v) => parseFloat(v.textContent) || 0));
+    const p = Number(verdict.match(/\(P = ([\d.]+)\)/)[1]);
+    assert.ok(marked.length >= 1 && Math.abs(marked.reduce((a, b) => a + b, 0) - 100 * p) < 0.1 * marked.length + 0.1, `class bars ${marked} against P = ${p}`);
+    assert.equal(await page.$eval('#prob-bars li', (l) => l.classList.contains('in-class')), true, 'the verdict leads its class');
+    assert.match(await text(page, '#diagnose-evidence'), new RegExp(`^How sure: the verdict's class.* has a posterior of [\\d.]+, recalibrated to ${p.toFixed(3)} on records whose physics the library lacks; P\\(none\\) = [\\d.]+; \\d+ hypotheses fitted`));
     const limits = await page.$$eval('#limits-table tbody tr', (rs) => rs.map((r) => [...r.cells].map((c) => c.textContent)));
     assert.equal(limits.length, 8, `every candidate but the verdict's: ${JSON.stringify(limits)}`);
     assert.ok(!limits.some((l) => l[0] === TRUTH.effect));
