@@ -377,7 +377,6 @@ async function runCompare() {
   }
 }
 
-
 /** A note from the core (lower case, no full stop) as a sentence of a paragraph. */
 const sentence = (n) => `${n[0].toUpperCase()}${n.slice(1)}${/[.!?]$/.test(n) ? '' : '.'}`;
 
@@ -605,8 +604,9 @@ function effectRow(e, color, on) {
 /** Each hypothesis' own probability as ranked bars, from the core's diagnosis JSON
  * (`effects[].probability`, `pairs[].probability`, `none_own_probability`; `none_probability` is
  * none's class', which may hold twins), the verdict's class marked (`inClass`: the report's
- * `none_in_class`, then its rows' `in_class`, the effects and the pairs), and the detection limits as the report
- * words them (`limits`: the report's `limits`, null while they are computed). */
+ * `none_in_class`, then its rows' `in_class`, the effects and the pairs), and the detection
+ * limits as the report words them (`limits`: the report's `limits`, null while they are
+ * computed). */
 function showSure(d, inClass, limits) {
   $('diagnose-sure').hidden = !d;
   if (!d) return;

@@ -337,15 +337,7 @@ pub fn minimize_seeded(f: &Residuals<'_>, x0: &[f64], lo: &[f64], hi: &[f64], op
             }
         }
     }
-    let mut jtj = vec![0.0; p * p];
-    for i in 0..n {
-        let row = &jac[i * p..(i + 1) * p];
-        for a in 0..p {
-            for b in 0..p {
-                jtj[a * p + b] += row[a] * row[b];
-            }
-        }
-    }
+    let (jtj, _) = normal_equations(&jac, p, &r);
     Ok(LmResult { x, r, cost: c, jtj_inv: spd_inverse(&jtj, p), jacobian: jac, iterations, evals, converged })
 }
 
