@@ -272,8 +272,7 @@ fn the_comparisons_best_c_is_the_diagnosis_baseline() {
 /// The plate given against the record's period (`fit::robust::plate_period_note`): silent within
 /// [0.8, 1.25] × the plate's small-angle period, a note outside it; the comparison and the
 /// diagnosis carry it. On a plate 2.5 × as long as the one entered (period √2.5 = 1.58 × the
-/// plate's),
-/// both say so, first in the comparison's notes; on the paper's plate neither does.
+/// plate's), both say so, first in the comparison's notes; on the paper's plate neither does.
 #[test]
 fn a_record_far_from_the_plates_period_gets_a_note_and_is_still_compared() {
     use pendulum::diagnose::{DiagnoseOptions, diagnose};
