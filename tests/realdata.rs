@@ -48,6 +48,9 @@ fn assert_words_follow_numbers(name: &str, d: &Diagnosis) {
         assert!(!d.gap.summary.contains("within noise"), "{name}: {}", d.gap.summary);
         assert!(d.gap.summary.contains("the model leaves"), "{name}: {}", d.gap.summary);
     }
+    // The gap map describes the misfit; which sensor terms it holds is the sensor rule's to say,
+    // on its own line: the heavy bob's centre drifts at 3.5 σ while the rule keeps no zero drift.
+    assert!(!d.gap.summary.contains("sensor"), "{name}: {}", d.gap.summary);
     let text = d.to_text();
     assert!(text.contains(&format!("Confidence: {}", v.confidence)), "{name}");
     assert!(!text.contains("no diagnosis"), "{name}: refused");

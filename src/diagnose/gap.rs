@@ -229,10 +229,11 @@ pub fn gap_map(data: &Prepared, fit: &Fit) -> Gap {
     if offset_deg.is_finite() && offset_deg.abs() > 2.0 * offset_sigma_deg && offset_deg.abs() > 0.5 * band.to_degrees() {
         words.push(format!("oscillation centre offset by {offset_deg:+.3}°"));
     }
+    // The drift is stated, not its cause: a sensor zero that moves and a rest position that
+    // shifts (a pivot that creeps, a camera that turns) draw the same line, and whether the
+    // record needs a zero drift is the sensor rule's to say (the report's sensor line).
     if offset_trend_deg_per_min.is_finite() && offset_trend_deg_per_min.abs() > 3.0 * offset_trend_sigma_deg_per_min {
-        words.push(format!(
-            "oscillation centre drifting by {offset_trend_deg_per_min:+.3}° per minute (± {offset_trend_sigma_deg_per_min:.3}): a sensor zero that moves over the record"
-        ));
+        words.push(format!("oscillation centre drifting by {offset_trend_deg_per_min:+.3}° per minute (± {offset_trend_sigma_deg_per_min:.3})"));
     }
     if rate_offset_deg_s.is_finite() && rate_offset_deg_s.abs() > 3.0 * rate_offset_sigma_deg_s {
         words.push(format!("measured rate {rate_offset_deg_s:+.3}°/s (± {rate_offset_sigma_deg_s:.3}) off the model's over whole cycles: a gyroscope bias"));
