@@ -1153,7 +1153,7 @@ fn extreme_range_edges() {
 
 // ------------------------------------------------------------------------------------------------
 // Bugs found here, reported with their exact inputs; each test fails until the bug is fixed.
-// Run them with `cargo test --test hardening -- --ignored`.
+// Run them with `cargo test --test all hardening:: -- --ignored`.
 
 /// Regression (was a bug): a time in minutes near the float limit overflowed to +∞ when scaled to
 /// seconds and was imported as a time (t_s = [0, inf]). Now the row is skipped as an infinite value.

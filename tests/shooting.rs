@@ -236,7 +236,7 @@ fn the_audit_finds_no_silent_miss() {
 }
 
 /// The stress sweep of docs/diagnosis.md's audit table, a measurement rather than a check (run
-/// it with `cargo test --release --test shooting -- --ignored --nocapture stress_sweep`): a plate
+/// it with `cargo test --release --test all -- --ignored --nocapture shooting::stress_sweep`): a plate
 /// 20 × the paper's mass released from 80° for 300 s (some 280 periods) with 20 % and 50 % added
 /// inertia, a hinge of 20 % of m·g·L/2, dry friction, viscous damping with a hinge; each
 /// audited in plate and lumped mode. It prints every miss and every audit's counts, and holds
