@@ -50,7 +50,7 @@ fn assert_words_follow_numbers(name: &str, d: &Diagnosis) {
     }
     // The gap map describes the misfit; which sensor terms it holds is the sensor rule's to say,
     // on its own line: the heavy bob's centre drifts at 3.5 σ while the rule keeps no zero drift.
-    assert!(!d.gap.summary.contains("sensor"), "{name}: {}", d.gap.summary);
+    assert!(!d.gap.summary.contains("sensor zero"), "{name}: {}", d.gap.summary);
     let text = d.to_text();
     assert!(text.contains(&format!("Confidence: {}", v.confidence)), "{name}");
     assert!(!text.contains("no diagnosis"), "{name}: refused");
@@ -97,6 +97,19 @@ fn assert_words_follow_numbers(name: &str, d: &Diagnosis) {
         report.evidence
     );
     assert!(text.contains(&report.evidence), "{name}");
+    // The loss budget is the verdict's own fit's, and named so (a pair's, not its first effect's).
+    let loss = d.loss.as_ref().expect("a loss budget");
+    assert!(loss.model == Hypothesis::None || loss.model == v.class[0], "{name}: the budget of {} under the verdict {}", loss.model, v.class[0]);
+    // The P(none) it states is none's alone, or is said to hold none's twins and gives none's
+    // own share beside it (the page's bar): on the 90° arm 0.984 with seven twins, 0.503 alone.
+    let stated = format!("P(none) = {:.3}", d.none_probability);
+    assert!(report.evidence.contains(&stated), "{name}: {}", report.evidence);
+    let twinned = format!("{stated} with the hypotheses the record cannot tell from it, {:.3} alone", d.none_own_probability);
+    assert!(
+        format!("{:.3}", d.none_probability) == format!("{:.3}", d.none_own_probability) || report.evidence.contains(&twinned),
+        "{name}: {}",
+        report.evidence
+    );
 }
 
 /// A rotary-encoder arm hand-released from about 63°: the amplitude falls by a near-constant
@@ -189,6 +202,15 @@ fn opencv_string_pendulum_keeps_its_offset_verdict() {
     assert_words_follow_numbers(name, &d);
     assert!(d.verdict.sensor.iter().any(|s| s.effect == Effect::AngleOffset), "{}", d.verdict.summary);
     assert_eq!(d.loss.as_ref().unwrap().dominant, LossLaw::QuadraticDrag);
+    // hinge_stiffness with dry friction, tied with hinge_stiffness + viscous_damping: the twin
+    // stands in for the partner, not for the named hinge spring, so the measurement that separates
+    // them is friction's against viscous damping's.
+    let v = &d.verdict;
+    assert_eq!((v.effect, v.combined_with), (Hypothesis::One(Effect::HingeStiffness), Some(Effect::CoulombFriction)), "{}", v.summary);
+    assert_eq!(v.ambiguous_with.first(), Some(&Effect::ViscousDamping), "{}", v.summary);
+    let want = pendulum::diagnose::separating_measurement(Effect::ViscousDamping, Effect::CoulombFriction);
+    assert_eq!(v.separate_by.as_deref(), Some(want.as_str()));
+    assert!(d.to_text().contains(&format!("To separate them: {want}.")));
 }
 
 /// The 90° rotary arm's first swing is driven by its coupled rotary base (it climbs from −90° to

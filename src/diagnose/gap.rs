@@ -104,8 +104,10 @@ fn mean_and_se(v: &[f64]) -> (f64, f64) {
 }
 
 /// The gap map of `data` against the fitted model `fit` (its angle for the swings; what was
-/// fitted, the angle or the rate, for the residuals).
-pub fn gap_map(data: &Prepared, fit: &Fit) -> Gap {
+/// fitted, the angle or the rate, for the residuals). `with_sensor_rms_deg`: where `fit` is the
+/// model before the sensor's terms that the baseline holds, the baseline's RMS with them (the
+/// misfit clause gives both, so that the report's two RMS figures are told apart).
+pub fn gap_map(data: &Prepared, fit: &Fit, with_sensor_rms_deg: Option<f64>) -> Gap {
     let model = &fit.model_phi_rad[..];
     let rate_record = data.observable == Observable::AngularVelocity;
     let centre = median(&data.phi_rad);
@@ -245,7 +247,8 @@ pub fn gap_map(data: &Prepared, fit: &Fit) -> Gap {
     // Whatever the clauses found, the whole record's misfit is stated when it is one.
     let rms_deg = fit.rms_rad.to_degrees();
     if rms_deg > misfit {
-        words.push(format!("the model leaves {rms_deg:.3}{u} RMS against {noise_deg:.3}{u} of noise over the record"));
+        let with = with_sensor_rms_deg.map(|r| format!(" (before the sensor's terms; with them the baseline leaves {r:.3}{u})")).unwrap_or_default();
+        words.push(format!("the model leaves {rms_deg:.3}{u} RMS against {noise_deg:.3}{u} of noise over the record{with}"));
     }
     Gap {
         swings,
@@ -300,25 +303,51 @@ pub fn damping_evidence(data: &Prepared, setup: &Setup) -> DampingEvidence {
     let (coef, sigma) = if n >= 4 { quadratic_fit(&xs, &ys) } else { ([f64::NAN; 3], [f64::INFINITY; 3]) };
     let coulomb_nm = coef[0] * kg / 2.0;
     let viscous_nms = coef[1] * 2.0 * j * omega / std::f64::consts::PI;
-    let sig = |i: usize| coef[i].is_finite() && coef[i].abs() > 2.0 * sigma[i];
     let summary = if n < 4 {
         format!("too few half-swings ({n} decrements) to regress the decrement on amplitude")
     } else {
-        let mut parts = vec![];
-        let name = ["constant (Coulomb friction)", "linear (viscous damping)", "quadratic (the paper's drag)"];
-        for i in 0..3 {
-            parts.push(format!("{} term {} ({:.2e} ± {:.1e})", name[i], if sig(i) { "significant" } else { "not significant" }, coef[i], sigma[i]));
-        }
-        let law = match (sig(0), sig(1), sig(2)) {
-            (false, false, true) => "the decay follows the paper's quadratic law".to_string(),
-            (true, false, false) => "the decay is Coulomb-like: constant loss per swing".to_string(),
-            (false, true, false) => "the decay is viscous-like: constant fraction per swing".to_string(),
-            (false, false, false) => "the amplitude range is too narrow to tell the laws apart".to_string(),
-            _ => "more than one damping law is at work".to_string(),
-        };
-        format!("{law}; {}; the fitted C predicts a₂ = {a2_baseline:.3}", parts.join(", "))
+        format!("{}; the baseline's drag predicts a₂ = {a2_baseline:.3}", damping_words(&coef, &sigma, &xs))
     };
     DampingEvidence { coef, sigma, n, a2_baseline, coulomb_nm, viscous_nms, summary }
+}
+
+/// The damping-law evidence in words, from the regression's coefficients and their standard
+/// errors (ΔA = a₀ + a₁·Ā + a₂·Ā², over the mean amplitudes `amps_rad`). The rule: a term is
+/// resolved where it lies more than 2σ above zero, and only resolved terms name a law. A term
+/// more than 2σ below zero is no damping law (every law takes energy out): the three terms are
+/// then trading against each other over the amplitudes there are, and the regression cannot
+/// tell the laws apart. Where none is resolved, the words say over how many decrements and
+/// which amplitudes, not why.
+fn damping_words(coef: &[f64; 3], sigma: &[f64; 3], amps_rad: &[f64]) -> String {
+    let above = |i: usize| coef[i].is_finite() && coef[i] > 2.0 * sigma[i];
+    let below = |i: usize| coef[i].is_finite() && coef[i] < -2.0 * sigma[i];
+    let name = ["constant (Coulomb friction)", "linear (viscous damping)", "quadratic (the paper's drag)"];
+    let mut parts = vec![];
+    for i in 0..3 {
+        let verdict = if above(i) {
+            "significant"
+        } else if below(i) {
+            "significantly below zero"
+        } else {
+            "not significant"
+        };
+        parts.push(format!("{} term {verdict} ({:.2e} ± {:.1e})", name[i], coef[i], sigma[i]));
+    }
+    let law = if (0..3).any(below) {
+        "the three-term regression trades its terms against each other (a term below zero is no damping law): it cannot tell the laws apart here".to_string()
+    } else {
+        match (above(0), above(1), above(2)) {
+            (false, false, true) => "only the quadratic (drag) term is resolved".to_string(),
+            (true, false, false) => "only the constant term is resolved: a constant loss per swing, as dry friction gives".to_string(),
+            (false, true, false) => "only the linear term is resolved: a constant fraction per swing, as viscous damping gives".to_string(),
+            (false, false, false) => {
+                let (lo, hi) = amps_rad.iter().fold((f64::INFINITY, 0.0_f64), |(l, h), &a| (l.min(a), h.max(a)));
+                format!("no term is resolved ({} decrements at amplitudes {:.1}–{:.1}°)", amps_rad.len(), lo.to_degrees(), hi.to_degrees())
+            }
+            _ => "more than one damping law is at work".to_string(),
+        }
+    };
+    format!("{law}; {}", parts.join(", "))
 }
 
 /// The decrements of a record: per pair of consecutive amplitudes (half the peak-to-peak swing
@@ -392,6 +421,23 @@ mod tests {
         let y = [1.0, 3.0, 5.0, 7.0];
         let (a, b, _, sb) = line_fit(&x, &y);
         assert!((a - 1.0).abs() < 1e-12 && (b - 2.0).abs() < 1e-12 && sb < 1e-9);
+    }
+
+    /// Only a term resolved above zero names a law; one below zero says the terms trade off.
+    #[test]
+    fn damping_words_follow_the_coefficients_signs() {
+        let amps = [0.2, 0.5, 1.0];
+        let words = |coef: [f64; 3], sigma: [f64; 3]| damping_words(&coef, &sigma, &amps);
+        // The 90° arm's regression: all three beyond 2σ, the linear one negative.
+        let traded = words([0.443, -0.789, 0.400], [0.089, 0.16, 0.067]);
+        assert!(traded.starts_with("the three-term regression trades its terms") && !traded.contains("more than one"), "{traded}");
+        assert!(traded.contains("linear (viscous damping) term significantly below zero"), "{traded}");
+        assert!(words([0.01, 0.02, 0.4], [0.001, 0.005, 0.05]).starts_with("more than one damping law is at work"));
+        assert!(words([0.0, 0.001, 0.05], [0.01, 0.01, 0.01]).starts_with("only the quadratic (drag) term is resolved"));
+        assert!(words([0.03, 0.0, 0.0], [0.01, 0.01, 0.01]).starts_with("only the constant term is resolved"));
+        assert!(words([0.0, 0.03, 0.0], [0.01, 0.01, 0.01]).starts_with("only the linear term is resolved"));
+        let none = words([0.001, 0.001, 0.001], [0.01, 0.01, 0.01]);
+        assert!(none.starts_with("no term is resolved (3 decrements at amplitudes 11.5–57.3°)"), "{none}");
     }
 
     #[test]

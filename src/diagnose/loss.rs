@@ -198,6 +198,16 @@ pub fn loss_budget(model: Hypothesis, setup: &Setup, amp: f64, decrements: (&[f6
         summary.push_str("; too few swings for the regression to check it");
     } else if disagree.is_empty() {
         summary.push_str("; the decrement regression agrees term by term");
+        // A term the regression leaves within 2σ of zero is consistent with the model's, not a
+        // confirmation of it: said so.
+        let unresolved: Vec<&str> = terms
+            .iter()
+            .filter(|t| t.model_deg > 0.0 && t.regression_deg.is_finite() && !(t.regression_deg > 2.0 * t.regression_sigma_deg))
+            .map(|t| t.term.words())
+            .collect();
+        if !unresolved.is_empty() {
+            summary.push_str(&format!(", but does not resolve the {} (within 2σ of zero)", unresolved.join(" or the ")));
+        }
     } else {
         summary.push_str(&format!("; the decrement regression disagrees on {}", disagree.join(", ")));
     }

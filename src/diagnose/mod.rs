@@ -1153,7 +1153,11 @@ fn decide_verdict(b: &Baselined, w: &Weighed, lumped: bool) -> Decided {
     for &i in class {
         in_class.push(scores[i].hypothesis);
     }
+    // `stands_for`: the verdict's effect that the first twin takes the place of (the one its
+    // member lacks: a pair twin of a pair verdict may share the named effect and replace the
+    // partner), which the measurement that separates them is for.
     let mut twins_of: Vec<Effect> = vec![];
+    let mut stands_for = None;
     if main.is_some() {
         for &h in &in_class[1..] {
             if in_class.iter().any(|m| m.size() < h.size() && m.effects().all(|e| h.contains(e))) {
@@ -1161,6 +1165,9 @@ fn decide_verdict(b: &Baselined, w: &Weighed, lumped: bool) -> Decided {
             }
             for e in h.effects() {
                 if Some(e) != main && Some(e) != partner && !twins_of.contains(&e) {
+                    if twins_of.is_empty() {
+                        stands_for = [main, partner].into_iter().flatten().find(|&x| !h.contains(x));
+                    }
                     twins_of.push(e);
                 }
             }
@@ -1177,7 +1184,7 @@ fn decide_verdict(b: &Baselined, w: &Weighed, lumped: bool) -> Decided {
         rms_deg,
         baseline_rms_deg: base_rms,
         shrink_pct: (1.0 - rms_deg / base_rms) * 100.0,
-        separate_by: main.zip(twins_of.first()).map(|(m, &t)| separating_measurement(m, t)),
+        separate_by: stands_for.zip(twins_of.first()).map(|(m, &t)| separating_measurement(m, t)),
         advice: vec![],
         on_top_of: None,
         probability: rescale.verdict,
@@ -1205,7 +1212,7 @@ fn forecast_fits(w: &Weighed) -> Vec<usize> {
 /// Stage 5: the report: hypotheses best first, forecasts, the gap and the loss budget, the
 /// verdict's words and flags, notes, curves; and the follow-up (limits, advice) left to run.
 fn assemble(b: Baselined, w: Weighed, v: Decided, forecasts: &[Option<f64>], opts: &DiagnoseOptions) -> (Diagnosis, FollowUp) {
-    let Baselined { data, period, omega_n_start_rad_s, locked, reference, base, free, sensor_alone, paper, release_rad, geometry_note, .. } = b;
+    let Baselined { data, period, omega_n_start_rad_s, locked, reference, base, free, sensor, sensor_alone, paper, release_rad, geometry_note } = b;
     let Weighed { reports, scores, none_probability, none_own_probability, n_eff, floor, eta, dec: (dec_x, dec_y), .. } = w;
     let Decided { mut verdict, verdict_fit, leader, main } = v;
     let lumped = opts.lumped;
@@ -1214,7 +1221,7 @@ fn assemble(b: Baselined, w: Weighed, v: Decided, forecasts: &[Option<f64>], opt
     let noise_deg = data.fit_noise.to_degrees();
     // 2. Gap map (of the paper's model as it stands, so that it shows what the sensor terms
     // take up too), damping evidence, a rest at the end.
-    let gap = gap::gap_map(&data, &locked.fit);
+    let gap = gap::gap_map(&data, &locked.fit, (!sensor.is_empty()).then_some(base_rms));
     let damping = gap::damping_evidence(&data, &base.setup);
     // Where a rate record's pendulum rests is not measured (its angle is known only up to a constant).
     let rest = if data.observable == Observable::Angle { loss::rest_at_end(&data, &base.setup, period) } else { None };
@@ -1275,7 +1282,7 @@ fn assemble(b: Baselined, w: Weighed, v: Decided, forecasts: &[Option<f64>], opt
     // effect that does not touch the damping), term by term against the regression.
     let damping_verdict = [Effect::CoulombFriction, Effect::ViscousDamping].into_iter().any(|e| leader.contains(e));
     let budget_fit = if damping_verdict { verdict_fit.as_ref().unwrap_or(&base) } else { &base };
-    let budget_of = if damping_verdict { verdict.effect } else { Hypothesis::None };
+    let budget_of = if damping_verdict { leader } else { Hypothesis::None };
     let loss = loss::loss_budget(budget_of, &budget_fit.setup, loss::reference_amplitude(&data), (&dec_x, &dec_y));
     if damping_verdict && let Some(q) = loss.terms.iter().find(|t| t.term == loss::LossLaw::QuadraticDrag).filter(|t| t.share_pct >= 10.0) {
         verdict.on_top_of = Some(format!("the paper's quadratic drag ({:.0} % of the loss per half-swing at {:.0}°)", q.share_pct, loss.amplitude_deg));

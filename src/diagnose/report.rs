@@ -225,8 +225,14 @@ impl Report {
         } else {
             String::new()
         };
+        // P(none) is none's class'; where that holds twins, none's own share too (the page's bar).
+        let none_alone = if (d.none_probability - d.none_own_probability).abs() >= 5e-4 {
+            format!(" with the hypotheses the record cannot tell from it, {:.3} alone", d.none_own_probability)
+        } else {
+            String::new()
+        };
         format!(
-            "How sure: the verdict's class{class} has a posterior of {:.3}, recalibrated to {:.3} on records whose physics the library lacks; P(none) = {:.3}; {} hypotheses fitted: none, {} effects alone, {} pairs; a model discrepancy of {:.2}{u} ({} % of the swing, its scale averaged over {}–{} %){tempered}; the confidence word from the probability alone: high ≥ 0.9, moderate ≥ 0.6, low below.",
+            "How sure: the verdict's class{class} has a posterior of {:.3}, recalibrated to {:.3} on records whose physics the library lacks; P(none) = {:.3}{none_alone}; {} hypotheses fitted: none, {} effects alone, {} pairs; a model discrepancy of {:.2}{u} ({} % of the swing, its scale averaged over {}–{} %){tempered}; the confidence word from the probability alone: high ≥ 0.9, moderate ≥ 0.6, low below.",
             v.posterior,
             v.probability,
             d.none_probability,
