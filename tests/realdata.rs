@@ -97,6 +97,12 @@ fn assert_words_follow_numbers(name: &str, d: &Diagnosis) {
         report.evidence
     );
     assert!(text.contains(&report.evidence), "{name}");
+    // One misfit, one figure: the keep-in-mind flag and the limits' caption give the verdict's
+    // residual against the noise to the same digits.
+    let figure = |after: &str| text.split(after).nth(1).and_then(|t| t.split(' ').next()).map(str::to_string);
+    if let (Some(flag), Some(limits)) = (figure("the residual stays at "), figure("the residual is ")) {
+        assert_eq!(flag, limits, "{name}: the residual against the noise");
+    }
     // The loss budget is the verdict's own fit's, and named so (a pair's, not its first effect's).
     let loss = d.loss.as_ref().expect("a loss budget");
     assert!(loss.model == Hypothesis::None || loss.model == v.class[0], "{name}: the budget of {} under the verdict {}", loss.model, v.class[0]);

@@ -278,7 +278,7 @@ pub fn limits_report(v: VerdictModel, noise_deg: f64, limits: &[Limit]) -> Limit
     // Limits scale with the residual: where the model leaves far more than the noise, it is the
     // misfit that hides an effect, and a better model would rule out more.
     let misfit = if v.rms_deg > MISFIT_RATIO * noise_deg {
-        format!("; the residual is {:.0} × the noise, so they are set by what the model misses, not by the noise", v.rms_deg / noise_deg.max(1e-12))
+        format!("; the residual is {:.1} × the noise, so they are set by what the model misses, not by the noise", v.rms_deg / noise_deg.max(1e-12))
     } else {
         String::new()
     };
@@ -531,7 +531,8 @@ mod tests {
         let at = |rms: f64, noise: f64| limits_report(VerdictModel { rms_deg: rms, ..friction }, noise, &ls);
         let fits = at(0.29, 0.1);
         assert!(fits.caption.ends_with("(ΔBIC -10) on top of the verdict's model (coulomb_friction)"), "{}", fits.caption);
-        assert!(at(0.31, 0.1).caption.contains("the residual is 3 × the noise, so they are set by what the model misses"));
+        // To the keep-in-mind flag's precision (one decimal): the same figure in both places.
+        assert!(at(0.31, 0.1).caption.contains("the residual is 3.1 × the noise, so they are set by what the model misses"));
         assert!(!at(0.30, 0.1).caption.contains("residual"), "at 3 × the noise exactly, not over it");
         assert_eq!((fits.rows[0].magnitude.as_str(), fits.rows[1].magnitude.as_str()), ("1.3·10⁻⁵ N·m", "–"));
         let none = limits_report(VerdictModel::default(), 0.1, &ls);
