@@ -311,6 +311,12 @@ pub fn damping_evidence(data: &Prepared, setup: &Setup) -> DampingEvidence {
     DampingEvidence { coef, sigma, n, a2_baseline, coulomb_nm, viscous_nms, summary }
 }
 
+/// A regressed loss term is resolved where it lies more than 2σ above zero: the one rule of the
+/// damping-law words ([`damping_words`]) and of the loss budget's ([`super::loss::loss_budget`]).
+pub(crate) fn resolved(value: f64, sigma: f64) -> bool {
+    value.is_finite() && value > 2.0 * sigma
+}
+
 /// The damping-law evidence in words, from the regression's coefficients and their standard
 /// errors (ΔA = a₀ + a₁·Ā + a₂·Ā², over the mean amplitudes `amps_rad`). The rule: a term is
 /// resolved where it lies more than 2σ above zero, and only resolved terms name a law. A term
@@ -319,8 +325,8 @@ pub fn damping_evidence(data: &Prepared, setup: &Setup) -> DampingEvidence {
 /// tell the laws apart. Where none is resolved, the words say over how many decrements and
 /// which amplitudes, not why.
 fn damping_words(coef: &[f64; 3], sigma: &[f64; 3], amps_rad: &[f64]) -> String {
-    let above = |i: usize| coef[i].is_finite() && coef[i] > 2.0 * sigma[i];
-    let below = |i: usize| coef[i].is_finite() && coef[i] < -2.0 * sigma[i];
+    let above = |i: usize| resolved(coef[i], sigma[i]);
+    let below = |i: usize| resolved(-coef[i], sigma[i]);
     let name = ["constant (Coulomb friction)", "linear (viscous damping)", "quadratic (the paper's drag)"];
     let mut parts = vec![];
     for i in 0..3 {

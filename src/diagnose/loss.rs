@@ -202,7 +202,7 @@ pub fn loss_budget(model: Hypothesis, setup: &Setup, amp: f64, decrements: (&[f6
         // confirmation of it: said so.
         let unresolved: Vec<&str> = terms
             .iter()
-            .filter(|t| t.model_deg > 0.0 && t.regression_deg.is_finite() && !(t.regression_deg > 2.0 * t.regression_sigma_deg))
+            .filter(|t| t.model_deg > 0.0 && t.regression_deg.is_finite() && !super::gap::resolved(t.regression_deg, t.regression_sigma_deg))
             .map(|t| t.term.words())
             .collect();
         if !unresolved.is_empty() {
